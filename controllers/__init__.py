@@ -1,0 +1,1 @@
+"""Controllers: MPC, constraints, QP solvers; plain numpy/scipy, no JSBSim or flightsim."""

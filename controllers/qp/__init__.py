@@ -1,0 +1,72 @@
+"""Dual QP solvers for the thesis's MPC (Appendices A and B), qpsolvers style.
+
+Each solver is one module with the same two functions::
+
+    solve_dual(W, Z, *, tol, max_iter, lam0) -> DualResult
+    solve_qp(P, q, G, h, *, tol, max_iter, initvals) -> QPSolution
+
+``SOLVERS`` is the explicit registry; :class:`~controllers.qp.dual.DualQP` holds the offline part
+(H⁻¹, W) of an MPC's QP, and :mod:`controllers.qp.reference` solves the same QP with qpsolvers.
+"""
+
+from __future__ import annotations
+
+from typing import Literal, Protocol
+
+import numpy.typing as npt
+
+from controllers.qp import hildreth, pqp
+from controllers.qp.dual import DualQP
+from controllers.qp.types import DualResult, DualStatus, QPProblem, QPSolution
+
+SolverName = Literal["hildreth", "pqp"]
+
+
+class SolverModule(Protocol):
+    """What a registered solver module provides."""
+
+    DEFAULT_TOL: float
+    DEFAULT_MAX_ITER: int
+
+    def solve_dual(
+        self,
+        W: npt.ArrayLike,
+        Z: npt.ArrayLike,
+        *,
+        tol: float = ...,
+        max_iter: int = ...,
+        lam0: npt.ArrayLike | None = ...,
+    ) -> DualResult:
+        """Minimise ½ λᵀ W λ + λᵀ Z over λ ≥ 0."""
+        ...
+
+    def solve_qp(
+        self,
+        P: npt.ArrayLike,
+        q: npt.ArrayLike,
+        G: npt.ArrayLike,
+        h: npt.ArrayLike,
+        *,
+        tol: float = ...,
+        max_iter: int = ...,
+        initvals: npt.ArrayLike | None = ...,
+    ) -> QPSolution:
+        """Minimise ½ xᵀ P x + qᵀ x subject to G x ≤ h."""
+        ...
+
+
+SOLVERS: dict[str, SolverModule] = {"hildreth": hildreth, "pqp": pqp}
+"""Registered dual solvers by name."""
+
+__all__ = [
+    "SOLVERS",
+    "DualQP",
+    "DualResult",
+    "DualStatus",
+    "QPProblem",
+    "QPSolution",
+    "SolverModule",
+    "SolverName",
+    "hildreth",
+    "pqp",
+]

@@ -1,0 +1,108 @@
+"""Hildreth's quadratic programming procedure (thesis Algorithm 4, eq. 132–135).
+
+Projected Gauss–Seidel on the dual  min_{λ ≥ 0} ½ λᵀ W λ + λᵀ Z: each sweep updates
+λᵢ ← max(0, −(Zᵢ + Σ_{j≠i} Wᵢⱼ λⱼ) / Wᵢᵢ) for i = 1 … k in order, each update using the newest
+λⱼ (ERRATA: Algorithm 4's "for i = r" is i = 1 … r). Iteration stops when maxᵢ |Δλᵢ| ≤ tol.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import numpy.typing as npt
+
+from controllers.qp import _common
+from controllers.qp.dual import solve_qp_with
+from controllers.qp.types import DualResult, FloatArray, QPSolution
+
+DEFAULT_TOL = 1e-6
+"""Convergence threshold on the largest change of a multiplier (Table 5.2)."""
+DEFAULT_MAX_ITER = 5_000
+"""Iteration cap (Table 5.3 reports at most 177 sweeps on the longitudinal F-16)."""
+
+
+def solve_dual(
+    W: npt.ArrayLike,
+    Z: npt.ArrayLike,
+    *,
+    tol: float = DEFAULT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+    lam0: npt.ArrayLike | None = None,
+) -> DualResult:
+    """Minimise ½ λᵀ W λ + λᵀ Z over λ ≥ 0 by Hildreth's method.
+
+    Parameters
+    ----------
+    W : array_like
+        Symmetric positive semidefinite matrix with a positive diagonal, shape (k, k).
+    Z : array_like
+        Linear term, shape (k,).
+    tol : float
+        Stop when maxᵢ |λᵢᵛ⁺¹ − λᵢᵛ| ≤ tol.
+    max_iter : int
+        Maximum number of sweeps.
+    lam0 : array_like, optional
+        Warm start (clipped to λ ≥ 0); zeros by default.
+
+    Returns
+    -------
+    DualResult
+        Finite multipliers, status, number of sweeps and solve time.
+    """
+    start = time.perf_counter()
+    W_, Z_, lam = _common.validate_dual(W, Z, lam0)
+    if Z_.size == 0:
+        return _common.empty_result(start)
+    diag = np.diag(W_).copy()
+
+    def sweep(lam_in: FloatArray) -> FloatArray:
+        lam_out = lam_in.copy()
+        grad = W_ @ lam_out + Z_
+        for i in range(Z_.size):
+            new = max(0.0, lam_out[i] - grad[i] / diag[i])
+            delta = new - lam_out[i]
+            if delta != 0.0:
+                lam_out[i] = new
+                grad += W_[:, i] * delta
+        return lam_out
+
+    start_lam = np.zeros_like(Z_) if lam is None else lam
+    return _common.iterate(sweep, W_, Z_, start_lam, tol=tol, max_iter=max_iter, start=start)
+
+
+def solve_qp(
+    P: npt.ArrayLike,
+    q: npt.ArrayLike,
+    G: npt.ArrayLike,
+    h: npt.ArrayLike,
+    *,
+    tol: float = DEFAULT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+    initvals: npt.ArrayLike | None = None,
+) -> QPSolution:
+    """Solve  min ½ xᵀ P x + qᵀ x  s.t.  G x ≤ h  with Hildreth's method on the dual.
+
+    Parameters
+    ----------
+    P : array_like
+        Symmetric positive definite matrix, shape (n, n).
+    q : array_like
+        Linear cost, shape (n,).
+    G : array_like
+        Inequality matrix, shape (k, n); zero rows are allowed.
+    h : array_like
+        Inequality bounds, shape (k,).
+    tol : float
+        Dual convergence threshold (thesis λ units).
+    max_iter : int
+        Maximum number of sweeps.
+    initvals : array_like, optional
+        Primal guess, turned into a dual warm start.
+
+    Returns
+    -------
+    QPSolution
+        Finite x with status; ``lam`` (thesis, = 2 z) and ``z`` (qpsolvers) multipliers.
+    """
+    return solve_qp_with(solve_dual, P, q, G, h, initvals=initvals, tol=tol, max_iter=max_iter)

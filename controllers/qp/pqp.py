@@ -1,0 +1,142 @@
+"""Parallel quadratic programming, PQP (thesis Algorithm 5, eq. 136; Brand et al., MERL).
+
+Multiplicative update of all multipliers at once (the "parallel" in PQP: every λᵢ is updated
+from the same λᵛ, Jacobi style)
+
+    λᵢ ← λᵢ · (Zᵢ⁻ + (W⁻ λ)ᵢ) / (Zᵢ⁺ + (W⁺ λ)ᵢ),
+
+with Z⁺ = max(Z, 0), Z⁻ = max(−Z, 0), W⁺ = max(W, 0) + diag(r), W⁻ = max(−W, 0) + diag(r).
+A fixed point with λᵢ > 0 has (W λ + Z)ᵢ = 0, so the update needs a strictly positive start
+λ⁰ > 0 (λ⁰ = 0 is a fixed point of every component) and a positive denominator, which
+Wᵢᵢ + rᵢ > 0 guarantees (ERRATA). After zero rows of M are removed every Wᵢᵢ > 0, so the
+smallest admissible shift is r = 0 (Table 5.2), the default; a larger r only slows convergence.
+Convergence is slower and less accurate than Hildreth's: a multiplier that should be zero decays
+geometrically, and the stopping test on the change of λ can fire while it is still small but
+non-zero.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import numpy.typing as npt
+
+from controllers.qp import _common
+from controllers.qp.dual import solve_qp_with
+from controllers.qp.types import DualResult, FloatArray, QPSolution
+
+DEFAULT_TOL = 1e-6
+"""Convergence threshold on the largest change of a multiplier (Table 5.2)."""
+DEFAULT_MAX_ITER = 50_000
+"""Iteration cap (Table 5.3 reports up to 3631 iterations on the longitudinal F-16)."""
+COLD_START = 1.0
+"""Cold start λ⁰ᵢ = COLD_START · max(Zᵢ⁻ / Wᵢᵢ, s) with s = max|Z| / max Wᵢᵢ (scale of one λ)."""
+WARM_FLOOR = 0.1
+"""Warm-start components are lifted to at least WARM_FLOOR · tol (they must be > 0)."""
+
+
+def solve_dual(
+    W: npt.ArrayLike,
+    Z: npt.ArrayLike,
+    *,
+    tol: float = DEFAULT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+    lam0: npt.ArrayLike | None = None,
+    r: float | npt.ArrayLike = 0.0,
+) -> DualResult:
+    """Minimise ½ λᵀ W λ + λᵀ Z over λ ≥ 0 by PQP's multiplicative update.
+
+    Parameters
+    ----------
+    W : array_like
+        Symmetric positive semidefinite matrix with a positive diagonal, shape (k, k).
+    Z : array_like
+        Linear term, shape (k,).
+    tol : float
+        Stop when maxᵢ |λᵢᵛ⁺¹ − λᵢᵛ| ≤ tol.
+    max_iter : int
+        Maximum number of iterations.
+    lam0 : array_like, optional
+        Warm start; components are lifted to at least ``WARM_FLOOR * tol`` so that λ⁰ > 0.
+    r : float or array_like
+        Diagonal shift (scalar or shape (k,)), with Wᵢᵢ + rᵢ > 0 required.
+
+    Returns
+    -------
+    DualResult
+        Finite multipliers, status, number of iterations and solve time.
+
+    Raises
+    ------
+    ValueError
+        If Wᵢᵢ + rᵢ ≤ 0 for some i.
+    """
+    start = time.perf_counter()
+    W_, Z_, lam = _common.validate_dual(W, Z, lam0)
+    k = Z_.size
+    if k == 0:
+        return _common.empty_result(start)
+    shift = np.broadcast_to(np.asarray(r, dtype=np.float64), (k,))
+    diag = np.diag(W_)
+    if np.any(diag + shift <= 0.0) or not np.all(np.isfinite(shift)):
+        raise ValueError("PQP needs W_ii + r_i > 0 for every i")
+    w_plus = np.maximum(W_, 0.0) + np.diag(shift)
+    w_minus = np.maximum(-W_, 0.0) + np.diag(shift)
+    z_plus = np.maximum(Z_, 0.0)
+    z_minus = np.maximum(-Z_, 0.0)
+
+    def update(lam_in: FloatArray) -> FloatArray:
+        num = z_minus + w_minus @ lam_in
+        den = z_plus + w_plus @ lam_in
+        ratio = np.divide(num, den, out=np.ones_like(num), where=den > 0.0)
+        return lam_in * ratio
+
+    if lam is None:
+        scale = float(np.max(np.abs(Z_))) / float(np.max(diag))
+        start_lam = COLD_START * np.maximum(z_minus / diag, max(scale, np.finfo(float).tiny))
+    else:
+        start_lam = np.maximum(lam, WARM_FLOOR * tol)
+    return _common.iterate(update, W_, Z_, start_lam, tol=tol, max_iter=max_iter, start=start)
+
+
+def solve_qp(
+    P: npt.ArrayLike,
+    q: npt.ArrayLike,
+    G: npt.ArrayLike,
+    h: npt.ArrayLike,
+    *,
+    tol: float = DEFAULT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+    initvals: npt.ArrayLike | None = None,
+    r: float | npt.ArrayLike = 0.0,
+) -> QPSolution:
+    """Solve  min ½ xᵀ P x + qᵀ x  s.t.  G x ≤ h  with PQP on the dual.
+
+    Parameters
+    ----------
+    P : array_like
+        Symmetric positive definite matrix, shape (n, n).
+    q : array_like
+        Linear cost, shape (n,).
+    G : array_like
+        Inequality matrix, shape (k, n); zero rows are allowed.
+    h : array_like
+        Inequality bounds, shape (k,).
+    tol : float
+        Dual convergence threshold (thesis λ units).
+    max_iter : int
+        Maximum number of iterations.
+    initvals : array_like, optional
+        Primal guess, turned into a dual warm start.
+    r : float or array_like
+        Diagonal shift over the non-zero rows of G (see :func:`solve_dual`).
+
+    Returns
+    -------
+    QPSolution
+        Finite x with status; ``lam`` (thesis, = 2 z) and ``z`` (qpsolvers) multipliers.
+    """
+    return solve_qp_with(
+        solve_dual, P, q, G, h, initvals=initvals, tol=tol, max_iter=max_iter, r=r
+    )

@@ -1,0 +1,152 @@
+"""``python -m flightsim``: a thin command line over the library.
+
+Each subcommand is a small function that calls the library and returns the exit status:
+0 success, 1 a run diverged or failed, 2 bad input (one line on stderr, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from flightsim.errors import FlightsimError
+
+
+def _condition(args: argparse.Namespace) -> Any:
+    from flightsim.trim import TrimCondition
+
+    return TrimCondition(altitude_m=args.altitude_m, airspeed_mps=args.airspeed_mps)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from flightsim.runner import run_scenario_file
+
+    return run_scenario_file(Path(args.file), Path(args.out), plots=not args.no_plots,
+                             force=args.force)
+
+
+def _cmd_trim(args: argparse.Namespace) -> int:
+    from flightsim.jsbsim_plant import JSBSimPlant
+    from flightsim.setup import trim_f16
+
+    result = trim_f16(JSBSimPlant(), _condition(args))
+    data = result.to_json()
+    if args.json:
+        print(json.dumps(data, indent=2))
+        return 0
+    print(f"Straight-and-level trim at {result.condition.describe()}:")
+    for key in ("alpha_rad", "theta_rad", "beta_rad", "throttle", "elevator_rad", "aileron_rad",
+                "rudder_rad"):
+        print(f"  {key:<14} {data[key]: .6g}")
+    print("  residual accelerations:")
+    for key, value in data["residuals"].items():
+        print(f"    {key:<12} {value: .3e}")
+    return 0
+
+
+def _model_json(model: Any, modes: list[dict[str, object]]) -> dict[str, Any]:
+    eigs = model.eigenvalues()
+    return {
+        "name": model.name, "states": list(model.states), "inputs": list(model.inputs),
+        "A": model.A.tolist(), "B": model.B.tolist(),
+        "eigenvalues": [[float(e.real), float(e.imag)] for e in eigs], "modes": modes,
+    }
+
+
+def _cmd_linearize(args: argparse.Namespace) -> int:
+    from flightsim.fgcheck import compare_with_fglinearization
+    from flightsim.modes import lateral_modes, longitudinal_modes
+    from flightsim.setup import prepare_f16
+
+    prepared = prepare_f16(_condition(args))
+    lin = prepared.linearization
+    data: dict[str, Any] = {
+        "trim": prepared.trim.to_json(),
+        "longitudinal": _model_json(lin.longitudinal,
+                                    longitudinal_modes(lin.longitudinal.eigenvalues())),
+        "lateral": _model_json(lin.lateral, lateral_modes(lin.lateral.eigenvalues())),
+        "coupling": lin.coupling,
+        "fglinearization_max_rel_error": None,
+    }
+    if not args.no_fg_check:
+        check = compare_with_fglinearization(prepared)
+        data["fglinearization_max_rel_error"] = check.max_rel_error
+        data["fglinearization_full_model"] = {"max_rel_error": check.full_max_rel_error,
+                                              "worst_entry": check.full_worst_entry}
+    text = json.dumps(data, indent=2)
+    if args.out:
+        from flightsim.results import atomic_write_text
+
+        atomic_write_text(Path(args.out), text + "\n")
+    if args.json:
+        print(text)
+    else:
+        _print_linearization(data)
+    return 0
+
+
+def _print_linearization(data: dict[str, Any]) -> None:
+    with np.printoptions(precision=4, suppress=True, linewidth=120):
+        for part in ("longitudinal", "lateral"):
+            block = data[part]
+            print(f"{part}: states {block['states']}, inputs {block['inputs']}")
+            print("A =\n" + str(np.array(block["A"])))
+            print("B =\n" + str(np.array(block["B"])))
+            for mode in block["modes"]:
+                re, im = mode["eigenvalue"]
+                print(f"  {mode['mode']:<24} {re: .4f} {im:+.4f}j")
+    print(f"neglected coupling (relative): {data['coupling']}")
+    if data["fglinearization_max_rel_error"] is not None:
+        print(f"FGLinearization max relative error: {data['fglinearization_max_rel_error']:.2e}")
+
+
+def _add_condition(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--altitude-m", type=float, default=3048.0, help="altitude (default 3048 m)")
+    p.add_argument("--airspeed-mps", type=float, default=152.4,
+                   help="true airspeed (default 152.4 m/s)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser with every subcommand."""
+    parser = argparse.ArgumentParser(prog="python -m flightsim", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = sub.add_parser("run", help="fly every plant x controller of a scenario file")
+    run.add_argument("file", help="scenario YAML")
+    run.add_argument("--out", default="runs", help="output folder (default ./runs)")
+    run.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    run.add_argument("--force", action="store_true", help="replace an existing output folder")
+    run.set_defaults(func=_cmd_run)
+
+    trim = sub.add_parser("trim", help="trim the JSBSim F-16 for straight-and-level flight")
+    _add_condition(trim)
+    trim.set_defaults(func=_cmd_trim)
+
+    lin = sub.add_parser("linearize", help="trim and linearise the JSBSim F-16")
+    _add_condition(lin)
+    lin.add_argument("--out", help="also write the JSON to this file")
+    lin.add_argument("--no-fg-check", action="store_true",
+                     help="skip the cross-check against jsbsim's FGLinearization")
+    lin.set_defaults(func=_cmd_linearize)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line and return the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        status: int = args.func(args)
+    except FlightsimError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return exc.exit_status
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    return status

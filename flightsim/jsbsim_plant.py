@@ -1,0 +1,286 @@
+"""The JSBSim plant: the one module of flightsim that imports jsbsim.
+
+It loads the project's F-16 (:mod:`flightsim.compose`) or, for benchmarks, the stock F-16, and
+offers the :class:`flightsim.plant.Plant` interface in SI units and radians. For trim and
+linearisation it also evaluates the state derivatives at an arbitrary state and input without
+advancing time (:meth:`JSBSimPlant.derivatives`), and wraps JSBSim's own ``FGLinearization`` as
+an independent reference (:meth:`JSBSimPlant.fg_linearization`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import jsbsim
+import numpy as np
+
+from flightsim import properties as props
+from flightsim.compose import MODEL_NAME, composed_aircraft_dir
+from flightsim.errors import FlightsimError, PropertyError
+from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.units import M_TO_FT
+
+#: Start point of every flight (geodetic latitude and longitude, rad). The exact place does not
+#: matter for the dynamics; the terrain is at sea level.
+START_LAT_RAD = math.radians(45.0)
+START_LON_RAD = math.radians(-73.0)
+
+_PSI = AIRCRAFT_SIGNALS.index("psi_rad")
+
+
+@dataclass(frozen=True)
+class FlightState:
+    """A rigid-body state to initialise or evaluate the aircraft at (SI, radians).
+
+    Attributes
+    ----------
+    altitude_m, airspeed_mps
+        Altitude above sea level and true airspeed.
+    alpha_rad, beta_rad
+        Angle of attack and sideslip.
+    phi_rad, theta_rad, psi_rad
+        Euler angles.
+    p_radps, q_radps, r_radps
+        Body rates.
+    """
+
+    altitude_m: float
+    airspeed_mps: float
+    alpha_rad: float = 0.0
+    beta_rad: float = 0.0
+    phi_rad: float = 0.0
+    theta_rad: float = 0.0
+    psi_rad: float = 0.0
+    p_radps: float = 0.0
+    q_radps: float = 0.0
+    r_radps: float = 0.0
+
+
+def _new_fdm(dt_s: float, stock: bool) -> Any:
+    """Create an FGFDMExec with the F-16 loaded at ``dt_s`` (dt is set before loading)."""
+    root = Path(jsbsim.get_default_root_dir())
+    os.environ.setdefault("JSBSIM_DEBUG", "0")  # no start-up banner on stdout
+    fdm = jsbsim.FGFDMExec(str(root))
+    fdm.set_debug_level(0)
+    fdm.set_dt(dt_s)  # FCS components cache dt when the model loads
+    if stock:
+        ok = fdm.load_model("f16")
+    else:
+        fdm.set_aircraft_path(str(composed_aircraft_dir(root)))
+        fdm.set_engine_path(str(root / "engine"))
+        fdm.set_systems_path(str(root / "systems"))
+        ok = fdm.load_model(MODEL_NAME)
+    if not ok:
+        raise FlightsimError(f"jsbsim could not load the {'stock' if stock else 'flightsim'} F-16")
+    fdm.disable_output()
+    return fdm
+
+
+class JSBSimPlant:
+    """JSBSim's nonlinear F-16 with the project's direct-surface FCS.
+
+    Parameters
+    ----------
+    dt_s
+        Integration step, seconds (fixed at load).
+    stock
+        Load JSBSim's stock F-16 with its fly-by-wire instead (benchmarks only: it has no
+        surface commands or effectiveness properties, so only :meth:`run_steps` works).
+    """
+
+    name = "jsbsim"
+    input_names: tuple[str, ...] = F16_SURFACES
+    signal_names: tuple[str, ...] = AIRCRAFT_SIGNALS
+
+    def __init__(self, dt_s: float = 0.01, *, stock: bool = False) -> None:
+        if not (math.isfinite(dt_s) and dt_s > 0.0):
+            raise FlightsimError(f"plant dt_s must be a positive number of seconds, got {dt_s}")
+        self.dt_s = float(dt_s)
+        self.stock = stock
+        self._fdm = _new_fdm(self.dt_s, stock)
+        self._time0_s = 0.0
+        self._initial: tuple[FlightState, np.ndarray] | None = None
+        self._u_trim = np.zeros(len(F16_SURFACES))
+        if not stock:
+            self._check_catalogue()
+            self._fdm[props.FUEL_FREEZE.name] = 1.0  # constant mass, like the linear model
+            self._fdm[props.GEAR_CMD.name] = 0.0
+        self._state_nodes = [self._node(p.name) for p in props.STATE]
+        self._state_scale = np.array([p.to_si for p in props.STATE])
+        self._cmd_nodes = [self._node(props.COMMAND[s].name) for s in F16_SURFACES] if not stock \
+            else []
+
+    # --- property access --------------------------------------------------------------------
+    def _check_catalogue(self) -> None:
+        manager = self._fdm.get_property_manager()
+        missing = [p.name for p in props.ALL if not manager.hasNode(p.name)]
+        if missing:
+            raise PropertyError(f"the loaded F-16 lacks the properties {', '.join(missing)}")
+
+    def _node(self, name: str) -> Any:
+        node = self._fdm.get_property_manager().get_node(name, False)
+        if node is None:
+            raise PropertyError(f"JSBSim property {name!r} does not exist in the loaded model")
+        return node
+
+    def get_property(self, name: str) -> float:
+        """Read a property by name, refusing names the model does not have.
+
+        JSBSim would silently create a missing property; this raises
+        :class:`flightsim.errors.PropertyError` instead.
+        """
+        return float(self._node(name).get_double_value())
+
+    def set_property(self, name: str, value: float) -> None:
+        """Write an existing property by name (a missing one raises PropertyError)."""
+        self._node(name).set_double_value(float(value))
+
+    # --- initial condition, derivatives -----------------------------------------------------
+    def _write_ic(self, s: FlightState) -> None:
+        values = {
+            props.IC_TERRAIN: 0.0, props.IC_LAT: START_LAT_RAD, props.IC_LON: START_LON_RAD,
+            props.IC_ALTITUDE: s.altitude_m * M_TO_FT, props.IC_AIRSPEED: s.airspeed_mps * M_TO_FT,
+            props.IC_ALPHA: s.alpha_rad, props.IC_BETA: s.beta_rad, props.IC_PHI: s.phi_rad,
+            props.IC_THETA: s.theta_rad, props.IC_PSI: s.psi_rad, props.IC_P: s.p_radps,
+            props.IC_Q: s.q_radps, props.IC_R: s.r_radps,
+        }
+        for prop, value in values.items():
+            self._fdm[prop.name] = value
+
+    def _write_commands(self, u: np.ndarray) -> None:
+        for node, value in zip(self._cmd_nodes, u, strict=True):
+            node.set_double_value(float(value))
+
+    def _settle(self, s: FlightState, u: np.ndarray) -> None:
+        """Put the model at state ``s`` with the surfaces at ``u``, without advancing time.
+
+        With the trim status set, the actuators pass their commands through (no rate limit),
+        the engine is initialised at the throttle's steady state, and a suspended-integration
+        frame recomputes forces and accelerations for the state.
+        """
+        self._write_ic(s)
+        self._write_commands(u)
+        self._fdm[props.ENGINE_RUNNING.name] = -1
+        self._fdm.set_trim_status(True)
+        try:
+            if not self._fdm.run_ic():
+                raise FlightsimError("jsbsim run_ic failed")
+            self._fdm.suspend_integration()
+            self._fdm.run()
+            self._fdm.resume_integration()
+        finally:
+            self._fdm.set_trim_status(False)
+
+    def derivatives(self, s: FlightState, u: np.ndarray) -> dict[str, float]:
+        """Evaluate the aircraft's state derivatives at ``s`` and inputs ``u`` (SI, radians).
+
+        Returns
+        -------
+        dict
+            ``udot_mps2, vdot_mps2, wdot_mps2, pdot_radps2, qdot_radps2, rdot_radps2`` (body
+            axes), ``u_mps, v_mps, w_mps`` (body velocities), ``phidot_radps, thetadot_radps,
+            psidot_radps`` and ``hdot_mps``.
+        """
+        self._settle(s, np.asarray(u, dtype=float))
+        names = ("udot_mps2", "vdot_mps2", "wdot_mps2", "pdot_radps2", "qdot_radps2",
+                 "rdot_radps2")
+        out = {n: self._fdm[p.name] * p.to_si for n, p in zip(names, props.ACCELERATIONS,
+                                                             strict=True)}
+        rates = ("u_mps", "v_mps", "w_mps", "phidot_radps", "thetadot_radps", "psidot_radps",
+                 "hdot_mps", "vnorth_mps", "veast_mps")
+        out.update({n: self._fdm[p.name] * p.to_si for n, p in zip(rates, props.STATE_RATES,
+                                                                  strict=True)})
+        return out
+
+    # --- Plant interface --------------------------------------------------------------------
+    def initialize(self, s: FlightState, u: np.ndarray) -> None:
+        """Set the reset point to state ``s`` with inputs ``u`` and go there."""
+        self._initial = (s, np.array(u, dtype=float))
+        self._u_trim = np.array(u, dtype=float)
+        self.reset()
+
+    def reset(self) -> None:
+        """Return to the initial condition given to :meth:`initialize`, surfaces healthy."""
+        if self._initial is None:
+            raise FlightsimError("JSBSimPlant.reset before initialize: trim the plant first")
+        for surface in F16_SURFACES:
+            self.set_effectiveness(surface, 1.0)
+        self._settle(*self._initial)
+        self._time0_s = float(self._fdm.get_sim_time())
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the last reset, seconds."""
+        return float(self._fdm.get_sim_time()) - self._time0_s
+
+    def step(self, u: np.ndarray) -> None:
+        """Advance one ``dt_s`` with absolute commands ``u`` (throttle 0..1, surfaces rad)."""
+        u = np.asarray(u, dtype=float)
+        if u.shape != (len(F16_SURFACES),) or not np.all(np.isfinite(u)):
+            raise ValueError(f"plant input must be 4 finite values {F16_SURFACES}, got {u}")
+        self._write_commands(u)
+        if not self._fdm.run():
+            raise FlightsimError(f"jsbsim stopped at t = {self.time_s:.2f} s")
+
+    def run_steps(self, n: int) -> None:
+        """Advance ``n`` steps with the commands unchanged (benchmarks)."""
+        run = self._fdm.run
+        for _ in range(n):
+            run()
+
+    def signals(self) -> np.ndarray:
+        """Return the state in :data:`flightsim.plant.AIRCRAFT_SIGNALS` order (SI, radians)."""
+        out = np.array([node.get_double_value() for node in self._state_nodes])
+        out *= self._state_scale
+        out[_PSI] = math.remainder(out[_PSI], 2.0 * math.pi)  # JSBSim reports 0..2π
+        return out
+
+    def surface_positions(self) -> np.ndarray:
+        """Return the actuator positions (throttle 0..1, surfaces rad), before effectiveness."""
+        return np.array([self._fdm[props.ACTUATOR[s].name] for s in F16_SURFACES])
+
+    def trim_inputs(self) -> np.ndarray:
+        """Return the inputs given to :meth:`initialize` (the trim inputs)."""
+        return self._u_trim.copy()
+
+    def set_effectiveness(self, surface: str, value: float) -> None:
+        """Set ``fcs/effectiveness/<surface>`` (1.0 healthy; a LOE f is 1 + f)."""
+        if surface not in props.EFFECTIVENESS:
+            raise KeyError(f"unknown surface {surface!r}; surfaces are {', '.join(F16_SURFACES)}")
+        if not (math.isfinite(value) and 0.0 <= value <= 1.0):
+            raise ValueError(f"effectiveness of {surface} must be in [0, 1], got {value}")
+        self._fdm[props.EFFECTIVENESS[surface].name] = float(value)
+
+    def get_effectiveness(self, surface: str) -> float:
+        """Return ``fcs/effectiveness/<surface>``."""
+        if surface not in props.EFFECTIVENESS:
+            raise KeyError(f"unknown surface {surface!r}; surfaces are {', '.join(F16_SURFACES)}")
+        return float(self._fdm[props.EFFECTIVENESS[surface].name])
+
+    # --- JSBSim's own linearisation (independent reference) ---------------------------------
+    def fg_linearization(self) -> dict[str, Any]:
+        """Run ``jsbsim.FGLinearization`` about the current initial condition.
+
+        Returns
+        -------
+        dict
+            ``A``, ``B`` (numpy arrays in JSBSim's units), ``x_names``, ``u_names``,
+            ``x_units``, ``u_units`` as JSBSim reports them. JSBSim leaves dt at 0 afterwards;
+            it is restored here and the plant is reset.
+        """
+        if self._initial is None:
+            raise FlightsimError("fg_linearization needs an initialised (trimmed) plant")
+        self._settle(*self._initial)
+        lin = jsbsim.FGLinearization(self._fdm)
+        result = {
+            "A": np.array(lin.system_matrix), "B": np.array(lin.input_matrix),
+            "x_names": tuple(lin.x_names), "u_names": tuple(lin.u_names),
+            "x_units": tuple(lin.x_units), "u_units": tuple(lin.u_units),
+        }
+        self._fdm.set_dt(self.dt_s)
+        self.reset()
+        return result

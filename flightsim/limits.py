@@ -1,0 +1,120 @@
+"""Actuator position and rate limits: the one place they are written down.
+
+The values are thesis Table 5.11 with the ERRATA corrections: the aileron and rudder rows print
+δt and δe in their inequalities (a copy error), and the throttle row (−0.2 … 0.8, "approximate",
+a deviation from trim) becomes the JSBSim throttle's absolute range 0 … 1. Rate limits are per
+second; a controller running at dT may move a surface by at most ``rate_max_per_s * dT`` per step
+(Tables 5.10 and 5.12 list those per-step values).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Slack allowed when checking that an applied input respects a limit (physical units).
+LIMIT_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class ActuatorLimit:
+    """Position and rate limits of one surface, in absolute physical units.
+
+    Attributes
+    ----------
+    surface
+        Surface (input) name, e.g. ``"elevator"``.
+    min, max
+        Position limits: rad for the control surfaces, 0..1 (normalised) for the throttle.
+    rate_max_per_s
+        Largest rate of change, in the position unit per second (rad/s, 1/s for throttle).
+    """
+
+    surface: str
+    min: float
+    max: float
+    rate_max_per_s: float
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.min) and np.isfinite(self.max) and self.min < self.max):
+            raise ValueError(f"{self.surface}: limits need min < max, got {self.min}, {self.max}")
+        if not (np.isfinite(self.rate_max_per_s) and self.rate_max_per_s > 0.0):
+            raise ValueError(f"{self.surface}: rate_max_per_s must be > 0, "
+                             f"got {self.rate_max_per_s}")
+
+
+#: The F-16's actuators (thesis Table 5.11 with ERRATA), keyed by surface name.
+F16_LIMITS: Mapping[str, ActuatorLimit] = {
+    "throttle": ActuatorLimit("throttle", 0.0, 1.0, 0.8),
+    "elevator": ActuatorLimit("elevator", -0.4363, 0.4363, 1.04),
+    "aileron": ActuatorLimit("aileron", -0.3752, 0.3752, 1.38),
+    "rudder": ActuatorLimit("rudder", -0.4363, 0.4363, 2.08),
+}
+
+
+def surface_of(input_name: str) -> str:
+    """Return the surface a model input names (``"elevator_rad"`` -> ``"elevator"``)."""
+    for suffix in ("_rad", "_deg", "_norm"):
+        if input_name.endswith(suffix):
+            return input_name[: -len(suffix)]
+    return input_name
+
+
+def default_limit(input_name: str) -> ActuatorLimit | None:
+    """Return the F-16 limit of the surface an input names, or None if it is not an F-16 surface."""
+    base = F16_LIMITS.get(surface_of(input_name))
+    if base is None:
+        return None
+    return ActuatorLimit(input_name, base.min, base.max, base.rate_max_per_s)
+
+
+@dataclass(frozen=True)
+class LimitSet:
+    """Limits of a plant's input vector, in input order, as arrays for the loop.
+
+    Attributes
+    ----------
+    names
+        Input names, in the plant's input order.
+    min, max
+        Position limits per input (physical units).
+    rate_max_per_s
+        Rate limits per input (unit per second).
+    """
+
+    names: tuple[str, ...]
+    min: np.ndarray
+    max: np.ndarray
+    rate_max_per_s: np.ndarray
+
+    @classmethod
+    def from_limits(cls, limits: Sequence[ActuatorLimit]) -> LimitSet:
+        """Stack per-surface limits, in the order given."""
+        return cls(
+            names=tuple(lim.surface for lim in limits),
+            min=np.array([lim.min for lim in limits], dtype=float),
+            max=np.array([lim.max for lim in limits], dtype=float),
+            rate_max_per_s=np.array([lim.rate_max_per_s for lim in limits], dtype=float),
+        )
+
+    def clip(self, u_cmd: np.ndarray, u_prev: np.ndarray, dt_s: float) -> np.ndarray:
+        """Clip a command to the position limits and to a move of ``rate * dt_s`` from ``u_prev``.
+
+        When the two disagree (``u_prev`` outside the position range) the position limit wins.
+        """
+        step = self.rate_max_per_s * dt_s
+        lo = np.maximum(self.min, u_prev - step)
+        hi = np.minimum(self.max, u_prev + step)
+        lo = np.minimum(lo, self.max)
+        hi = np.maximum(hi, self.min)
+        return np.clip(u_cmd, lo, hi)
+
+    def position_violations(self, u: np.ndarray) -> np.ndarray:
+        """Return a boolean per input: outside its position limits (beyond the tolerance)."""
+        return (u < self.min - LIMIT_TOLERANCE) | (u > self.max + LIMIT_TOLERANCE)
+
+    def rate_violations(self, u: np.ndarray, u_prev: np.ndarray, dt_s: float) -> np.ndarray:
+        """Return a boolean per input: moved more than ``rate * dt_s`` since ``u_prev``."""
+        return np.abs(u - u_prev) > self.rate_max_per_s * dt_s + LIMIT_TOLERANCE

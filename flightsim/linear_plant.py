@@ -1,0 +1,381 @@
+"""A plant that flies a linear model: the thesis's testbed, behind the :class:`Plant` interface.
+
+The continuous deviation model ``x' = A x + B diag(e) (u - u0)`` is integrated exactly with a
+zero-order hold at ``dt_s``: ``x[k+1] = Ad x[k] + Bd diag(e) (u[k] - u0)``, with ``Ad``, ``Bd``
+computed once. By default the effectiveness ``e`` (1 healthy) scales the *deviation* of each input
+from trim, as the thesis's ``B (I + diag f)`` does, so a faulty surface still holds the trim; ZOH
+is linear in ``B``, hence the faulty discrete ``B`` is ``Bd diag(e)`` exactly. With
+``loe_applies_to="absolute"`` it scales the absolute position instead, as the JSBSim FCS does
+(``fcs/effectiveness/<s>`` multiplies the actuator position): the input the model sees is
+``e u - u0 = e (u - u0) + (e - 1) u0``, so a fault also moves the trim.
+
+Two layouts:
+
+* a thesis-model plant (:meth:`LinearPlant.from_model`): the signals are the model's states,
+  ``x0 + x``, in the model's units;
+* an aircraft plant (:meth:`LinearPlant.aircraft`) from a longitudinal and a lateral model in SI:
+  the signals are :data:`flightsim.plant.AIRCRAFT_SIGNALS`, the inputs
+  :data:`flightsim.plant.F16_SURFACES`, and the positions are integrated from the states (see
+  :class:`AircraftKinematics`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import scipy.linalg
+
+from flightsim.models import DiscreteModel, LinearModel
+from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES
+
+#: States an aircraft plant needs from its longitudinal and lateral models (SI, radians).
+LON_STATES: tuple[str, ...] = ("airspeed_mps", "alpha_rad", "theta_rad", "q_radps")
+LAT_STATES: tuple[str, ...] = ("beta_rad", "phi_rad", "p_radps", "r_radps")
+LON_INPUTS: tuple[str, ...] = ("throttle", "elevator")
+LAT_INPUTS: tuple[str, ...] = ("aileron", "rudder")
+
+NoiseStd = float | Sequence[float] | np.ndarray | None
+#: What a loss of effectiveness scales: the input's deviation from trim, or its absolute value.
+LoeMode = Literal["deviation", "absolute"]
+
+
+@dataclass(frozen=True)
+class AircraftKinematics:
+    """How an aircraft plant turns its linear states into the rigid-body signals.
+
+    Built by :meth:`LinearPlant.aircraft`. Positions are integrated with the trapezoidal rule
+    from the absolute states at the start and end of each step:
+    ``north' = V cos(gamma) cos(psi)``, ``east' = V cos(gamma) sin(psi)``,
+    ``alt' = V sin(gamma)``, with the wings-level flight-path angle ``gamma = theta - alpha``
+    (the kinematics of the decoupled longitudinal model itself: the thesis's ``h' = V (theta -
+    alpha)``). Without a ``psi_rad`` state the heading is integrated from
+    ``psi' = r / cos(theta)``, the Euler kinematics ``(q sin(phi) + r cos(phi)) / cos(theta)``
+    linearised about wings level, which is what a decoupled lateral model is consistent with (in a
+    steady turn it gives ``r ~ g phi / V``, and ``q`` stays at trim). The heading is not wrapped.
+
+    Attributes
+    ----------
+    index
+        Index of each state name in the plant's combined state vector.
+    alt0_m
+        Altitude at reset in metres (integrated only when there is no ``alt_m`` state).
+    psi0_rad
+        Heading at reset in radians (used when there is no ``psi_rad`` state).
+    """
+
+    index: dict[str, int]
+    alt0_m: float
+    psi0_rad: float
+
+    @property
+    def has_alt(self) -> bool:
+        """Whether altitude is a model state (else it is integrated)."""
+        return "alt_m" in self.index
+
+    @property
+    def has_psi(self) -> bool:
+        """Whether heading is a model state (else it is integrated)."""
+        return "psi_rad" in self.index
+
+    def heading_rate(self, x_abs: np.ndarray) -> float:
+        """Return ``psi' = r / cos(theta)`` in rad/s at absolute state ``x_abs``."""
+        return float(x_abs[self.index["r_radps"]] / np.cos(x_abs[self.index["theta_rad"]]))
+
+    def rates(self, x_abs: np.ndarray, psi_rad: float) -> np.ndarray:
+        """Return ``(north', east', alt', psi')`` in m/s and rad/s at absolute state ``x_abs``."""
+        speed_mps = x_abs[self.index["airspeed_mps"]]
+        gamma_rad = x_abs[self.index["theta_rad"]] - x_abs[self.index["alpha_rad"]]
+        horizontal_mps = speed_mps * np.cos(gamma_rad)
+        return np.array([
+            horizontal_mps * np.cos(psi_rad),
+            horizontal_mps * np.sin(psi_rad),
+            speed_mps * np.sin(gamma_rad),
+            self.heading_rate(x_abs),
+        ])
+
+
+class LinearPlant:
+    """A linear model stepped exactly (ZOH) at ``dt_s``, with seeded noise and surface faults.
+
+    Parameters
+    ----------
+    model
+        Continuous deviation model about ``(model.x0, model.u0)``.
+    dt_s
+        Step in seconds.
+    process_noise_std
+        Standard deviation of the discrete process noise added to each state at every step, in
+        the state's units (a scalar or one value per state); None for none.
+    measurement_noise_std
+        Standard deviation of the noise added to each signal (a scalar or one value per entry of
+        ``signal_names``); drawn once per step, so :meth:`signals` is repeatable between steps.
+    seed
+        Seed of the plant's own ``numpy.random.default_rng``; :meth:`reset` re-seeds it.
+    loe_applies_to
+        ``"deviation"`` (thesis, default): effectiveness scales ``u - u0``; ``"absolute"``
+        (JSBSim FCS): it scales ``u``.
+    kinematics
+        Set by :meth:`aircraft`; None for a thesis-model plant.
+    """
+
+    def __init__(
+        self,
+        model: LinearModel,
+        dt_s: float,
+        *,
+        process_noise_std: NoiseStd = None,
+        measurement_noise_std: NoiseStd = None,
+        seed: int = 0,
+        loe_applies_to: LoeMode = "deviation",
+        kinematics: AircraftKinematics | None = None,
+    ) -> None:
+        if loe_applies_to not in ("deviation", "absolute"):
+            raise ValueError(f"loe_applies_to must be 'deviation' or 'absolute', "
+                             f"got {loe_applies_to!r}")
+        self.loe_applies_to: LoeMode = loe_applies_to
+        self.name = "linear"
+        self.model = model
+        self.discrete: DiscreteModel = model.discretize(dt_s)
+        self.dt_s = float(dt_s)
+        self.input_names: tuple[str, ...] = F16_SURFACES if kinematics else model.inputs
+        self.signal_names: tuple[str, ...] = AIRCRAFT_SIGNALS if kinematics else model.states
+        self._kinematics = kinematics
+        # The plant's inputs are input_names; _input_map[j] is the model input fed by input j.
+        self._input_map = np.array([model.input_index(name) for name in self.input_names])
+        self._process_std = _noise_vector(process_noise_std, model.n_states, "process_noise_std")
+        self._measurement_std = _noise_vector(measurement_noise_std, len(self.signal_names),
+                                              "measurement_noise_std")
+        self._seed = seed
+        self.reset()
+
+    @classmethod
+    def from_model(cls, model: LinearModel, dt_s: float, *, process_noise_std: NoiseStd = None,
+                   measurement_noise_std: NoiseStd = None, seed: int = 0,
+                   loe_applies_to: LoeMode = "deviation") -> LinearPlant:
+        """Return a thesis-model plant: ``signal_names`` and ``input_names`` are the model's."""
+        return cls(model, dt_s, process_noise_std=process_noise_std,
+                   measurement_noise_std=measurement_noise_std, seed=seed,
+                   loe_applies_to=loe_applies_to)
+
+    @classmethod
+    def aircraft(cls, lon: LinearModel, lat: LinearModel, dt_s: float, *,
+                 alt0_m: float | None = None, psi0_rad: float = 0.0,
+                 process_noise_std: NoiseStd = None, measurement_noise_std: NoiseStd = None,
+                 seed: int = 0, loe_applies_to: LoeMode = "deviation") -> LinearPlant:
+        """Return an aircraft plant flying a longitudinal and a lateral model side by side.
+
+        Parameters
+        ----------
+        lon
+            SI model with states :data:`LON_STATES` (and optionally ``alt_m``) and inputs
+            :data:`LON_INPUTS`; further states are carried but not output.
+        lat
+            SI model with states :data:`LAT_STATES` (and optionally ``psi_rad``) and inputs
+            :data:`LAT_INPUTS`.
+        dt_s
+            Step in seconds.
+        alt0_m
+            Trim altitude in metres; required unless ``lon`` has an ``alt_m`` state.
+        psi0_rad
+            Initial heading in radians when ``lat`` has no ``psi_rad`` state.
+        process_noise_std, measurement_noise_std, seed, loe_applies_to
+            As for :class:`LinearPlant`; the combined state is ``lon.states + lat.states``.
+        """
+        _check_names(lon, LON_STATES, LON_INPUTS, "longitudinal")
+        _check_names(lat, LAT_STATES, LAT_INPUTS, "lateral")
+        states = lon.states + lat.states
+        if "alt_m" in states:
+            if alt0_m is not None:
+                raise ValueError("alt0_m must be None when the longitudinal model has an alt_m "
+                                 "state: its x0 sets the altitude")
+            alt0_m = float(lon.x0[lon.state_index("alt_m")])
+        elif alt0_m is None:
+            raise ValueError("alt0_m is required: the longitudinal model has no alt_m state")
+        model = LinearModel(
+            name=f"{lon.name}+{lat.name}",
+            A=scipy.linalg.block_diag(lon.A, lat.A),
+            B=scipy.linalg.block_diag(lon.B, lat.B),
+            C=np.eye(len(states)),
+            H=np.zeros((0, len(states))),
+            states=states,
+            inputs=lon.inputs + lat.inputs,
+            outputs=states,
+            cvs=(),
+            x0=np.concatenate([lon.x0, lat.x0]),
+            u0=np.concatenate([lon.u0, lat.u0]),
+            description=f"{lon.name} and {lat.name}, decoupled",
+        )
+        kinematics = AircraftKinematics(
+            index={name: i for i, name in enumerate(states)},
+            alt0_m=float(alt0_m),
+            psi0_rad=float(psi0_rad),
+        )
+        return cls(model, dt_s, process_noise_std=process_noise_std,
+                   measurement_noise_std=measurement_noise_std, seed=seed,
+                   loe_applies_to=loe_applies_to, kinematics=kinematics)
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the last reset, seconds."""
+        return self._steps * self.dt_s
+
+    def reset(self, seed: int | None = None) -> None:
+        """Return to trim (zero deviation) with healthy surfaces and a re-seeded RNG.
+
+        Parameters
+        ----------
+        seed
+            New seed for the noise; None re-uses the plant's seed (the same noise again).
+        """
+        if seed is not None:
+            self._seed = seed
+        self._rng = np.random.default_rng(self._seed)
+        self._steps = 0
+        self._x = np.zeros(self.model.n_states)
+        self._u = self.trim_inputs()
+        self._effectiveness = np.ones(len(self.input_names))
+        self._b_discrete = self.discrete.B.copy()
+        self._fault_offset = np.zeros(self.model.n_states)
+        kin = self._kinematics
+        # north_m, east_m, alt_m, psi_rad: the integrated kinematic signals.
+        self._positions = np.array([0.0, 0.0, kin.alt0_m, kin.psi0_rad]) if kin else np.zeros(4)
+        self._draw_measurement_noise()
+
+    def step(self, u: np.ndarray) -> None:
+        """Advance one ``dt_s`` with absolute inputs ``u`` (physical units, ``input_names`` order).
+
+        Raises
+        ------
+        ValueError
+            When ``u`` has the wrong length or holds NaN or Inf (position limits are not applied:
+            the plant flies what it is given).
+        """
+        u_abs = np.asarray(u, dtype=float)
+        if u_abs.shape != (len(self.input_names),):
+            raise ValueError(f"u has shape {u_abs.shape}, expected ({len(self.input_names)},) "
+                             f"for inputs {', '.join(self.input_names)}")
+        bad = [name for name, value in zip(self.input_names, u_abs, strict=True)
+               if not np.isfinite(value)]
+        if bad:
+            raise ValueError(f"non-finite input for {', '.join(bad)}: {u_abs}")
+        du = np.empty(self.model.n_inputs)
+        du[self._input_map] = u_abs - self.trim_inputs()
+        x_next = self.discrete.A @ self._x + self._b_discrete @ du + self._fault_offset
+        if self._process_std is not None:
+            x_next = x_next + self._process_std * self._rng.standard_normal(x_next.size)
+        if self._kinematics is not None:
+            self._advance_positions(self.model.x0 + self._x, self.model.x0 + x_next)
+        self._x = x_next
+        self._u = u_abs.copy()
+        self._steps += 1
+        self._draw_measurement_noise()
+
+    def signals(self) -> np.ndarray:
+        """Return the absolute signals (plus measurement noise), ordered as ``signal_names``."""
+        x_abs = self.model.x0 + self._x
+        kin = self._kinematics
+        if kin is None:
+            values = x_abs
+        else:
+            named = {name: x_abs[i] for name, i in kin.index.items()}
+            named["north_m"], named["east_m"] = self._positions[0], self._positions[1]
+            if not kin.has_alt:
+                named["alt_m"] = self._positions[2]
+            if not kin.has_psi:
+                named["psi_rad"] = self._positions[3]
+            values = np.array([named[name] for name in self.signal_names])
+        return values + self._measurement_noise
+
+    def deviation_state(self) -> np.ndarray:
+        """Return the true (noise-free) state deviation ``x`` from ``model.x0``."""
+        return self._x.copy()
+
+    def surface_positions(self) -> np.ndarray:
+        """Return the last applied absolute inputs (trim before the first step)."""
+        return self._u.copy()
+
+    def trim_inputs(self) -> np.ndarray:
+        """Return the absolute trim inputs ``u0`` in ``input_names`` order."""
+        return self.model.u0[self._input_map].copy()
+
+    def set_effectiveness(self, surface: str, value: float) -> None:
+        """Set a surface's effectiveness in [0, 1] (1 healthy; a LOE f is injected as 1 + f).
+
+        Raises
+        ------
+        KeyError
+            For an unknown surface (the message lists the valid ones).
+        ValueError
+            For a value outside [0, 1].
+        """
+        j = self._surface_index(surface)
+        if not 0.0 <= value <= 1.0:
+            raise ValueError(f"effectiveness of {surface!r} must be in [0, 1], got {value}")
+        self._effectiveness[j] = float(value)
+        scale = np.ones(self.model.n_inputs)
+        scale[self._input_map] = self._effectiveness
+        self._b_discrete = self.discrete.B * scale[None, :]
+        if self.loe_applies_to == "absolute":  # Bd ((e - 1) u0): the trim input's lost part
+            self._fault_offset = self.discrete.B @ ((scale - 1.0) * self.model.u0)
+
+    def get_effectiveness(self, surface: str) -> float:
+        """Return a surface's effectiveness (KeyError naming the valid surfaces if unknown)."""
+        return float(self._effectiveness[self._surface_index(surface)])
+
+    def _surface_index(self, surface: str) -> int:
+        """Return the index of ``surface`` in ``input_names``."""
+        try:
+            return self.input_names.index(surface)
+        except ValueError:
+            raise KeyError(f"unknown surface {surface!r}; surfaces are "
+                           f"{', '.join(self.input_names)}") from None
+
+    def _advance_positions(self, x_start: np.ndarray, x_end: np.ndarray) -> None:
+        """Integrate north, east, altitude and heading over one step (trapezoidal rule)."""
+        kin = self._kinematics
+        assert kin is not None
+        if kin.has_psi:
+            psi_start, psi_end = x_start[kin.index["psi_rad"]], x_end[kin.index["psi_rad"]]
+        else:  # psi' does not depend on psi, so the trapezoidal heading is explicit
+            psi_start = self._positions[3]
+            psi_end = psi_start + 0.5 * self.dt_s * (kin.heading_rate(x_start)
+                                                     + kin.heading_rate(x_end))
+        rates = kin.rates(x_start, psi_start) + kin.rates(x_end, psi_end)
+        self._positions = self._positions + 0.5 * self.dt_s * rates
+        self._positions[3] = psi_end
+
+    def _draw_measurement_noise(self) -> None:
+        """Draw the measurement noise that :meth:`signals` adds until the next step."""
+        if self._measurement_std is None:
+            self._measurement_noise = np.zeros(len(self.signal_names))
+        else:
+            self._measurement_noise = (self._measurement_std
+                                       * self._rng.standard_normal(len(self.signal_names)))
+
+
+def _noise_vector(std: NoiseStd, size: int, label: str) -> np.ndarray | None:
+    """Return ``std`` broadcast to ``size`` non-negative values, or None for no noise."""
+    if std is None:
+        return None
+    try:
+        values = np.broadcast_to(np.asarray(std, dtype=float), (size,)).copy()
+    except ValueError:
+        raise ValueError(f"{label} must be a scalar or {size} values, got {std}") from None
+    if not np.all(np.isfinite(values)) or np.any(values < 0.0):
+        raise ValueError(f"{label} must be finite and >= 0, got {std}")
+    return values
+
+
+def _check_names(model: LinearModel, states: tuple[str, ...], inputs: tuple[str, ...],
+                 label: str) -> None:
+    """Raise ValueError unless ``model`` has the ``states`` and exactly the ``inputs``."""
+    missing = [name for name in states if name not in model.states]
+    if missing:
+        raise ValueError(f"{label} model {model.name!r} lacks state(s) {', '.join(missing)}; "
+                         f"it has {', '.join(model.states)} (convert with flightsim.library.to_si)")
+    if set(model.inputs) != set(inputs):
+        raise ValueError(f"{label} model {model.name!r} has inputs {', '.join(model.inputs)}, "
+                         f"expected {', '.join(inputs)}")

@@ -1,0 +1,361 @@
+"""Labelled results and the files they are written to.
+
+A :class:`TimeHistory` is a run's record in the spirit of python-control's ``TimeResponseData``:
+a time vector and named signals, each name carrying its unit (``alt_m``, ``u_elevator``), never a
+bare array. Files are written atomically (a temporary name in the same folder, then
+``os.replace``), so a reader never sees a half-written CSV, JSON or YAML.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import secrets
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import StrEnum
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from flightsim.plant import signal_unit
+
+#: How a unit suffix reads on axes and in summary.json.
+UNIT_TEXT = {"mps": "m/s", "radps": "rad/s", "mps2": "m/s^2", "radps2": "rad/s^2", "fps": "ft/s"}
+
+#: Number format of the CSV files: 10 significant digits, the same bytes for the same numbers.
+CSV_FORMAT = "%.10g"
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename.
+
+    The temporary name is hidden (``.<name>.<pid>.<random>.tmp``) and created exclusively, so
+    the file gets the usual permissions (umask) and two writers never share one.
+    """
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    try:
+        with tmp.open("xb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write UTF-8 ``text`` to ``path`` atomically (see :func:`atomic_write_bytes`)."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def _json_safe(value: Any) -> Any:
+    """Return ``value`` with non-finite floats as None and numpy scalars as Python numbers."""
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_json(path: Path, obj: Any) -> None:
+    """Write ``obj`` as indented JSON atomically (NaN/Inf become null: the file is strict JSON)."""
+    atomic_write_text(path, json.dumps(_json_safe(obj), indent=2, allow_nan=False) + "\n")
+
+
+@dataclass(frozen=True)
+class TimeHistory:
+    """A run's time history: time and named signals.
+
+    Attributes
+    ----------
+    t_s
+        Time of each sample, seconds (length T).
+    names
+        Signal names, units in the names (``t_s`` excluded; it is the time axis).
+    data
+        Samples, shape (T, len(names)), in the units the names give.
+    """
+
+    t_s: np.ndarray
+    names: tuple[str, ...]
+    data: np.ndarray
+
+    def __post_init__(self) -> None:
+        if self.data.shape != (self.t_s.size, len(self.names)):
+            raise ValueError(f"data is {self.data.shape}, expected "
+                             f"{(self.t_s.size, len(self.names))}")
+        if len(set(self.names)) != len(self.names):
+            raise ValueError("signal names must be unique")
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Return the samples of signal ``name`` (or the time for ``"t_s"``)."""
+        if name == "t_s":
+            return self.t_s
+        try:
+            return self.data[:, self.names.index(name)]
+        except ValueError:
+            raise KeyError(f"no signal {name!r}; signals are {', '.join(self.names)}") from None
+
+    def __contains__(self, name: object) -> bool:
+        return name == "t_s" or name in self.names
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """CSV column names: ``t_s`` then the signals."""
+        return ("t_s", *self.names)
+
+    @property
+    def units(self) -> dict[str, str]:
+        """Unit of each column, read from its name (``"-"`` for dimensionless or normalised)."""
+        units = {name: input_unit(name) if name.startswith(("u_", "pos_")) else signal_unit(name)
+                 for name in self.columns}
+        return {name: UNIT_TEXT.get(unit, unit) for name, unit in units.items()}
+
+    def to_csv_text(self) -> str:
+        """Return the CSV text: a header of column names, then one row per sample."""
+        buf = io.StringIO()
+        table = np.column_stack([self.t_s, self.data])
+        np.savetxt(buf, table, fmt=CSV_FORMAT, delimiter=",", header=",".join(self.columns),
+                   comments="")
+        return buf.getvalue()
+
+    def write_csv(self, path: Path) -> None:
+        """Write the CSV atomically."""
+        atomic_write_text(path, self.to_csv_text())
+
+    @classmethod
+    def read_csv(cls, path: Path) -> TimeHistory:
+        """Read a CSV written by :meth:`write_csv`."""
+        with path.open(encoding="utf-8") as f:
+            header = f.readline().strip().split(",")
+        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        if header[0] != "t_s":
+            raise ValueError(f"{path}: first column is {header[0]!r}, expected 't_s'")
+        return cls(t_s=table[:, 0], names=tuple(header[1:]), data=table[:, 1:])
+
+
+def input_unit(column: str) -> str:
+    """Return the unit of an input column (``u_elevator`` -> ``rad``, ``u_throttle`` -> ``-``)."""
+    name = column.removeprefix("u_").removeprefix("pos_")
+    unit = signal_unit(name)
+    if unit != "-":
+        return unit
+    return "-" if name.startswith("throttle") else "rad"
+
+
+class Recorder:
+    """Fills a :class:`TimeHistory` row by row without reallocating.
+
+    Parameters
+    ----------
+    names
+        Signal names (``t_s`` excluded), in column order.
+    capacity
+        Largest number of rows.
+    """
+
+    def __init__(self, names: Sequence[str], capacity: int) -> None:
+        self.names = tuple(names)
+        self._t = np.empty(capacity)
+        self._data = np.empty((capacity, len(self.names)))
+        self._n = 0
+
+    def append(self, t_s: float, row: np.ndarray) -> None:
+        """Add one sample."""
+        self._t[self._n] = t_s
+        self._data[self._n] = row
+        self._n += 1
+
+    def __len__(self) -> int:
+        return self._n
+
+    def history(self) -> TimeHistory:
+        """Return the rows recorded so far."""
+        return TimeHistory(t_s=self._t[: self._n].copy(), names=self.names,
+                           data=self._data[: self._n].copy())
+
+
+# --- run summaries ----------------------------------------------------------------------------
+
+
+class RunStatus(StrEnum):
+    """Outcome of one run, as written to summary.json."""
+
+    PENDING = "pending"
+    COMPLETED = "completed"
+    DIVERGED = "diverged"
+    FAILED = "failed"
+    INTERRUPTED = "interrupted"
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Wall time per call of one part of the loop, microseconds.
+
+    Attributes
+    ----------
+    mean_us, p99_us
+        Mean and 99th percentile (None when there were no calls).
+    calls
+        Number of calls timed.
+    """
+
+    mean_us: float | None
+    p99_us: float | None
+    calls: int
+
+    @classmethod
+    def from_ns(cls, samples_ns: np.ndarray) -> Timing:
+        """Summarise call durations given in nanoseconds."""
+        if samples_ns.size == 0:
+            return cls(None, None, 0)
+        us = samples_ns / 1000.0
+        return cls(float(np.mean(us)), float(np.percentile(us, 99)), int(us.size))
+
+    def to_json(self) -> dict[str, Any]:
+        """Return ``{"mean", "p99", "calls"}`` (microseconds)."""
+        return {"mean": self.mean_us, "p99": self.p99_us, "calls": self.calls}
+
+
+def tracking_stats(history: TimeHistory, cvs: Sequence[str], settled_from_s: float
+                   ) -> dict[str, dict[str, float | None]]:
+    """Return per CV the error ``cv − sp_cv``: RMS and max |error| overall and once settled.
+
+    Parameters
+    ----------
+    history
+        A run's time history with columns ``<cv>`` and ``sp_<cv>``.
+    cvs
+        The CVs.
+    settled_from_s
+        Start of the "settled" window, seconds (its statistics are None if no sample lies in it).
+    """
+    out: dict[str, dict[str, float | None]] = {}
+    settled = history.t_s >= settled_from_s - 1e-9
+    for cv in cvs:
+        err = history[cv] - history[f"sp_{cv}"]
+        stats: dict[str, float | None] = {"rms": None, "max_abs": None, "settled_from_s":
+                                          settled_from_s, "settled_max_abs": None,
+                                          "settled_rms": None, "final": None}
+        if err.size:
+            stats.update(rms=float(np.sqrt(np.mean(err**2))), max_abs=float(np.max(np.abs(err))),
+                         final=float(err[-1]))
+        if settled.any():
+            e = err[settled]
+            stats.update(settled_max_abs=float(np.max(np.abs(e))),
+                         settled_rms=float(np.sqrt(np.mean(e**2))))
+        out[cv] = stats
+    return out
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """One run's entry in summary.json.
+
+    Attributes
+    ----------
+    name, plant, controller, controller_type
+        Run name ``<plant>-<controller>``, plant kind, controller name and type.
+    status
+        Outcome.
+    reason
+        Why a run diverged or failed (None when completed).
+    event_time_s
+        Simulated time of the divergence or failure, seconds (None when completed).
+    timeseries, plot
+        CSV and PNG paths relative to summary.json (None when not written).
+    sim_time_s, wall_time_s
+        Simulated and wall-clock time of the flight, seconds.
+    constraint_violations
+        Applied inputs outside the actuator position or rate limits, counted per controller step
+        and input (a command is applied, and held, once per controller step).
+    violations_by_surface
+        The same per input: ``{surface: {"position": n, "rate": n}}``.
+    input_clips
+        Controller steps at which a command was clipped to the limits, per input.
+    timing
+        Wall time per step of ``plant`` and ``controller``.
+    tracking_error
+        Per CV, see :func:`tracking_stats` (CV units).
+    units
+        Unit of every CSV column.
+    """
+
+    name: str
+    plant: str
+    controller: str
+    controller_type: str
+    status: RunStatus
+    reason: str | None = None
+    event_time_s: float | None = None
+    timeseries: str | None = None
+    plot: str | None = None
+    sim_time_s: float = 0.0
+    wall_time_s: float = 0.0
+    constraint_violations: int = 0
+    violations_by_surface: dict[str, dict[str, int]] | None = None
+    input_clips: dict[str, int] | None = None
+    timing: dict[str, Timing] | None = None
+    tracking_error: dict[str, dict[str, float | None]] | None = None
+    units: dict[str, str] | None = None
+
+    @property
+    def real_time_factor(self) -> float | None:
+        """Simulated seconds per wall-clock second (None before the run)."""
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0.0 else None
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the summary.json entry."""
+        timing = self.timing or {}
+        return {
+            "name": self.name,
+            "plant": self.plant,
+            "controller": self.controller,
+            "controller_type": self.controller_type,
+            "status": self.status.value,
+            "reason": self.reason,
+            "event_time_s": self.event_time_s,
+            "timeseries": self.timeseries,
+            "plot": self.plot,
+            "sim_time_s": self.sim_time_s,
+            "wall_time_s": self.wall_time_s,
+            "real_time_factor": self.real_time_factor,
+            "constraint_violations": self.constraint_violations,
+            "violations_by_surface": self.violations_by_surface or {},
+            "input_clips": self.input_clips or {},
+            "timing_us_per_step": {part: t.to_json() for part, t in timing.items()},
+            "tracking_error": self.tracking_error or {},
+            "units": self.units or {},
+        }
+
+
+def write_summary(path: Path, scenario: str, runs: Sequence[RunSummary], *, finished: bool,
+                  extra: dict[str, Any] | None = None) -> None:
+    """Write summary.json atomically.
+
+    Parameters
+    ----------
+    path
+        Where to write it.
+    scenario
+        Scenario name.
+    runs
+        Every run of the scenario (pending ones included).
+    finished
+        Whether every run has ended (False while the scenario is still running).
+    extra
+        Further top-level entries (description, seed, source).
+    """
+    doc: dict[str, Any] = {"scenario": scenario, **(extra or {}), "finished": finished,
+                           "runs": [r.to_json() for r in runs]}
+    write_json(path, doc)

@@ -1,0 +1,357 @@
+"""Scenario YAML -> validated :class:`~flightsim.scenario.schema.Scenario`.
+
+One function per component, each taking the raw value and its :class:`KeyPath`. The order of
+checks follows the document: plants and the aircraft/model first (they fix which names are
+valid), then controllers, then everything that refers to CVs, surfaces and signals.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from flightsim.errors import FlightsimError, ScenarioError
+from flightsim.limits import ActuatorLimit, default_limit
+from flightsim.linear_plant import LAT_INPUTS, LON_INPUTS
+from flightsim.models import LinearModel
+from flightsim.plant import AIRCRAFT_SIGNALS
+from flightsim.scenario.context import (
+    AIRCRAFT_CONTEXT,
+    LoopInfo,
+    PlantContext,
+    aircraft_model_context,
+    model_context,
+)
+from flightsim.scenario.fields import (
+    KeyPath,
+    boolean,
+    choice,
+    integer,
+    mapping,
+    name_in,
+    names_list,
+    number,
+    one_of,
+    read_yaml,
+    safe_name,
+    sequence,
+    string,
+    weights,
+)
+from flightsim.scenario.schema import (
+    AircraftSpec,
+    AircraftType,
+    ControllerSpec,
+    ControllerType,
+    DivergenceSpec,
+    FaultSpec,
+    LoopName,
+    LoopSpec,
+    LQRLoopSpec,
+    ModelSpec,
+    NoiseSpec,
+    OutputSpec,
+    PlantKind,
+    Scenario,
+    SetpointSchedule,
+    TrimSpec,
+)
+
+_REQUIRED = ("name", "duration_s", "plants", "controllers")
+_OPTIONAL = ("description", "seed", "plant_dt_s", "aircraft", "model", "setpoints", "faults",
+             "noise", "limits", "divergence", "outputs")
+
+#: Envelope a trim condition must lie in (the same as flightsim.trim's; a test checks it).
+ALTITUDE_RANGE_M = (0.0, 15000.0)
+AIRSPEED_RANGE_MPS = (60.0, 400.0)
+
+#: Parses one loop's settings block for a controller type: (block, where, loop, loop model names).
+LoopParser = Callable[[Any, KeyPath, LoopName, LoopInfo], LoopSpec]
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load and validate a scenario file.
+
+    Parameters
+    ----------
+    path
+        The YAML file.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario, every default filled in.
+
+    Raises
+    ------
+    ScenarioError
+        With one line naming the file, the key path and what was expected.
+    """
+    path = Path(path)
+    return parse_scenario(read_yaml(path), KeyPath(str(path)), source=path)
+
+
+def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenario:
+    """Validate an already-parsed YAML document (see :func:`load_scenario`)."""
+    m = mapping(doc, at, _REQUIRED, _OPTIONAL)
+    name = safe_name(m["name"], at.key("name"))
+    description = string(m.get("description", ""), at.key("description"))
+    duration_s = number(m["duration_s"], at.key("duration_s"), gt=0.0, le=1e5, unit="s")
+    seed = integer(m.get("seed", 0), at.key("seed"), ge=0, lt=2**63)
+    plant_dt_s = number(m.get("plant_dt_s", 0.01), at.key("plant_dt_s"), gt=0.0, le=0.1,
+                        unit="s")
+    plants = _plants(m["plants"], at.key("plants"))
+    aircraft, model, context = _vehicle(m, at, plants)
+    controllers = _controllers(m["controllers"], at.key("controllers"), context, plant_dt_s,
+                               duration_s)
+    all_cvs = {cv for c in controllers for cv in c.cvs}
+    return Scenario(
+        name=name,
+        description=description,
+        duration_s=duration_s,
+        seed=seed,
+        plant_dt_s=plant_dt_s,
+        plants=plants,
+        aircraft=aircraft,
+        model=model,
+        controllers=controllers,
+        setpoints=_setpoints(m.get("setpoints", {}), at.key("setpoints"), all_cvs, duration_s),
+        faults=_faults(m.get("faults", []), at.key("faults"), context, duration_s),
+        noise=_noise(m.get("noise", {}), at.key("noise"), context),
+        limits=_limits(m.get("limits", {}), at.key("limits"), context),
+        divergence=_divergence(m.get("divergence", {}), at.key("divergence")),
+        outputs=_outputs(m.get("outputs", {}), at.key("outputs")),
+        source=source,
+    )
+
+
+def _plants(value: Any, at: KeyPath) -> tuple[PlantKind, ...]:
+    items = sequence(value, at, min_len=1)
+    plants = tuple(choice(v, at.index(i), PlantKind) for i, v in enumerate(items))
+    for i, p in enumerate(plants):
+        if p in plants[:i]:
+            raise at.index(i).error(f"plant {p.value!r} is listed twice")
+    return plants
+
+
+def _vehicle(m: Mapping[str, Any], at: KeyPath, plants: tuple[PlantKind, ...]
+             ) -> tuple[AircraftSpec | None, ModelSpec | None, PlantContext]:
+    if ("aircraft" in m) == ("model" in m):
+        raise at.error("give exactly one of 'aircraft' (JSBSim F-16, both plants) and 'model' "
+                       "(thesis library models, linear plant only)")
+    if "aircraft" in m:
+        return _aircraft(m["aircraft"], at.key("aircraft")), None, AIRCRAFT_CONTEXT
+    where = at.key("model")
+    if PlantKind.JSBSIM in plants:
+        raise at.key("plants").index(plants.index(PlantKind.JSBSIM)).error(
+            "plant 'jsbsim' cannot fly library models; use 'aircraft', or only 'linear'")
+    value = m["model"]
+    if isinstance(value, str):
+        model = _library_model(value, where)
+        return None, ModelSpec(((LoopName.LOOP, value),)), model_context(model)
+    pair = mapping(value, where, ("longitudinal", "lateral"))
+    lon_name = string(pair["longitudinal"], where.key("longitudinal"))
+    lat_name = string(pair["lateral"], where.key("lateral"))
+    lon = _library_model(lon_name, where.key("longitudinal"))
+    lat = _library_model(lat_name, where.key("lateral"))
+    _check_aircraft_model(lon, LON_INPUTS, where.key("longitudinal"))
+    _check_aircraft_model(lat, LAT_INPUTS, where.key("lateral"))
+    if "alt_m" not in lon.states and library_trim_altitude_m(lon_name) is None:
+        raise where.key("longitudinal").error(
+            f"model {lon_name!r} has no alt_m state and its file gives no trim altitude "
+            "(operating_point.altitude_ft)")
+    spec = ModelSpec(((LoopName.LONGITUDINAL, lon_name), (LoopName.LATERAL, lat_name)))
+    return None, spec, aircraft_model_context(lon, lat)
+
+
+def _library_model(name: str, at: KeyPath) -> LinearModel:
+    from flightsim import library
+
+    names = tuple(library.available_models())
+    if name not in names:
+        raise at.error(f"{name!r} is not a library model; {one_of(name, names)}")
+    try:
+        return library.to_si(library.load_model(name))
+    except FlightsimError as exc:
+        raise at.error(f"cannot load model {name!r}: {exc}") from None
+
+
+def library_trim_altitude_m(name: str) -> float | None:
+    """Return the trim altitude a library model's file gives, metres (None if none)."""
+    from flightsim import library
+
+    return library.trim_altitude_m(name)
+
+
+def _check_aircraft_model(model: LinearModel, inputs: tuple[str, ...], at: KeyPath) -> None:
+    extra = [s for s in model.states if s not in AIRCRAFT_SIGNALS]
+    if extra:
+        raise at.error(f"model {model.name!r} has state(s) {', '.join(extra)} that an aircraft "
+                       f"plant does not have; its signals are {', '.join(AIRCRAFT_SIGNALS)}")
+    if set(model.inputs) != set(inputs):
+        raise at.error(f"model {model.name!r} has inputs {', '.join(model.inputs)}; this loop "
+                       f"needs {', '.join(inputs)}")
+
+
+def _aircraft(value: Any, at: KeyPath) -> AircraftSpec:
+    m = mapping(value, at, (), ("type", "trim"))
+    kind = choice(m.get("type", AircraftType.F16.value), at.key("type"), AircraftType)
+    t_at = at.key("trim")
+    t = mapping(m.get("trim", {}), t_at, (), ("altitude_m", "airspeed_mps"))
+    lo_h, hi_h = ALTITUDE_RANGE_M
+    lo_v, hi_v = AIRSPEED_RANGE_MPS
+    trim = TrimSpec(
+        altitude_m=number(t.get("altitude_m", TrimSpec.altitude_m), t_at.key("altitude_m"),
+                          ge=lo_h, le=hi_h, unit="m"),
+        airspeed_mps=number(t.get("airspeed_mps", TrimSpec.airspeed_mps),
+                            t_at.key("airspeed_mps"), ge=lo_v, le=hi_v, unit="m/s"),
+    )
+    return AircraftSpec(type=kind, trim=trim)
+
+
+def _controllers(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: float,
+                 duration_s: float) -> tuple[ControllerSpec, ...]:
+    items = sequence(value, at, min_len=1)
+    out: list[ControllerSpec] = []
+    for i, item in enumerate(items):
+        spec = _controller(item, at.index(i), context, plant_dt_s, duration_s)
+        if any(c.name == spec.name for c in out):
+            raise at.index(i).key("name").error(f"controller name {spec.name!r} is used twice")
+        out.append(spec)
+    return tuple(out)
+
+
+def _controller(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: float,
+                duration_s: float) -> ControllerSpec:
+    loop_keys = tuple(loop.value for loop in context.loops)
+    m = mapping(value, at, ("name", "type", "dt_s", *loop_keys))
+    name = safe_name(m["name"], at.key("name"))
+    kind = choice(m["type"], at.key("type"), ControllerType)
+    dt_s = number(m["dt_s"], at.key("dt_s"), gt=0.0, le=duration_s, unit="s")
+    ratio = dt_s / plant_dt_s
+    if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+        raise at.key("dt_s").error(
+            f"must be a whole multiple of plant_dt_s = {plant_dt_s:g} s, got {dt_s:g} s")
+    parser = LOOP_PARSERS[kind]
+    loops = tuple(parser(m[loop.value], at.key(loop.value), loop, info)
+                  for loop, info in context.loops.items())
+    return ControllerSpec(name=name, type=kind, dt_s=dt_s, loops=loops)
+
+
+def _lqr_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> LQRLoopSpec:
+    m = mapping(value, at, ("Q", "R"), ("cvs", "integral_cvs", "Q_integral"))
+    cvs = (names_list(m["cvs"], at.key("cvs"), info.states, f"{loop.value} state", min_len=1)
+           if "cvs" in m else info.default_cvs)
+    integral_cvs = names_list(m.get("integral_cvs", []), at.key("integral_cvs"), cvs,
+                              f"CV of this loop ({', '.join(cvs)})")
+    if integral_cvs and "Q_integral" not in m:
+        raise at.key("Q_integral").error("required when integral_cvs is given")
+    q_int: tuple[float, ...] = ()
+    if "Q_integral" in m:
+        q_int = weights(m["Q_integral"], at.key("Q_integral"), integral_cvs, positive=True)
+    return LQRLoopSpec(
+        loop=loop,
+        cvs=cvs,
+        Q=weights(m["Q"], at.key("Q"), info.states, positive=False),
+        R=weights(m["R"], at.key("R"), info.inputs, positive=True),
+        integral_cvs=integral_cvs,
+        Q_integral=q_int,
+    )
+
+
+#: One loop-settings parser per controller type (the MPC types register theirs here).
+LOOP_PARSERS: dict[ControllerType, LoopParser] = {ControllerType.LQR: _lqr_loop}
+
+
+def _setpoints(value: Any, at: KeyPath, cvs: set[str], duration_s: float
+               ) -> tuple[SetpointSchedule, ...]:
+    m = mapping(value, at, (), tuple(sorted(cvs)))
+    out = []
+    for cv, steps_value in m.items():
+        where = at.key(cv)
+        steps: list[tuple[float, float]] = []
+        for i, pair in enumerate(sequence(steps_value, where, min_len=1)):
+            p_at = where.index(i)
+            if not isinstance(pair, list) or len(pair) != 2:
+                raise p_at.error(f"expected a [t_s, value] pair, got {pair!r}")
+            t = number(pair[0], p_at.index(0), ge=0.0, le=duration_s, unit="s")
+            if steps and t <= steps[-1][0]:
+                raise p_at.index(0).error(
+                    f"step times must increase: {t:g} s after {steps[-1][0]:g} s")
+            steps.append((t, number(pair[1], p_at.index(1))))
+        out.append(SetpointSchedule(cv=cv, steps=tuple(steps)))
+    return tuple(out)
+
+
+def _faults(value: Any, at: KeyPath, context: PlantContext, duration_s: float
+            ) -> tuple[FaultSpec, ...]:
+    out = []
+    for i, item in enumerate(sequence(value, at)):
+        f_at = at.index(i)
+        m = mapping(item, f_at, ("t_s", "surface", "loe"))
+        out.append(FaultSpec(
+            t_s=number(m["t_s"], f_at.key("t_s"), ge=0.0, le=duration_s, unit="s"),
+            surface=name_in(m["surface"], f_at.key("surface"), context.inputs, "plant surface"),
+            loe=number(m["loe"], f_at.key("loe"), ge=-1.0, le=0.0),
+        ))
+    return tuple(sorted(out, key=lambda f: f.t_s))
+
+
+def _noise(value: Any, at: KeyPath, context: PlantContext) -> NoiseSpec:
+    m = mapping(value, at, (), ("measurement_std",))
+    s_at = at.key("measurement_std")
+    stds = mapping(m.get("measurement_std", {}), s_at, (), context.signals)
+    return NoiseSpec(measurement_std=tuple(
+        (sig, number(std, s_at.key(sig), ge=0.0)) for sig, std in stds.items()))
+
+
+def _limits(value: Any, at: KeyPath, context: PlantContext) -> tuple[ActuatorLimit, ...]:
+    m = mapping(value, at, (), context.inputs)
+    out = []
+    for surface in context.inputs:
+        where = at.key(surface)
+        given = mapping(m.get(surface, {}), where, (), ("min", "max", "rate_max_per_s"))
+        base = default_limit(surface)
+        keys = ("min", "max", "rate_max_per_s")
+        if base is None and any(k not in given for k in keys):
+            raise where.error(f"input {surface!r} has no default limits; "
+                              "give min, max and rate_max_per_s")
+        default = ({} if base is None else
+                   {"min": base.min, "max": base.max, "rate_max_per_s": base.rate_max_per_s})
+        lo, hi, rate = (number(given[k], where.key(k), gt=0.0 if k == "rate_max_per_s" else None)
+                        if k in given else default[k] for k in keys)
+        if not lo < hi:
+            raise where.error(f"min must be < max, got min {lo:g}, max {hi:g}")
+        out.append(ActuatorLimit(surface, lo, hi, rate))
+    return tuple(out)
+
+
+def _divergence(value: Any, at: KeyPath) -> DivergenceSpec:
+    d = DivergenceSpec()
+    m = mapping(value, at, (), ("min_alt_m", "max_abs_alpha_rad", "min_airspeed_mps",
+                                "max_airspeed_mps"))
+    spec = DivergenceSpec(
+        min_alt_m=number(m.get("min_alt_m", d.min_alt_m), at.key("min_alt_m"), unit="m"),
+        max_abs_alpha_rad=number(m.get("max_abs_alpha_rad", d.max_abs_alpha_rad),
+                                 at.key("max_abs_alpha_rad"), gt=0.0, unit="rad"),
+        min_airspeed_mps=number(m.get("min_airspeed_mps", d.min_airspeed_mps),
+                                at.key("min_airspeed_mps"), ge=0.0, unit="m/s"),
+        max_airspeed_mps=number(m.get("max_airspeed_mps", d.max_airspeed_mps),
+                                at.key("max_airspeed_mps"), gt=0.0, unit="m/s"),
+    )
+    if spec.min_airspeed_mps >= spec.max_airspeed_mps:
+        raise at.key("min_airspeed_mps").error("must be < max_airspeed_mps")
+    return spec
+
+
+def _outputs(value: Any, at: KeyPath) -> OutputSpec:
+    d = OutputSpec()
+    m = mapping(value, at, (), ("plots", "settle_s"))
+    return OutputSpec(
+        plots=boolean(m.get("plots", d.plots), at.key("plots")),
+        settle_s=number(m.get("settle_s", d.settle_s), at.key("settle_s"), ge=0.0, unit="s"),
+    )
+
+
+__all__ = ["LOOP_PARSERS", "ScenarioError", "load_scenario", "parse_scenario"]

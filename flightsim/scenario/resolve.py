@@ -1,0 +1,64 @@
+"""A :class:`Scenario` back to plain data: the resolved scenario, every default filled in.
+
+The result uses the file's own keys, so ``load_scenario`` reads a resolved scenario back to an
+equal :class:`Scenario` (a test checks the round trip).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import yaml
+
+from flightsim.scenario.schema import ControllerSpec, LoopName, LQRLoopSpec, Scenario
+
+
+def _loop(spec: LQRLoopSpec) -> dict[str, Any]:
+    return {"cvs": list(spec.cvs), "Q": list(spec.Q), "R": list(spec.R),
+            "integral_cvs": list(spec.integral_cvs), "Q_integral": list(spec.Q_integral)}
+
+
+def _controller(c: ControllerSpec) -> dict[str, Any]:
+    out: dict[str, Any] = {"name": c.name, "type": c.type.value, "dt_s": c.dt_s}
+    for loop in c.loops:
+        out[loop.loop.value] = _loop(loop)
+    return out
+
+
+def scenario_to_dict(s: Scenario) -> dict[str, Any]:
+    """Return the scenario as a YAML-ready mapping with every default filled in."""
+    out: dict[str, Any] = {
+        "name": s.name,
+        "description": s.description,
+        "duration_s": s.duration_s,
+        "seed": s.seed,
+        "plant_dt_s": s.plant_dt_s,
+        "plants": [p.value for p in s.plants],
+    }
+    if s.aircraft is not None:
+        out["aircraft"] = {"type": s.aircraft.type.value,
+                           "trim": {"altitude_m": s.aircraft.trim.altitude_m,
+                                    "airspeed_mps": s.aircraft.trim.airspeed_mps}}
+    if s.model is not None:
+        loops = dict(s.model.loops)
+        out["model"] = (loops[LoopName.LOOP] if LoopName.LOOP in loops
+                        else {loop.value: name for loop, name in s.model.loops})
+    out["controllers"] = [_controller(c) for c in s.controllers]
+    out["setpoints"] = {sp.cv: [[t, v] for t, v in sp.steps] for sp in s.setpoints}
+    out["faults"] = [{"t_s": f.t_s, "surface": f.surface, "loe": f.loe} for f in s.faults]
+    out["noise"] = {"measurement_std": dict(s.noise.measurement_std)}
+    out["limits"] = {lim.surface: {"min": lim.min, "max": lim.max,
+                                   "rate_max_per_s": lim.rate_max_per_s} for lim in s.limits}
+    d = s.divergence
+    out["divergence"] = {"min_alt_m": d.min_alt_m, "max_abs_alpha_rad": d.max_abs_alpha_rad,
+                         "min_airspeed_mps": d.min_airspeed_mps,
+                         "max_airspeed_mps": d.max_airspeed_mps}
+    out["outputs"] = {"plots": s.outputs.plots, "settle_s": s.outputs.settle_s}
+    return out
+
+
+def dump_resolved(s: Scenario) -> str:
+    """Return the resolved scenario as YAML text (keys in the documented order)."""
+    header = "# Resolved scenario: every default filled in. Loads back to the same scenario.\n"
+    return header + yaml.safe_dump(scenario_to_dict(s), sort_keys=False,
+                                   default_flow_style=None, width=100)

@@ -1,0 +1,71 @@
+"""One call from a flight condition to a trimmed JSBSim F-16 and its decoupled linear models."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flightsim.jsbsim_plant import JSBSimPlant
+from flightsim.limits import F16_LIMITS
+from flightsim.linearize import Linearization, linearize
+from flightsim.models import LinearModel
+from flightsim.plant import F16_SURFACES
+from flightsim.trim import TrimCondition, TrimResult, flight_state, trim
+
+
+@dataclass(frozen=True)
+class PreparedAircraft:
+    """A trimmed JSBSim F-16 at its reset point, with its linearisation.
+
+    Attributes
+    ----------
+    plant
+        The JSBSim plant, initialised at the trim point (``reset()`` returns there).
+    trim
+        The trim point.
+    linearization
+        Full and decoupled models about the trim point.
+    """
+
+    plant: JSBSimPlant
+    trim: TrimResult
+    linearization: Linearization
+
+    @property
+    def lon(self) -> LinearModel:
+        """Longitudinal model ``[V_T α θ q h]`` / ``[δt δe]``."""
+        return self.linearization.longitudinal
+
+    @property
+    def lat(self) -> LinearModel:
+        """Lateral model ``[β φ p r ψ]`` / ``[δa δr]``."""
+        return self.linearization.lateral
+
+
+def position_limits() -> dict[str, tuple[float, float]]:
+    """Return the absolute position range per F-16 surface (the trim bounds)."""
+    return {s: (F16_LIMITS[s].min, F16_LIMITS[s].max) for s in F16_SURFACES}
+
+
+def trim_f16(plant: JSBSimPlant, condition: TrimCondition) -> TrimResult:
+    """Trim ``plant`` at ``condition`` and make the trim point its reset point."""
+    result = trim(plant, condition, position_limits())
+    plant.initialize(flight_state(condition, result.alpha_rad, result.phi_rad),
+                     np.array(result.inputs))
+    return result
+
+
+def prepare_f16(condition: TrimCondition, dt_s: float = 0.01) -> PreparedAircraft:
+    """Load, trim and linearise the F-16 at ``condition``; the plant is left at trim.
+
+    Raises
+    ------
+    flightsim.errors.TrimError
+        When the condition cannot be trimmed.
+    """
+    plant = JSBSimPlant(dt_s)
+    result = trim_f16(plant, condition)
+    lin = linearize(plant, result)
+    plant.reset()
+    return PreparedAircraft(plant=plant, trim=result, linearization=lin)

@@ -1,0 +1,1 @@
+"""Guidance laws and reference trajectories (plain numpy; no flightsim, no jsbsim)."""
