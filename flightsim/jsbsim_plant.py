@@ -104,6 +104,7 @@ class JSBSimPlant:
         self._fdm = _new_fdm(self.dt_s, stock)
         self._time0_s = 0.0
         self._initial: tuple[FlightState, np.ndarray] | None = None
+        self._initial_effectiveness = dict.fromkeys(F16_SURFACES, 1.0)
         self._u_trim = np.zeros(len(F16_SURFACES))
         if not stock:
             self._check_catalogue()
@@ -198,18 +199,35 @@ class JSBSimPlant:
 
     # --- Plant interface --------------------------------------------------------------------
     def initialize(self, s: FlightState, u: np.ndarray) -> None:
-        """Set the reset point to state ``s`` with inputs ``u`` and go there."""
+        """Set the reset point to state ``s`` with inputs ``u`` and go there.
+
+        The effectiveness in force now is part of the reset point (1.0 unless a test trims a
+        damaged aircraft on purpose). The stock F-16 ignores ``u`` and trims itself with
+        JSBSim's ``do_trim`` (its fly-by-wire takes normalised pilot commands).
+        """
         self._initial = (s, np.array(u, dtype=float))
         self._u_trim = np.array(u, dtype=float)
+        if not self.stock:
+            self._initial_effectiveness = {k: self.get_effectiveness(k) for k in F16_SURFACES}
         self.reset()
 
     def reset(self) -> None:
-        """Return to the initial condition given to :meth:`initialize`, surfaces healthy."""
+        """Return to the initial condition given to :meth:`initialize`.
+
+        Faults injected since are undone: each effectiveness returns to its value at
+        :meth:`initialize` (healthy, 1.0, in normal use).
+        """
         if self._initial is None:
             raise FlightsimError("JSBSimPlant.reset before initialize: trim the plant first")
-        for surface in F16_SURFACES:
-            self.set_effectiveness(surface, 1.0)
-        self._settle(*self._initial)
+        if self.stock:
+            self._write_ic(self._initial[0])
+            self._fdm[props.ENGINE_RUNNING.name] = -1
+            self._fdm.run_ic()
+            self._fdm.do_trim(1)
+        else:
+            for surface, value in self._initial_effectiveness.items():
+                self.set_effectiveness(surface, value)
+            self._settle(*self._initial)
         self._time0_s = float(self._fdm.get_sim_time())
 
     @property

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import copy
 import csv
-import importlib.util
 import json
 import math
 import sys
@@ -367,8 +366,6 @@ def test_trim_failure_fails_every_run(tmp_path: Path, monkeypatch: pytest.Monkey
     assert all("cannot trim at 12192 m" in r["reason"] for r in runs)
 
 
-@pytest.mark.skipif(importlib.util.find_spec("flightsim.setup") is None,
-                    reason="flightsim.setup (JSBSim trim and linearisation) not built yet")
 def test_altitude_step_on_jsbsim(tmp_path: Path) -> None:
     status, folder = run(tmp_path, ALTITUDE)
     assert status == 0

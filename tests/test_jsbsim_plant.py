@@ -1,0 +1,170 @@
+"""The JSBSim F-16: composition, FCS, property guard, trim, and JSBSim's own linearisation."""
+
+import json
+import math
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from flightsim import compose
+from flightsim.errors import PropertyError, TrimError
+from flightsim.fgcheck import compare_with_fglinearization
+from flightsim.jsbsim_plant import JSBSimPlant
+from flightsim.limits import F16_LIMITS
+from flightsim.paths import aircraft_dir, project_root
+from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.setup import prepare_f16, trim_f16
+from flightsim.trim import TrimCondition
+
+SIG = {name: i for i, name in enumerate(AIRCRAFT_SIGNALS)}
+
+
+@pytest.fixture(scope="module")
+def prepared():
+    return prepare_f16(TrimCondition(), dt_s=0.01)
+
+
+def test_composed_model_is_cached_outside_the_tree_and_reused(prepared):
+    import jsbsim  # only to locate the package data, as the adapter does
+
+    root = __import__("pathlib").Path(jsbsim.get_default_root_dir())
+    folder = compose.composed_aircraft_dir(root)
+    model = folder / compose.MODEL_NAME / f"{compose.MODEL_NAME}.xml"
+    assert project_root() not in model.resolve().parents
+    mtime = model.stat().st_mtime_ns
+    assert compose.composed_aircraft_dir(root) == folder
+    assert model.stat().st_mtime_ns == mtime  # reused, not rewritten
+    config = ET.parse(model).getroot()
+    fcs = config.findall("flight_control")
+    assert len(fcs) == 1 and fcs[0].get("name") == "flightsim direct-surface FCS"
+    assert config.find("aerodynamics") is not None and config.find("propulsion") is not None
+    assert config.find("system") is None  # the stock systems are dropped
+
+
+def test_fcs_limits_match_the_limits_table():
+    fcs = ET.parse(aircraft_dir() / "f16" / "fcs.xml").getroot()
+    for surface in F16_SURFACES:
+        unit = "norm" if surface == "throttle" else "rad"
+        act = fcs.find(f".//actuator[@name='fcs/actuator/{surface}-{unit}']")
+        assert act is not None, surface
+        limit = F16_LIMITS[surface]
+        assert float(act.findtext("rate_limit")) == pytest.approx(limit.rate_max_per_s)
+        assert float(act.findtext("clipto/min")) == pytest.approx(limit.min)
+        assert float(act.findtext("clipto/max")) == pytest.approx(limit.max)
+
+
+def test_missing_property_is_refused(prepared):
+    with pytest.raises(PropertyError, match="fcs/effectivenes/elevator"):
+        prepared.plant.set_property("fcs/effectivenes/elevator", 0.5)
+    with pytest.raises(KeyError, match="flaps"):
+        prepared.plant.set_effectiveness("flaps", 0.5)
+    with pytest.raises(ValueError):
+        prepared.plant.set_effectiveness("elevator", 1.5)
+    with pytest.raises(ValueError):
+        prepared.plant.step(np.array([0.5, np.nan, 0.0, 0.0]))
+
+
+def test_default_trim_meets_the_tolerances(prepared):
+    t = prepared.trim
+    res = t.residuals
+    assert max(abs(res[k]) for k in ("udot_mps2", "vdot_mps2", "wdot_mps2")) < 1e-3
+    assert max(abs(res[k]) for k in ("pdot_radps2", "qdot_radps2", "rdot_radps2")) < 1e-4
+    assert math.radians(2.0) < t.alpha_rad < math.radians(6.0)
+    assert 0.0 < t.input("throttle") < 1.0
+    assert abs(t.beta_rad) < 1e-12 and abs(t.phi_rad) < 5e-3  # Coriolis is held by a slight bank
+
+
+def test_trim_holds_open_loop_for_ten_seconds(prepared):
+    plant = prepared.plant
+    plant.reset()
+    for _ in range(1000):
+        plant.step(prepared.trim.inputs)
+    y = plant.signals()
+    assert abs(y[SIG["alt_m"]] - 3048.0) < 1.0
+    assert abs(y[SIG["airspeed_mps"]] - 152.4) < 0.1
+    assert abs(y[SIG["north_m"]] - 1524.0) < 2.0 and abs(y[SIG["east_m"]]) < 2.0
+
+
+def test_second_condition_trims():
+    plant = JSBSimPlant()
+    t = trim_f16(plant, TrimCondition(altitude_m=6096.0, airspeed_mps=180.0))
+    assert max(abs(v) for v in t.residuals.values()) < 1e-6
+    assert math.radians(2.0) < t.alpha_rad < math.radians(6.0)
+
+
+def test_untrimmable_condition_raises_naming_it():
+    with pytest.raises(TrimError, match="12192 m and 91.4 m/s"):
+        trim_f16(JSBSimPlant(), TrimCondition(altitude_m=12192.0, airspeed_mps=91.4))
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "flightsim", *args], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_trim_cli_json_and_untrimmable_exit_status():
+    ok = _cli("trim", "--json")
+    assert ok.returncode == 0, ok.stderr
+    data = json.loads(ok.stdout)
+    for key in ("altitude_m", "airspeed_mps", "alpha_rad", "theta_rad", "throttle",
+                "elevator_rad", "aileron_rad", "rudder_rad"):
+        assert isinstance(data[key], float)
+    assert set(data["residuals"]) == {"udot_mps2", "vdot_mps2", "wdot_mps2", "pdot_radps2",
+                                      "qdot_radps2", "rdot_radps2"}
+    bad = _cli("trim", "--altitude-m", "12192", "--airspeed-mps", "91.4")
+    assert bad.returncode == 2
+    lines = bad.stderr.strip().splitlines()
+    assert len(lines) == 1 and "12192 m and 91.4 m/s" in lines[0]
+    assert "Traceback" not in bad.stderr and bad.stdout == ""
+
+
+def test_actuator_rate_limit_and_effectiveness(prepared):
+    plant = prepared.plant
+    plant.reset()
+    u = prepared.trim.inputs.copy()
+    u[1] += 0.3  # a large elevator step: 1.04 rad/s takes ~0.29 s
+    for _ in range(10):
+        plant.step(u)
+    moved = plant.surface_positions()[1] - prepared.trim.input("elevator")
+    assert moved == pytest.approx(1.04 * 0.10, rel=1e-9)
+    plant.set_effectiveness("elevator", 0.5)
+    plant.step(u)
+    seen = plant.get_property("fcs/elevator-pos-rad")
+    assert seen == pytest.approx(0.5 * plant.surface_positions()[1], rel=1e-12)
+    plant.reset()
+    assert plant.get_effectiveness("elevator") == 1.0
+
+
+def test_own_linearisation_agrees_with_fglinearization(prepared):
+    check = compare_with_fglinearization(prepared)
+    # Decoupled blocks (the models the controllers use): central differences against JSBSim's
+    # four-point differences, both on the same plant; measured 6.3e-7.
+    assert check.max_rel_error < 1e-5
+    # The whole model differs only in lon/lat coupling entries set by the 1.6 mrad trim bank
+    # (∂ḣ/∂β = −V sin φ cos θ ≈ 0.24 m/s/rad, which FGLinearization returns as 0).
+    assert check.full_max_rel_error < 2.0
+    assert "alt_m" in check.full_worst_entry
+    # FGLinearization leaves dt at 0; the adapter restores it.
+    plant = prepared.plant
+    t0 = plant.time_s
+    plant.step(prepared.trim.inputs)
+    assert plant.time_s == pytest.approx(t0 + 0.01)
+
+
+def test_linearize_cli_json(tmp_path):
+    out = tmp_path / "lin.json"
+    res = _cli("linearize", "--json", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert json.loads(out.read_text()) == data
+    lon, lat = data["longitudinal"], data["lateral"]
+    assert lon["states"][:4] == ["airspeed_mps", "alpha_rad", "theta_rad", "q_radps"]
+    assert lat["inputs"] == ["aileron", "rudder"]
+    assert_allclose(np.linalg.eigvals(np.array(lon["A"])).real.max(), -0.0016, atol=2e-3)
+    names = {m["mode"] for m in lon["modes"]} | {m["mode"] for m in lat["modes"]}
+    assert {"short period", "phugoid", "roll", "spiral", "Dutch roll"} <= names
+    assert data["fglinearization_max_rel_error"] < 1e-5
