@@ -1,0 +1,131 @@
+"""One calling convention for every state-and-fault estimator the runner can plug in.
+
+Each controller step the runner calls ``estimator.step(y, u_prev)`` with the measurement y[k]
+taken at this sample and the input u[k−1] applied since the previous one (deviations from trim),
+and gets a :class:`FaultEstimate`: the state estimate for the controller, the LOE estimates in
+[−1, 0], the held flags and the effective-input estimates. The first call after construction or
+``reset()`` ignores ``u_prev``.
+
+:class:`ObserverBankEstimator` composes the thesis's observer bank (eq. 54–55) with the FFT LOE
+estimate (eq. 57); :class:`controllers.fdd.tskf.TwoStageKalmanFilter` is the baseline with the
+same interface.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple, Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from controllers.fdd._common import FloatArray
+from controllers.fdd.loe import LOEEstimator
+from controllers.fdd.observer_bank import ObserverBank
+
+
+class FaultEstimate(NamedTuple):
+    """Joint state and actuator-fault estimate at one sample.
+
+    Attributes
+    ----------
+    x_hat
+        State estimate for the controller (n,), deviations from trim.
+    loe
+        LOE estimates f̂ (m,) in [−1, 0] (B_f = B (I + diag f)).
+    held
+        (m,) bool: True where ``loe`` is a held value (too little excitation to tell).
+    u_f_hat
+        Estimated effective inputs (m,), deviations from trim in input units.
+    """
+
+    x_hat: FloatArray
+    loe: FloatArray
+    held: npt.NDArray[np.bool_]
+    u_f_hat: FloatArray
+
+
+class FaultEstimator(Protocol):
+    """What the runner needs of a state-and-fault estimator."""
+
+    def step(self, y: npt.ArrayLike, u_prev: npt.ArrayLike) -> FaultEstimate:
+        """Take y[k] and u[k−1]; return the estimate for the controller at sample k."""
+        ...
+
+    def reset(self) -> None:
+        """Return to the initial estimates."""
+        ...
+
+
+class ObserverBankEstimator:
+    """Observer bank (eq. 54–55) followed by the moving-window FFT LOE estimate (eq. 57).
+
+    Each step, the bank advances with the previous measurement and ``u_prev`` (it is a one-step
+    predictor), and the LOE estimator receives the pair (``u_prev``, Û_f after that update).
+
+    Parameters
+    ----------
+    bank
+        The observer bank.
+    loe
+        The LOE estimator, built for ``bank.m`` inputs.
+    """
+
+    def __init__(self, bank: ObserverBank, loe: LOEEstimator) -> None:
+        if loe.m != bank.m:
+            raise ValueError(f"the LOE estimator has {loe.m} inputs, the bank {bank.m}")
+        self.bank = bank
+        self.loe = loe
+        self._first = True
+
+    @classmethod
+    def design(
+        cls,
+        A: npt.ArrayLike,
+        B: npt.ArrayLike,
+        C: npt.ArrayLike,
+        epsilon: npt.ArrayLike,
+        *,
+        ma_length: int,
+        fft_length: int,
+        min_amplitude: float | npt.ArrayLike = 1e-6,
+        gain_correction: bool = False,
+        lag_samples: int = 0,
+        **bank_settings: Any,
+    ) -> ObserverBankEstimator:
+        """Build the bank and its LOE estimator from one set of settings.
+
+        Parameters
+        ----------
+        A, B, C, epsilon
+            Discrete model at dT and adaptation gains, as :class:`ObserverBank`.
+        ma_length, fft_length, min_amplitude, lag_samples
+            M_v, M_v2, the excitation threshold (input units) and the U lag, as
+            :class:`LOEEstimator`.
+        gain_correction
+            Divide the FFT ratio by the adaptive loop's gain at each bin
+            (:meth:`ObserverBank.bin_gains`); False is the thesis's plain ratio.
+        **bank_settings
+            Further keyword arguments of :class:`ObserverBank` (``L``, ``D``, ``Q_w``, ``R_v``,
+            ``update_order``, ``others``, ``feedback``, ``x0``, ``u_f0``).
+        """
+        bank = ObserverBank(A, B, C, epsilon, **bank_settings)
+        loe = LOEEstimator(bank.m, ma_length=ma_length, fft_length=fft_length,
+                           min_amplitude=min_amplitude, lag_samples=lag_samples,
+                           bin_gain=bank.bin_gains(fft_length) if gain_correction else None)
+        return cls(bank, loe)
+
+    def step(self, y: npt.ArrayLike, u_prev: npt.ArrayLike) -> FaultEstimate:
+        """Run one controller step (see :class:`FaultEstimator`)."""
+        u = np.asarray(u_prev, dtype=float)
+        est = self.bank.step(y, u)
+        if self._first:
+            self._first = False
+            return FaultEstimate(est.x_hat, self.loe.loe, self.loe.held, est.u_f_hat)
+        loe = self.loe.update(u, est.u_f_hat)
+        return FaultEstimate(est.x_hat, loe.loe, loe.held, est.u_f_hat)
+
+    def reset(self) -> None:
+        """Reset the bank and the LOE estimator."""
+        self.bank.reset()
+        self.loe.reset()
+        self._first = True
