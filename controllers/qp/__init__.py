@@ -2,8 +2,8 @@
 
 Each solver is one module with the same two functions::
 
-    solve_dual(W, Z, *, tol, max_iter, lam0) -> DualResult
-    solve_qp(P, q, G, h, *, tol, max_iter, initvals) -> QPSolution
+    solve_dual(W, Z, *, tol, kkt_tol, max_iter, lam0) -> DualResult
+    solve_qp(P, q, G, h, *, tol, kkt_tol, max_iter, initvals) -> QPSolution
 
 ``SOLVERS`` is the explicit registry; :class:`~controllers.qp.dual.DualQP` holds the offline part
 (H⁻¹, W) of an MPC's QP, and :mod:`controllers.qp.reference` solves the same QP with qpsolvers.
@@ -26,6 +26,7 @@ class SolverModule(Protocol):
     """What a registered solver module provides."""
 
     DEFAULT_TOL: float
+    DEFAULT_KKT_TOL: float
     DEFAULT_MAX_ITER: int
 
     def solve_dual(
@@ -34,6 +35,7 @@ class SolverModule(Protocol):
         Z: npt.ArrayLike,
         *,
         tol: float = ...,
+        kkt_tol: float = ...,
         max_iter: int = ...,
         lam0: npt.ArrayLike | None = ...,
     ) -> DualResult:
@@ -48,6 +50,7 @@ class SolverModule(Protocol):
         h: npt.ArrayLike,
         *,
         tol: float = ...,
+        kkt_tol: float = ...,
         max_iter: int = ...,
         initvals: npt.ArrayLike | None = ...,
     ) -> QPSolution:

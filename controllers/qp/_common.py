@@ -1,12 +1,20 @@
 """Machinery shared by the dual solvers: validation, the outer loop, infeasibility detection.
 
-A solver module supplies only its update rule λᵛ → λᵛ⁺¹; :func:`iterate` runs it, stops when the
-largest change of a multiplier is at most ``tol`` (Table 5.2's "(λ_j − λ_{j−1})_max"), and watches
-for infeasibility. Neither Hildreth nor PQP certifies infeasibility by itself (ERRATA): on an
-inconsistent MU ≤ γ the dual is unbounded below and λ grows without bound along a ray d ≥ 0 with
-W d = 0 (⇔ Mᵀd = 0) and Zᵀd < 0 (⇔ γᵀd < 0), a Farkas certificate. At iterations k = 16, 32,
-64, … the loop tests whether max λ has grown by ``GROWTH`` since iteration k/2 and whether the
-difference λᵏ − λᵏᐟ² (a long baseline: it averages out PQP's period-2 oscillation) is such a ray.
+A solver module supplies only its update rule λᵛ → λᵛ⁺¹; :func:`iterate` runs it and stops when
+the largest change of a multiplier is at most ``tol`` (Table 5.2's "(λ_j − λ_{j−1})_max") *and*
+the KKT conditions hold to ``kkt_tol`` in constraint units. With s = W λ + Z = γ − M U (the
+slack of each row at the primal point of λ), the residuals are max(−s, 0) (violation) and
+min(Wᵢᵢ λᵢ, max(sᵢ, 0)) (a multiplier that still moves U by more than kkt_tol along a row that
+is not active). The second test is not in the thesis: PQP's multiplicative update can change λ by
+less than ``tol`` per iteration while still far from the optimum (measured: an MPC input off by a
+whole rate step), and an MPC must not take that for a solution.
+
+The loop also watches for infeasibility. Neither Hildreth nor PQP certifies infeasibility by
+itself (ERRATA): on an inconsistent MU ≤ γ the dual is unbounded below and λ grows without bound
+along a ray d ≥ 0 with W d = 0 (⇔ Mᵀd = 0) and Zᵀd < 0 (⇔ γᵀd < 0), a Farkas certificate. At
+iterations k = 16, 32, 64, … the loop tests whether max λ has grown by ``GROWTH`` since
+iteration k/2 and whether the difference λᵏ − λᵏᐟ² (a long baseline: it averages out PQP's
+period-2 oscillation) is such a ray.
 For a feasible problem with a Slater point the dual level sets are bounded, so the iterates stop
 growing; a false alarm needs multipliers far beyond the problem's scale, i.e. a nearly infeasible
 problem, which is what "suspected" means.
@@ -108,6 +116,14 @@ def ray_certificate(W: FloatArray, Z: FloatArray, step: FloatArray, w_tol: float
     return flat and float(Z @ d) < -RAY_Z_TOL * z_scale
 
 
+def kkt_residual(W: FloatArray, Z: FloatArray, lam: FloatArray) -> float:
+    """Largest violation or complementarity residual, in constraint units (see module notes)."""
+    slack = W @ lam + Z
+    violation = float(np.max(-slack, initial=0.0))
+    idle = float(np.max(np.minimum(np.diag(W) * lam, np.maximum(slack, 0.0)), initial=0.0))
+    return max(violation, idle)
+
+
 def iterate(
     update: Callable[[FloatArray], FloatArray],
     W: FloatArray,
@@ -115,6 +131,7 @@ def iterate(
     lam: FloatArray,
     *,
     tol: float,
+    kkt_tol: float,
     max_iter: int,
     start: float,
 ) -> DualResult:
@@ -130,6 +147,8 @@ def iterate(
         Starting multipliers.
     tol : float
         Convergence threshold on maxᵢ |λᵢᵛ⁺¹ − λᵢᵛ|.
+    kkt_tol : float
+        Threshold on :func:`kkt_residual`, checked when the change criterion holds.
     max_iter : int
         Iteration cap.
     start : float
@@ -140,8 +159,10 @@ def iterate(
     DualResult
         Finite multipliers and the status.
     """
-    if tol <= 0.0 or max_iter < 1:
-        raise ValueError(f"need tol > 0 and max_iter ≥ 1, got {tol}, {max_iter}")
+    if tol <= 0.0 or kkt_tol <= 0.0 or max_iter < 1:
+        raise ValueError(
+            f"need tol, kkt_tol > 0 and max_iter ≥ 1, got {tol}, {kkt_tol}, {max_iter}"
+        )
     diag_min = float(np.min(np.diag(W), initial=np.inf))
     blowup = BLOWUP * max(float(np.max(np.abs(Z), initial=0.0)), 1.0) / diag_min
     past = lam.copy()
@@ -152,7 +173,7 @@ def iterate(
             return _result(lam, DualStatus.INFEASIBLE_SUSPECTED, it, start)
         change = float(np.max(np.abs(new - lam), initial=0.0))
         lam = new
-        if change <= tol:
+        if change <= tol and kkt_residual(W, Z, lam) <= kkt_tol:
             return _result(lam, DualStatus.CONVERGED, it, start)
         if it == next_check:
             if _diverging(W, Z, lam, past, blowup, RAY_W_TOL):
@@ -176,7 +197,7 @@ def _diverging(
 
 
 def empty_result(start: float) -> DualResult:
-    """Result for a dual with no multipliers (no constraints left)."""
+    """Return the result of a dual with no multipliers (no constraints left)."""
     return _result(np.zeros(0), DualStatus.CONVERGED, 0, start)
 
 

@@ -5,9 +5,18 @@ For  min_U Uᵀ H U + 2 fᵀ U  s.t.  M U ≤ γ  the dual is  min_{λ ≥ 0} ½
     W = ½ M H⁻¹ Mᵀ,   Z = M H⁻¹ f + γ,   U* = −H⁻¹ (f + ½ Mᵀ λ)          (121), (124), (125)
 
 H⁻¹ and W depend only on the model and the constraint map, so :class:`DualQP` computes them once;
-each step computes only Z. Zero rows of M (a bound mapped to 0, or an absent bound) would give
-Wᵢᵢ = 0 and are dropped from the dual; ``rows`` maps dual indices back to rows of M. A zero row
-with γᵢ ≥ 0 is always satisfied; with γᵢ < 0 the QP is infeasible (status INFEASIBLE_SUSPECTED).
+each step computes only Z. Two presolve steps, fixed by M alone, keep W's diagonal positive and
+its null space small:
+
+- Zero rows of M (an absent bound) would give Wᵢᵢ = 0: they leave the dual. A zero row with
+  γᵢ ≥ 0 is always satisfied; with γᵢ < 0 the QP is infeasible (status INFEASIBLE_SUSPECTED).
+- Rows that are positive multiples of each other (the thesis's M stacks Uᵢ ≤ U_max and
+  Uᵢ ≤ U_prev + ΔU_max: the same row twice) share one dual variable on the unit direction
+  d = Mᵢ/‖Mᵢ‖; each step takes the tightest bound minᵢ γᵢ/‖Mᵢ‖ of the group and its multiplier
+  goes to that row. Duplicates make W singular, and Gauss–Seidel then drifts slowly along
+  W's null space when the active one of two identical rows changes.
+
+``groups[j]`` lists the rows of M behind dual variable j.
 """
 
 from __future__ import annotations
@@ -25,8 +34,10 @@ from controllers.qp import _common
 from controllers.qp.types import DualResult, DualStatus, FloatArray, QPProblem, QPSolution
 
 DualSolver = Callable[..., DualResult]
-"""A solver's ``solve_dual(W, Z, *, tol, max_iter, lam0, **options)``."""
+"""A solver's ``solve_dual(W, Z, *, tol, kkt_tol, max_iter, lam0, **options)``."""
 
+PARALLEL_ATOL = 1e-12
+"""Rows whose unit directions differ by at most this (max norm) are merged."""
 ACTIVE_RTOL = 1e-6
 """A constraint counts as active at a primal guess when |Mᵢx − γᵢ| ≤ ACTIVE_RTOL·(1 + |γᵢ|)."""
 
@@ -40,6 +51,8 @@ class DualQP:
         Symmetric positive definite Hessian, shape (m, m).
     M : array_like
         Constraint map, shape (k, m); may contain zero rows.
+    merge_parallel : bool
+        Merge rows that are positive multiples of each other (see the module docstring).
 
     Attributes
     ----------
@@ -49,15 +62,17 @@ class DualQP:
         H⁻¹, computed once from a Cholesky factor.
     M : FloatArray
         The full constraint map.
-    rows : numpy.ndarray
-        Indices of the non-zero rows of M; dual index j is row ``rows[j]``.
+    groups : list of numpy.ndarray
+        Rows of M behind each dual variable (one group per direction).
     zero_rows : numpy.ndarray
         Indices of the zero rows of M.
+    directions : FloatArray
+        Unit row direction of each group, shape (g, m).
     W : FloatArray
-        ½ M_r H⁻¹ M_rᵀ over the non-zero rows M_r.
+        ½ D H⁻¹ Dᵀ over the directions D, shape (g, g).
     """
 
-    def __init__(self, H: npt.ArrayLike, M: npt.ArrayLike) -> None:
+    def __init__(self, H: npt.ArrayLike, M: npt.ArrayLike, merge_parallel: bool = True) -> None:
         H_ = np.array(H, dtype=np.float64, ndmin=2)
         m = H_.shape[0]
         M_ = np.array(M, dtype=np.float64).reshape(-1, m)
@@ -73,12 +88,13 @@ class DualQP:
         H_inv = scipy.linalg.cho_solve(factor, np.eye(m))
         self.H_inv: FloatArray = 0.5 * (H_inv + H_inv.T)
         self.M: FloatArray = M_
-        nonzero = np.any(M_ != 0.0, axis=1)
-        self.rows = np.flatnonzero(nonzero)
-        self.zero_rows = np.flatnonzero(~nonzero)
-        self._M_r: FloatArray = M_[self.rows]
-        self._MH_inv: FloatArray = self._M_r @ self.H_inv
-        W = 0.5 * self._MH_inv @ self._M_r.T
+        self._norms: FloatArray = np.linalg.norm(M_, axis=1)
+        self.zero_rows = np.flatnonzero(self._norms == 0.0)
+        self.groups = _direction_groups(M_, self._norms, merge_parallel)
+        first = np.array([g[0] for g in self.groups], dtype=int)
+        self.directions: FloatArray = M_[first] / self._norms[first, None]
+        self._DH_inv: FloatArray = self.directions @ self.H_inv
+        W = 0.5 * self._DH_inv @ self.directions.T
         self.W: FloatArray = 0.5 * (W + W.T)
 
     def unconstrained(self, f: npt.ArrayLike) -> FloatArray:
@@ -118,8 +134,9 @@ class DualQP:
         U : FloatArray
             The minimiser (finite; meaningful when the status is CONVERGED).
         result : DualResult
-            Multipliers of all k rows (0 on zero rows); ``iterations == 0`` when the
-            unconstrained minimiser was feasible and returned at once.
+            Multipliers of all k rows (0 on zero rows and on the looser rows of a group);
+            ``iterations == 0`` when the unconstrained minimiser was feasible and returned at
+            once.
         """
         start = time.perf_counter()
         f_ = np.asarray(f, dtype=np.float64).reshape(-1)
@@ -129,18 +146,38 @@ class DualQP:
         consistent = bool(np.all(g_[self.zero_rows] >= 0.0))
         U = self.unconstrained(f_)
         lam = np.zeros(self.M.shape[0])
-        g_r = g_[self.rows]
-        if np.all(self._M_r @ U <= g_r):
+        chosen, g_dir = self._tightest(g_)
+        if np.all(self.directions @ U <= g_dir):
             result = _common.empty_result(start)
         else:
-            Z = self._MH_inv @ f_ + g_r
-            warm = None if lam0 is None else np.asarray(lam0, dtype=np.float64)[self.rows]
+            Z = self._DH_inv @ f_ + g_dir
+            warm = None if lam0 is None else self.to_groups(np.asarray(lam0, dtype=np.float64))
             result = solver(self.W, Z, lam0=warm, **options)
-            U = -self.H_inv @ (f_ + 0.5 * self._M_r.T @ result.lam)
-            lam[self.rows] = result.lam
+            U = -self.H_inv @ (f_ + 0.5 * self.directions.T @ result.lam)
+            lam[chosen] = result.lam / self._norms[chosen]
         status = result.status if consistent else DualStatus.INFEASIBLE_SUSPECTED
         elapsed = time.perf_counter() - start
         return U, DualResult(lam, status, result.iterations, elapsed)
+
+    def dual_data(self, f: npt.ArrayLike, gamma: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Return the dual's (W, Z) for one (f, γ), over the merged directions."""
+        g_ = np.asarray(gamma, dtype=np.float64).reshape(-1)
+        Z = self._DH_inv @ np.asarray(f, dtype=np.float64).reshape(-1) + self._tightest(g_)[1]
+        return self.W, Z
+
+    def _tightest(self, gamma: FloatArray) -> tuple[npt.NDArray[np.intp], FloatArray]:
+        """Row with the tightest bound in each group and that bound on the unit direction."""
+        chosen = np.empty(len(self.groups), dtype=np.intp)
+        bound = np.empty(len(self.groups))
+        for j, rows in enumerate(self.groups):
+            scaled = gamma[rows] / self._norms[rows]
+            i = int(np.argmin(scaled))
+            chosen[j], bound[j] = rows[i], scaled[i]
+        return chosen, bound
+
+    def to_groups(self, lam: FloatArray) -> FloatArray:
+        """Map multipliers of the rows of M to those of the merged unit directions."""
+        return np.array([float(np.sum(lam[rows] * self._norms[rows])) for rows in self.groups])
 
     def multipliers_from_primal(
         self, x: npt.ArrayLike, f: npt.ArrayLike, gamma: npt.ArrayLike
@@ -171,6 +208,22 @@ class DualQP:
             rhs = -2.0 * (self.H @ x_ + np.asarray(f, dtype=np.float64))
             lam[active] = scipy.optimize.nnls(self.M[active].T, rhs)[0]
         return lam
+
+
+def _direction_groups(M: FloatArray, norms: FloatArray, merge: bool) -> list[npt.NDArray[np.intp]]:
+    """Group the non-zero rows of M by unit direction (positive multiples together)."""
+    groups: list[list[int]] = []
+    heads: list[FloatArray] = []
+    for i in np.flatnonzero(norms > 0.0):
+        unit = M[i] / norms[i]
+        for rows, head in zip(groups, heads, strict=True):
+            if merge and np.max(np.abs(unit - head)) <= PARALLEL_ATOL:
+                rows.append(int(i))
+                break
+        else:
+            groups.append([int(i)])
+            heads.append(unit)
+    return [np.array(rows, dtype=np.intp) for rows in groups]
 
 
 def solve_qp_with(

@@ -2,7 +2,9 @@
 
 Projected Gauss–Seidel on the dual  min_{λ ≥ 0} ½ λᵀ W λ + λᵀ Z: each sweep updates
 λᵢ ← max(0, −(Zᵢ + Σ_{j≠i} Wᵢⱼ λⱼ) / Wᵢᵢ) for i = 1 … k in order, each update using the newest
-λⱼ (ERRATA: Algorithm 4's "for i = r" is i = 1 … r). Iteration stops when maxᵢ |Δλᵢ| ≤ tol.
+λⱼ (ERRATA: Algorithm 4's "for i = r" is i = 1 … r). Iteration stops when maxᵢ |Δλᵢ| ≤ tol
+and the KKT residual is at most kkt_tol (:mod:`controllers.qp._common`). Each sweep keeps the
+gradient W λ + Z up to date column by column instead of recomputing row products.
 """
 
 from __future__ import annotations
@@ -18,8 +20,11 @@ from controllers.qp.types import DualResult, FloatArray, QPSolution
 
 DEFAULT_TOL = 1e-6
 """Convergence threshold on the largest change of a multiplier (Table 5.2)."""
-DEFAULT_MAX_ITER = 5_000
-"""Iteration cap (Table 5.3 reports at most 177 sweeps on the longitudinal F-16)."""
+DEFAULT_KKT_TOL = 1e-6
+"""KKT residual threshold in constraint units (see :func:`controllers.qp._common.kkt_residual`)."""
+DEFAULT_MAX_ITER = 50_000
+"""Iteration cap. Table 5.3 reports at most 177 sweeps on the longitudinal F-16, but measured
+random QPs need up to ~65k at tol 1e-6 and an integral-action MPC step ~15k (warm started)."""
 
 
 def solve_dual(
@@ -27,6 +32,7 @@ def solve_dual(
     Z: npt.ArrayLike,
     *,
     tol: float = DEFAULT_TOL,
+    kkt_tol: float = DEFAULT_KKT_TOL,
     max_iter: int = DEFAULT_MAX_ITER,
     lam0: npt.ArrayLike | None = None,
 ) -> DualResult:
@@ -39,7 +45,9 @@ def solve_dual(
     Z : array_like
         Linear term, shape (k,).
     tol : float
-        Stop when maxᵢ |λᵢᵛ⁺¹ − λᵢᵛ| ≤ tol.
+        Stop when maxᵢ |λᵢᵛ⁺¹ − λᵢᵛ| ≤ tol …
+    kkt_tol : float
+        … and the KKT residual (violation, idle multipliers) is ≤ kkt_tol, in constraint units.
     max_iter : int
         Maximum number of sweeps.
     lam0 : array_like, optional
@@ -68,7 +76,9 @@ def solve_dual(
         return lam_out
 
     start_lam = np.zeros_like(Z_) if lam is None else lam
-    return _common.iterate(sweep, W_, Z_, start_lam, tol=tol, max_iter=max_iter, start=start)
+    return _common.iterate(
+        sweep, W_, Z_, start_lam, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter, start=start
+    )
 
 
 def solve_qp(
@@ -78,6 +88,7 @@ def solve_qp(
     h: npt.ArrayLike,
     *,
     tol: float = DEFAULT_TOL,
+    kkt_tol: float = DEFAULT_KKT_TOL,
     max_iter: int = DEFAULT_MAX_ITER,
     initvals: npt.ArrayLike | None = None,
 ) -> QPSolution:
@@ -95,6 +106,8 @@ def solve_qp(
         Inequality bounds, shape (k,).
     tol : float
         Dual convergence threshold (thesis λ units).
+    kkt_tol : float
+        KKT residual threshold, in the units of the rows of G (see :func:`solve_dual`).
     max_iter : int
         Maximum number of sweeps.
     initvals : array_like, optional
@@ -105,4 +118,6 @@ def solve_qp(
     QPSolution
         Finite x with status; ``lam`` (thesis, = 2 z) and ``z`` (qpsolvers) multipliers.
     """
-    return solve_qp_with(solve_dual, P, q, G, h, initvals=initvals, tol=tol, max_iter=max_iter)
+    return solve_qp_with(
+        solve_dual, P, q, G, h, initvals=initvals, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter
+    )

@@ -10,9 +10,10 @@ A fixed point with λᵢ > 0 has (W λ + Z)ᵢ = 0, so the update needs a strict
 λ⁰ > 0 (λ⁰ = 0 is a fixed point of every component) and a positive denominator, which
 Wᵢᵢ + rᵢ > 0 guarantees (ERRATA). After zero rows of M are removed every Wᵢᵢ > 0, so the
 smallest admissible shift is r = 0 (Table 5.2), the default; a larger r only slows convergence.
-Convergence is slower and less accurate than Hildreth's: a multiplier that should be zero decays
-geometrically, and the stopping test on the change of λ can fire while it is still small but
-non-zero.
+Convergence is slower than Hildreth's: a multiplier that should be zero decays geometrically,
+and the thesis's test on the change of λ alone can fire far from the optimum, which is why the
+loop also requires the KKT residual below kkt_tol (:mod:`controllers.qp._common`). Jacobi updates
+can oscillate with period 2 on a PSD W, which the infeasibility test averages out.
 """
 
 from __future__ import annotations
@@ -28,11 +29,13 @@ from controllers.qp.types import DualResult, FloatArray, QPSolution
 
 DEFAULT_TOL = 1e-6
 """Convergence threshold on the largest change of a multiplier (Table 5.2)."""
+DEFAULT_KKT_TOL = 1e-6
+"""KKT residual threshold in constraint units (see :func:`controllers.qp._common.kkt_residual`)."""
 DEFAULT_MAX_ITER = 50_000
 """Iteration cap (Table 5.3 reports up to 3631 iterations on the longitudinal F-16)."""
 COLD_START = 1.0
 """Cold start λ⁰ᵢ = COLD_START · max(Zᵢ⁻ / Wᵢᵢ, s) with s = max|Z| / max Wᵢᵢ (scale of one λ)."""
-WARM_FLOOR = 0.1
+WARM_FLOOR = 1e-3
 """Warm-start components are lifted to at least WARM_FLOOR · tol (they must be > 0)."""
 
 
@@ -41,6 +44,7 @@ def solve_dual(
     Z: npt.ArrayLike,
     *,
     tol: float = DEFAULT_TOL,
+    kkt_tol: float = DEFAULT_KKT_TOL,
     max_iter: int = DEFAULT_MAX_ITER,
     lam0: npt.ArrayLike | None = None,
     r: float | npt.ArrayLike = 0.0,
@@ -54,7 +58,9 @@ def solve_dual(
     Z : array_like
         Linear term, shape (k,).
     tol : float
-        Stop when maxᵢ |λᵢᵛ⁺¹ − λᵢᵛ| ≤ tol.
+        Stop when maxᵢ |λᵢᵛ⁺¹ − λᵢᵛ| ≤ tol …
+    kkt_tol : float
+        … and the KKT residual (violation, idle multipliers) is ≤ kkt_tol, in constraint units.
     max_iter : int
         Maximum number of iterations.
     lam0 : array_like, optional
@@ -97,7 +103,9 @@ def solve_dual(
         start_lam = COLD_START * np.maximum(z_minus / diag, max(scale, np.finfo(float).tiny))
     else:
         start_lam = np.maximum(lam, WARM_FLOOR * tol)
-    return _common.iterate(update, W_, Z_, start_lam, tol=tol, max_iter=max_iter, start=start)
+    return _common.iterate(
+        update, W_, Z_, start_lam, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter, start=start
+    )
 
 
 def solve_qp(
@@ -107,6 +115,7 @@ def solve_qp(
     h: npt.ArrayLike,
     *,
     tol: float = DEFAULT_TOL,
+    kkt_tol: float = DEFAULT_KKT_TOL,
     max_iter: int = DEFAULT_MAX_ITER,
     initvals: npt.ArrayLike | None = None,
     r: float | npt.ArrayLike = 0.0,
@@ -125,6 +134,8 @@ def solve_qp(
         Inequality bounds, shape (k,).
     tol : float
         Dual convergence threshold (thesis λ units).
+    kkt_tol : float
+        KKT residual threshold, in the units of the rows of G (see :func:`solve_dual`).
     max_iter : int
         Maximum number of iterations.
     initvals : array_like, optional
@@ -138,5 +149,5 @@ def solve_qp(
         Finite x with status; ``lam`` (thesis, = 2 z) and ``z`` (qpsolvers) multipliers.
     """
     return solve_qp_with(
-        solve_dual, P, q, G, h, initvals=initvals, tol=tol, max_iter=max_iter, r=r
+        solve_dual, P, q, G, h, initvals=initvals, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter, r=r
     )

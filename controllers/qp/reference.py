@@ -2,9 +2,10 @@
 
 Problems are posed as in the rest of the package: min ½ xᵀ P x + qᵀ x s.t. G x ≤ h, read as the
 thesis QP with H = P, f = q, so the thesis multipliers are λ = 2 z (ERRATA). OSQP runs at
-eps_abs = 1e-9, eps_rel = 0 with polishing: its defaults (1e-3) are far too loose to validate
-against. :class:`OSQPSession` keeps one ``osqp.OSQP`` object set up once from (H, M) and only
-updates q and u each step, warm started, which is the fair way to time OSQP inside an MPC loop.
+eps_abs = 1e-9, eps_rel = 0 with polishing (OSQP ≥ 1.0 spells it "polishing"): its defaults
+(1e-3) are far too loose to validate against. :class:`OSQPSession` keeps one ``osqp.OSQP``
+object set up once from (H, M) and only updates q and u each step, warm started, which is the
+fair way to time OSQP inside an MPC loop.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ ReferenceSolver = Literal["osqp", "daqp", "quadprog"]
 OSQP_SETTINGS: dict[str, Any] = {
     "eps_abs": 1e-9,
     "eps_rel": 0.0,
-    "polish": True,
+    "polishing": True,
     "max_iter": 200_000,
     "verbose": False,
 }
@@ -76,7 +77,7 @@ def solve_qp(
     )
     elapsed = time.perf_counter() - start
     if not sol.found or sol.x is None or sol.z is None:
-        x = np.linalg.solve(problem.P, -problem.q)
+        x: FloatArray = np.linalg.solve(problem.P, -problem.q).astype(np.float64)
         zeros = np.zeros(problem.h.size)
         return QPSolution(x, DualStatus.INFEASIBLE_SUSPECTED, 0, elapsed, zeros, zeros)
     z = np.maximum(np.asarray(sol.z, dtype=np.float64), 0.0)
@@ -140,13 +141,13 @@ class OSQPSession:
         f_ = np.asarray(f, dtype=np.float64).reshape(-1)
         start = time.perf_counter()
         self._solver.update(q=f_, u=np.asarray(gamma, dtype=np.float64).reshape(-1))
-        res = self._solver.solve()
+        res = self._solver.solve(raise_error=False)
         elapsed = time.perf_counter() - start
         status = _OSQP_STATUS.get(res.info.status_val, DualStatus.ITERATION_CAP)
         x = np.asarray(res.x, dtype=np.float64)
         y = np.asarray(res.y, dtype=np.float64)
         if x.shape != f_.shape or not np.all(np.isfinite(x)):
-            x = np.linalg.solve(self._H, -f_)
+            x = np.linalg.solve(self._H, -f_).astype(np.float64)
         if y.shape != (self._k,) or not np.all(np.isfinite(y)):
             y = np.zeros(self._k)
         z: FloatArray = np.maximum(y, 0.0)

@@ -1,0 +1,263 @@
+"""Actuator position and rate constraints as M U ≤ γ (thesis §2.5, eq. 34–39).
+
+Limits are given per input in the unit of that input (rad, or a throttle fraction), in whatever
+frame the controller works in (here deviations from trim; the caller converts absolute limits,
+e.g. a throttle's [0, 1] becomes [−δ_t0, 1 − δ_t0]). Rate limits are per second (Tables 5.1, 5.4,
+5.6, 5.9, 5.11) and become per-step limits rate · dT (ERRATA).
+
+Rows are always +eᵢ (upper bound) and −eᵢ (lower bound). The thesis writes sgn(bound) in M, which
+is right only when min < 0 < max; its note that a zero bound needs a 0 in M comes from that
+choice, and a zero row would silently drop a real bound such as 0 ≤ δ_t. Here a zero bound is an
+ordinary row with γᵢ = 0; only an absent (infinite) bound gives a zero row of M, with γᵢ = 0, which
+:class:`controllers.qp.DualQP` then drops from the dual.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from controllers.qp.types import FloatArray
+
+
+@dataclass(frozen=True, eq=False)
+class ActuatorLimits:
+    """Position and rate limits of m actuators.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Input names, used in error messages.
+    position_min, position_max : FloatArray
+        Position bounds, shape (m,), in each input's unit; ±inf for none.
+    rate_min_per_s, rate_max_per_s : FloatArray
+        Rate bounds in units per second, shape (m,); rate_min < 0 < rate_max, ±inf for none.
+    """
+
+    names: tuple[str, ...]
+    position_min: FloatArray
+    position_max: FloatArray
+    rate_min_per_s: FloatArray
+    rate_max_per_s: FloatArray
+
+    @classmethod
+    def from_values(
+        cls,
+        names: Sequence[str],
+        position_min: npt.ArrayLike,
+        position_max: npt.ArrayLike,
+        rate_min_per_s: npt.ArrayLike,
+        rate_max_per_s: npt.ArrayLike,
+    ) -> ActuatorLimits:
+        """Build and validate limits (see :meth:`validate`)."""
+        m = len(names)
+        arrays = [
+            np.broadcast_to(np.asarray(a, dtype=np.float64), (m,)).copy()
+            for a in (position_min, position_max, rate_min_per_s, rate_max_per_s)
+        ]
+        limits = cls(tuple(names), *arrays)
+        limits.validate()
+        return limits
+
+    @property
+    def m(self) -> int:
+        """Number of inputs."""
+        return len(self.names)
+
+    def validate(self) -> None:
+        """Check the limits.
+
+        Raises
+        ------
+        ValueError
+            Naming the input, when a bound is NaN, position_min ≥ position_max, or a rate bound
+            does not let the actuator move (rate_max ≤ 0 or rate_min ≥ 0).
+        """
+        for i, name in enumerate(self.names):
+            lo, hi = self.position_min[i], self.position_max[i]
+            r_lo, r_hi = self.rate_min_per_s[i], self.rate_max_per_s[i]
+            if np.isnan([lo, hi, r_lo, r_hi]).any():
+                raise ValueError(f"input {name!r}: limits must not be NaN")
+            if lo >= hi:
+                raise ValueError(f"input {name!r}: position_min {lo} ≥ position_max {hi}")
+            if r_hi <= 0.0 or r_lo >= 0.0:
+                raise ValueError(
+                    f"input {name!r}: need rate_min_per_s < 0 < rate_max_per_s, got {r_lo}, {r_hi}"
+                )
+
+    def rate_per_step(self, dT: float) -> tuple[FloatArray, FloatArray]:
+        """Per-step rate bounds (ΔU_min, ΔU_max) = rate · dT.
+
+        Parameters
+        ----------
+        dT : float
+            Sampling time in seconds.
+
+        Returns
+        -------
+        tuple of FloatArray
+            Lower and upper per-step increments, shape (m,).
+
+        Raises
+        ------
+        ValueError
+            If dT ≤ 0, or naming the input whose rate · dT cannot move it in one step.
+        """
+        if not dT > 0.0:
+            raise ValueError(f"dT must be positive, got {dT}")
+        lo, hi = self.rate_min_per_s * dT, self.rate_max_per_s * dT
+        for i, name in enumerate(self.names):
+            if hi[i] <= 0.0 or lo[i] >= 0.0:
+                raise ValueError(f"input {name!r}: rate · dT = ({lo[i]}, {hi[i]}) cannot move it")
+        return lo, hi
+
+    def box(self, u_prev: npt.ArrayLike, dT: float) -> tuple[FloatArray, FloatArray]:
+        """Bounds of the next input: position ∩ [u_prev + ΔU_min, u_prev + ΔU_max].
+
+        Returns
+        -------
+        tuple of FloatArray
+            Lower and upper bounds, shape (m,); lower > upper where the box is empty.
+        """
+        u = np.asarray(u_prev, dtype=np.float64)
+        d_lo, d_hi = self.rate_per_step(dT)
+        return np.maximum(self.position_min, u + d_lo), np.minimum(self.position_max, u + d_hi)
+
+    def nearest_admissible(
+        self, u: npt.ArrayLike, u_prev: npt.ArrayLike, dT: float
+    ) -> tuple[FloatArray, bool]:
+        """Nearest point to u in the position ∩ rate box (the fallback input).
+
+        Where the box is empty (u_prev too far outside the position limits to return in one
+        step), the rate limit wins: the rate-feasible point nearest to the position box.
+
+        Returns
+        -------
+        u_out : FloatArray
+            The admissible input, shape (m,).
+        box_empty : bool
+            Whether some coordinate had an empty box.
+        """
+        u_ = np.asarray(u, dtype=np.float64)
+        prev = np.asarray(u_prev, dtype=np.float64)
+        lo, hi = self.box(prev, dT)
+        out = np.clip(u_, lo, np.maximum(lo, hi))
+        empty = lo > hi
+        if np.any(empty):
+            d_lo, d_hi = self.rate_per_step(dT)
+            nearest = np.clip(
+                np.clip(u_, self.position_min, self.position_max), prev + d_lo, prev + d_hi
+            )
+            out[empty] = nearest[empty]
+        return out, bool(np.any(empty))
+
+
+def _interleaved_rows(upper: FloatArray, lower: FloatArray) -> FloatArray:
+    """Rows +eᵢ, −eᵢ for i = 1 … m; a zero row where the bound is infinite."""
+    eye = np.eye(upper.size)
+    rows = np.empty((2 * upper.size, upper.size))
+    rows[0::2] = eye * np.isfinite(upper)[:, None]
+    rows[1::2] = -eye * np.isfinite(lower)[:, None]
+    return rows
+
+
+def _finite(values: FloatArray) -> FloatArray:
+    return np.where(np.isfinite(values), values, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class EfficientConstraints:
+    """M U ≤ γ for the efficient MPC (eq. 36, 38): 4m rows, N_c = 1.
+
+    Rows, for i = 1 … m: Uᵢ ≤ U_max,ᵢ; −Uᵢ ≤ −U_min,ᵢ; then Uᵢ ≤ U_prev,ᵢ + ΔU_max,ᵢ;
+    −Uᵢ ≤ −U_prev,ᵢ − ΔU_min,ᵢ. M is fixed; :meth:`gamma` follows U_prev.
+
+    Attributes
+    ----------
+    limits : ActuatorLimits
+        The limits.
+    dT : float
+        Sampling time in seconds.
+    M : FloatArray
+        Constraint map, shape (4m, m).
+    """
+
+    limits: ActuatorLimits
+    dT: float
+    M: FloatArray = field(init=False)
+
+    def __post_init__(self) -> None:
+        lim = self.limits
+        d_lo, d_hi = lim.rate_per_step(self.dT)
+        M = np.vstack(
+            [
+                _interleaved_rows(lim.position_max, lim.position_min),
+                _interleaved_rows(d_hi, d_lo),
+            ]
+        )
+        object.__setattr__(self, "M", M)
+
+    def gamma(self, u_prev: npt.ArrayLike) -> FloatArray:
+        """γ(U_prev), shape (4m,); 0 on the zero rows of absent bounds."""
+        lim = self.limits
+        u = np.asarray(u_prev, dtype=np.float64).reshape(lim.m)
+        d_lo, d_hi = lim.rate_per_step(self.dT)
+        g = np.empty(4 * lim.m)
+        g[0 : 2 * lim.m : 2] = lim.position_max
+        g[1 : 2 * lim.m : 2] = -lim.position_min
+        g[2 * lim.m :: 2] = d_hi + u
+        g[2 * lim.m + 1 :: 2] = -d_lo - u
+        return _finite(g)
+
+
+@dataclass(frozen=True, eq=False)
+class IntegralConstraints:
+    """M̄ ΔU ≤ γ̄ for the integral-action MPC over N_c moves (eq. 37, 39).
+
+    ΔU = [ΔU₁; …; ΔU_Nc] (m·N_c). Row blocks, each m·N_c rows: ΔU ≤ ΔU_max; −ΔU ≤ −ΔU_min;
+    L ΔU ≤ U_max − U_prev; −L ΔU ≤ U_prev − U_min, where L = tril(1_{Nc×Nc}) ⊗ I_m sums the
+    moves, so U_prev + (L ΔU)_j is the position after move j.
+
+    Attributes
+    ----------
+    limits : ActuatorLimits
+        The limits.
+    dT : float
+        Sampling time in seconds.
+    n_c : int
+        Control horizon in steps.
+    M : FloatArray
+        Constraint map M̄, shape (4m·N_c, m·N_c).
+    """
+
+    limits: ActuatorLimits
+    dT: float
+    n_c: int
+    M: FloatArray = field(init=False)
+
+    def __post_init__(self) -> None:
+        if self.n_c < 1:
+            raise ValueError(f"n_c must be ≥ 1, got {self.n_c}")
+        lim = self.limits
+        d_lo, d_hi = lim.rate_per_step(self.dT)
+        eye = np.eye(lim.m * self.n_c)
+        cumulative = np.kron(np.tril(np.ones((self.n_c, self.n_c))), np.eye(lim.m))
+        masks = [
+            np.tile(np.isfinite(b), self.n_c).astype(float)[:, None]
+            for b in (d_hi, d_lo, lim.position_max, lim.position_min)
+        ]
+        M = np.vstack(
+            [masks[0] * eye, -masks[1] * eye, masks[2] * cumulative, -masks[3] * cumulative]
+        )
+        object.__setattr__(self, "M", M)
+
+    def gamma(self, u_prev: npt.ArrayLike) -> FloatArray:
+        """γ̄(U_prev), shape (4m·N_c,); 0 on the zero rows of absent bounds."""
+        lim = self.limits
+        u = np.asarray(u_prev, dtype=np.float64).reshape(lim.m)
+        d_lo, d_hi = lim.rate_per_step(self.dT)
+        blocks = (d_hi, -d_lo, lim.position_max - u, u - lim.position_min)
+        return _finite(np.concatenate([np.tile(b, self.n_c) for b in blocks]))
