@@ -106,6 +106,35 @@ def _print_linearization(data: dict[str, Any]) -> None:
         print(f"FGLinearization max relative error: {data['fglinearization_max_rel_error']:.2e}")
 
 
+def _cmd_qp_check(args: argparse.Namespace) -> int:
+    from flightsim.qpcheck import check_scenario, format_report
+
+    report = check_scenario(Path(args.file))
+    if args.json:
+        print(json.dumps(report.to_json(), indent=2))
+    else:
+        print(format_report(report, args.file))
+    return 0
+
+
+def _cmd_stability(args: argparse.Namespace) -> int:
+    from flightsim.stability import format_stability, scenario_stability
+
+    results = scenario_stability(Path(args.file))
+    if args.plot:
+        from flightsim.poleplot import plot_poles
+
+        plot_poles(results, Path(args.plot), title=f"{args.file}: open vs closed loop")
+    if args.json:
+        print(json.dumps({"loops": [r.to_json() for r in results],
+                          "plot": args.plot or None}, indent=2))
+    else:
+        print(format_stability(results))
+        if args.plot:
+            print(f"wrote {args.plot}")
+    return 0
+
+
 def _add_condition(p: argparse.ArgumentParser) -> None:
     p.add_argument("--altitude-m", type=float, default=3048.0, help="altitude (default 3048 m)")
     p.add_argument("--airspeed-mps", type=float, default=152.4,
@@ -135,6 +164,19 @@ def build_parser() -> argparse.ArgumentParser:
     lin.add_argument("--no-fg-check", action="store_true",
                      help="skip the cross-check against jsbsim's FGLinearization")
     lin.set_defaults(func=_cmd_linearize)
+
+    qp = sub.add_parser("qp-check", help="fly a scenario, re-solve every MPC QP with every solver "
+                        "and compare with OSQP")
+    qp.add_argument("file", help="scenario YAML")
+    qp.add_argument("--json", action="store_true", help="print JSON")
+    qp.set_defaults(func=_cmd_qp_check)
+
+    stab = sub.add_parser("stability", help="open- and closed-loop poles of a scenario's MPC "
+                          "loops (thesis section 2.7)")
+    stab.add_argument("file", help="scenario YAML")
+    stab.add_argument("--json", action="store_true", help="print JSON")
+    stab.add_argument("--plot", metavar="PNG", help="also write a z-plane pole plot")
+    stab.set_defaults(func=_cmd_stability)
     return parser
 
 

@@ -1,0 +1,70 @@
+"""The command line: every subcommand listed, exit statuses 0 / 2, one-line errors."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from flightsim import cli
+from flightsim.paths import scenarios_dir
+
+SUBCOMMANDS = ("run", "trim", "linearize", "qp-check", "stability")
+LQR_ONLY = scenarios_dir() / "lqr_linear_thesis.yaml"
+
+
+def test_help_lists_every_subcommand():
+    proc = subprocess.run([sys.executable, "-m", "flightsim", "--help"], capture_output=True,
+                          text=True, check=False, timeout=60)
+    assert proc.returncode == 0
+    for name in SUBCOMMANDS:
+        assert f"    {name}" in proc.stdout, name
+    registered = set(cli.build_parser()._subparsers._group_actions[0].choices)  # noqa: SLF001
+    assert registered == set(SUBCOMMANDS)  # nothing registered without being listed here
+
+
+@pytest.mark.parametrize("name", SUBCOMMANDS)
+def test_each_subcommand_has_help(name, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main([name, "--help"])
+    assert exc.value.code == 0
+    assert "usage:" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv", [[], ["no-such-command"], ["stability"], ["qp-check"],
+                                  ["stability", "x.yaml", "--bogus"]],
+                         ids=["none", "unknown", "stability-no-file", "qp-check-no-file",
+                              "unknown-option"])
+def test_usage_errors_exit_2(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(argv)
+    assert exc.value.code == 2
+    assert "usage:" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["stability", "qp-check"])
+def test_missing_file_exits_2_with_one_line(command, tmp_path, capsys):
+    assert cli.main([command, str(tmp_path / "missing.yaml")]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.startswith("error: ") and captured.err.count("\n") == 1
+    assert captured.out == ""
+
+
+def test_stability_without_an_mpc_exits_2(capsys):
+    assert cli.main(["stability", str(LQR_ONLY)]) == 2
+    err = capsys.readouterr().err
+    assert "no MPC controller" in err and err.count("\n") == 1
+
+
+def test_stability_of_a_scenario_with_mpcs_exits_0(monkeypatch, capsys):
+    from controllers.mpc import EfficientMPC
+    from flightsim import stability
+
+    mpc = EfficientMPC([[-0.5]], [[1.0]], [[1.0]], [[1.0]], horizons_s=[1.0], Q=[[1.0]],
+                       R=[[1.0]], dT=0.05)
+    result = stability.analyse(mpc, controller="empc", loop="loop", model="scalar")
+    monkeypatch.setattr(stability, "scenario_stability", lambda path: [result])
+    assert cli.main(["stability", "x.yaml"]) == 0
+    out = capsys.readouterr().out
+    assert "empc (efficient, N_p = 1 s)" in out and "closed loop" in out
