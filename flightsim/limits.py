@@ -99,6 +99,30 @@ class LimitSet:
             rate_max_per_s=np.array([lim.rate_max_per_s for lim in limits], dtype=float),
         )
 
+    def select(self, names: Sequence[str]) -> LimitSet:
+        """Return the limits of ``names`` (a subset of :attr:`names`), in that order."""
+        idx = [self.names.index(n) for n in names]
+        return LimitSet(names=tuple(names), min=self.min[idx].copy(), max=self.max[idx].copy(),
+                        rate_max_per_s=self.rate_max_per_s[idx].copy())
+
+    def intersect(self, hardware: Mapping[str, ActuatorLimit]) -> LimitSet:
+        """Return these limits narrowed by the ``hardware`` limits of the surfaces it names.
+
+        Inputs without a hardware entry keep their limits. Raises ValueError when an
+        intersection is empty (a scenario range that lies outside the actuator's).
+        """
+        lo, hi, rate = self.min.copy(), self.max.copy(), self.rate_max_per_s.copy()
+        for i, name in enumerate(self.names):
+            hw = hardware.get(name)
+            if hw is None:
+                continue
+            lo[i], hi[i] = max(lo[i], hw.min), min(hi[i], hw.max)
+            rate[i] = min(rate[i], hw.rate_max_per_s)
+            if not lo[i] < hi[i]:
+                raise ValueError(f"{name}: limits {self.min[i]:g}..{self.max[i]:g} do not overlap "
+                                 f"the actuator's {hw.min:g}..{hw.max:g}")
+        return LimitSet(names=self.names, min=lo, max=hi, rate_max_per_s=rate)
+
     def clip(self, u_cmd: np.ndarray, u_prev: np.ndarray, dt_s: float) -> np.ndarray:
         """Clip a command to the position limits and to a move of ``rate * dt_s`` from ``u_prev``.
 

@@ -1,5 +1,9 @@
 """One PNG per run: CVs against setpoints, inputs against their limits, a few states.
 
+With a heading loop the heading is drawn against its reference too; for MPC loops the input
+panels also show the unconstrained optimum (``unc_<input>``, the "would-be" input) when it
+leaves the position limits.
+
 Drawn with matplotlib's object API on an Agg canvas (no pyplot, no global backend switch, no
 display needed) and written atomically like every other output.
 """
@@ -34,10 +38,17 @@ def _cv_panel(ax: Axes, h: TimeHistory, cv: str, unit: str) -> None:
 
 
 def _input_panel(ax: Axes, h: TimeHistory, surface: str, unit: str, limits: LimitSet) -> None:
+    j = limits.names.index(surface)
+    unc = f"unc_{surface}"
+    outside = h.t_s.size and unc in h and (h[unc].max() > limits.max[j]
+                                           or h[unc].min() < limits.min[j])
+    if outside:
+        ax.plot(h.t_s, h[unc], "--", color="0.6", linewidth=0.8, label="unconstrained optimum")
+        ax.set_ylim(limits.min[j] - 0.25 * (limits.max[j] - limits.min[j]),
+                    limits.max[j] + 0.25 * (limits.max[j] - limits.min[j]))
     ax.plot(h.t_s, h[f"u_{surface}"], label=f"u_{surface} (applied)")
     if f"pos_{surface}" in h:
         ax.plot(h.t_s, h[f"pos_{surface}"], ":", label="surface position", linewidth=1)
-    j = limits.names.index(surface)
     for value in (limits.min[j], limits.max[j]):
         ax.axhline(value, color="r", linestyle="--", linewidth=0.8)
     ax.set_ylabel(_label(f"u_{surface}", unit))
@@ -64,16 +75,17 @@ def plot_run(history: TimeHistory, controller: Controller, limits: LimitSet, pat
         Figure title.
     """
     units = history.units
-    extra = [s for s in EXTRA_STATES if s in history and s not in controller.cvs]
+    tracked = [*controller.cvs, *(["psi_rad"] if "sp_psi_rad" in history else [])]
+    extra = [s for s in EXTRA_STATES if s in history and s not in tracked]
     extra = extra[:MAX_EXTRA_STATES]
-    panels = len(controller.cvs) + len(limits.names) + len(extra)
+    panels = len(tracked) + len(limits.names) + len(extra)
     cols = 2
     rows = max(1, (panels + cols - 1) // cols)
     fig = Figure(figsize=(12, 2.4 * rows + 0.8), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False).ravel()
     i = 0
-    for cv in controller.cvs:
+    for cv in tracked:
         _cv_panel(axes[i], history, cv, units[cv])
         i += 1
     for surface in limits.names:
@@ -87,9 +99,10 @@ def plot_run(history: TimeHistory, controller: Controller, limits: LimitSet, pat
         ax.set_visible(False)
     for ax in axes[:i]:
         ax.grid(True, alpha=0.3)
-    for ax in axes[max(0, i - cols):i]:
-        ax.set_xlabel("time [s]")
-        ax.xaxis.set_tick_params(labelbottom=True)
+    for k in range(i):  # the lowest panel of each column gets the time axis
+        if k + cols >= i:
+            axes[k].set_xlabel("time [s]")
+            axes[k].xaxis.set_tick_params(labelbottom=True)
     fig.suptitle(title)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90)

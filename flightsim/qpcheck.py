@@ -151,6 +151,12 @@ def objective(H: FloatArray, f: FloatArray, U: FloatArray) -> float:
     return float(U @ H @ U + 2.0 * f @ U)
 
 
+#: Sweep cap for the Hildreth/PQP re-solves. The controllers' own QPs converge in a handful of
+#: sweeps when well posed; the ill-conditioned AFTI QPs (cond H ≈ 8e6) stall, and a 50,000-sweep
+#: cap made one qp-check of that scenario take over 5 minutes.
+RESOLVE_MAX_ITER = 5000
+
+
 class _DualSolver:
     """Hildreth or PQP through DualQP, warm started per (run, loop) like ``WarmQP``."""
 
@@ -165,7 +171,8 @@ class _DualSolver:
         dual, lam_prev = self._state.get(key, (None, None))
         if dual is None or not (np.array_equal(dual.H, qp.H) and np.array_equal(dual.M, qp.M)):
             dual, lam_prev = DualQP(qp.H, qp.M, merge_parallel=self._merge), None
-        U, res = dual.solve(qp.f, qp.gamma, self._solve_dual, lam0=lam_prev)
+        U, res = dual.solve(qp.f, qp.gamma, self._solve_dual, lam0=lam_prev,
+                            max_iter=RESOLVE_MAX_ITER)
         if res.converged:
             lam_prev = res.lam
         self._state[key] = (dual, lam_prev)

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import secrets
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
@@ -21,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from controllers.mpc import StepInfo, StepMode
 from flightsim.plant import signal_unit
 
 #: How a unit suffix reads on axes and in summary.json.
@@ -117,8 +119,7 @@ class TimeHistory:
     @property
     def units(self) -> dict[str, str]:
         """Unit of each column, read from its name (``"-"`` for dimensionless or normalised)."""
-        units = {name: input_unit(name) if name.startswith(("u_", "pos_")) else signal_unit(name)
-                 for name in self.columns}
+        units = {name: column_unit(name) for name in self.columns}
         return {name: UNIT_TEXT.get(unit, unit) for name, unit in units.items()}
 
     def to_csv_text(self) -> str:
@@ -144,13 +145,30 @@ class TimeHistory:
         return cls(t_s=table[:, 0], names=tuple(header[1:]), data=table[:, 1:])
 
 
+#: Column prefixes of inputs: applied command, actuator position, the MPC's unconstrained optimum.
+INPUT_PREFIXES = ("u_", "pos_", "unc_")
+#: Column prefixes of dimensionless per-step QP diagnostics.
+QP_PREFIXES = ("qp_mode_", "qp_iter_")
+
+
 def input_unit(column: str) -> str:
     """Return the unit of an input column (``u_elevator`` -> ``rad``, ``u_throttle`` -> ``-``)."""
-    name = column.removeprefix("u_").removeprefix("pos_")
+    name = column
+    for prefix in INPUT_PREFIXES:
+        name = name.removeprefix(prefix)
     unit = signal_unit(name)
     if unit != "-":
         return unit
     return "-" if name.startswith("throttle") else "rad"
+
+
+def column_unit(column: str) -> str:
+    """Return the unit suffix of a CSV column (inputs by surface, QP diagnostics ``-``)."""
+    if column.startswith(QP_PREFIXES):
+        return "-"
+    if column.startswith(INPUT_PREFIXES):
+        return input_unit(column)
+    return signal_unit(column)
 
 
 class Recorder:
@@ -244,6 +262,8 @@ def tracking_stats(history: TimeHistory, cvs: Sequence[str], settled_from_s: flo
     settled = history.t_s >= settled_from_s - 1e-9
     for cv in cvs:
         err = history[cv] - history[f"sp_{cv}"]
+        if cv.startswith("psi"):  # headings: the error is an angle
+            err = np.pi - np.mod(np.pi - err, 2.0 * np.pi)
         stats: dict[str, float | None] = {"rms": None, "max_abs": None, "settled_from_s":
                                           settled_from_s, "settled_max_abs": None,
                                           "settled_rms": None, "final": None}
@@ -256,6 +276,93 @@ def tracking_stats(history: TimeHistory, cvs: Sequence[str], settled_from_s: flo
                          settled_rms=float(np.sqrt(np.mean(e**2))))
         out[cv] = stats
     return out
+
+
+#: Codes of the ``qp_mode_<loop>`` CSV columns.
+QP_MODE_CODE = {StepMode.SOLVED_UNCONSTRAINED: 0, StepMode.SOLVED_QP: 1, StepMode.FALLBACK: 2}
+
+
+@dataclass(frozen=True)
+class QPStats:
+    """QP statistics of an MPC over a run (or one loop of it), counted per controller step.
+
+    A *solve* is a step at which the dual QP was invoked: the unconstrained optimum violated a
+    constraint (thesis Algorithm 1, line 11), so some constraint is active at the solution. Its
+    iterations are the solver's sweeps (Table 5.3 counts the same). Steps that took the
+    unconstrained shortcut, and every step of an unconstrained MPC, are
+    ``unconstrained_steps``. A *fallback* is a step whose QP did not converge (iteration cap,
+    suspected infeasibility) or had non-finite data: the input is the nearest admissible one.
+
+    Attributes
+    ----------
+    steps
+        Controller steps.
+    solves
+        Steps with the QP invoked.
+    unconstrained_steps
+        Steps with the unconstrained optimum.
+    fallbacks
+        Steps with the fallback input.
+    iterations
+        Iterations of each solve, in order.
+    solve_times_s
+        Wall time of each solve, seconds.
+    statuses
+        Solves by ``DualStatus`` value.
+    """
+
+    steps: int
+    solves: int
+    unconstrained_steps: int
+    fallbacks: int
+    iterations: tuple[int, ...]
+    solve_times_s: tuple[float, ...]
+    statuses: dict[str, int]
+
+    @classmethod
+    def from_infos(cls, infos: Sequence[StepInfo]) -> QPStats:
+        """Count the diagnostics of a sequence of MPC steps."""
+        solved = [i for i in infos
+                  if i.status is not None and i.mode is not StepMode.SOLVED_UNCONSTRAINED]
+        statuses = Counter(i.status.value for i in solved if i.status is not None)
+        return cls(
+            steps=len(infos), solves=len(solved),
+            unconstrained_steps=sum(i.mode is StepMode.SOLVED_UNCONSTRAINED for i in infos),
+            fallbacks=sum(i.mode is StepMode.FALLBACK for i in infos),
+            iterations=tuple(int(i.iterations) for i in solved),
+            solve_times_s=tuple(float(i.solve_time_s) for i in solved),
+            statuses=dict(sorted(statuses.items())))
+
+    @classmethod
+    def merge(cls, parts: Sequence[QPStats]) -> QPStats:
+        """Add up the statistics of several loops."""
+        statuses: Counter[str] = Counter()
+        for p in parts:
+            statuses.update(p.statuses)
+        return cls(
+            steps=sum(p.steps for p in parts), solves=sum(p.solves for p in parts),
+            unconstrained_steps=sum(p.unconstrained_steps for p in parts),
+            fallbacks=sum(p.fallbacks for p in parts),
+            iterations=tuple(i for p in parts for i in p.iterations),
+            solve_times_s=tuple(t for p in parts for t in p.solve_times_s),
+            statuses=dict(sorted(statuses.items())))
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the summary.json ``qp`` block (iterations and times over the solves)."""
+        it = np.array(self.iterations, dtype=float)
+        times = Timing.from_ns(np.array(self.solve_times_s) * 1e9)
+        return {
+            "steps": self.steps,
+            "solves": self.solves,
+            "unconstrained_steps": self.unconstrained_steps,
+            "fallbacks": self.fallbacks,
+            "constraint_use": self.solves / self.steps if self.steps else None,
+            "iterations_mean": float(it.mean()) if it.size else None,
+            "iterations_min": int(it.min()) if it.size else None,
+            "iterations_max": int(it.max()) if it.size else None,
+            "solve_time_us": {"mean": times.mean_us, "p99": times.p99_us},
+            "statuses": dict(self.statuses),
+        }
 
 
 @dataclass(frozen=True)
@@ -289,6 +396,17 @@ class RunSummary:
         Per CV, see :func:`tracking_stats` (CV units).
     units
         Unit of every CSV column.
+    qp
+        QP statistics of the MPC loops (``QPStats.to_json`` plus ``by_loop``); None for
+        controllers without a QP.
+    unconstrained_input
+        Per input of the MPC loops, the unconstrained optimum ("would-be" input, absolute):
+        ``min``, ``max``, ``position_excess`` (largest distance outside the position limits),
+        ``steps_outside_position``, ``rate_demand_max_per_s`` (largest |u_unc − u_prev| / dt_s
+        against the previous applied input) and ``steps_over_rate``.
+    step_response
+        Per CV (and ``psi_rad`` with a heading loop), the metrics of each setpoint step
+        (:class:`flightsim.metrics.StepMetrics`).
     """
 
     name: str
@@ -308,6 +426,9 @@ class RunSummary:
     timing: dict[str, Timing] | None = None
     tracking_error: dict[str, dict[str, float | None]] | None = None
     units: dict[str, str] | None = None
+    qp: dict[str, Any] | None = None
+    unconstrained_input: dict[str, dict[str, float | int]] | None = None
+    step_response: dict[str, list[dict[str, Any]]] | None = None
 
     @property
     def real_time_factor(self) -> float | None:
@@ -335,6 +456,9 @@ class RunSummary:
             "input_clips": self.input_clips or {},
             "timing_us_per_step": {part: t.to_json() for part, t in timing.items()},
             "tracking_error": self.tracking_error or {},
+            "step_response": self.step_response or {},
+            "qp": self.qp,
+            "unconstrained_input": self.unconstrained_input,
             "units": self.units or {},
         }
 

@@ -10,6 +10,9 @@ time; the others go on. Nothing non-finite is ever sent to a plant.
 Output folder ``<out>/<scenario name>/``: ``scenario.resolved.yaml`` first, then ``summary.json``
 (every run ``"pending"``), rewritten after each run; per run ``<run>.csv`` and ``<run>.png``.
 Every file is written atomically, so the folder holds only whole files at any moment.
+
+:func:`record_qps` flies the same runs without writing anything and returns every QP the MPCs
+solved (for ``qp-check``).
 """
 
 from __future__ import annotations
@@ -23,14 +26,19 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers.mpc import StepInfo
 from flightsim import __version__
 from flightsim.control import Controller, build_controller
 from flightsim.errors import FlightsimError, ScenarioError
-from flightsim.limits import LimitSet
+from flightsim.limits import F16_LIMITS, LIMIT_TOLERANCE, ActuatorLimit, LimitSet
 from flightsim.linear_plant import LinearPlant
+from flightsim.metrics import schedule_steps, step_metrics
 from flightsim.models import LinearModel
 from flightsim.plant import Plant
+from flightsim.qprecord import RecordedQP
 from flightsim.results import (
+    QP_MODE_CODE,
+    QPStats,
     Recorder,
     RunStatus,
     RunSummary,
@@ -80,6 +88,11 @@ class PlantSetup:
     make: Callable[[], Plant]
     models: Mapping[LoopName, LinearModel]
 
+    @property
+    def hardware(self) -> Mapping[str, ActuatorLimit]:
+        """Actuator limits the plant itself enforces (JSBSim's FCS), by surface."""
+        return F16_LIMITS if self.kind is PlantKind.JSBSIM else {}
+
 
 @dataclass
 class Flight:
@@ -95,6 +108,8 @@ class Flight:
     position_violations: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     rate_violations: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     clips: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    qp: dict[str, QPStats] = field(default_factory=dict)
+    unconstrained: dict[str, dict[str, float | int]] | None = None
 
 
 def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = False) -> int:
@@ -266,11 +281,7 @@ def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, f
     base = RunSummary(name=name, plant=setup.kind.value, controller=spec.name,
                       controller_type=spec.type.value, status=RunStatus.PENDING)
     try:
-        plant = setup.make()
-        by_surface = {lim.surface: lim for lim in scenario.limits}
-        limits = LimitSet.from_limits([by_surface[s] for s in plant.input_names])
-        controller = build_controller(spec, setup.models, plant.signal_names, plant.input_names,
-                                      limits, plant.trim_inputs())
+        plant, controller, limits = setup_run(scenario, setup, spec)
     except Exception as exc:  # a plant that will not build, a design that fails
         return _failed(base, f"setting up the run failed: {exc}")
     flight = fly(scenario, plant, controller)
@@ -289,12 +300,80 @@ def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, f
     return summarise(scenario, base, flight, controller, limits, csv_name, plot_name)
 
 
+def setup_run(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec
+              ) -> tuple[Plant, Controller, LimitSet]:
+    """Make the plant and build the controller of one run; return them and the input limits.
+
+    The limits are the scenario's (defaults overridden per surface, then by the controller's
+    own ``limits``), narrowed by what the plant itself enforces (JSBSim's actuators), so the
+    controller's clip and its MPC constraints are never wider than the hardware.
+    """
+    plant = setup.make()
+    by_surface = {lim.surface: lim for lim in scenario.limits_for(spec)}
+    limits = LimitSet.from_limits([by_surface[s] for s in plant.input_names])
+    limits = limits.intersect(setup.hardware)
+    controller = build_controller(spec, setup.models, plant.signal_names, plant.input_names,
+                                  limits, plant.trim_inputs(), heading=scenario.heading_loop)
+    return plant, controller, limits
+
+
+def record_qps(path: Path) -> dict[str, list[RecordedQP]]:
+    """Fly every run of a scenario file and return the QPs its controllers solved.
+
+    Nothing is written (no output folder, no plots). Runs whose controllers solve no QP (LQR, an
+    unconstrained MPC, or a run that could not be set up) map to an empty list.
+
+    Parameters
+    ----------
+    path
+        Scenario YAML file.
+
+    Returns
+    -------
+    dict
+        Run name (``<plant>-<controller>``) → every QP the MPC loops actually invoked, in solve
+        order (not the steps where the unconstrained optimum met the constraints).
+
+    Raises
+    ------
+    ScenarioError
+        When the scenario is invalid.
+    """
+    scenario = load_scenario(path)
+    setups = build_setups(scenario)
+    out: dict[str, list[RecordedQP]] = {}
+    for kind in scenario.plants:
+        for spec in scenario.controllers:
+            name = f"{kind.value}-{spec.name}"
+            setup = setups[kind]
+            out[name] = []
+            if isinstance(setup, str):
+                continue
+            try:
+                plant, controller, _ = setup_run(scenario, setup, spec)
+            except Exception:  # the same runs fail in ``run``; nothing to record
+                continue
+            recorder = controller.record_qps(name)
+            fly(scenario, plant, controller)
+            out[name] = recorder.records
+    return out
+
+
 def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: Controller,
               limits: LimitSet, csv_name: str, plot_name: str | None) -> RunSummary:
     """Turn a :class:`Flight` into the run's summary entry."""
     h = flight.history
     changes = [s.last_change_s for s in scenario.setpoints] + [f.t_s for f in scenario.faults]
+    if scenario.heading_loop is not None:
+        changes.append(scenario.heading_loop.psi_setpoints.last_change_s)
     settled_from = max(changes, default=0.0) + scenario.outputs.settle_s
+    tracked = list(controller.cvs)
+    if controller.heading is not None:
+        tracked.append("psi_rad")
+    qp = None
+    if flight.qp:
+        qp = QPStats.merge(list(flight.qp.values())).to_json()
+        qp["by_loop"] = {loop: stats.to_json() for loop, stats in flight.qp.items()}
     by_surface = {s: {"position": int(p), "rate": int(r)} for s, p, r in
                   zip(limits.names, flight.position_violations, flight.rate_violations,
                       strict=True)}
@@ -309,9 +388,49 @@ def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: 
         input_clips={s: int(c) for s, c in zip(limits.names, flight.clips, strict=True)},
         timing={"plant": Timing.from_ns(flight.plant_ns),
                 "controller": Timing.from_ns(flight.controller_ns)},
-        tracking_error=tracking_stats(h, controller.cvs, settled_from),
+        tracking_error=tracking_stats(h, tracked, settled_from),
         units=h.units,
+        qp=qp,
+        unconstrained_input=flight.unconstrained,
+        step_response=step_responses(scenario, controller, h),
     )
+
+
+def step_responses(scenario: Scenario, controller: Controller, h: TimeHistory
+                   ) -> dict[str, list[dict[str, object]]]:
+    """Return the step metrics (:func:`flightsim.metrics.step_metrics`) of every setpoint step.
+
+    Per CV with a schedule (and ``psi_rad`` with a heading loop): one entry per change of the
+    setpoint, measured on the absolute CV against the absolute setpoint (trim + schedule), over
+    the window up to the CV's next change or the end of the run.
+    """
+    schedules = [(cv, scenario.setpoint(cv).steps, trim)
+                 for cv, trim in zip(controller.cvs, controller.cv_trim, strict=True)]
+    if controller.heading is not None:
+        schedules = [x for x in schedules if x[0] != "phi_rad"]
+        schedules.append(("psi_rad", controller.heading.spec.psi_setpoints.steps,
+                          controller.heading.psi_trim_rad))
+    out: dict[str, list[dict[str, object]]] = {}
+    if h.t_s.size < 2:
+        return out
+    end = float(h.t_s[-1])
+    for cv, steps, trim in schedules:
+        entries = []
+        for t0, t1, before, after in schedule_steps(steps, scenario.duration_s):
+            if t0 >= end:
+                break
+            y = h[cv]
+            if cv.startswith("psi"):  # unwrap so that a heading step across ±π stays a step
+                y = np.unwrap(y)
+            try:
+                m = step_metrics(h.t_s, y, t_step_s=t0, t_end_s=min(t1, end),
+                                 setpoint_from=trim + before, setpoint_to=trim + after)
+            except ValueError:
+                continue
+            entries.append(m.to_json())
+        if entries:
+            out[cv] = entries
+    return out
 
 
 class DivergenceCheck:
@@ -350,33 +469,62 @@ class DivergenceCheck:
 
 
 def history_columns(plant: Plant, controller: Controller) -> tuple[str, ...]:
-    """Return the CSV columns after ``t_s``: signals, setpoints, inputs, positions, true LOE."""
+    """Return the CSV columns after ``t_s``.
+
+    Signals, setpoints (``sp_psi_rad`` too with a heading loop), inputs, positions, true LOE;
+    then for each MPC loop ``qp_mode_<loop>`` (0 unconstrained optimum, 1 QP, 2 fallback),
+    ``qp_iter_<loop>`` (dual iterations) and ``unc_<input>`` (the unconstrained optimum,
+    absolute), held like the command between controller steps.
+    """
     inputs = plant.input_names
-    return (*plant.signal_names, *(f"sp_{cv}" for cv in controller.cvs),
+    heading = ("sp_psi_rad",) if controller.heading is not None else ()
+    qp = [f"qp_{kind}_{loop.name.value}" for loop in controller.qp_loops
+          for kind in ("mode", "iter")]
+    unc = [f"unc_{inputs[j]}" for loop in controller.qp_loops for j in loop.input_index]
+    return (*plant.signal_names, *(f"sp_{cv}" for cv in controller.cvs), *heading,
             *(f"u_{s}" for s in inputs), *(f"pos_{s}" for s in inputs),
-            *(f"loe_true_{s}" for s in inputs))
+            *(f"loe_true_{s}" for s in inputs), *qp, *unc)
 
 
 @dataclass
 class _Tally:
-    """Per-input counts and controller timings of one run."""
+    """Per-input counts, controller timings and MPC diagnostics of one run.
 
+    ``diagnostics`` is the tail of the CSV row that :func:`history_columns` names after the true
+    LOE: per MPC loop its mode code and iterations, then its unconstrained optimum (absolute).
+    """
+
+    controller: Controller
     n_inputs: int
     position: np.ndarray = field(init=False)
     rate: np.ndarray = field(init=False)
     clips: np.ndarray = field(init=False)
     controller_ns: list[int] = field(default_factory=list)
+    infos: dict[str, list[StepInfo]] = field(init=False)
+    diagnostics: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         self.position = np.zeros(self.n_inputs, dtype=int)
         self.rate = np.zeros(self.n_inputs, dtype=int)
         self.clips = np.zeros(self.n_inputs, dtype=int)
+        loops = self.controller.qp_loops
+        self.infos = {loop.name.value: [] for loop in loops}
+        self._qp_index = [self.controller.loops.index(loop) for loop in loops]
+        self._unc_index = np.array([j for loop in loops for j in loop.input_index], dtype=int)
+        n_unc = self._unc_index.size
+        self._unc_min = np.full(n_unc, np.inf)
+        self._unc_max = np.full(n_unc, -np.inf)
+        self._outside = np.zeros(n_unc, dtype=int)
+        self._rate_max = np.zeros(n_unc)
+        self._over_rate = np.zeros(n_unc, dtype=int)
+        trim = self.controller.u_trim[self._unc_index]
+        self.diagnostics = np.concatenate([np.zeros(2 * len(loops)), trim])
 
     def control(self, controller: Controller, y_meas: np.ndarray, z_ref: np.ndarray,
-                input_names: tuple[str, ...]) -> np.ndarray | str:
+                input_names: tuple[str, ...], t_s: float) -> np.ndarray | str:
         """Run one controller step; return the applied command, or why it failed."""
         c0 = time.perf_counter_ns()
-        u_cmd = controller.command(y_meas, z_ref)
+        u_cmd = controller.command(y_meas, z_ref, t_s)
         if not np.all(np.isfinite(u_cmd)):
             bad = [s for s, v in zip(input_names, u_cmd, strict=True) if not np.isfinite(v)]
             return f"controller returned a non-finite input for {', '.join(bad)}"
@@ -386,7 +534,52 @@ class _Tally:
         self.clips += clipped
         self.rate += controller.limits.rate_violations(u, u_prev, controller.dt_s)
         self.position += controller.limits.position_violations(u)
+        if self._qp_index:
+            self._diagnose(controller, u_prev)
         return u
+
+    def _diagnose(self, controller: Controller, u_prev: np.ndarray) -> None:
+        unc = []
+        for slot, i in enumerate(self._qp_index):
+            loop, info = controller.loops[i], controller.infos[i]
+            if info is None:  # an MPC loop always reports; keep the columns aligned anyway
+                unc.append(u_prev[loop.input_index])
+                continue
+            self.infos[loop.name.value].append(info)
+            self.diagnostics[2 * slot] = QP_MODE_CODE[info.mode]
+            self.diagnostics[2 * slot + 1] = info.iterations
+            unc.append(loop.u0 + info.u_unconstrained)
+        u_unc = np.concatenate(unc)
+        self.diagnostics[2 * len(self._qp_index):] = u_unc
+        lim = controller.limits
+        j = self._unc_index
+        self._unc_min = np.minimum(self._unc_min, u_unc)
+        self._unc_max = np.maximum(self._unc_max, u_unc)
+        self._outside += (u_unc < lim.min[j] - LIMIT_TOLERANCE) | (u_unc > lim.max[j]
+                                                                   + LIMIT_TOLERANCE)
+        rate = np.abs(u_unc - u_prev[j]) / controller.dt_s
+        self._rate_max = np.maximum(self._rate_max, rate)
+        self._over_rate += rate > lim.rate_max_per_s[j] + LIMIT_TOLERANCE / controller.dt_s
+
+    def qp_stats(self) -> dict[str, QPStats]:
+        """Return the QP statistics of each MPC loop."""
+        return {loop: QPStats.from_infos(infos) for loop, infos in self.infos.items()}
+
+    def unconstrained(self, input_names: tuple[str, ...]) -> dict[str, dict[str, float | int]]:
+        """Return the would-be (unconstrained) input statistics per MPC input."""
+        if not self.infos or not any(self.infos.values()):
+            return {}
+        lim = self.controller.limits
+        out: dict[str, dict[str, float | int]] = {}
+        for k, j in enumerate(self._unc_index):
+            excess = max(0.0, float(self._unc_max[k] - lim.max[j]),
+                         float(lim.min[j] - self._unc_min[k]))
+            out[input_names[j]] = {
+                "min": float(self._unc_min[k]), "max": float(self._unc_max[k]),
+                "position_excess": excess, "steps_outside_position": int(self._outside[k]),
+                "rate_demand_max_per_s": float(self._rate_max[k]),
+                "steps_over_rate": int(self._over_rate[k])}
+        return out
 
 
 def fly(scenario: Scenario, plant: Plant, controller: Controller) -> Flight:
@@ -405,11 +598,12 @@ def fly(scenario: Scenario, plant: Plant, controller: Controller) -> Flight:
     faults = list(scenario.faults)
     loe = np.zeros(len(inputs))
     plant_ns = np.zeros(n_steps, dtype=np.int64)
-    tally = _Tally(len(inputs))
+    tally = _Tally(controller, len(inputs))
 
-    controller.reset()
+    controller.reset(plant.signals())
+    heading = controller.heading
     u = controller.u_applied.copy()
-    sp = controller.cv_trim.copy()
+    sp = np.concatenate([controller.cv_trim, [heading.psi_trim_rad] if heading else []])
     status, reason, event_t = RunStatus.COMPLETED, None, None
     wall0 = time.perf_counter()
     k, t = 0, 0.0
@@ -425,18 +619,21 @@ def fly(scenario: Scenario, plant: Plant, controller: Controller) -> Flight:
             if why is not None:
                 status, reason, event_t = RunStatus.DIVERGED, why, t
                 if np.all(np.isfinite(y)):
-                    recorder.append(t, _row(y, sp, u, plant, loe))
+                    recorder.append(t, _row(y, sp, u, plant, loe, tally.diagnostics))
                 break
             if k % every == 0 and k < n_steps:
-                z_ref = np.array([s.value_at(t) for s in schedules])
+                y_meas = y + std * rng.standard_normal(len(names))
+                z_ref = controller.setpoints(t, np.array([s.value_at(t) for s in schedules]),
+                                             y_meas)
                 sp = controller.cv_trim + z_ref
-                applied = tally.control(controller, y + std * rng.standard_normal(len(names)),
-                                        z_ref, inputs)
+                if heading is not None:
+                    sp = np.append(sp, heading.psi_trim_rad + heading.psi_ref_dev(t))
+                applied = tally.control(controller, y_meas, z_ref, inputs, t)
                 if isinstance(applied, str):
                     status, reason, event_t = RunStatus.FAILED, applied, t
                     break
                 u = applied
-            recorder.append(t, _row(y, sp, u, plant, loe))
+            recorder.append(t, _row(y, sp, u, plant, loe, tally.diagnostics))
             if k == n_steps:
                 break
             p0 = time.perf_counter_ns()
@@ -448,9 +645,10 @@ def fly(scenario: Scenario, plant: Plant, controller: Controller) -> Flight:
                   wall_time_s=time.perf_counter() - wall0, plant_ns=plant_ns[:k],
                   controller_ns=np.array(tally.controller_ns, dtype=np.int64),
                   position_violations=tally.position, rate_violations=tally.rate,
-                  clips=tally.clips)
+                  clips=tally.clips, qp=tally.qp_stats(),
+                  unconstrained=tally.unconstrained(inputs) or None)
 
 
-def _row(y: np.ndarray, sp: np.ndarray, u: np.ndarray, plant: Plant, loe: np.ndarray
-         ) -> np.ndarray:
-    return np.concatenate([y, sp, u, plant.surface_positions(), loe])
+def _row(y: np.ndarray, sp: np.ndarray, u: np.ndarray, plant: Plant, loe: np.ndarray,
+         diagnostics: np.ndarray) -> np.ndarray:
+    return np.concatenate([y, sp, u, plant.surface_positions(), loe, diagnostics])

@@ -159,14 +159,16 @@ def test_divergence_stops_one_run_and_the_others_go_on(tmp_path: Path) -> None:
 def test_non_finite_command_never_reaches_the_plant(tmp_path: Path,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
     class NaNLaw:
-        def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray) -> np.ndarray:
-            return np.full(2, math.nan) if np.abs(z_ref_dev).max() > 0 else np.zeros(2)
+        def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray
+                 ) -> tuple[np.ndarray, None]:
+            u = np.full(2, math.nan) if np.abs(z_ref_dev).max() > 0 else np.zeros(2)
+            return u, None
 
         def reset(self) -> None:
             pass
 
     monkeypatch.setitem(control.CONTROLLER_TYPES, ControllerType.LQR,
-                        lambda model, spec, dt_s: NaNLaw())
+                        lambda model, spec, dt_s, limits=None: NaNLaw())
     status, folder = run(tmp_path, MODEL_DOC)
     assert status == 1
     r = summary(folder)["runs"][0]
@@ -373,3 +375,171 @@ def test_altitude_step_on_jsbsim(tmp_path: Path) -> None:
     print("jsbsim-lqr settled errors:", {cv: r["tracking_error"][cv]["settled_max_abs"]
                                          for cv in ("alt_m", "airspeed_mps")})
     _check_altitude_acceptance(folder, "linear-lqr")
+
+
+# --- MPC controllers: limits, QP diagnostics and recording ---------------------------------------
+
+MPC_DOC: dict[str, Any] = {
+    "name": "mpc",
+    "duration_s": 8.0,
+    "plants": ["linear"],
+    "model": "f16_longitudinal",
+    "controllers": [
+        {"name": "empc", "type": "empc", "dt_s": 0.01,
+         "loop": {"horizons_s": [1.5, 2.0], "Q": [10.7639, 527.4312], "R": [20, 50]}},
+        {"name": "empc-unconstrained", "type": "empc", "dt_s": 0.01,
+         "loop": {"horizons_s": [1.5, 2.0], "Q": [10.7639, 527.4312], "R": [2, 50],
+                  "constrained": False}},
+        {"name": "impc", "type": "impc", "dt_s": 0.05,
+         "loop": {"n_p": 40, "n_c": 3, "Q": [1.0, 50.0], "R": [100.0, 100.0]},
+         "limits": {"elevator": {"rate_max_per_s": 0.5}}},
+    ],
+    "setpoints": {"v_mps": [[0, 0], [1, 3.048]]},
+    "limits": {"throttle": {"rate_max_per_s": 4.0}},
+    "outputs": {"plots": False},
+}
+
+
+def test_loop_limits_are_deviations_from_the_models_trim() -> None:
+    from flightsim import library
+
+    model = library.to_si(library.load_model("f16_longitudinal"))  # u0 = (0.06, -0.039)
+    lim = LimitSet.from_limits([F16_LIMITS["throttle"], F16_LIMITS["elevator"]])
+    dev = control.loop_limits(model, lim)
+    assert dev.names == ("throttle", "elevator")
+    assert_allclose(dev.position_min, [-0.06, -0.4363 + 0.039])
+    assert_allclose(dev.position_max, [0.94, 0.4363 + 0.039])
+    assert_allclose(dev.rate_max_per_s, [0.8, 1.04])
+    assert_allclose(dev.rate_min_per_s, [-0.8, -1.04])
+
+
+def test_limit_set_select_and_intersect() -> None:
+    from flightsim.limits import ActuatorLimit
+
+    wide = LimitSet.from_limits([ActuatorLimit("throttle", -1.0, 2.0, 9.0),
+                                 ActuatorLimit("elevator", -0.1, 0.1, 0.5),
+                                 ActuatorLimit("canard", -1.0, 1.0, 1.0)])
+    hw = wide.intersect(F16_LIMITS)
+    assert_allclose(hw.min, [0.0, -0.1, -1.0])
+    assert_allclose(hw.max, [1.0, 0.1, 1.0])
+    assert_allclose(hw.rate_max_per_s, [0.8, 0.5, 1.0])
+    assert hw.select(["canard", "throttle"]).names == ("canard", "throttle")
+    with pytest.raises(ValueError, match="do not overlap"):
+        LimitSet.from_limits([ActuatorLimit("throttle", 2.0, 3.0, 1.0)]).intersect(F16_LIMITS)
+
+
+def test_mpc_runs_write_qp_diagnostics(tmp_path: Path) -> None:
+    status, folder = run(tmp_path, MPC_DOC)
+    assert status == 0
+    runs = {r["controller"]: r for r in summary(folder)["runs"]}
+    empc, unc, impc = runs["empc"], runs["empc-unconstrained"], runs["impc"]
+    for r in runs.values():
+        assert r["status"] == "completed" and r["constraint_violations"] == 0
+        assert set(r["qp"]) >= {"solves", "iterations_mean", "iterations_max", "fallbacks",
+                                "unconstrained_steps", "by_loop", "statuses"}
+        assert r["qp"]["by_loop"]["loop"]["steps"] == r["qp"]["steps"]
+    assert empc["qp"]["solves"] > 0 and empc["qp"]["fallbacks"] == 0
+    assert unc["qp"]["solves"] == 0 and unc["unconstrained_input"]["elevator"][
+        "position_excess"] > 0
+    assert impc["qp"]["steps"] == 8.0 / 0.05
+    h = TimeHistory.read_csv(folder / empc["timeseries"])
+    assert header(folder / empc["timeseries"])[-4:] == ["qp_mode_loop", "qp_iter_loop",
+                                                        "unc_throttle", "unc_elevator"]
+    assert set(np.unique(h["qp_mode_loop"])) <= {0.0, 1.0}
+    assert empc["units"]["qp_mode_loop"] == "-" and empc["units"]["unc_elevator"] == "rad"
+    # the impc's own limits: elevator at 0.5 rad/s per 0.05 s step
+    hi = TimeHistory.read_csv(folder / impc["timeseries"])
+    moves = np.diff(hi["u_elevator"][::5])
+    assert np.max(np.abs(moves)) <= 0.5 * 0.05 + 1e-9
+    assert np.max(np.abs(moves)) == pytest.approx(0.5 * 0.05)
+    # step metrics of the v step
+    (step,) = empc["step_response"]["v_mps"]
+    assert step["t_step_s"] == pytest.approx(1.0) and step["t_end_s"] == pytest.approx(8.0)
+    assert "h_m" not in empc["step_response"]  # no h schedule: no step to measure
+
+
+def test_record_qps_returns_what_the_controllers_solved(tmp_path: Path,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    from controllers.qp import DualStatus
+    from flightsim.qprecord import RecordedQP
+    from flightsim.runner import record_qps
+
+    path = tmp_path / "mpc.yaml"
+    path.write_text(yaml.safe_dump(MPC_DOC))
+    monkeypatch.chdir(tmp_path)
+    recorded = record_qps(path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mpc.yaml"]  # nothing written
+    assert list(recorded) == ["linear-empc", "linear-empc-unconstrained", "linear-impc"]
+    assert recorded["linear-empc-unconstrained"] == []
+    out = tmp_path / "out"
+    out.mkdir()
+    status, folder = run(out, MPC_DOC)
+    assert status == 0
+    runs = {r["name"]: r for r in summary(folder)["runs"]}
+    for name, every in (("linear-empc", 1), ("linear-impc", 5)):
+        qps = recorded[name]
+        assert len(qps) == runs[name]["qp"]["solves"] > 0
+        h = TimeHistory.read_csv(folder / runs[name]["timeseries"])
+        mode, it = h["qp_mode_loop"][:-1:every], h["qp_iter_loop"][:-1:every]
+        assert [q.iterations for q in qps] == [int(i) for i in it[mode > 0]]
+        assert_allclose([q.t_s for q in qps], h.t_s[:-1:every][mode > 0], atol=1e-9)
+        times = [q.t_s for q in qps]
+        assert times == sorted(times) and len(set(times)) == len(times)
+        for q in qps:
+            assert isinstance(q, RecordedQP) and q.run == name and q.loop == "loop"
+            assert q.status is DualStatus.CONVERGED and q.iterations > 0
+            k = q.H.shape[0]
+            assert q.f.shape == (k,) and q.M.shape == (q.gamma.size, k) and q.U.shape == (k,)
+            assert q.lam is not None and q.lam.shape == q.gamma.shape and np.all(q.lam >= 0)
+            assert_allclose(q.H, q.H.T)
+            # the recorded solution is the QP's: feasible, and stationary with its multipliers
+            assert np.all(q.M @ q.U <= q.gamma + 1e-6)
+            assert_allclose(q.H @ q.U + q.f + 0.5 * q.M.T @ q.lam, 0.0, atol=1e-6)
+            assert np.any(q.M @ (-np.linalg.solve(q.H, q.f)) > q.gamma)  # the QP was needed
+    empc, impc = recorded["linear-empc"][0], recorded["linear-impc"][0]
+    assert empc.controller_type == "empc" and empc.U.shape == (2,) and empc.solver == "hildreth"
+    assert impc.controller_type == "impc" and impc.U.shape == (2 * 3,)
+    assert impc.u_prev.shape == (2,)
+
+
+def test_recording_does_not_change_the_flight(tmp_path: Path) -> None:
+    from flightsim.runner import build_setups, fly, setup_run
+
+    s = load_scenario(run(tmp_path, MPC_DOC)[1] / "scenario.resolved.yaml")
+    setup = build_setups(s)[s.plants[0]]
+    assert not isinstance(setup, str)
+    plain = fly(s, *setup_run(s, setup, s.controllers[0])[:2])
+    plant, controller, _ = setup_run(s, setup, s.controllers[0])
+    recorder = controller.record_qps("linear-empc")
+    recorded = fly(s, plant, controller)
+    assert len(recorder.records) > 0
+    assert_allclose(recorded.history.data, plain.history.data, rtol=0, atol=0)
+
+
+def test_mpc_with_heading_loop_on_a_synthetic_f16(tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "flightsim.setup", synthetic_setup())
+    doc = {
+        "name": "ac", "duration_s": 40.0, "plants": ["jsbsim", "linear"], "aircraft": {},
+        "controllers": [{
+            "name": "empc", "type": "empc", "dt_s": 0.02,
+            "longitudinal": {"cvs": ["airspeed_mps", "alt_m"], "horizons_s": [2.0, 3.0],
+                             "Q": [1.0, 1.0], "R": [100.0, 100.0]},
+            "lateral": {"cvs": ["beta_rad", "phi_rad"], "horizons_s": [0.5, 1.5],
+                        "Q": [100.0, 100.0], "R": [1.0, 1.0], "solver": "pqp"}}],
+        "setpoints": {"alt_m": [[0, 0], [2, 10.0]]},
+        "heading_loop": {"psi_setpoints": [[0, 0], [1, 0.2]], "k_p": 1.0},
+        "outputs": {"plots": True},
+    }
+    status, folder = run(tmp_path, doc, plots=True)
+    assert status == 0
+    for r in summary(folder)["runs"]:
+        assert r["status"] == "completed" and r["constraint_violations"] == 0
+        assert set(r["qp"]["by_loop"]) == {"longitudinal", "lateral"}
+        h = TimeHistory.read_csv(folder / r["timeseries"])
+        for column in ("sp_psi_rad", "qp_mode_longitudinal", "qp_iter_lateral", "unc_rudder"):
+            assert column in h
+        assert np.max(np.abs(h["sp_phi_rad"] - h["phi_rad"][0])) <= 0.3 + 1e-9
+        assert r["tracking_error"]["psi_rad"]["final"] == pytest.approx(0.0, abs=1e-3)
+        assert r["tracking_error"]["alt_m"]["final"] == pytest.approx(0.0, abs=0.05)
+        assert (folder / r["plot"]).exists()

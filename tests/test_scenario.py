@@ -357,3 +357,190 @@ def test_mutations_raise_only_scenario_errors(mutations: list[tuple[str, Any]]) 
         parse_scenario(doc, KeyPath("fuzz.yaml"))
     except ScenarioError as exc:
         assert str(exc).startswith("fuzz.yaml")
+
+
+# --- MPC controllers, the heading loop, per-controller limits ----------------------------------
+
+MPC_DOC: dict[str, Any] = {
+    "name": "mpc",
+    "duration_s": 10.0,
+    "plants": ["linear"],
+    "model": "f16_longitudinal",
+    "controllers": [
+        {"name": "empc", "type": "empc", "dt_s": 0.01,
+         "loop": {"cvs": ["h_m", "v_mps"], "horizons_s": [1.5, 2.0], "Q": [10.76, 527.4],
+                  "R": [20, 50], "solver": "pqp", "solver_options": {"tol": 1e-6,
+                                                                     "max_iter": 500}}},
+        {"name": "impc", "type": "impc", "dt_s": 0.05,
+         "loop": {"n_p": 20, "n_c": 3, "Q": [1, 1], "R": [1, 1], "constrained": False},
+         "limits": {"elevator": {"rate_max_per_s": 0.5}}},
+    ],
+    "setpoints": {"v_mps": [[1, 3.0]]},
+}
+
+LATERAL_DOC: dict[str, Any] = {
+    "name": "lat",
+    "duration_s": 10.0,
+    "plants": ["linear"],
+    "model": "f16_lateral",
+    "controllers": [{"name": "empc", "type": "empc", "dt_s": 0.01,
+                     "loop": {"horizons_s": [2.0, 0.15], "Q": [150, 10], "R": [1, 1]}}],
+    "heading_loop": {"psi_setpoints": [[0, 0], [1, 0.5]], "k_p": 1.0},
+}
+
+
+def test_mpc_settings_load_with_defaults(tmp_path: Path) -> None:
+    from flightsim.scenario import EMPCLoopSpec, IMPCLoopSpec, QPSolverName, SolverOptions
+
+    s = load_scenario(write(tmp_path, MPC_DOC))
+    empc, impc = (c.loops[0] for c in s.controllers)
+    assert isinstance(empc, EMPCLoopSpec) and isinstance(impc, IMPCLoopSpec)
+    assert empc.horizons_s == (1.5, 2.0) and empc.constrained is True
+    assert empc.solver is QPSolverName.PQP
+    assert empc.solver_options == SolverOptions(tol=1e-6, max_iter=500)
+    assert empc.solver_options.as_kwargs() == {"tol": 1e-6, "max_iter": 500}
+    assert impc.cvs == ("h_m", "v_mps")  # the model's CVs
+    assert (impc.n_p, impc.n_c, impc.constrained) == (20, 3, False)
+    assert impc.solver is QPSolverName.HILDRETH and impc.solver_options == SolverOptions()
+    assert s.controllers[0].limits == ()
+    (override,) = s.controllers[1].limits
+    assert (override.surface, override.rate_max_per_s) == ("elevator", 0.5)
+    assert override.min == F16_LIMITS["elevator"].min  # the rest from the scenario's limits
+    by = {lim.surface: lim for lim in s.limits_for(s.controllers[1])}
+    assert by["elevator"].rate_max_per_s == 0.5 and by["throttle"] == s.limits[0]
+    assert load_scenario(write(tmp_path, dump_resolved(s), "r.yaml")) == s
+
+
+def test_heading_loop_loads_with_defaults(tmp_path: Path) -> None:
+    s = load_scenario(write(tmp_path, LATERAL_DOC))
+    h = s.heading_loop
+    assert h is not None
+    assert h.psi_setpoints.cv == "psi_rad" and h.psi_setpoints.value_at(2.0) == 0.5
+    assert (h.k_p, h.k_i, h.k_d, h.precompensator, h.phi_max_rad) == (1.0, 0.0, 0.0, 7.5, 0.3)
+    assert load_scenario(write(tmp_path, dump_resolved(s), "r.yaml")) == s
+
+
+MPC_CASES: list[tuple[str, str, Any, str, str]] = [
+    ("horizons-count", "controllers[0].loop.horizons_s", [1.0], "controllers[0].loop.horizons_s",
+     "expected 2 horizons (one per CV: h_m, v_mps)"),
+    ("horizon-zero", "controllers[0].loop.horizons_s", [0.0, 1.0],
+     "controllers[0].loop.horizons_s[0]", "must be > 0"),
+    ("horizon-huge", "controllers[0].loop.horizons_s", [1.0, 1e6],
+     "controllers[0].loop.horizons_s[1]", "must be <= 1000"),
+    ("empc-Q-per-cv", "controllers[0].loop.Q", [1, 1, 1, 1, 1, 1, 1], "controllers[0].loop.Q",
+     "expected 2 weights (one per h_m, v_mps)"),
+    ("empc-Q-zero", "controllers[0].loop.Q", [0, 1], "controllers[0].loop.Q[0]", "must be > 0"),
+    ("empc-R-count", "controllers[0].loop.R", [1], "controllers[0].loop.R",
+     "expected 2 weights (one per throttle, elevator)"),
+    ("empc-missing-horizons", "controllers[0].loop.horizons_s", DELETE,
+     "controllers[0].loop.horizons_s", "required key is missing"),
+    ("empc-impc-key", "controllers[0].loop.n_p", 10, "controllers[0].loop.n_p", "unknown key"),
+    ("solver", "controllers[0].loop.solver", "hildret", "controllers[0].loop.solver",
+     "did you mean 'hildreth'"),
+    ("solver-option", "controllers[0].loop.solver_options", {"tolerance": 1e-6},
+     "controllers[0].loop.solver_options.tolerance", "did you mean 'tol'"),
+    ("solver-max-iter", "controllers[0].loop.solver_options", {"max_iter": 1.5},
+     "controllers[0].loop.solver_options.max_iter", "expected an integer"),
+    ("solver-tol", "controllers[0].loop.solver_options", {"tol": 0},
+     "controllers[0].loop.solver_options.tol", "must be > 0"),
+    ("constrained", "controllers[0].loop.constrained", "yes", "controllers[0].loop.constrained",
+     "expected true or false"),
+    ("cvs-state", "controllers[0].loop.cvs", ["h_m", "speed"], "controllers[0].loop.cvs[1]",
+     "not a loop state"),
+    ("n_c-above-n_p", "controllers[1].loop.n_c", 30, "controllers[1].loop.n_c",
+     "must be <= n_p = 20"),
+    ("n_p-zero", "controllers[1].loop.n_p", 0, "controllers[1].loop.n_p", "must be >= 1"),
+    ("n_p-float", "controllers[1].loop.n_p", 2.5, "controllers[1].loop.n_p",
+     "expected an integer"),
+    ("n_c-missing", "controllers[1].loop.n_c", DELETE, "controllers[1].loop.n_c",
+     "required key is missing"),
+    ("impc-horizons-key", "controllers[1].loop.horizons_s", [1, 1],
+     "controllers[1].loop.horizons_s", "unknown key"),
+    ("limits-surface", "controllers[1].limits", {"flap": {"min": 0}}, "controllers[1].limits.flap",
+     "unknown key"),
+    ("limits-order", "controllers[1].limits", {"elevator": {"min": 0.5}},
+     "controllers[1].limits.elevator", "min must be < max"),
+    ("limits-rate", "controllers[1].limits", {"throttle": {"rate_max_per_s": -1}},
+     "controllers[1].limits.throttle.rate_max_per_s", "must be > 0"),
+    ("heading-no-phi", "heading_loop", {"psi_setpoints": [[0, 1]], "k_p": 1}, "heading_loop",
+     "the plant has no psi_rad signal"),
+]
+
+
+@pytest.mark.parametrize(("path", "value", "where", "text"), [c[1:] for c in MPC_CASES],
+                         ids=[c[0] for c in MPC_CASES])
+def test_mpc_validation_names_the_key_path(tmp_path: Path, path: str, value: Any, where: str,
+                                           text: str) -> None:
+    doc = copy.deepcopy(MPC_DOC)
+    _set(doc, path, value)
+    message = error_of(tmp_path, doc)
+    assert f": {where}: " in message or message.endswith(f": {where}"), message
+    assert text in message, message
+
+
+HEADING_CASES: list[tuple[str, str, Any, str, str]] = [
+    ("k_p-negative", "heading_loop.k_p", -1, "heading_loop.k_p", "must be >= 0"),
+    ("k_p-missing", "heading_loop.k_p", DELETE, "heading_loop.k_p", "required key is missing"),
+    ("phi-max", "heading_loop.phi_max_rad", 2.0, "heading_loop.phi_max_rad", "must be <= 1.5"),
+    ("N-zero", "heading_loop.precompensator", 0, "heading_loop.precompensator", "must be > 0"),
+    ("unknown", "heading_loop.kp", 1, "heading_loop.kp", "did you mean 'k_p'"),
+    ("psi-order", "heading_loop.psi_setpoints", [[5, 1], [2, 0]],
+     "heading_loop.psi_setpoints[1][0]", "must increase"),
+    ("psi-late", "heading_loop.psi_setpoints", [[11, 1]], "heading_loop.psi_setpoints[0][0]",
+     "must be <= 10"),
+    ("phi-schedule", "setpoints", {"phi_rad": [[0, 0.1]]}, "setpoints.phi_rad",
+     "the heading_loop generates this setpoint"),
+    ("no-phi-cv", "controllers[0].loop.cvs", ["beta_rad"], "heading_loop",
+     "has no phi_rad CV for the heading loop to drive"),
+]
+
+
+@pytest.mark.parametrize(("path", "value", "where", "text"), [c[1:] for c in HEADING_CASES],
+                         ids=[c[0] for c in HEADING_CASES])
+def test_heading_loop_validation(tmp_path: Path, path: str, value: Any, where: str,
+                                 text: str) -> None:
+    doc = copy.deepcopy(LATERAL_DOC)
+    if path == "controllers[0].loop.cvs":
+        doc["controllers"][0]["loop"]["horizons_s"] = [1.0]
+        doc["controllers"][0]["loop"]["Q"] = [1.0]
+    _set(doc, path, value)
+    message = error_of(tmp_path, doc)
+    assert f": {where}: " in message, message
+    assert text in message, message
+
+
+def test_thesis_scenarios_are_shipped() -> None:
+    assert {"thesis_f16_longitudinal", "thesis_f16_lateral", "thesis_afti_coupled"} <= {
+        p.stem for p in SHIPPED}
+    lon = load_scenario(scenarios_dir() / "thesis_f16_longitudinal.yaml")
+    assert [c.name for c in lon.controllers] == [
+        "empc", "empc-pqp", "empc-unconstrained", "empc-np0.5", "empc-np1", "empc-np2",
+        "empc-np3.5"]
+    afti = load_scenario(scenarios_dir() / "thesis_afti_coupled.yaml")
+    soft = {lim.surface: lim.rate_max_per_s for lim in afti.limits_for(afti.controllers[1])}
+    assert soft["elevator_right"] == soft["elevator_left"] == pytest.approx(20 * 1.0472)
+    assert soft["flaperon_right"] == 0.9076
+
+
+_MPC_PATHS = [("mpc", p) for p in _paths(MPC_DOC)] + [("lat", p) for p in _paths(LATERAL_DOC)]
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(["mpc", "lat"]),
+       st.lists(st.tuples(st.sampled_from(_MPC_PATHS), st.one_of(_VALUES, st.just(DELETE))),
+                min_size=1, max_size=3))
+def test_mpc_mutations_raise_only_scenario_errors(which: str,
+                                                  mutations: list[tuple[tuple[str, str], Any]]
+                                                  ) -> None:
+    doc = copy.deepcopy(MPC_DOC if which == "mpc" else LATERAL_DOC)
+    for (target, path), value in mutations:
+        if target != which:
+            continue
+        try:
+            _set(doc, path, value)
+        except (KeyError, IndexError, TypeError, ValueError):
+            continue
+    try:
+        parse_scenario(doc, KeyPath("fuzz.yaml"))
+    except ScenarioError as exc:
+        assert str(exc).startswith("fuzz.yaml")

@@ -45,7 +45,10 @@ from flightsim.scenario.schema import (
     ControllerSpec,
     ControllerType,
     DivergenceSpec,
+    EMPCLoopSpec,
     FaultSpec,
+    HeadingLoopSpec,
+    IMPCLoopSpec,
     LoopName,
     LoopSpec,
     LQRLoopSpec,
@@ -53,14 +56,22 @@ from flightsim.scenario.schema import (
     NoiseSpec,
     OutputSpec,
     PlantKind,
+    QPSolverName,
     Scenario,
     SetpointSchedule,
+    SolverOptions,
     TrimSpec,
 )
 
 _REQUIRED = ("name", "duration_s", "plants", "controllers")
-_OPTIONAL = ("description", "seed", "plant_dt_s", "aircraft", "model", "setpoints", "faults",
-             "noise", "limits", "divergence", "outputs")
+_OPTIONAL = ("description", "seed", "plant_dt_s", "aircraft", "model", "setpoints",
+             "heading_loop", "faults", "noise", "limits", "divergence", "outputs")
+
+#: Largest MPC horizons accepted: efficient-MPC horizon (s), integral-action N_p and N_c (steps).
+#: They keep the matrices small (G_z is N_p·r × N_c·m, M̄ has 4·m·N_c rows).
+MAX_HORIZON_S = 1000.0
+MAX_N_P = 5000
+MAX_N_C = 200
 
 #: Envelope a trim condition must lie in (the same as flightsim.trim's; a test checks it).
 ALTITUDE_RANGE_M = (0.0, 15000.0)
@@ -103,9 +114,18 @@ def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenari
                         unit="s")
     plants = _plants(m["plants"], at.key("plants"))
     aircraft, model, context = _vehicle(m, at, plants)
+    limits = _limits(m.get("limits", {}), at.key("limits"), context)
     controllers = _controllers(m["controllers"], at.key("controllers"), context, plant_dt_s,
-                               duration_s)
+                               duration_s, limits)
     all_cvs = {cv for c in controllers for cv in c.cvs}
+    heading = None
+    if "heading_loop" in m:
+        heading = _heading_loop(m["heading_loop"], at.key("heading_loop"), context, controllers,
+                                duration_s)
+    setpoints = _setpoints(m.get("setpoints", {}), at.key("setpoints"), all_cvs, duration_s)
+    if heading is not None and any(sp.cv == HEADING_PHI_CV for sp in setpoints):
+        raise at.key("setpoints").key(HEADING_PHI_CV).error(
+            "the heading_loop generates this setpoint; remove the schedule (or the heading_loop)")
     return Scenario(
         name=name,
         description=description,
@@ -116,10 +136,11 @@ def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenari
         aircraft=aircraft,
         model=model,
         controllers=controllers,
-        setpoints=_setpoints(m.get("setpoints", {}), at.key("setpoints"), all_cvs, duration_s),
+        setpoints=setpoints,
+        heading_loop=heading,
         faults=_faults(m.get("faults", []), at.key("faults"), context, duration_s),
         noise=_noise(m.get("noise", {}), at.key("noise"), context),
-        limits=_limits(m.get("limits", {}), at.key("limits"), context),
+        limits=limits,
         divergence=_divergence(m.get("divergence", {}), at.key("divergence")),
         outputs=_outputs(m.get("outputs", {}), at.key("outputs")),
         source=source,
@@ -211,11 +232,12 @@ def _aircraft(value: Any, at: KeyPath) -> AircraftSpec:
 
 
 def _controllers(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: float,
-                 duration_s: float) -> tuple[ControllerSpec, ...]:
+                 duration_s: float, limits: tuple[ActuatorLimit, ...]
+                 ) -> tuple[ControllerSpec, ...]:
     items = sequence(value, at, min_len=1)
     out: list[ControllerSpec] = []
     for i, item in enumerate(items):
-        spec = _controller(item, at.index(i), context, plant_dt_s, duration_s)
+        spec = _controller(item, at.index(i), context, plant_dt_s, duration_s, limits)
         if any(c.name == spec.name for c in out):
             raise at.index(i).key("name").error(f"controller name {spec.name!r} is used twice")
         out.append(spec)
@@ -223,9 +245,9 @@ def _controllers(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: flo
 
 
 def _controller(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: float,
-                duration_s: float) -> ControllerSpec:
+                duration_s: float, limits: tuple[ActuatorLimit, ...]) -> ControllerSpec:
     loop_keys = tuple(loop.value for loop in context.loops)
-    m = mapping(value, at, ("name", "type", "dt_s", *loop_keys))
+    m = mapping(value, at, ("name", "type", "dt_s", *loop_keys), ("limits",))
     name = safe_name(m["name"], at.key("name"))
     kind = choice(m["type"], at.key("type"), ControllerType)
     dt_s = number(m["dt_s"], at.key("dt_s"), gt=0.0, le=duration_s, unit="s")
@@ -236,13 +258,18 @@ def _controller(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: floa
     parser = LOOP_PARSERS[kind]
     loops = tuple(parser(m[loop.value], at.key(loop.value), loop, info)
                   for loop, info in context.loops.items())
-    return ControllerSpec(name=name, type=kind, dt_s=dt_s, loops=loops)
+    overrides: tuple[ActuatorLimit, ...] = ()
+    if "limits" in m:
+        base = {lim.surface: lim for lim in limits}
+        given = mapping(m["limits"], at.key("limits"), (), context.inputs)
+        overrides = tuple(lim for lim in _limits(given, at.key("limits"), context, base)
+                          if lim.surface in given)
+    return ControllerSpec(name=name, type=kind, dt_s=dt_s, loops=loops, limits=overrides)
 
 
 def _lqr_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> LQRLoopSpec:
     m = mapping(value, at, ("Q", "R"), ("cvs", "integral_cvs", "Q_integral"))
-    cvs = (names_list(m["cvs"], at.key("cvs"), info.states, f"{loop.value} state", min_len=1)
-           if "cvs" in m else info.default_cvs)
+    cvs = _cvs(m, at, loop, info)
     integral_cvs = names_list(m.get("integral_cvs", []), at.key("integral_cvs"), cvs,
                               f"CV of this loop ({', '.join(cvs)})")
     if integral_cvs and "Q_integral" not in m:
@@ -260,28 +287,124 @@ def _lqr_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> LQRLoo
     )
 
 
-#: One loop-settings parser per controller type (the MPC types register theirs here).
-LOOP_PARSERS: dict[ControllerType, LoopParser] = {ControllerType.LQR: _lqr_loop}
+def _cvs(m: Mapping[str, Any], at: KeyPath, loop: LoopName, info: LoopInfo) -> tuple[str, ...]:
+    if "cvs" not in m:
+        return info.default_cvs
+    return names_list(m["cvs"], at.key("cvs"), info.states, f"{loop.value} state", min_len=1)
+
+
+_MPC_OPTIONAL = ("cvs", "constrained", "solver", "solver_options")
+
+
+def _solver_options(value: Any, at: KeyPath) -> SolverOptions:
+    m = mapping(value, at, (), ("tol", "max_iter", "kkt_tol"))
+    return SolverOptions(
+        tol=number(m["tol"], at.key("tol"), gt=0.0) if "tol" in m else None,
+        max_iter=(integer(m["max_iter"], at.key("max_iter"), ge=1, lt=10**7)
+                  if "max_iter" in m else None),
+        kkt_tol=number(m["kkt_tol"], at.key("kkt_tol"), gt=0.0) if "kkt_tol" in m else None,
+    )
+
+
+def _mpc_common(m: Mapping[str, Any], at: KeyPath) -> dict[str, Any]:
+    return {
+        "constrained": boolean(m.get("constrained", True), at.key("constrained")),
+        "solver": choice(m.get("solver", QPSolverName.HILDRETH.value), at.key("solver"),
+                         QPSolverName),
+        "solver_options": _solver_options(m.get("solver_options", {}), at.key("solver_options")),
+    }
+
+
+def _empc_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> EMPCLoopSpec:
+    m = mapping(value, at, ("horizons_s", "Q", "R"), _MPC_OPTIONAL)
+    cvs = _cvs(m, at, loop, info)
+    h_at = at.key("horizons_s")
+    items = sequence(m["horizons_s"], h_at)
+    if len(items) != len(cvs):
+        raise h_at.error(f"expected {len(cvs)} horizons (one per CV: {', '.join(cvs)}), "
+                         f"got {len(items)}")
+    horizons = tuple(number(v, h_at.index(i), gt=0.0, le=MAX_HORIZON_S, unit="s")
+                     for i, v in enumerate(items))
+    return EMPCLoopSpec(
+        loop=loop, cvs=cvs, horizons_s=horizons,
+        Q=weights(m["Q"], at.key("Q"), cvs, positive=True),
+        R=weights(m["R"], at.key("R"), info.inputs, positive=True),
+        **_mpc_common(m, at),
+    )
+
+
+def _impc_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> IMPCLoopSpec:
+    m = mapping(value, at, ("n_p", "n_c", "Q", "R"), _MPC_OPTIONAL)
+    cvs = _cvs(m, at, loop, info)
+    n_p = integer(m["n_p"], at.key("n_p"), ge=1, lt=MAX_N_P + 1)
+    n_c = integer(m["n_c"], at.key("n_c"), ge=1, lt=MAX_N_C + 1)
+    if n_c > n_p:
+        raise at.key("n_c").error(f"must be <= n_p = {n_p} (N_c <= N_p), got {n_c}")
+    return IMPCLoopSpec(
+        loop=loop, cvs=cvs, n_p=n_p, n_c=n_c,
+        Q=weights(m["Q"], at.key("Q"), cvs, positive=True),
+        R=weights(m["R"], at.key("R"), info.inputs, positive=True),
+        **_mpc_common(m, at),
+    )
+
+
+#: One loop-settings parser per controller type.
+LOOP_PARSERS: dict[ControllerType, LoopParser] = {
+    ControllerType.LQR: _lqr_loop,
+    ControllerType.EMPC: _empc_loop,
+    ControllerType.IMPC: _impc_loop,
+}
+
+#: The CV the heading loop drives and the signal it feeds back.
+HEADING_PHI_CV = "phi_rad"
+HEADING_PSI_SIGNAL = "psi_rad"
+
+
+def _heading_loop(value: Any, at: KeyPath, context: PlantContext,
+                  controllers: tuple[ControllerSpec, ...], duration_s: float) -> HeadingLoopSpec:
+    m = mapping(value, at, ("psi_setpoints", "k_p"),
+                ("k_i", "k_d", "precompensator", "phi_max_rad"))
+    if HEADING_PSI_SIGNAL not in context.signals:
+        raise at.error(f"the plant has no {HEADING_PSI_SIGNAL} signal to feed back; its "
+                       f"signals are {', '.join(context.signals)}")
+    for i, c in enumerate(controllers):
+        if HEADING_PHI_CV not in c.cvs:
+            raise at.error(f"controller {c.name!r} (controllers[{i}]) has no {HEADING_PHI_CV} "
+                           f"CV for the heading loop to drive; its CVs are {', '.join(c.cvs)}")
+    d = HeadingLoopSpec(psi_setpoints=SetpointSchedule(HEADING_PSI_SIGNAL, ()), k_p=0.0)
+    return HeadingLoopSpec(
+        psi_setpoints=SetpointSchedule(HEADING_PSI_SIGNAL, _schedule(
+            m["psi_setpoints"], at.key("psi_setpoints"), duration_s)),
+        k_p=number(m["k_p"], at.key("k_p"), ge=0.0),
+        k_i=number(m.get("k_i", d.k_i), at.key("k_i"), ge=0.0),
+        k_d=number(m.get("k_d", d.k_d), at.key("k_d"), ge=0.0),
+        precompensator=number(m.get("precompensator", d.precompensator),
+                              at.key("precompensator"), gt=0.0),
+        phi_max_rad=number(m.get("phi_max_rad", d.phi_max_rad), at.key("phi_max_rad"), gt=0.0,
+                           le=1.5, unit="rad"),
+    )
 
 
 def _setpoints(value: Any, at: KeyPath, cvs: set[str], duration_s: float
                ) -> tuple[SetpointSchedule, ...]:
     m = mapping(value, at, (), tuple(sorted(cvs)))
-    out = []
-    for cv, steps_value in m.items():
-        where = at.key(cv)
-        steps: list[tuple[float, float]] = []
-        for i, pair in enumerate(sequence(steps_value, where, min_len=1)):
-            p_at = where.index(i)
-            if not isinstance(pair, list) or len(pair) != 2:
-                raise p_at.error(f"expected a [t_s, value] pair, got {pair!r}")
-            t = number(pair[0], p_at.index(0), ge=0.0, le=duration_s, unit="s")
-            if steps and t <= steps[-1][0]:
-                raise p_at.index(0).error(
-                    f"step times must increase: {t:g} s after {steps[-1][0]:g} s")
-            steps.append((t, number(pair[1], p_at.index(1))))
-        out.append(SetpointSchedule(cv=cv, steps=tuple(steps)))
-    return tuple(out)
+    return tuple(SetpointSchedule(cv=cv, steps=_schedule(steps, at.key(cv), duration_s))
+                 for cv, steps in m.items())
+
+
+def _schedule(value: Any, where: KeyPath, duration_s: float) -> tuple[tuple[float, float], ...]:
+    """Check a list of ``[t_s, value]`` pairs, times in [0, duration_s] strictly increasing."""
+    steps: list[tuple[float, float]] = []
+    for i, pair in enumerate(sequence(value, where, min_len=1)):
+        p_at = where.index(i)
+        if not isinstance(pair, list) or len(pair) != 2:
+            raise p_at.error(f"expected a [t_s, value] pair, got {pair!r}")
+        t = number(pair[0], p_at.index(0), ge=0.0, le=duration_s, unit="s")
+        if steps and t <= steps[-1][0]:
+            raise p_at.index(0).error(
+                f"step times must increase: {t:g} s after {steps[-1][0]:g} s")
+        steps.append((t, number(pair[1], p_at.index(1))))
+    return tuple(steps)
 
 
 def _faults(value: Any, at: KeyPath, context: PlantContext, duration_s: float
@@ -306,13 +429,15 @@ def _noise(value: Any, at: KeyPath, context: PlantContext) -> NoiseSpec:
         (sig, number(std, s_at.key(sig), ge=0.0)) for sig, std in stds.items()))
 
 
-def _limits(value: Any, at: KeyPath, context: PlantContext) -> tuple[ActuatorLimit, ...]:
+def _limits(value: Any, at: KeyPath, context: PlantContext,
+            defaults: Mapping[str, ActuatorLimit] | None = None) -> tuple[ActuatorLimit, ...]:
+    """Limits of every plant input: ``defaults`` (the F-16's by default) overridden per key."""
     m = mapping(value, at, (), context.inputs)
     out = []
     for surface in context.inputs:
         where = at.key(surface)
         given = mapping(m.get(surface, {}), where, (), ("min", "max", "rate_max_per_s"))
-        base = default_limit(surface)
+        base = default_limit(surface) if defaults is None else defaults[surface]
         keys = ("min", "max", "rate_max_per_s")
         if base is None and any(k not in given for k in keys):
             raise where.error(f"input {surface!r} has no default limits; "
@@ -354,4 +479,5 @@ def _outputs(value: Any, at: KeyPath) -> OutputSpec:
     )
 
 
-__all__ = ["LOOP_PARSERS", "ScenarioError", "load_scenario", "parse_scenario"]
+__all__ = ["HEADING_PHI_CV", "HEADING_PSI_SIGNAL", "LOOP_PARSERS", "ScenarioError",
+           "load_scenario", "parse_scenario"]

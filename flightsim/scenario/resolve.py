@@ -10,19 +10,51 @@ from typing import Any
 
 import yaml
 
-from flightsim.scenario.schema import ControllerSpec, LoopName, LQRLoopSpec, Scenario
+from flightsim.limits import ActuatorLimit
+from flightsim.scenario.schema import (
+    ControllerSpec,
+    EMPCLoopSpec,
+    HeadingLoopSpec,
+    IMPCLoopSpec,
+    LoopName,
+    LoopSpec,
+    LQRLoopSpec,
+    Scenario,
+)
 
 
-def _loop(spec: LQRLoopSpec) -> dict[str, Any]:
-    return {"cvs": list(spec.cvs), "Q": list(spec.Q), "R": list(spec.R),
-            "integral_cvs": list(spec.integral_cvs), "Q_integral": list(spec.Q_integral)}
+def _loop(spec: LoopSpec) -> dict[str, Any]:
+    if isinstance(spec, LQRLoopSpec):
+        return {"cvs": list(spec.cvs), "Q": list(spec.Q), "R": list(spec.R),
+                "integral_cvs": list(spec.integral_cvs), "Q_integral": list(spec.Q_integral)}
+    out: dict[str, Any] = {"cvs": list(spec.cvs)}
+    if isinstance(spec, EMPCLoopSpec):
+        out["horizons_s"] = list(spec.horizons_s)
+    elif isinstance(spec, IMPCLoopSpec):
+        out.update(n_p=spec.n_p, n_c=spec.n_c)
+    out.update(Q=list(spec.Q), R=list(spec.R), constrained=spec.constrained,
+               solver=spec.solver.value, solver_options=spec.solver_options.as_kwargs())
+    return out
+
+
+def _heading(h: HeadingLoopSpec) -> dict[str, Any]:
+    return {"psi_setpoints": [[t, v] for t, v in h.psi_setpoints.steps], "k_p": h.k_p,
+            "k_i": h.k_i, "k_d": h.k_d, "precompensator": h.precompensator,
+            "phi_max_rad": h.phi_max_rad}
 
 
 def _controller(c: ControllerSpec) -> dict[str, Any]:
     out: dict[str, Any] = {"name": c.name, "type": c.type.value, "dt_s": c.dt_s}
     for loop in c.loops:
         out[loop.loop.value] = _loop(loop)
+    if c.limits:
+        out["limits"] = _limits(c.limits)
     return out
+
+
+def _limits(limits: tuple[ActuatorLimit, ...]) -> dict[str, Any]:
+    return {lim.surface: {"min": lim.min, "max": lim.max, "rate_max_per_s": lim.rate_max_per_s}
+            for lim in limits}
 
 
 def scenario_to_dict(s: Scenario) -> dict[str, Any]:
@@ -45,10 +77,11 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
                         else {loop.value: name for loop, name in s.model.loops})
     out["controllers"] = [_controller(c) for c in s.controllers]
     out["setpoints"] = {sp.cv: [[t, v] for t, v in sp.steps] for sp in s.setpoints}
+    if s.heading_loop is not None:
+        out["heading_loop"] = _heading(s.heading_loop)
     out["faults"] = [{"t_s": f.t_s, "surface": f.surface, "loe": f.loe} for f in s.faults]
     out["noise"] = {"measurement_std": dict(s.noise.measurement_std)}
-    out["limits"] = {lim.surface: {"min": lim.min, "max": lim.max,
-                                   "rate_max_per_s": lim.rate_max_per_s} for lim in s.limits}
+    out["limits"] = _limits(s.limits)
     d = s.divergence
     out["divergence"] = {"min_alt_m": d.min_alt_m, "max_abs_alpha_rad": d.max_abs_alpha_rad,
                          "min_airspeed_mps": d.min_airspeed_mps,

@@ -31,12 +31,20 @@ class AircraftType(StrEnum):
 
 
 class ControllerType(StrEnum):
-    """Controller types; each has a loop-settings parser and a builder in :mod:`flightsim.control`.
-
-    ``empc`` and ``impc`` (the MPCs) join here when they land.
-    """
+    """Controller types, each with a loop-settings parser and a builder in flightsim.control."""
 
     LQR = "lqr"
+    EMPC = "empc"
+    """Efficient MPC (thesis §2.3): one prediction point per CV, horizons in seconds."""
+    IMPC = "impc"
+    """Integral-action MPC (thesis §2.4): N_p, N_c in steps, moves ΔU weighted."""
+
+
+class QPSolverName(StrEnum):
+    """Dual QP solvers an MPC loop can use (keys of ``controllers.qp.SOLVERS``)."""
+
+    HILDRETH = "hildreth"
+    PQP = "pqp"
 
 
 class LoopName(StrEnum):
@@ -128,8 +136,104 @@ class LQRLoopSpec:
     Q_integral: tuple[float, ...] = ()
 
 
-#: Settings of a loop, one dataclass per controller type (MPC settings join this union).
-LoopSpec = LQRLoopSpec
+@dataclass(frozen=True)
+class SolverOptions:
+    """Options of a dual QP solver; None keeps the solver's default (``controllers/qp``).
+
+    Attributes
+    ----------
+    tol
+        Convergence threshold on the largest change of a multiplier (thesis λ units; Table 5.2:
+        1e-6).
+    max_iter
+        Iteration cap; a QP that reaches it falls back to the nearest admissible input.
+    kkt_tol
+        KKT residual threshold, in the units of the constraint rows (the loop's input units).
+    """
+
+    tol: float | None = None
+    max_iter: int | None = None
+    kkt_tol: float | None = None
+
+    def as_kwargs(self) -> dict[str, float | int]:
+        """Return the options that are set, as solver keyword arguments."""
+        given = {"tol": self.tol, "max_iter": self.max_iter, "kkt_tol": self.kkt_tol}
+        return {k: v for k, v in given.items() if v is not None}
+
+
+@dataclass(frozen=True)
+class EMPCLoopSpec:
+    """Settings of one efficient-MPC loop (thesis §2.3), at the controller's ``dt_s``.
+
+    Attributes
+    ----------
+    loop
+        Which loop these settings are for.
+    cvs
+        Controlled variables (state names of the loop's model).
+    horizons_s
+        Prediction horizon N_pi of each CV, seconds (one per CV, in CV order).
+    Q
+        CV error weights, the diagonal of Q, one per CV, in 1/(CV unit)².
+    R
+        Input weights, the diagonal of R, one per model input, in 1/(input unit)² (the input is
+        the deviation from the model's trim).
+    constrained
+        Position and rate constraints in the QP; False is the unconstrained law U = K E, whose
+        command the actuators still clip.
+    solver
+        Dual QP solver.
+    solver_options
+        Solver options.
+    """
+
+    loop: LoopName
+    cvs: tuple[str, ...]
+    horizons_s: tuple[float, ...]
+    Q: tuple[float, ...]
+    R: tuple[float, ...]
+    constrained: bool = True
+    solver: QPSolverName = QPSolverName.HILDRETH
+    solver_options: SolverOptions = field(default_factory=SolverOptions)
+
+
+@dataclass(frozen=True)
+class IMPCLoopSpec:
+    """Settings of one integral-action MPC loop (thesis §2.4), at the controller's ``dt_s``.
+
+    Attributes
+    ----------
+    loop
+        Which loop these settings are for.
+    cvs
+        Controlled variables (state names of the loop's model).
+    n_p, n_c
+        Prediction and control horizons in controller steps, 1 ≤ N_c ≤ N_p.
+    Q
+        CV error weights, one per CV, in 1/(CV unit)².
+    R
+        Move weights (ΔU per step), one per model input, in 1/(input unit)².
+    constrained
+        Position and rate constraints over the N_c moves; False for the unconstrained law.
+    solver
+        Dual QP solver.
+    solver_options
+        Solver options.
+    """
+
+    loop: LoopName
+    cvs: tuple[str, ...]
+    n_p: int
+    n_c: int
+    Q: tuple[float, ...]
+    R: tuple[float, ...]
+    constrained: bool = True
+    solver: QPSolverName = QPSolverName.HILDRETH
+    solver_options: SolverOptions = field(default_factory=SolverOptions)
+
+
+#: Settings of a loop, one dataclass per controller type.
+LoopSpec = LQRLoopSpec | EMPCLoopSpec | IMPCLoopSpec
 
 
 @dataclass(frozen=True)
@@ -146,12 +250,16 @@ class ControllerSpec:
         Controller sampling time, seconds (a whole multiple of the plant's ``plant_dt_s``).
     loops
         Loop settings: ``longitudinal`` and ``lateral`` for the aircraft, ``loop`` for a model.
+    limits
+        Actuator limits that replace the scenario's for this controller's runs (its actuator
+        clip and its MPC constraints), complete per surface named; empty for none.
     """
 
     name: str
     type: ControllerType
     dt_s: float
     loops: tuple[LoopSpec, ...]
+    limits: tuple[ActuatorLimit, ...] = ()
 
     @property
     def cvs(self) -> tuple[str, ...]:
@@ -189,6 +297,37 @@ class SetpointSchedule:
     def last_change_s(self) -> float:
         """Time of the last step, seconds (0 when there is none)."""
         return self.steps[-1][0] if self.steps else 0.0
+
+
+@dataclass(frozen=True)
+class HeadingLoopSpec:
+    """The cascaded heading-to-roll loop of thesis §5.1.2 (``controllers/heading.py``).
+
+    It generates the ``phi_rad`` setpoint of every controller from the heading error, at each
+    controller step: φ_sp = clip(N · (K_p e + K_i ∫e − K_d ψ̇), ±φ_max), e = wrap(ψ_ref − ψ).
+
+    Attributes
+    ----------
+    psi_setpoints
+        The heading reference ψ_ref as a deviation from the trim heading, rad (cv ``psi_rad``).
+    k_p
+        Proportional gain, rad of φ per rad of heading error.
+    k_i
+        Integral gain, rad of φ per (rad · s); 0 for the thesis's P law (eq. 114).
+    k_d
+        Derivative gain on the measured heading rate, rad of φ per rad/s.
+    precompensator
+        N, the scaling of the PID output into the φ setpoint (thesis: 7.5).
+    phi_max_rad
+        Largest |φ setpoint|, rad (thesis: 0.3).
+    """
+
+    psi_setpoints: SetpointSchedule
+    k_p: float
+    k_i: float = 0.0
+    k_d: float = 0.0
+    precompensator: float = 7.5
+    phi_max_rad: float = 0.3
 
 
 @dataclass(frozen=True)
@@ -286,6 +425,8 @@ class Scenario:
         Controllers to fly.
     setpoints
         Setpoint schedules; CVs without one hold 0 (trim).
+    heading_loop
+        The heading loop that generates the ``phi_rad`` setpoint, or None.
     faults
         Loss-of-effectiveness steps, in time order.
     noise
@@ -311,6 +452,7 @@ class Scenario:
     aircraft: AircraftSpec | None = None
     model: ModelSpec | None = None
     setpoints: tuple[SetpointSchedule, ...] = ()
+    heading_loop: HeadingLoopSpec | None = None
     faults: tuple[FaultSpec, ...] = ()
     noise: NoiseSpec = field(default_factory=NoiseSpec)
     limits: tuple[ActuatorLimit, ...] = ()
@@ -324,6 +466,11 @@ class Scenario:
             if schedule.cv == cv:
                 return schedule
         return SetpointSchedule(cv, ())
+
+    def limits_for(self, controller: ControllerSpec) -> tuple[ActuatorLimit, ...]:
+        """Return the limits of every plant input for ``controller``'s runs (its overrides)."""
+        overrides = {lim.surface: lim for lim in controller.limits}
+        return tuple(overrides.get(lim.surface, lim) for lim in self.limits)
 
     @property
     def run_names(self) -> tuple[str, ...]:
