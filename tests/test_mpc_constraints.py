@@ -164,3 +164,59 @@ def test_nearest_admissible():
     u, empty = lim.nearest_admissible([0.0, 0.0], [1.24, 0.0], DT_S)
     assert empty
     np.testing.assert_allclose(u, [1.20, 0.0])
+
+
+def written_out_gamma(limits, u_prev, dt, n_c=None):
+    """γ (efficient) or γ̄ (integral, n_c moves) as eq. 38 / 39 spell it, bound by bound."""
+    d_lo, d_hi = limits.rate_per_step(dt)
+    u = np.asarray(u_prev, dtype=float)
+    if n_c is None:
+        g = np.empty(4 * limits.m)
+        g[0 : 2 * limits.m : 2] = limits.position_max
+        g[1 : 2 * limits.m : 2] = -limits.position_min
+        g[2 * limits.m :: 2] = d_hi + u
+        g[2 * limits.m + 1 :: 2] = -d_lo - u
+    else:
+        blocks = (d_hi, -d_lo, limits.position_max - u, u - limits.position_min)
+        g = np.concatenate([np.tile(b, n_c) for b in blocks])
+    return np.where(np.isfinite(g), g, 0.0)
+
+
+MIXED = ActuatorLimits.from_values(
+    ("a", "b", "c"), [-1, -np.inf, 0.0], [1, np.inf, 0.7], [-2, -np.inf, -0.5], [2, 3.0, np.inf]
+)
+
+
+@pytest.mark.parametrize("limits", [TABLE_5_1, MIXED], ids=["table-5.1", "absent-bounds"])
+@settings(max_examples=100, deadline=None)
+@given(data=st.data())
+def test_precomputed_gamma_is_the_written_out_one(limits, data):
+    """γ from the offline base equals eq. 38/39 bit for bit, also with a NaN or ∞ U_prev."""
+    values = st.one_of(st.floats(-2.0, 2.0), st.sampled_from([np.nan, np.inf, -np.inf]))
+    u_prev = np.array(data.draw(st.lists(values, min_size=limits.m, max_size=limits.m)))
+    cons = EfficientConstraints(limits, DT_S)
+    with np.errstate(invalid="ignore"):  # ∞ − ∞ on absent bounds: those rows become 0
+        gamma, is_box = cons.gamma_checked(u_prev)
+        np.testing.assert_array_equal(gamma, written_out_gamma(limits, u_prev, DT_S))
+        np.testing.assert_array_equal(cons.gamma(u_prev), gamma)
+        assert is_box == (bool(np.all(np.isfinite(u_prev))) and limits is TABLE_5_1)
+        for n_c in (1, 3):
+            bar = IntegralConstraints(limits, DT_S, n_c)
+            expected = written_out_gamma(limits, u_prev, DT_S, n_c)
+            np.testing.assert_array_equal(bar.gamma(u_prev), expected)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    u=st.lists(st.floats(-3.0, 3.0), min_size=2, max_size=2),
+    u_prev=st.lists(st.floats(-1.5, 1.5), min_size=2, max_size=2),
+)
+def test_nearest_admissible_is_the_clipped_box(u, u_prev):
+    """The fast path (box not empty) is np.clip onto the box, bit for bit."""
+    lo, hi = TABLE_5_1.box(u_prev, DT_S)
+    out, empty = TABLE_5_1.nearest_admissible(u, u_prev, DT_S)
+    assert empty == bool(np.any(lo > hi))
+    if not empty:
+        np.testing.assert_array_equal(out, np.clip(u, lo, hi))
+    else:
+        np.testing.assert_array_equal(out[lo <= hi], np.clip(u, lo, hi)[lo <= hi])

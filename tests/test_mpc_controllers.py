@@ -383,3 +383,25 @@ def test_integral_fallback_when_rates_cannot_reach_the_position_box():
     inside = np.flatnonzero(inputs[:, 1] >= LIMITS.position_min[1] - LIMIT_ATOL)
     assert inside[0] <= 2
     assert_within_limits(inputs[inside[0] + 1 :], inputs[inside[0]], DT_I_S)
+
+
+def test_qp_hessians_are_exactly_symmetric():
+    """H_qp is symmetric to the bit, so it is the H that DualQP keeps (callers compare them)."""
+    for mpc in (efficient(limits=LIMITS), integral(limits=LIMITS, R=R)):
+        np.testing.assert_array_equal(mpc.H_qp, mpc.H_qp.T)
+        np.testing.assert_array_equal(mpc._qp.dual.H, mpc.H_qp)
+
+
+@pytest.mark.parametrize("solver", ["hildreth", "pqp"])
+def test_unconstrained_steps_skip_only_an_identity_projection(solver):
+    """Where the unconstrained optimum meets M U ≤ γ, projecting it would change nothing."""
+    mpc = efficient(limits=LIMITS, solver=solver)
+    inputs, infos, _ = run_constrained(mpc, steps_setpoints(1500, 700), DT_S)
+    previous = np.vstack([np.zeros(2), inputs[:-1]])
+    modes = {info.mode for info in infos}
+    assert {StepMode.SOLVED_UNCONSTRAINED, StepMode.SOLVED_QP} <= modes
+    for u, u_prev, info in zip(inputs, previous, infos, strict=True):
+        if info.mode is StepMode.SOLVED_UNCONSTRAINED:
+            projected, empty = LIMITS.nearest_admissible(u, u_prev, DT_S)
+            np.testing.assert_array_equal(u, projected)
+            assert not empty and not info.box_empty and info.iterations == 0

@@ -14,6 +14,7 @@ ordinary row with γᵢ = 0; only an absent (infinite) bound gives a zero row of
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -143,16 +144,18 @@ class ActuatorLimits:
         """
         u_ = np.asarray(u, dtype=np.float64)
         prev = np.asarray(u_prev, dtype=np.float64)
-        lo, hi = self.box(prev, dT)
-        out = np.clip(u_, lo, np.maximum(lo, hi))
+        d_lo, d_hi = self.rate_per_step(dT)
+        lo = np.maximum(self.position_min, prev + d_lo)  # self.box(prev, dT)
+        hi = np.minimum(self.position_max, prev + d_hi)
         empty = lo > hi
-        if np.any(empty):
-            d_lo, d_hi = self.rate_per_step(dT)
-            nearest = np.clip(
-                np.clip(u_, self.position_min, self.position_max), prev + d_lo, prev + d_hi
-            )
-            out[empty] = nearest[empty]
-        return out, bool(np.any(empty))
+        if not empty.any():
+            return np.minimum(np.maximum(u_, lo), hi), False  # np.clip(u, lo, hi), faster
+        out = np.clip(u_, lo, np.maximum(lo, hi))
+        nearest = np.clip(
+            np.clip(u_, self.position_min, self.position_max), prev + d_lo, prev + d_hi
+        )
+        out[empty] = nearest[empty]
+        return out, True
 
 
 def _interleaved_rows(upper: FloatArray, lower: FloatArray) -> FloatArray:
@@ -188,6 +191,7 @@ class EfficientConstraints:
     limits: ActuatorLimits
     dT: float
     M: FloatArray = field(init=False)
+    _base: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         lim = self.limits
@@ -199,18 +203,32 @@ class EfficientConstraints:
             ]
         )
         object.__setattr__(self, "M", M)
+        # γ with U_prev = 0: the position rows as they stay, the rate rows before U_prev is added
+        base = np.empty(4 * lim.m)
+        base[0 : 2 * lim.m : 2] = lim.position_max
+        base[1 : 2 * lim.m : 2] = -lim.position_min
+        base[2 * lim.m :: 2] = d_hi
+        base[2 * lim.m + 1 :: 2] = -d_lo
+        object.__setattr__(self, "_base", base)
 
     def gamma(self, u_prev: npt.ArrayLike) -> FloatArray:
         """γ(U_prev), shape (4m,); 0 on the zero rows of absent bounds."""
-        lim = self.limits
-        u = np.asarray(u_prev, dtype=np.float64).reshape(lim.m)
-        d_lo, d_hi = lim.rate_per_step(self.dT)
-        g = np.empty(4 * lim.m)
-        g[0 : 2 * lim.m : 2] = lim.position_max
-        g[1 : 2 * lim.m : 2] = -lim.position_min
-        g[2 * lim.m :: 2] = d_hi + u
-        g[2 * lim.m + 1 :: 2] = -d_lo - u
-        return _finite(g)
+        return self.gamma_checked(u_prev)[0]
+
+    def gamma_checked(self, u_prev: npt.ArrayLike) -> tuple[FloatArray, bool]:
+        """γ(U_prev) and whether every bound was finite before absent ones became 0.
+
+        False means an absent bound or a non-finite U_prev; then the box of
+        :meth:`ActuatorLimits.nearest_admissible` is not the same set as M U ≤ γ.
+        """
+        m = self.limits.m
+        u = np.asarray(u_prev, dtype=np.float64).reshape(m)
+        g = self._base.copy()
+        g[2 * m :: 2] += u  # ΔU_max + U_prev
+        g[2 * m + 1 :: 2] -= u  # −ΔU_min − U_prev
+        if all(map(math.isfinite, g.tolist())):  # for 4m values, faster than np.isfinite
+            return g, True
+        return _finite(g), False
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,6 +255,7 @@ class IntegralConstraints:
     dT: float
     n_c: int
     M: FloatArray = field(init=False)
+    _base: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.n_c < 1:
@@ -253,11 +272,16 @@ class IntegralConstraints:
             [masks[0] * eye, -masks[1] * eye, masks[2] * cumulative, -masks[3] * cumulative]
         )
         object.__setattr__(self, "M", M)
+        # γ̄ with U_prev = 0; the position blocks get −U_prev and +U_prev
+        blocks = (d_hi, -d_lo, lim.position_max, -lim.position_min)
+        object.__setattr__(self, "_base", np.concatenate([np.tile(b, self.n_c) for b in blocks]))
 
     def gamma(self, u_prev: npt.ArrayLike) -> FloatArray:
         """γ̄(U_prev), shape (4m·N_c,); 0 on the zero rows of absent bounds."""
         lim = self.limits
         u = np.asarray(u_prev, dtype=np.float64).reshape(lim.m)
-        d_lo, d_hi = lim.rate_per_step(self.dT)
-        blocks = (d_hi, -d_lo, lim.position_max - u, u - lim.position_min)
-        return _finite(np.concatenate([np.tile(b, self.n_c) for b in blocks]))
+        g = self._base.copy()
+        rows = lim.m * self.n_c
+        g[2 * rows : 3 * rows].reshape(self.n_c, lim.m)[:] -= u  # U_max − U_prev
+        g[3 * rows :].reshape(self.n_c, lim.m)[:] += u  # U_prev − U_min
+        return g if np.isfinite(g).all() else _finite(g)

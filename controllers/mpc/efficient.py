@@ -10,6 +10,7 @@ model's frame (a deviation from trim); the caller handles trim.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -51,7 +52,7 @@ class EfficientMPC:
     F, G : FloatArray
         Prediction matrices, shapes (r, n) and (r, m).
     H_qp : FloatArray
-        QP Hessian GᵀQG + R.
+        QP Hessian GᵀQG + R, symmetrised (exactly symmetric, as DualQP keeps it).
     K : FloatArray
         Unconstrained gain, shape (m, r).
     A, B : FloatArray
@@ -97,8 +98,10 @@ class EfficientMPC:
             phi, gamma = transition(A_c, B_c, float(tau))
             self.F[i] = HC[i] @ phi
             self.G[i] = HC[i] @ gamma
-        self.H_qp = self.G.T @ self.Q @ self.G + self.R
+        H_qp = self.G.T @ self.Q @ self.G + self.R
+        self.H_qp = 0.5 * (H_qp + H_qp.T)  # exactly symmetric: the H that DualQP keeps
         self.K = np.linalg.solve(self.H_qp, self.G.T @ self.Q)
+        self._f_gain = -self.G.T @ self.Q  # f = −GᵀQ E
         self.A_cl = self.A - self.B @ self.K @ self.F
         self.limits = limits
         self.constraints = None if limits is None else EfficientConstraints(limits, self.dT)
@@ -132,7 +135,7 @@ class EfficientMPC:
         """
         E = np.asarray(setpoint, dtype=np.float64).reshape(-1) - self.F @ np.asarray(x_hat)
         u_unc = self.K @ E
-        f = -self.G.T @ self.Q @ E
+        f = self._f_gain @ E
         if u_reconf is not None:
             extra = np.asarray(u_reconf, dtype=np.float64).reshape(u_unc.shape)
             u_unc = u_unc + extra
@@ -169,12 +172,17 @@ class EfficientMPC:
         """
         f, u_unc = self.qp_terms(x_hat, setpoint, u_reconf)
         prev = np.asarray(u_prev, dtype=np.float64).reshape(u_unc.shape)
-        if not np.all(np.isfinite(f)):  # e.g. a NaN estimate: hold the input, no QP
+        if not all(map(math.isfinite, f.tolist())):  # e.g. a NaN estimate: hold, no QP
             self.fallback_count += 1
             return hold(prev, self.limits, self.dT, u_unc)
         if self._qp is None or self.limits is None or self.constraints is None:
             return u_unc, StepInfo(StepMode.SOLVED_UNCONSTRAINED, None, 0, 0.0, u_unc)
-        U, res, mode = self._qp.solve(f, self.constraints.gamma(prev))
+        gamma, is_box = self.constraints.gamma_checked(prev)
+        U, res, mode = self._qp.solve(f, gamma)
+        if mode is StepMode.SOLVED_UNCONSTRAINED and is_box:
+            # M U ≤ γ held row by row, and with finite bounds that is the box itself (the rows
+            # are ±eᵢ, γ is computed as the box's bounds): the projection would return U.
+            return U, StepInfo(mode, res.status, 0, res.solve_time_s, u_unc)
         if mode is StepMode.FALLBACK:
             self.fallback_count += 1
             U = u_unc

@@ -89,7 +89,7 @@ class IntegralMPC:
     F_z, G_z : FloatArray
         Prediction matrices.
     H_qp, K_bar, K : FloatArray
-        𝓗, K̄ and the receding-horizon gain K = [K̄F_z]_{1:m,:}.
+        𝓗 (symmetrised, as DualQP keeps it), K̄ and the receding-horizon gain K = [K̄F_z]_{1:m,:}.
     A_cl : FloatArray
         Ā − B̄ K.
     fallback_count : int
@@ -130,7 +130,8 @@ class IntegralMPC:
         )
         Q_bar = np.kron(np.eye(self.n_p), self.Q)
         self._GtQ = self.G_z.T @ Q_bar
-        self.H_qp = self._GtQ @ self.G_z + np.kron(np.eye(self.n_c), self.R)
+        H_qp = self._GtQ @ self.G_z + np.kron(np.eye(self.n_c), self.R)
+        self.H_qp = 0.5 * (H_qp + H_qp.T)  # exactly symmetric: the H that DualQP keeps
         self.K_bar = np.linalg.solve(self.H_qp, self._GtQ)
         self.K = (self.K_bar @ self.F_z)[:m]
         self.A_cl = self.A_aug - self.B_aug @ self.K

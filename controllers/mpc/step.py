@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from enum import Enum
 from typing import Any
@@ -85,7 +86,7 @@ class WarmQP:
     def solve(self, f: FloatArray, gamma: FloatArray) -> tuple[FloatArray, DualResult, StepMode]:
         """Solve for (f, γ) warm started from the last converged λ; classify the outcome."""
         U, res = self.dual.solve(f, gamma, self.solver.solve_dual, self.lam_prev, **self.options)
-        if res.converged and np.all(np.isfinite(U)):
+        if res.converged and all(map(math.isfinite, U.tolist())):  # small U: no ufunc
             self.lam_prev = res.lam
             mode = StepMode.SOLVED_UNCONSTRAINED if res.iterations == 0 else StepMode.SOLVED_QP
             return U, res, mode

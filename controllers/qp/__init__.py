@@ -7,6 +7,9 @@ Each solver is one module with the same two functions::
 
 ``SOLVERS`` is the explicit registry; :class:`~controllers.qp.dual.DualQP` holds the offline part
 (H⁻¹, W) of an MPC's QP, and :mod:`controllers.qp.reference` solves the same QP with qpsolvers.
+``solve_dual`` runs a compiled numba kernel (:mod:`controllers.qp.kernels`, through which
+``DualQP.solve`` also runs its whole online step); each module's ``solve_dual_numpy`` is the
+pure-numpy reference it is tested against, and the fallback without numba.
 """
 
 from __future__ import annotations

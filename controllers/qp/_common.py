@@ -18,12 +18,18 @@ period-2 oscillation) is such a ray.
 For a feasible problem with a Slater point the dual level sets are bounded, so the iterates stop
 growing; a false alarm needs multipliers far beyond the problem's scale, i.e. a nearly infeasible
 problem, which is what "suspected" means.
+
+This loop is the reference implementation. :mod:`controllers.qp.kernels` compiles the same
+iterations with numba; :func:`kernels` returns that module when numba is usable, and the solvers
+fall back on this loop when it returns None.
 """
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable
+from types import ModuleType
 
 import numpy as np
 import numpy.typing as npt
@@ -42,6 +48,31 @@ CAP_W_TOL = 1e-3
 """Looser ‖W d‖ test applied once at the iteration cap."""
 BLOWUP = 1e12
 """λ beyond BLOWUP times the single-constraint scale max|Z| / min Wᵢᵢ: stop, infeasible."""
+
+STATUS = (DualStatus.CONVERGED, DualStatus.ITERATION_CAP, DualStatus.INFEASIBLE_SUSPECTED)
+"""DualStatus by the kernels' status codes 0, 1, 2."""
+HILDRETH_KERNEL, PQP_KERNEL = 0, 1
+"""Method codes of :func:`controllers.qp.kernels.dual_solve`."""
+
+
+@functools.cache
+def kernels() -> ModuleType | None:
+    """Return :mod:`controllers.qp.kernels` if its kernels are compiled, else None.
+
+    Imported on first use: numba's import alone takes ~0.3 s, which a process that never solves
+    a QP (most of the CLI) should not pay.
+    """
+    from controllers.qp import kernels as module
+
+    return module if module.AVAILABLE else None
+
+
+def check_settings(tol: float, kkt_tol: float, max_iter: int) -> None:
+    """Raise ValueError unless tol > 0, kkt_tol > 0 and max_iter ≥ 1."""
+    if tol <= 0.0 or kkt_tol <= 0.0 or max_iter < 1:
+        raise ValueError(
+            f"need tol, kkt_tol > 0 and max_iter ≥ 1, got {tol}, {kkt_tol}, {max_iter}"
+        )
 
 
 def validate_dual(
@@ -159,10 +190,7 @@ def iterate(
     DualResult
         Finite multipliers and the status.
     """
-    if tol <= 0.0 or kkt_tol <= 0.0 or max_iter < 1:
-        raise ValueError(
-            f"need tol, kkt_tol > 0 and max_iter ≥ 1, got {tol}, {kkt_tol}, {max_iter}"
-        )
+    check_settings(tol, kkt_tol, max_iter)
     diag_min = float(np.min(np.diag(W), initial=np.inf))
     blowup = BLOWUP * max(float(np.max(np.abs(Z), initial=0.0)), 1.0) / diag_min
     past = lam.copy()

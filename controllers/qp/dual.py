@@ -17,13 +17,21 @@ its null space small:
   W's null space when the active one of two identical rows changes.
 
 ``groups[j]`` lists the rows of M behind dual variable j.
+
+Online, :meth:`DualQP.solve` trusts its own offline data: a solver registered with
+:func:`register_kernel` (Hildreth and PQP register themselves) runs, together with everything
+above (tightest row per group, the unconstrained minimiser and its test, Z, the warm start mapped
+to the directions, U* and the multipliers of the rows of M), in one compiled call of
+:func:`controllers.qp.kernels.dual_solve`; any other solver, or every solver when numba is not
+usable, goes through the numpy path, which calls ``solver(W, Z, lam0=…, **options)`` and is the
+reference the kernel is tested against.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -40,6 +48,57 @@ PARALLEL_ATOL = 1e-12
 """Rows whose unit directions differ by at most this (max norm) are merged."""
 ACTIVE_RTOL = 1e-6
 """A constraint counts as active at a primal guess when |Mᵢx − γᵢ| ≤ ACTIVE_RTOL·(1 + |γᵢ|)."""
+
+
+class KernelCall(NamedTuple):
+    """A registered solver's settings for one compiled :meth:`DualQP.solve`.
+
+    Attributes
+    ----------
+    method : int
+        ``_common.HILDRETH_KERNEL`` or ``_common.PQP_KERNEL``.
+    tol, kkt_tol : float
+        Change and KKT thresholds, already checked.
+    max_iter : int
+        Iteration cap, already checked.
+    shift : FloatArray
+        PQP's diagonal shift r over the directions, checked (empty for Hildreth).
+    warm_floor : float
+        PQP: warm-start components are lifted to at least this.
+    cold_start : float
+        PQP: factor of the cold start.
+    """
+
+    method: int
+    tol: float
+    kkt_tol: float
+    max_iter: int
+    shift: FloatArray
+    warm_floor: float = 0.0
+    cold_start: float = 1.0
+
+
+KernelSetup = Callable[..., KernelCall]
+"""``setup(W, **options) -> KernelCall``: a solver's options checked against its dual W."""
+
+_KERNEL_SETUPS: dict[DualSolver, KernelSetup] = {}
+
+
+def register_kernel(solve_dual: DualSolver, setup: KernelSetup) -> None:
+    """Let :meth:`DualQP.solve` run ``solve_dual`` in the compiled kernel.
+
+    Parameters
+    ----------
+    solve_dual : callable
+        The solver's public ``solve_dual``, as callers pass it to :meth:`DualQP.solve`.
+    setup : callable
+        Checks the options ``solve_dual`` accepts (raising as ``solve_dual`` would) and returns
+        the :class:`KernelCall`.
+    """
+    _KERNEL_SETUPS[solve_dual] = setup
+
+
+_BAD_DATA = {-1: "W and Z must be finite (f or gamma is not)", -2: "lam0 must be finite"}
 
 
 class DualQP:
@@ -96,6 +155,25 @@ class DualQP:
         self._DH_inv: FloatArray = self.directions @ self.H_inv
         W = 0.5 * self._DH_inv @ self.directions.T
         self.W: FloatArray = 0.5 * (W + W.T)
+        # online index data: group rows padded with −1 (kernel) or with the group's first row
+        # (vectorised argmin), the group of each row (−1 for zero rows)
+        self._m, self._k = m, M_.shape[0]
+        width = max((g.size for g in self.groups), default=1)
+        self._rows = np.full((len(self.groups), width), -1, dtype=np.int64)
+        self._rows_padded = np.empty((len(self.groups), width), dtype=np.intp)
+        self._row_group = np.full(self._k, -1, dtype=np.intp)
+        for j, rows in enumerate(self.groups):
+            self._rows[j, : rows.size] = rows
+            self._rows_padded[j] = rows[0]
+            self._rows_padded[j, : rows.size] = rows
+            self._row_group[rows] = j
+        self._nonzero_rows = np.flatnonzero(self._row_group >= 0)
+        self._group_index = np.arange(len(self.groups))
+        self._zero_rows = self.zero_rows.astype(np.int64)
+        # the compiled path: kernel data per (solver, options), built on first use
+        self._kernel_data: dict[Any, FloatArray] = {}
+        self._kernel: Callable[..., tuple[int, int]] = _no_kernel
+        self._index: npt.NDArray[np.int64] = np.zeros(0, dtype=np.int64)
 
     def unconstrained(self, f: npt.ArrayLike) -> FloatArray:
         """Unconstrained minimiser U = −H⁻¹ f (= K E in the MPC, ERRATA (17))."""
@@ -137,27 +215,91 @@ class DualQP:
             Multipliers of all k rows (0 on zero rows and on the looser rows of a group);
             ``iterations == 0`` when the unconstrained minimiser was feasible and returned at
             once.
+
+        Raises
+        ------
+        ValueError
+            On sizes that do not match H and M, invalid options, or (when the QP is not solved
+            by the shortcut) non-finite f, γ or lam0.
         """
         start = time.perf_counter()
-        f_ = np.asarray(f, dtype=np.float64).reshape(-1)
-        g_ = np.asarray(gamma, dtype=np.float64).reshape(-1)
-        if f_.size != self.H.shape[0] or g_.size != self.M.shape[0]:
+        f_ = _vector(f)
+        g_ = _vector(gamma)
+        if f_.size != self._m or g_.size != self._k:
             raise ValueError(f"f, gamma sizes {f_.size}, {g_.size} do not match H and M")
-        consistent = bool(np.all(g_[self.zero_rows] >= 0.0))
-        U = self.unconstrained(f_)
-        lam = np.zeros(self.M.shape[0])
-        chosen, g_dir = self._tightest(g_)
-        if np.all(self.directions @ U <= g_dir):
-            result = _common.empty_result(start)
-        else:
-            Z = self._DH_inv @ f_ + g_dir
-            warm = None if lam0 is None else self.to_groups(np.asarray(lam0, dtype=np.float64))
+        data = self._kernel_data.get(solver) if not options else None
+        if data is None:
+            data = self._data_for(solver, options)
+        if data is None:
+            U, lam, status, iterations = self._solve_numpy(f_, g_, solver, lam0, options)
+        else:  # the compiled path, kept inline: each Python call here costs ~0.1 µs
+            U = np.empty(self._m)
+            lam = np.empty(self._k)
+            warm = lam0 is not None
+            code, iterations = self._kernel(
+                data, self._index, f_, g_, lam if lam0 is None else self._warm_rows(lam0), warm, U,
+                lam,
+            )
+            if code < 0:
+                raise ValueError(_BAD_DATA[code])
+            status = _common.STATUS[code]
+        return U, DualResult(lam, status, iterations, time.perf_counter() - start)
+
+    def _data_for(self, solver: DualSolver, options: dict[str, Any]) -> FloatArray | None:
+        """Return the compiled kernel's data for this solver and options (None: no kernel).
+
+        Cached per solver and options when the options are hashable (not PQP's array r).
+        """
+        setup = _KERNEL_SETUPS.get(solver)
+        kern = None if setup is None else _common.kernels()
+        if setup is None or kern is None:
+            return None
+        key: Any = solver if not options else (solver, *sorted(options.items()))
+        try:
+            cached = self._kernel_data.get(key)
+        except TypeError:  # unhashable options
+            key, cached = None, None
+        if cached is not None:
+            return cached
+        call = setup(self.W, **options)
+        data: FloatArray = kern.pack_data(
+            call, self.H_inv, self._DH_inv, self.directions, self.W, self._norms
+        )
+        self._kernel = kern.dual_solve
+        self._index = kern.pack_index(self._rows, self._zero_rows)
+        if key is not None:
+            self._kernel_data[key] = data
+        return data
+
+    def _solve_numpy(
+        self,
+        f: FloatArray,
+        gamma: FloatArray,
+        solver: DualSolver,
+        lam0: npt.ArrayLike | None,
+        options: dict[str, Any],
+    ) -> tuple[FloatArray, FloatArray, DualStatus, int]:
+        consistent = bool(np.all(gamma[self.zero_rows] >= 0.0))
+        U = -self.H_inv @ f
+        lam = np.zeros(self._k)
+        chosen, g_dir = self._tightest(gamma)
+        status, iterations = DualStatus.CONVERGED, 0
+        if not np.all(self.directions @ U <= g_dir):
+            Z = self._DH_inv @ f + g_dir
+            warm = None if lam0 is None else self.to_groups(self._warm_rows(lam0))
             result = solver(self.W, Z, lam0=warm, **options)
-            U = -self.H_inv @ (f_ + 0.5 * self.directions.T @ result.lam)
+            U = -self.H_inv @ (f + 0.5 * self.directions.T @ result.lam)
             lam[chosen] = result.lam / self._norms[chosen]
-        status = result.status if consistent else DualStatus.INFEASIBLE_SUSPECTED
-        elapsed = time.perf_counter() - start
-        return U, DualResult(lam, status, result.iterations, elapsed)
+            status, iterations = result.status, result.iterations
+        if not consistent:
+            status = DualStatus.INFEASIBLE_SUSPECTED
+        return U, lam, status, iterations
+
+    def _warm_rows(self, lam0: npt.ArrayLike) -> FloatArray:
+        lam = _vector(lam0)
+        if lam.size != self._k:
+            raise ValueError(f"lam0 has {lam.size} values, expected {self._k} (rows of M)")
+        return lam
 
     def dual_data(self, f: npt.ArrayLike, gamma: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Return the dual's (W, Z) for one (f, γ), over the merged directions."""
@@ -167,17 +309,16 @@ class DualQP:
 
     def _tightest(self, gamma: FloatArray) -> tuple[npt.NDArray[np.intp], FloatArray]:
         """Row with the tightest bound in each group and that bound on the unit direction."""
-        chosen = np.empty(len(self.groups), dtype=np.intp)
-        bound = np.empty(len(self.groups))
-        for j, rows in enumerate(self.groups):
-            scaled = gamma[rows] / self._norms[rows]
-            i = int(np.argmin(scaled))
-            chosen[j], bound[j] = rows[i], scaled[i]
-        return chosen, bound
+        scaled = gamma[self._rows_padded] / self._norms[self._rows_padded]
+        pick = np.argmin(scaled, axis=1)  # first minimum: the padding repeats the first row
+        return self._rows_padded[self._group_index, pick], scaled[self._group_index, pick]
 
     def to_groups(self, lam: FloatArray) -> FloatArray:
         """Map multipliers of the rows of M to those of the merged unit directions."""
-        return np.array([float(np.sum(lam[rows] * self._norms[rows])) for rows in self.groups])
+        rows = self._nonzero_rows
+        weights = np.asarray(lam, dtype=np.float64)[rows] * self._norms[rows]
+        sums = np.bincount(self._row_group[rows], weights=weights, minlength=len(self.groups))
+        return sums.astype(np.float64, copy=False)  # float64 already: bincount with weights
 
     def multipliers_from_primal(
         self, x: npt.ArrayLike, f: npt.ArrayLike, gamma: npt.ArrayLike
@@ -210,20 +351,49 @@ class DualQP:
         return lam
 
 
+def _no_kernel(*args: Any) -> tuple[int, int]:
+    raise RuntimeError("DualQP: kernel data without a kernel")  # unreachable: set together
+
+
+def _vector(values: npt.ArrayLike) -> FloatArray:
+    """Return values as a writable C-contiguous float64 vector (no copy when it is one already).
+
+    Writable too: numba types a read-only array apart, and would compile the kernel again.
+    """
+    out = np.ascontiguousarray(values, dtype=np.float64)
+    if not out.flags.writeable:
+        out = out.copy()
+    return out if out.ndim == 1 else out.reshape(-1)
+
+
 def _direction_groups(M: FloatArray, norms: FloatArray, merge: bool) -> list[npt.NDArray[np.intp]]:
-    """Group the non-zero rows of M by unit direction (positive multiples together)."""
+    """Group the non-zero rows of M by unit direction (positive multiples together).
+
+    Row i joins the first group whose first row's unit direction is within PARALLEL_ATOL (max
+    norm) of its own, else opens a group.
+    """
+    rows = np.flatnonzero(norms > 0.0)
+    if not merge:
+        return [np.array([i], dtype=np.intp) for i in rows]
+    units = M[rows] / norms[rows, None]
+    n = rows.size
+    close = np.empty((n, n), dtype=bool)  # close[a, b]: rows a and b share a direction
+    block = max(1, 2**20 // max(1, n * M.shape[1]))  # bounds the temporary at 8 MB
+    for a in range(0, n, block):
+        gaps = np.abs(units[a : a + block, None, :] - units[None, :, :])
+        close[a : a + block] = np.max(gaps, axis=2, initial=0.0) <= PARALLEL_ATOL
+    near = close.tolist()
     groups: list[list[int]] = []
-    heads: list[FloatArray] = []
-    for i in np.flatnonzero(norms > 0.0):
-        unit = M[i] / norms[i]
-        for rows, head in zip(groups, heads, strict=True):
-            if merge and np.max(np.abs(unit - head)) <= PARALLEL_ATOL:
-                rows.append(int(i))
+    heads: list[int] = []  # position in ``rows`` of each group's first row
+    for a, i in enumerate(rows.tolist()):
+        for members, head in zip(groups, heads, strict=True):
+            if near[a][head]:
+                members.append(i)
                 break
         else:
-            groups.append([int(i)])
-            heads.append(unit)
-    return [np.array(rows, dtype=np.intp) for rows in groups]
+            groups.append([i])
+            heads.append(a)
+    return [np.array(g, dtype=np.intp) for g in groups]
 
 
 def solve_qp_with(

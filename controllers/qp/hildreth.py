@@ -5,6 +5,9 @@ Projected Gauss–Seidel on the dual  min_{λ ≥ 0} ½ λᵀ W λ + λᵀ Z: ea
 λⱼ (ERRATA: Algorithm 4's "for i = r" is i = 1 … r). Iteration stops when maxᵢ |Δλᵢ| ≤ tol
 and the KKT residual is at most kkt_tol (:mod:`controllers.qp._common`). Each sweep keeps the
 gradient W λ + Z up to date column by column instead of recomputing row products.
+
+:func:`solve_dual` runs the compiled kernel (:func:`controllers.qp.kernels.hildreth`) and
+:func:`solve_dual_numpy` the numpy reference, which it falls back on without numba.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from controllers.qp import _common
-from controllers.qp.dual import solve_qp_with
+from controllers.qp.dual import KernelCall, register_kernel, solve_qp_with
 from controllers.qp.types import DualResult, FloatArray, QPSolution
 
 DEFAULT_TOL = 1e-6
@@ -57,6 +60,35 @@ def solve_dual(
     -------
     DualResult
         Finite multipliers, status, number of sweeps and solve time.
+    """
+    kern = _common.kernels()
+    if kern is None:
+        return solve_dual_numpy(W, Z, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter, lam0=lam0)
+    start = time.perf_counter()
+    W_, Z_, lam = _common.validate_dual(W, Z, lam0)
+    if Z_.size == 0:
+        return _common.empty_result(start)
+    _common.check_settings(tol, kkt_tol, max_iter)
+    lam_ = np.zeros_like(Z_) if lam is None else lam
+    code, iterations = kern.hildreth(
+        W_, Z_, lam_, float(tol), float(kkt_tol), int(max_iter), *kern.HEURISTICS
+    )
+    elapsed = time.perf_counter() - start
+    return DualResult(lam_, _common.STATUS[code], iterations, elapsed)
+
+
+def solve_dual_numpy(
+    W: npt.ArrayLike,
+    Z: npt.ArrayLike,
+    *,
+    tol: float = DEFAULT_TOL,
+    kkt_tol: float = DEFAULT_KKT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+    lam0: npt.ArrayLike | None = None,
+) -> DualResult:
+    """Minimise ½ λᵀ W λ + λᵀ Z over λ ≥ 0 by Hildreth's method: the numpy reference.
+
+    Same parameters and result as :func:`solve_dual`, which it falls back on without numba.
     """
     start = time.perf_counter()
     W_, Z_, lam = _common.validate_dual(W, Z, lam0)
@@ -121,3 +153,21 @@ def solve_qp(
     return solve_qp_with(
         solve_dual, P, q, G, h, initvals=initvals, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter
     )
+
+
+_NO_SHIFT = np.zeros(0)
+
+
+def _kernel_call(
+    W: FloatArray,
+    *,
+    tol: float = DEFAULT_TOL,
+    kkt_tol: float = DEFAULT_KKT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+) -> KernelCall:
+    """:func:`solve_dual`'s options for a compiled :meth:`~controllers.qp.DualQP.solve`."""
+    _common.check_settings(tol, kkt_tol, max_iter)
+    return KernelCall(_common.HILDRETH_KERNEL, float(tol), float(kkt_tol), int(max_iter), _NO_SHIFT)
+
+
+register_kernel(solve_dual, _kernel_call)

@@ -14,6 +14,9 @@ Convergence is slower than Hildreth's: a multiplier that should be zero decays g
 and the thesis's test on the change of λ alone can fire far from the optimum, which is why the
 loop also requires the KKT residual below kkt_tol (:mod:`controllers.qp._common`). Jacobi updates
 can oscillate with period 2 on a PSD W, which the infeasibility test averages out.
+
+:func:`solve_dual` runs the compiled kernel (:func:`controllers.qp.kernels.pqp`) and
+:func:`solve_dual_numpy` the numpy reference, which it falls back on without numba.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from controllers.qp import _common
-from controllers.qp.dual import solve_qp_with
+from controllers.qp.dual import KernelCall, register_kernel, solve_qp_with
 from controllers.qp.types import DualResult, FloatArray, QPSolution
 
 DEFAULT_TOL = 1e-6
@@ -78,15 +81,47 @@ def solve_dual(
     ValueError
         If Wᵢᵢ + rᵢ ≤ 0 for some i.
     """
+    kern = _common.kernels()
+    if kern is None:
+        return solve_dual_numpy(W, Z, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter, lam0=lam0, r=r)
     start = time.perf_counter()
     W_, Z_, lam = _common.validate_dual(W, Z, lam0)
     k = Z_.size
     if k == 0:
         return _common.empty_result(start)
-    shift = np.broadcast_to(np.asarray(r, dtype=np.float64), (k,))
+    shift = _shift(r, np.diag(W_))
+    _common.check_settings(tol, kkt_tol, max_iter)
+    warm = lam is not None
+    lam_ = lam if lam is not None else np.empty(k)
+    code, iterations = kern.pqp(
+        W_, Z_, shift, lam_, warm, float(tol), float(kkt_tol), int(max_iter),
+        WARM_FLOOR * tol, COLD_START, *kern.HEURISTICS,
+    )  # fmt: skip
+    elapsed = time.perf_counter() - start
+    return DualResult(lam_, _common.STATUS[code], iterations, elapsed)
+
+
+def solve_dual_numpy(
+    W: npt.ArrayLike,
+    Z: npt.ArrayLike,
+    *,
+    tol: float = DEFAULT_TOL,
+    kkt_tol: float = DEFAULT_KKT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+    lam0: npt.ArrayLike | None = None,
+    r: float | npt.ArrayLike = 0.0,
+) -> DualResult:
+    """Minimise ½ λᵀ W λ + λᵀ Z over λ ≥ 0 by PQP's multiplicative update: the numpy reference.
+
+    Same parameters and result as :func:`solve_dual`, which it falls back on without numba.
+    """
+    start = time.perf_counter()
+    W_, Z_, lam = _common.validate_dual(W, Z, lam0)
+    k = Z_.size
+    if k == 0:
+        return _common.empty_result(start)
     diag = np.diag(W_)
-    if np.any(diag + shift <= 0.0) or not np.all(np.isfinite(shift)):
-        raise ValueError("PQP needs W_ii + r_i > 0 for every i")
+    shift = _shift(r, diag)
     w_plus = np.maximum(W_, 0.0) + np.diag(shift)
     w_minus = np.maximum(-W_, 0.0) + np.diag(shift)
     z_plus = np.maximum(Z_, 0.0)
@@ -106,6 +141,14 @@ def solve_dual(
     return _common.iterate(
         update, W_, Z_, start_lam, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter, start=start
     )
+
+
+def _shift(r: float | npt.ArrayLike, diag: FloatArray) -> FloatArray:
+    """PQP's diagonal shift as a (k,) array, checked: Wᵢᵢ + rᵢ > 0 and finite."""
+    shift = np.broadcast_to(np.asarray(r, dtype=np.float64), diag.shape)
+    if np.any(diag + shift <= 0.0) or not np.all(np.isfinite(shift)):
+        raise ValueError("PQP needs W_ii + r_i > 0 for every i")
+    return np.array(shift, dtype=np.float64)  # a writable copy: one kernel signature
 
 
 def solve_qp(
@@ -151,3 +194,26 @@ def solve_qp(
     return solve_qp_with(
         solve_dual, P, q, G, h, initvals=initvals, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter, r=r
     )
+
+
+def _kernel_call(
+    W: FloatArray,
+    *,
+    tol: float = DEFAULT_TOL,
+    kkt_tol: float = DEFAULT_KKT_TOL,
+    max_iter: int = DEFAULT_MAX_ITER,
+    r: float | npt.ArrayLike = 0.0,
+) -> KernelCall:
+    """:func:`solve_dual`'s options for a compiled :meth:`~controllers.qp.DualQP.solve`."""
+    if isinstance(r, float | int) and r == 0.0:  # the default: W's diagonal is positive
+        shift = np.zeros(W.shape[0])
+    else:
+        shift = _shift(r, np.diag(W))
+    _common.check_settings(tol, kkt_tol, max_iter)
+    return KernelCall(
+        _common.PQP_KERNEL, float(tol), float(kkt_tol), int(max_iter), shift,
+        WARM_FLOOR * tol, COLD_START,
+    )  # fmt: skip
+
+
+register_kernel(solve_dual, _kernel_call)

@@ -1,0 +1,487 @@
+"""Compiled dual iterations (numba): Hildreth's sweeps and PQP's update, one call per solve.
+
+Each kernel runs a whole solve in machine code: the update rule, the stopping test on the
+largest change of a multiplier, the KKT test when that holds, and the infeasibility tests of
+:mod:`controllers.qp._common` (growth of max λ and the near-null ray at iterations 16, 32, 64, …,
+the blow-up bound, the looser ray test at the cap). The pure-numpy loop in ``_common`` is the
+reference: the kernels follow it operation by operation, so that statuses and iteration counts
+are the same and λ agrees to rounding (numpy's matrix products go through BLAS, whose summation
+order, and use of fused multiply-adds, a loop does not reproduce bit for bit): ~1e-13 relative,
+up to 2e-12 after 50 000 sweeps on a singular W, where λ is not unique and rounding moves it
+along W's null space (U agrees to 1e-14; ``tests/test_qp_kernels.py``). Two differences by
+design:
+
+- Hildreth's KKT test reuses the running gradient W λ + Z that the sweep keeps up to date
+  instead of a fresh product (they differ by rounding).
+- :func:`dual_solve` also does the online part of :class:`controllers.qp.dual.DualQP` (the
+  tightest row of each direction group, the unconstrained minimiser, the shortcut test, Z, the
+  warm start mapped to the directions, the primal U and the multipliers of the rows of M).
+
+Kernels return integer codes, mapped to :class:`~controllers.qp.types.DualStatus` by the
+callers. Nothing here validates: the callers check shapes, finiteness of their offline data and
+the settings; the kernels report non-finite online data with a negative code.
+
+``@njit(cache=True)`` stores the machine code under ``__pycache__`` (or NUMBA_CACHE_DIR): a
+fresh checkout compiles on the first call of each kernel, ~8 s for all three entry points, and
+later processes load them in ~0.3 s (measured by ``benchmarks/bench_qp.py``). The solvers import
+this module on first use (:func:`controllers.qp._common.kernels`), so that importing
+``controllers`` does not pay numba's import. Without numba, or with ``NUMBA_DISABLE_JIT=1``,
+:data:`AVAILABLE` is False and the solvers run the numpy reference instead.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from controllers.qp import _common
+
+try:
+    import numba
+except ImportError:  # pragma: no cover - numba is a dependency; this keeps the reference usable
+    numba = None  # type: ignore[assignment]
+
+AVAILABLE: bool = numba is not None and not getattr(numba.config, "DISABLE_JIT", False)
+"""Whether the kernels are compiled (else the solvers use the numpy reference)."""
+
+CONVERGED, ITERATION_CAP, INFEASIBLE = 0, 1, 2
+"""Status codes: indices into ``_common.STATUS``."""
+BAD_Z, BAD_LAM0 = -1, -2
+"""Error codes of :func:`dual_solve`: non-finite Z (from f or γ), non-finite warm start."""
+HILDRETH, PQP = 0, 1
+"""Method codes of :func:`dual_solve` (``_common.HILDRETH_KERNEL``, ``PQP_KERNEL``). Literals:
+numba compiles module globals in as constants, and its cache tracks this file only."""
+_TINY = float(np.finfo(np.float64).tiny)
+
+HEURISTICS = (
+    _common.FIRST_CHECK,
+    _common.GROWTH,
+    _common.RAY_W_TOL,
+    _common.RAY_Z_TOL,
+    _common.CAP_W_TOL,
+    _common.BLOWUP,
+)
+"""The infeasibility settings of ``_common``, passed to every kernel as its last arguments (not
+compiled in as constants, so that a cached kernel never runs with stale values)."""
+
+
+def _jit(func: Callable[..., Any]) -> Any:
+    if numba is None:  # pragma: no cover
+        return func
+    return numba.njit(cache=True)(func)
+
+
+# --- shared pieces (compiled into the kernels that call them) ---------------------------------
+
+
+@_jit
+def _ray(W, Z, step, w_tol, ray_z_tol):
+    """``_common.ray_certificate``: step⁺ / max(step⁺) is a ray with W d ≈ 0 and Zᵀd < 0."""
+    k = Z.shape[0]
+    top = 0.0
+    for i in range(k):
+        if step[i] > top:
+            top = step[i]
+    if top <= 0.0:
+        return False
+    d = np.empty(k)
+    for i in range(k):
+        d[i] = step[i] / top if step[i] > 0.0 else 0.0
+    w_scale = 0.0
+    flat = 0.0
+    for i in range(k):
+        s = 0.0
+        for j in range(k):
+            w_scale = max(w_scale, abs(W[i, j]))
+            s += W[i, j] * d[j]
+        flat = max(flat, abs(s))
+    z_scale = 0.0
+    zd = 0.0
+    for i in range(k):
+        z_scale = max(z_scale, abs(Z[i]))
+        zd += Z[i] * d[i]
+    return flat <= w_tol * w_scale and zd < -ray_z_tol * z_scale
+
+
+@_jit
+def _diverging(W, Z, lam, past, blowup, w_tol, growth, ray_z_tol):
+    """``_common._diverging``: λ beyond the blow-up bound, or grown along a certificate ray."""
+    k = lam.shape[0]
+    top = lam[0]
+    top_past = past[0]
+    for i in range(1, k):
+        top = max(top, lam[i])
+        top_past = max(top_past, past[i])
+    if top > blowup:
+        return True
+    if top < growth * top_past:
+        return False
+    return _ray(W, Z, lam - past, w_tol, ray_z_tol)
+
+
+@_jit
+def _blowup(W, Z, blowup_factor):
+    """Return the λ at which ``_common.iterate`` stops: BLOWUP · max(max|Z|, 1) / min Wᵢᵢ."""
+    k = Z.shape[0]
+    diag_min = np.inf
+    z_max = 0.0
+    for i in range(k):
+        diag_min = min(diag_min, W[i, i])
+        z_max = max(z_max, abs(Z[i]))
+    return blowup_factor * max(z_max, 1.0) / diag_min
+
+
+@_jit
+def _hildreth_loop(
+    W, Z, lam, tol, kkt_tol, max_iter,
+    first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
+):
+    """Gauss–Seidel sweeps with projection on λ (in place); returns (status, iterations)."""
+    k = Z.shape[0]
+    blowup = _blowup(W, Z, blowup_factor)
+    grad = np.empty(k)
+    before = np.empty(k)
+    past = lam.copy()
+    next_check = first_check
+    for it in range(1, max_iter + 1):
+        for i in range(k):  # grad = W λ + Z, as the reference's sweep starts
+            s = 0.0
+            for j in range(k):
+                s += W[i, j] * lam[j]
+            grad[i] = s + Z[i]
+        before[:] = lam
+        change = 0.0
+        finite = True
+        for i in range(k):
+            new = lam[i] - grad[i] / W[i, i]
+            if not new > 0.0:  # Python's max(0.0, new), NaN included
+                new = 0.0
+            delta = new - lam[i]
+            if delta != 0.0:
+                lam[i] = new
+                for j in range(k):
+                    grad[j] += W[j, i] * delta
+            change = max(change, abs(delta))
+        for i in range(k):
+            if not np.isfinite(lam[i]):
+                finite = False
+        if not finite:
+            lam[:] = before
+            return INFEASIBLE, it
+        if change <= tol:
+            worst = 0.0  # _common.kkt_residual from the running gradient
+            for i in range(k):
+                worst = max(worst, -grad[i], min(W[i, i] * lam[i], max(grad[i], 0.0)))
+            if worst <= kkt_tol:
+                return CONVERGED, it
+        if it == next_check:
+            if _diverging(W, Z, lam, past, blowup, ray_w_tol, growth, ray_z_tol):
+                return INFEASIBLE, it
+            past[:] = lam
+            next_check *= 2
+    if _diverging(W, Z, lam, past, blowup, cap_w_tol, growth, ray_z_tol):
+        return INFEASIBLE, max_iter
+    return ITERATION_CAP, max_iter
+
+
+@_jit
+def _kkt(W, Z, lam):
+    """``_common.kkt_residual`` with a fresh W λ + Z."""
+    k = Z.shape[0]
+    worst = 0.0
+    for i in range(k):
+        s = 0.0
+        for j in range(k):
+            s += W[i, j] * lam[j]
+        slack = s + Z[i]
+        worst = max(worst, -slack, min(W[i, i] * lam[i], max(slack, 0.0)))
+    return worst
+
+
+@_jit
+def _pqp_start(W, Z, lam, warm, warm_floor, cold_start):
+    """PQP's strictly positive start (``pqp.solve_dual``), in place."""
+    k = Z.shape[0]
+    if warm:
+        for i in range(k):
+            lam[i] = max(lam[i], warm_floor)
+        return
+    z_max = 0.0
+    d_max = W[0, 0]
+    for i in range(k):
+        z_max = max(z_max, abs(Z[i]))
+        d_max = max(d_max, W[i, i])
+    scale = z_max / d_max
+    floor = _TINY if _TINY > scale else scale
+    for i in range(k):
+        lam[i] = cold_start * max(max(-Z[i], 0.0) / W[i, i], floor)
+
+
+@_jit
+def _pqp_loop(
+    W, Z, r, lam, tol, kkt_tol, max_iter,
+    first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
+):
+    """PQP's multiplicative update on λ > 0 (in place); returns (status, iterations)."""
+    k = Z.shape[0]
+    blowup = _blowup(W, Z, blowup_factor)
+    new = np.empty(k)
+    past = lam.copy()
+    next_check = first_check
+    for it in range(1, max_iter + 1):
+        finite = True
+        change = 0.0
+        for i in range(k):
+            num = max(-Z[i], 0.0)  # Z⁻ + W⁻ λ, W⁻ = max(−W, 0) + diag(r)
+            den = max(Z[i], 0.0)  # Z⁺ + W⁺ λ, W⁺ = max(W, 0) + diag(r)
+            s_num = 0.0
+            s_den = 0.0
+            for j in range(k):
+                w = W[i, j]
+                w_plus = w if w > 0.0 else 0.0
+                w_minus = -w if -w > 0.0 else 0.0
+                if j == i:
+                    w_plus += r[i]
+                    w_minus += r[i]
+                s_num += w_minus * lam[j]
+                s_den += w_plus * lam[j]
+            num += s_num
+            den += s_den
+            ratio = num / den if den > 0.0 else 1.0
+            new[i] = lam[i] * ratio
+            if not np.isfinite(new[i]):
+                finite = False
+            change = max(change, abs(new[i] - lam[i]))
+        if not finite:
+            return INFEASIBLE, it
+        lam[:] = new
+        if change <= tol and _kkt(W, Z, lam) <= kkt_tol:
+            return CONVERGED, it
+        if it == next_check:
+            if _diverging(W, Z, lam, past, blowup, ray_w_tol, growth, ray_z_tol):
+                return INFEASIBLE, it
+            past[:] = lam
+            next_check *= 2
+    if _diverging(W, Z, lam, past, blowup, cap_w_tol, growth, ray_z_tol):
+        return INFEASIBLE, max_iter
+    return ITERATION_CAP, max_iter
+
+
+# --- entry points -----------------------------------------------------------------------------
+
+
+@_jit
+def hildreth(
+    W, Z, lam, tol, kkt_tol, max_iter,
+    first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
+):
+    """Hildreth's method on validated (W, Z) from λ ≥ 0, in place; returns (status, iterations).
+
+    Parameters
+    ----------
+    W : numpy.ndarray
+        Dual Hessian, float64 C-contiguous (k, k), finite, positive diagonal.
+    Z : numpy.ndarray
+        Dual linear term, float64 (k,), finite.
+    lam : numpy.ndarray
+        Start λ ≥ 0, float64 (k,); holds the result on return.
+    tol, kkt_tol : float
+        Change and KKT thresholds (> 0).
+    max_iter : int
+        Iteration cap (≥ 1).
+    first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor
+        :data:`HEURISTICS`.
+    """
+    return _hildreth_loop(W, Z, lam, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol,
+                          ray_z_tol, cap_w_tol, blowup_factor)
+
+
+@_jit
+def pqp(
+    W, Z, r, lam, warm, tol, kkt_tol, max_iter, warm_floor, cold_start,
+    first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
+):
+    """PQP on validated (W, Z) and shift r (Wᵢᵢ + rᵢ > 0), in place; returns (status, iters).
+
+    ``lam`` holds the warm start λ ≥ 0 when ``warm`` (lifted to ``warm_floor``), else anything
+    (replaced by the cold start); it holds the result on return.
+    """
+    _pqp_start(W, Z, lam, warm, warm_floor, cold_start)
+    return _pqp_loop(W, Z, r, lam, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol,
+                     ray_z_tol, cap_w_tol, blowup_factor)
+
+
+SETTINGS_SIZE = 13
+"""Scalars at the head of :func:`pack_data`'s array."""
+
+
+def pack_data(
+    call: tuple[Any, ...],
+    H_inv: np.ndarray,
+    DH_inv: np.ndarray,
+    D: np.ndarray,
+    W: np.ndarray,
+    norms: np.ndarray,
+) -> np.ndarray:
+    """Pack a DualQP's float data and a solver's settings as :func:`dual_solve` reads them.
+
+    Parameters
+    ----------
+    call : tuple
+        The fields of :class:`controllers.qp.dual.KernelCall`: method, tol, kkt_tol, max_iter,
+        shift (PQP's r over the g directions, or empty), warm_floor, cold_start.
+    H_inv, DH_inv, D, W, norms : numpy.ndarray
+        H⁻¹ (m, m), D H⁻¹ (g, m), the unit directions D (g, m), W (g, g), ‖Mᵢ‖ of every row (k).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64: method, tol, kkt_tol, max_iter, warm_floor, cold_start, the six
+        :data:`HEURISTICS`, a spare 0 (:data:`SETTINGS_SIZE` in all), r (g; zeros when empty),
+        then the arrays above, row-major. One array instead of a dozen arguments: the numba
+        dispatcher costs ~50 ns per argument and call. Integers are exact in float64 below 2⁵³.
+    """
+    method, tol, kkt_tol, max_iter, shift, warm_floor, cold_start = call
+    head = np.array([method, tol, kkt_tol, max_iter, warm_floor, cold_start, *HEURISTICS, 0.0])
+    r = np.zeros(W.shape[0]) if np.size(shift) == 0 else np.ravel(shift)
+    parts = [head, r, *(np.ravel(a) for a in (H_inv, DH_inv, D, W, norms))]
+    return np.ascontiguousarray(np.concatenate(parts), dtype=np.float64)
+
+
+def pack_index(rows: np.ndarray, zero_rows: np.ndarray) -> np.ndarray:
+    """Pack a DualQP's index data in one int64 array.
+
+    Layout: g, w, the group rows (g, w) padded with −1, then the zero rows of M.
+    """
+    g, w = rows.shape
+    return np.concatenate([[g, w], np.ravel(rows), zero_rows]).astype(np.int64)
+
+
+@_jit
+def dual_solve(data, index, f, gamma, lam0, warm, U, lam_rows):
+    """One online ``DualQP.solve`` on its offline data; fills U and lam_rows.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        :func:`pack_data`: the solver's settings and the DualQP's float data.
+    index : numpy.ndarray
+        :func:`pack_index`.
+    f, gamma : numpy.ndarray
+        Linear term (m,) and bounds (k,).
+    lam0 : numpy.ndarray
+        Warm start over the rows of M, (k,) (read only when ``warm``).
+    warm : bool
+        Whether lam0 is given.
+    U, lam_rows : numpy.ndarray
+        Outputs: the primal minimiser (m,) and the multipliers of the rows of M (k,).
+
+    Returns
+    -------
+    status : int
+        A status code, :data:`BAD_Z` or :data:`BAD_LAM0`; INFEASIBLE when a zero row of M has
+        γᵢ < 0, whatever the iteration did.
+    iterations : int
+        0 when the unconstrained minimiser satisfies every row (the shortcut).
+    """
+    m = f.shape[0]
+    k = gamma.shape[0]
+    g, width = index[0], index[1]
+    rows = index[2 : 2 + g * width].reshape((g, width))
+    zero_rows = index[2 + g * width :]
+    method = int(data[0])
+    tol, kkt_tol, max_iter = data[1], data[2], int(data[3])
+    warm_floor, cold_start = data[4], data[5]
+    first_check, growth, ray_w_tol = int(data[6]), data[7], data[8]
+    ray_z_tol, cap_w_tol, blowup_factor = data[9], data[10], data[11]
+    at = SETTINGS_SIZE
+    r = data[at : at + g]
+    at += g
+    H_inv = data[at : at + m * m].reshape((m, m))
+    at += m * m
+    DH_inv = data[at : at + g * m].reshape((g, m))
+    at += g * m
+    D = data[at : at + g * m].reshape((g, m))
+    at += g * m
+    W = data[at : at + g * g].reshape((g, g))
+    norms = data[at + g * g : at + g * g + k]
+
+    consistent = True
+    for t in range(zero_rows.shape[0]):
+        if not gamma[zero_rows[t]] >= 0.0:
+            consistent = False
+    for a in range(m):  # U = (−H⁻¹) f
+        s = 0.0
+        for c in range(m):
+            s += -H_inv[a, c] * f[c]
+        U[a] = s
+    bound = np.empty(g)
+    chosen = np.empty(g, dtype=np.int64)
+    feasible = True
+    for j in range(g):  # tightest row of each group (np.argmin: first minimum, first NaN)
+        best = rows[j, 0]
+        value = gamma[best] / norms[best]
+        for t in range(1, rows.shape[1]):
+            i = rows[j, t]
+            if i < 0 or np.isnan(value):
+                break
+            scaled = gamma[i] / norms[i]
+            if scaled < value or np.isnan(scaled):
+                best, value = i, scaled
+        chosen[j], bound[j] = best, value
+        s = 0.0
+        for c in range(m):
+            s += D[j, c] * U[c]
+        if not s <= value:
+            feasible = False
+    lam_rows[:] = 0.0
+    status = CONVERGED
+    iterations = 0
+    if not feasible:
+        Z = np.empty(g)
+        for j in range(g):
+            s = 0.0
+            for c in range(m):
+                s += DH_inv[j, c] * f[c]
+            Z[j] = s + bound[j]
+            if not np.isfinite(Z[j]):
+                return BAD_Z, 0
+        lam = np.zeros(g)
+        if warm:
+            for j in range(g):  # DualQP.to_groups, then validate_dual's clip
+                s = 0.0
+                for t in range(rows.shape[1]):
+                    i = rows[j, t]
+                    if i < 0:
+                        break
+                    s += lam0[i] * norms[i]
+                if not np.isfinite(s):
+                    return BAD_LAM0, 0
+                lam[j] = max(s, 0.0)
+        if method == HILDRETH:
+            status, iterations = _hildreth_loop(
+                W, Z, lam, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol, ray_z_tol,
+                cap_w_tol, blowup_factor)
+        else:
+            _pqp_start(W, Z, lam, warm, warm_floor, cold_start)
+            status, iterations = _pqp_loop(
+                W, Z, r, lam, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol, ray_z_tol,
+                cap_w_tol, blowup_factor)
+        t_vec = np.empty(m)  # U = (−H⁻¹) (f + (½ Dᵀ) λ)
+        for c in range(m):
+            s = 0.0
+            for j in range(g):
+                s += 0.5 * D[j, c] * lam[j]
+            t_vec[c] = f[c] + s
+        for a in range(m):
+            s = 0.0
+            for c in range(m):
+                s += -H_inv[a, c] * t_vec[c]
+            U[a] = s
+        for j in range(g):
+            lam_rows[chosen[j]] = lam[j] / norms[chosen[j]]
+    if not consistent:
+        status = INFEASIBLE
+    return status, iterations
