@@ -10,7 +10,8 @@ Each solver re-solves every *active* QP (unconstrained optimum infeasible) in re
 warm started from its previous solution in the same run and loop where it can be (Hildreth, PQP,
 the persistent OSQP object); every call is timed with ``perf_counter_ns`` and the table gives the
 median and 99th percentile over all calls of all passes (the timer brackets the solver call
-alone, not the harness's bookkeeping). Machines are noisy: compare ratios.
+alone, not the harness's bookkeeping). Passes alternate between the solvers, after one warm-up
+pass each. Machines are noisy: compare ratios.
 
 Hildreth and PQP run as the controllers run them: ``DualQP.solve`` with the registered
 ``solve_dual``, i.e. the compiled kernel (``controllers/qp/kernels.py``). The "numpy reference"
@@ -199,14 +200,14 @@ def solver_table(qps: Sequence[Any], passes: int) -> list[tuple[str, int, float,
         "hildreth warm, numpy reference": _dual_maker(hildreth.solve_dual_numpy, warm=True),
         "pqp warm, numpy reference": _dual_maker(pqp.solve_dual_numpy, warm=True),
     }
-    for solve_dual in (hildreth.solve_dual, pqp.solve_dual):  # compile or load the kernels
-        DualQP(qps[0].H, qps[0].M).solve(qps[0].f, qps[0].gamma, solve_dual)
-    rows = []
+    times: dict[str, list[float]] = {name: [] for name in makers}
     with solver_output_silenced():
-        for name, make in makers.items():
-            times = _time_sequence(qps, make, passes)
-            rows.append((name, len(times), *_stats(times)))
-    return rows
+        for make in makers.values():  # warm-up pass: kernels compiled or loaded, caches filled
+            _time_sequence(qps, make, 1)
+        for _ in range(passes):  # interleaved: a noisy spell of the machine hits every solver
+            for name, make in makers.items():
+                times[name] += _time_sequence(qps, make, 1)
+    return [(name, len(t), *_stats(t)) for name, t in times.items()]
 
 
 def kernel_agreement(qps: Sequence[Any]) -> tuple[float, float, int]:

@@ -135,15 +135,17 @@ def _blowup(W, Z, blowup_factor):
 
 @_jit
 def _hildreth_loop(
-    W, Z, lam, tol, kkt_tol, max_iter,
+    W, Z, lam, work, tol, kkt_tol, max_iter,
     first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
 ):
-    """Gauss–Seidel sweeps with projection on λ (in place); returns (status, iterations)."""
+    """Gauss–Seidel sweeps with projection on λ (in place); returns (status, iterations).
+
+    ``work`` is scratch space of shape (≥ 3, k).
+    """
     k = Z.shape[0]
     blowup = _blowup(W, Z, blowup_factor)
-    grad = np.empty(k)
-    before = np.empty(k)
-    past = lam.copy()
+    grad, before, past = work[0], work[1], work[2]
+    past[:] = lam
     next_check = first_check
     for it in range(1, max_iter + 1):
         for i in range(k):  # grad = W λ + Z, as the reference's sweep starts
@@ -221,14 +223,17 @@ def _pqp_start(W, Z, lam, warm, warm_floor, cold_start):
 
 @_jit
 def _pqp_loop(
-    W, Z, r, lam, tol, kkt_tol, max_iter,
+    W, Z, r, lam, work, tol, kkt_tol, max_iter,
     first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
 ):
-    """PQP's multiplicative update on λ > 0 (in place); returns (status, iterations)."""
+    """PQP's multiplicative update on λ > 0 (in place); returns (status, iterations).
+
+    ``work`` is scratch space of shape (≥ 2, k).
+    """
     k = Z.shape[0]
     blowup = _blowup(W, Z, blowup_factor)
-    new = np.empty(k)
-    past = lam.copy()
+    new, past = work[0], work[1]
+    past[:] = lam
     next_check = first_check
     for it in range(1, max_iter + 1):
         finite = True
@@ -294,8 +299,9 @@ def hildreth(
     first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor
         :data:`HEURISTICS`.
     """
-    return _hildreth_loop(W, Z, lam, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol,
-                          ray_z_tol, cap_w_tol, blowup_factor)
+    work = np.empty((3, Z.shape[0]))
+    return _hildreth_loop(W, Z, lam, work, tol, kkt_tol, max_iter, first_check, growth,
+                          ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor)
 
 
 @_jit
@@ -309,8 +315,9 @@ def pqp(
     (replaced by the cold start); it holds the result on return.
     """
     _pqp_start(W, Z, lam, warm, warm_floor, cold_start)
-    return _pqp_loop(W, Z, r, lam, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol,
-                     ray_z_tol, cap_w_tol, blowup_factor)
+    work = np.empty((2, Z.shape[0]))
+    return _pqp_loop(W, Z, r, lam, work, tol, kkt_tol, max_iter, first_check, growth,
+                     ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor)
 
 
 SETTINGS_SIZE = 13
@@ -388,8 +395,10 @@ def dual_solve(data, index, f, gamma, lam0, warm, U, lam_rows):
     """
     m = f.shape[0]
     k = gamma.shape[0]
+    # Flat views, indexed [row * columns + column] by hand: numba's reshape costs ~45 ns a call,
+    # as much as the arithmetic of a small QP.
     g, width = index[0], index[1]
-    rows = index[2 : 2 + g * width].reshape((g, width))
+    rows = index[2 : 2 + g * width]  # (g, width)
     zero_rows = index[2 + g * width :]
     method = int(data[0])
     tol, kkt_tol, max_iter = data[1], data[2], int(data[3])
@@ -399,13 +408,13 @@ def dual_solve(data, index, f, gamma, lam0, warm, U, lam_rows):
     at = SETTINGS_SIZE
     r = data[at : at + g]
     at += g
-    H_inv = data[at : at + m * m].reshape((m, m))
+    H_inv = data[at : at + m * m]  # (m, m)
     at += m * m
-    DH_inv = data[at : at + g * m].reshape((g, m))
+    DH_inv = data[at : at + g * m]  # (g, m)
     at += g * m
-    D = data[at : at + g * m].reshape((g, m))
+    D = data[at : at + g * m]  # (g, m)
     at += g * m
-    W = data[at : at + g * g].reshape((g, g))
+    W_flat = data[at : at + g * g]  # (g, g), reshaped when the QP is solved
     norms = data[at + g * g : at + g * g + k]
 
     consistent = True
@@ -415,16 +424,17 @@ def dual_solve(data, index, f, gamma, lam0, warm, U, lam_rows):
     for a in range(m):  # U = (−H⁻¹) f
         s = 0.0
         for c in range(m):
-            s += -H_inv[a, c] * f[c]
+            s += -H_inv[a * m + c] * f[c]
         U[a] = s
-    bound = np.empty(g)
+    work = np.empty((6, g))  # the loops' scratch (rows 0-2), bound, Z and λ over the directions
+    bound, Z, lam = work[3], work[4], work[5]
     chosen = np.empty(g, dtype=np.int64)
     feasible = True
     for j in range(g):  # tightest row of each group (np.argmin: first minimum, first NaN)
-        best = rows[j, 0]
+        best = rows[j * width]
         value = gamma[best] / norms[best]
-        for t in range(1, rows.shape[1]):
-            i = rows[j, t]
+        for t in range(1, width):
+            i = rows[j * width + t]
             if i < 0 or np.isnan(value):
                 break
             scaled = gamma[i] / norms[i]
@@ -433,52 +443,52 @@ def dual_solve(data, index, f, gamma, lam0, warm, U, lam_rows):
         chosen[j], bound[j] = best, value
         s = 0.0
         for c in range(m):
-            s += D[j, c] * U[c]
+            s += D[j * m + c] * U[c]
         if not s <= value:
             feasible = False
     lam_rows[:] = 0.0
     status = CONVERGED
     iterations = 0
     if not feasible:
-        Z = np.empty(g)
         for j in range(g):
             s = 0.0
             for c in range(m):
-                s += DH_inv[j, c] * f[c]
+                s += DH_inv[j * m + c] * f[c]
             Z[j] = s + bound[j]
             if not np.isfinite(Z[j]):
                 return BAD_Z, 0
-        lam = np.zeros(g)
+        lam[:] = 0.0
         if warm:
             for j in range(g):  # DualQP.to_groups, then validate_dual's clip
                 s = 0.0
-                for t in range(rows.shape[1]):
-                    i = rows[j, t]
+                for t in range(width):
+                    i = rows[j * width + t]
                     if i < 0:
                         break
                     s += lam0[i] * norms[i]
                 if not np.isfinite(s):
                     return BAD_LAM0, 0
                 lam[j] = max(s, 0.0)
+        W = W_flat.reshape((g, g))
         if method == HILDRETH:
             status, iterations = _hildreth_loop(
-                W, Z, lam, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol, ray_z_tol,
-                cap_w_tol, blowup_factor)
+                W, Z, lam, work, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol,
+                ray_z_tol, cap_w_tol, blowup_factor)
         else:
             _pqp_start(W, Z, lam, warm, warm_floor, cold_start)
             status, iterations = _pqp_loop(
-                W, Z, r, lam, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol, ray_z_tol,
-                cap_w_tol, blowup_factor)
+                W, Z, r, lam, work, tol, kkt_tol, max_iter, first_check, growth, ray_w_tol,
+                ray_z_tol, cap_w_tol, blowup_factor)
         t_vec = np.empty(m)  # U = (−H⁻¹) (f + (½ Dᵀ) λ)
         for c in range(m):
             s = 0.0
             for j in range(g):
-                s += 0.5 * D[j, c] * lam[j]
+                s += 0.5 * D[j * m + c] * lam[j]
             t_vec[c] = f[c] + s
         for a in range(m):
             s = 0.0
             for c in range(m):
-                s += -H_inv[a, c] * t_vec[c]
+                s += -H_inv[a * m + c] * t_vec[c]
             U[a] = s
         for j in range(g):
             lam_rows[chosen[j]] = lam[j] / norms[chosen[j]]
