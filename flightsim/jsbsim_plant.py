@@ -114,6 +114,8 @@ class JSBSimPlant:
         self._state_scale = np.array([p.to_si for p in props.STATE])
         self._cmd_nodes = [self._node(props.COMMAND[s].name) for s in F16_SURFACES] if not stock \
             else []
+        self._actuator_nodes = [self._node(props.ACTUATOR[s].name) for s in F16_SURFACES] \
+            if not stock else []
 
     # --- property access --------------------------------------------------------------------
     def _check_catalogue(self) -> None:
@@ -259,7 +261,7 @@ class JSBSimPlant:
 
     def surface_positions(self) -> np.ndarray:
         """Return the actuator positions (throttle 0..1, surfaces rad), before effectiveness."""
-        return np.array([self._fdm[props.ACTUATOR[s].name] for s in F16_SURFACES])
+        return np.array([node.get_double_value() for node in self._actuator_nodes])
 
     def trim_inputs(self) -> np.ndarray:
         """Return the inputs given to :meth:`initialize` (the trim inputs)."""
