@@ -30,7 +30,9 @@ from controllers.heading import HeadingLoop, wrap_angle
 from controllers.lqr import LQRController
 from controllers.mpc import ActuatorLimits, EfficientMPC, IntegralMPC, StepInfo
 from flightsim.errors import FlightsimError
+from flightsim.estimation import DiagnosedLaw
 from flightsim.limits import LIMIT_TOLERANCE, LimitSet
+from flightsim.linearize import without_integrators
 from flightsim.models import LinearModel
 from flightsim.qprecord import QPRecorder, RecordingLaw
 from flightsim.scenario import (
@@ -43,6 +45,7 @@ from flightsim.scenario import (
     LoopSpec,
     LQRLoopSpec,
 )
+from flightsim.scenario.schema_fdd import LoopFDDSpec
 
 
 class ControlSetupError(FlightsimError):
@@ -190,6 +193,10 @@ def build_impc(model: LinearModel, spec: LoopSpec, dt_s: float,
                                 f"{exc}") from exc
 
 
+def _has_fdd(fdd: LoopFDDSpec) -> bool:
+    return fdd.estimator is not None or fdd.reconfiguration != "off" or bool(fdd.excitation)
+
+
 def _is_heading(name: str) -> bool:
     return name.startswith("psi")
 
@@ -222,6 +229,9 @@ class ControlLoop:
         Whether the law is an MPC that reports QP diagnostics (``StepInfo``) every step.
     solver
         The MPC's dual QP solver (``""`` for other laws).
+    diagnosed
+        The law's fault-diagnosis wrapper when the loop has an estimator, a reconfiguration or
+        a dither (``law`` is then that wrapper), else None.
     """
 
     name: LoopName
@@ -235,6 +245,7 @@ class ControlLoop:
     u0: np.ndarray
     qp: bool = False
     solver: str = ""
+    diagnosed: DiagnosedLaw | None = None
 
     def state_deviation(self, signals: np.ndarray) -> np.ndarray:
         """Return the model-state deviation from the plant signals (headings wrapped)."""
@@ -407,12 +418,16 @@ class Controller:
         """
         recorder = QPRecorder(run=run)
         for loop in self.qp_loops:
-            mpc = loop.law
+            mpc = loop.diagnosed.mpc if loop.diagnosed is not None else loop.law
             if getattr(mpc, "constraints", None) is None:
                 continue  # unconstrained law: it never solves a QP
             kind = "impc" if isinstance(mpc, IntegralMPC) else "empc"
-            loop.law = RecordingLaw(mpc, recorder, loop=loop.name.value, solver=loop.solver,
-                                    controller_type=kind)
+            law = RecordingLaw(mpc, recorder, loop=loop.name.value, solver=loop.solver,
+                               controller_type=kind)
+            if loop.diagnosed is not None:
+                loop.diagnosed.law = law
+            else:
+                loop.law = law
         self._recorder = recorder
         return recorder
 
@@ -448,6 +463,9 @@ def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel
     loops = []
     for loop_spec in spec.loops:
         model = models[loop_spec.loop]
+        mpc = isinstance(loop_spec, EMPCLoopSpec | IMPCLoopSpec)
+        if mpc and not loop_spec.integrator_states:  # type: ignore[union-attr]
+            model = without_integrators(model)
         missing = [s for s in model.states if s not in signal_names]
         missing += [u for u in model.inputs if u not in input_names]
         if missing:
@@ -458,9 +476,19 @@ def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel
             limits_dev = loop_limits(model, limits)
         except ValueError as exc:
             raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} limits: {exc}") from exc
+        law: LoopLaw = builder(model, loop_spec, spec.dt_s, limits_dev)
+        diagnosed = None
+        if isinstance(loop_spec, EMPCLoopSpec | IMPCLoopSpec) and _has_fdd(loop_spec.fdd):
+            try:
+                diagnosed = DiagnosedLaw(law, loop_spec.fdd, model, spec.dt_s)
+            except (ValueError, np.linalg.LinAlgError) as exc:
+                raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} estimator design "
+                                        f"failed: {exc}") from exc
+            law = diagnosed
         loops.append(ControlLoop(
             name=loop_spec.loop,
-            law=builder(model, loop_spec, spec.dt_s, limits_dev),
+            law=law,
+            diagnosed=diagnosed,
             cvs=loop_spec.cvs,
             cv_index=np.array([model.state_index(cv) for cv in loop_spec.cvs], dtype=int),
             state_index=np.array([list(signal_names).index(s) for s in model.states]),

@@ -14,10 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flightsim.scenario.schema_fdd import GUIDED_CVS, GuidanceSpec, TrajectoryKind
 from guidance.algorithm2 import Algorithm2Guidance, GuidanceCommand, GuidanceConfig
-
-#: CVs the guidance commands, and the command field each one follows.
-GUIDED_CVS: tuple[str, ...] = ("theta_rad", "airspeed_mps", "phi_rad", "beta_rad")
+from guidance.trajectories import semi_helix, single_waypoint
 
 
 @dataclass(frozen=True)
@@ -67,6 +66,19 @@ class GuidedSetpoints:
         self._next_t_s = 0.0
         self._last: GuidedSetpoint | None = None
 
+    @property
+    def commands(self) -> tuple[str, ...]:
+        """The CVs this source commands."""
+        return GUIDED_CVS
+
+    @property
+    def active_waypoint_m(self) -> np.ndarray:
+        """The active waypoint (north_m, east_m, alt_m); the first one before the first step."""
+        if self._last is None:
+            return np.array(self.law.waypoints_m[0], dtype=float)
+        c = self._last.command
+        return np.array([c.ref_north_m, c.ref_east_m, c.ref_alt_m])
+
     def reset(self) -> None:
         """Start again at the first waypoint."""
         self.law.reset()
@@ -83,3 +95,40 @@ class GuidedSetpoints:
             self._last = GuidedSetpoint(deviations=values, command=cmd)
             self._next_t_s = t_s + self.dt_s
         return self._last
+
+
+def reference_waypoints(spec: GuidanceSpec, start_m: np.ndarray, psi0_rad: float) -> np.ndarray:
+    """Return the waypoints (N, 3) of a scenario's trajectory, from the aircraft's start.
+
+    Parameters
+    ----------
+    spec
+        The scenario's guidance settings.
+    start_m
+        Aircraft position at t = 0 (north_m, east_m, alt_m).
+    psi0_rad
+        Aircraft heading at t = 0, rad (a helix starts tangent to it).
+    """
+    start = np.asarray(start_m, dtype=float)
+    if spec.trajectory is TrajectoryKind.SEMI_HELIX:
+        return semi_helix(radius_m=spec.radius_m, turn_angle_rad=spec.turn_angle_rad,
+                          climb_m=spec.climb_m, step_rad=spec.step_rad, start_m=start,
+                          initial_heading_rad=psi0_rad,
+                          turn="left" if spec.turn == "left" else "right")
+    if spec.trajectory is TrajectoryKind.SINGLE_WAYPOINT:
+        return single_waypoint(offset_m=spec.offset_m, start_m=start)
+    return np.vstack([start, start + np.array(spec.waypoints_m, dtype=float)])
+
+
+def build_guided(spec: GuidanceSpec, signal_names: Sequence[str], signals0: np.ndarray,
+                 trim: Mapping[str, float]) -> GuidedSetpoints:
+    """Return the setpoint source of one run, its waypoints placed at the start ``signals0``."""
+    names = list(signal_names)
+    start = np.array([signals0[names.index(s)] for s in ("north_m", "east_m", "alt_m")])
+    waypoints = reference_waypoints(spec, start, float(signals0[names.index("psi_rad")]))
+    config = GuidanceConfig(
+        k_xy_rad_per_rad=spec.k_xy_rad_per_rad, k_z_rad_per_rad=spec.k_z_rad_per_rad,
+        speed_gain_mps_per_rad=spec.speed_gain_mps_per_rad,
+        delta_theta_limit_rad=spec.delta_theta_limit_rad, phi_limit_rad=spec.phi_limit_rad,
+        acceptance_radius_m=spec.acceptance_radius_m, use_normal_plane=spec.use_normal_plane)
+    return GuidedSetpoints(waypoints, trim, signal_names, spec.dt_s, config)

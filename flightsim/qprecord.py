@@ -180,11 +180,11 @@ class RecordingLaw:
                               M=mpc.constraints.M)
         mpc._qp = self.qp
 
-    def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /
-             ) -> tuple[np.ndarray, Any]:
-        """Step the MPC, telling the recorder the previous input first."""
+    def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /,
+             **kwargs: Any) -> tuple[np.ndarray, Any]:
+        """Step the MPC (``kwargs`` such as ``u_reconf`` passed on), recording its QP."""
         self.qp.u_prev = np.asarray(u_prev_dev, dtype=float)
-        u, info = self.mpc.step(x_dev, z_ref_dev, u_prev_dev)
+        u, info = self.mpc.step(x_dev, z_ref_dev, u_prev_dev, **kwargs)
         return u, info
 
     def reset(self) -> None:

@@ -146,9 +146,9 @@ class TimeHistory:
 
 
 #: Column prefixes of inputs: applied command, actuator position, the MPC's unconstrained optimum.
-INPUT_PREFIXES = ("u_", "pos_", "unc_")
-#: Column prefixes of dimensionless per-step QP diagnostics.
-QP_PREFIXES = ("qp_mode_", "qp_iter_")
+INPUT_PREFIXES = ("u_", "du_", "pos_", "unc_")
+#: Column prefixes of dimensionless per-step diagnostics (QP, LOE truth and estimate).
+QP_PREFIXES = ("qp_mode_", "qp_iter_", "loe_true_", "loe_est_", "loe_held_")
 
 
 def input_unit(column: str) -> str:
@@ -226,11 +226,14 @@ class Timing:
         Mean and 99th percentile (None when there were no calls).
     calls
         Number of calls timed.
+    median_us
+        Median (None when there were no calls).
     """
 
     mean_us: float | None
     p99_us: float | None
     calls: int
+    median_us: float | None = None
 
     @classmethod
     def from_ns(cls, samples_ns: np.ndarray) -> Timing:
@@ -238,11 +241,13 @@ class Timing:
         if samples_ns.size == 0:
             return cls(None, None, 0)
         us = samples_ns / 1000.0
-        return cls(float(np.mean(us)), float(np.percentile(us, 99)), int(us.size))
+        return cls(float(np.mean(us)), float(np.percentile(us, 99)), int(us.size),
+                   float(np.median(us)))
 
     def to_json(self) -> dict[str, Any]:
-        """Return ``{"mean", "p99", "calls"}`` (microseconds)."""
-        return {"mean": self.mean_us, "p99": self.p99_us, "calls": self.calls}
+        """Return ``{"mean", "median", "p99", "calls"}`` (microseconds)."""
+        return {"mean": self.mean_us, "median": self.median_us, "p99": self.p99_us,
+                "calls": self.calls}
 
 
 def tracking_stats(history: TimeHistory, cvs: Sequence[str], settled_from_s: float
@@ -407,6 +412,17 @@ class RunSummary:
     step_response
         Per CV (and ``psi_rad`` with a heading loop), the metrics of each setpoint step
         (:class:`flightsim.metrics.StepMetrics`).
+    path_error_m, altitude_error_m
+        With guidance: ``{"rms", "max"}`` of the distance to the reference polyline and of the
+        altitude error, after the capture (:func:`flightsim.flight_metrics.path_errors`), m.
+    fault_estimation
+        Per estimated surface, the fault-step metrics (``controllers.fdd.metrics``):
+        ``{"steps": [{"t_s", "true_loe", "detection_delay_s", "settling_time_s",
+        "final_error"}], "false_alarm": bool}``.
+    fault_estimate_error
+        ``{"max", "surfaces"}``: the largest |f̂ − f| once ``outputs.settle_s`` has passed
+        after the start and after each fault (:func:`flightsim.flight_metrics.
+        fault_estimate_error`).
     """
 
     name: str
@@ -429,6 +445,10 @@ class RunSummary:
     qp: dict[str, Any] | None = None
     unconstrained_input: dict[str, dict[str, float | int]] | None = None
     step_response: dict[str, list[dict[str, Any]]] | None = None
+    path_error_m: dict[str, float | None] | None = None
+    altitude_error_m: dict[str, float | None] | None = None
+    fault_estimation: dict[str, Any] | None = None
+    fault_estimate_error: dict[str, Any] | None = None
 
     @property
     def real_time_factor(self) -> float | None:
@@ -459,6 +479,10 @@ class RunSummary:
             "step_response": self.step_response or {},
             "qp": self.qp,
             "unconstrained_input": self.unconstrained_input,
+            "path_error_m": self.path_error_m,
+            "altitude_error_m": self.altitude_error_m,
+            "fault_estimation": self.fault_estimation,
+            "fault_estimate_error": self.fault_estimate_error,
             "units": self.units or {},
         }
 

@@ -19,27 +19,28 @@ from __future__ import annotations
 
 import shutil
 import sys
-import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from controllers.mpc import StepInfo
 from flightsim import __version__
 from flightsim.control import Controller, build_controller
 from flightsim.errors import FlightsimError, ScenarioError
-from flightsim.limits import F16_LIMITS, LIMIT_TOLERANCE, ActuatorLimit, LimitSet
+from flightsim.flight import DivergenceCheck, Flight, fly, history_columns
+from flightsim.guided import GuidedSetpoints, build_guided
+from flightsim.limits import F16_LIMITS, ActuatorLimit, LimitSet
 from flightsim.linear_plant import LinearPlant
 from flightsim.metrics import schedule_steps, step_metrics
 from flightsim.models import LinearModel
 from flightsim.plant import Plant
+from flightsim.progress import ProgressBar
 from flightsim.qprecord import RecordedQP
+from flightsim.report_table import format_run_table
 from flightsim.results import (
-    QP_MODE_CODE,
     QPStats,
-    Recorder,
     RunStatus,
     RunSummary,
     TimeHistory,
@@ -50,20 +51,23 @@ from flightsim.results import (
 )
 from flightsim.scenario import (
     ControllerSpec,
-    DivergenceSpec,
     LoopName,
     PlantKind,
     Scenario,
     dump_resolved,
     load_scenario,
 )
-from flightsim.scenario.schema import TIME_EPS_S
+
+__all__ = ["EXIT_BAD_INPUT", "EXIT_OK", "EXIT_RUN_FAILED", "DivergenceCheck", "Flight",
+           "OutputFolderError", "PlantSetup", "fly", "history_columns", "record_qps",
+           "run_scenario", "run_scenario_file"]
 
 #: Exit statuses: all runs completed / any diverged or failed / bad input (nothing flown).
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 RESOLVED_NAME = "scenario.resolved.yaml"
 SUMMARY_NAME = "summary.json"
+REFERENCE_NAME = "reference.csv"
 
 
 class OutputFolderError(FlightsimError):
@@ -93,23 +97,6 @@ class PlantSetup:
         """Actuator limits the plant itself enforces (JSBSim's FCS), by surface."""
         return F16_LIMITS if self.kind is PlantKind.JSBSIM else {}
 
-
-@dataclass
-class Flight:
-    """The raw outcome of flying one run (before it becomes a :class:`RunSummary`)."""
-
-    status: RunStatus
-    history: TimeHistory
-    reason: str | None = None
-    event_time_s: float | None = None
-    wall_time_s: float = 0.0
-    plant_ns: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    controller_ns: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    position_violations: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
-    rate_violations: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
-    clips: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
-    qp: dict[str, QPStats] = field(default_factory=dict)
-    unconstrained: dict[str, dict[str, float | int]] | None = None
 
 
 def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = False) -> int:
@@ -174,15 +161,23 @@ def prepare_output_folder(folder: Path, *, force: bool) -> Path:
 
 
 def run_scenario(scenario: Scenario, folder: Path, *, plots: bool) -> list[RunSummary]:
-    """Fly every run of ``scenario`` and write its files into the (empty) ``folder``."""
+    """Fly every run of ``scenario`` and write its files into the (empty) ``folder``.
+
+    After the runs: with guidance, ``reference.csv`` (the waypoint polyline) and the
+    scenario-level overlay plots; with both plants, the ``comparison`` of each controller's
+    linear and JSBSim runs in summary.json; and the table of runs on stdout.
+    """
     atomic_write_text(folder / RESOLVED_NAME, dump_resolved(scenario))
-    extra = {"description": scenario.description, "seed": scenario.seed,
-             "source": str(scenario.source) if scenario.source else None,
-             "resolved_scenario": RESOLVED_NAME, "flightsim_version": __version__}
+    extra: dict[str, object] = {
+        "description": scenario.description, "seed": scenario.seed,
+        "source": str(scenario.source) if scenario.source else None,
+        "resolved_scenario": RESOLVED_NAME, "flightsim_version": __version__}
     pending = [(p, c) for p in scenario.plants for c in scenario.controllers]
     runs = [RunSummary(name=f"{p.value}-{c.name}", plant=p.value, controller=c.name,
                        controller_type=c.type.value, status=RunStatus.PENDING)
             for p, c in pending]
+    histories: dict[str, TimeHistory] = {}
+    references: dict[str, np.ndarray] = {}
     write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=False, extra=extra)
     try:
         setups = build_setups(scenario)
@@ -191,16 +186,59 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool) -> list[RunSu
             if isinstance(setup, str):
                 runs[i] = _failed(runs[i], setup)
             else:
-                runs[i] = fly_and_write(scenario, setup, spec, folder, plots=plots)
+                runs[i], history, reference = fly_and_write(scenario, setup, spec, folder,
+                                                            plots=plots)
+                if history is not None:
+                    histories[runs[i].name] = history
+                if reference is not None:
+                    references[kind.value] = reference
             print(_one_line(runs[i]))
-            write_summary(folder / SUMMARY_NAME, scenario.name, runs,
-                          finished=i == len(pending) - 1, extra=extra)
+            last = i == len(pending) - 1
+            if last:
+                extra.update(_scenario_results(scenario, folder, runs, histories, references,
+                                               plots=plots))
+            write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=last,
+                          extra=extra)
     except KeyboardInterrupt:  # leave a valid summary: finished runs kept, the rest marked
         runs = [replace(r, status=RunStatus.INTERRUPTED) if r.status is RunStatus.PENDING else r
                 for r in runs]
         write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=True, extra=extra)
         raise
+    print()
+    print(format_run_table([r.to_json() for r in runs]))
     return runs
+
+
+def _scenario_results(scenario: Scenario, folder: Path, runs: list[RunSummary],
+                      histories: Mapping[str, TimeHistory], references: Mapping[str, np.ndarray],
+                      *, plots: bool) -> dict[str, object]:
+    """Write reference.csv and the overlay plots; return summary.json's top-level additions."""
+    from flightsim.flight_metrics import compare_runs, write_reference_csv
+
+    out: dict[str, object] = {}
+    if references:
+        reference = next(iter(references.values()))
+        write_reference_csv(folder / REFERENCE_NAME, reference)
+        out["reference"] = REFERENCE_NAME
+    comparison: dict[str, object] = {}
+    for spec in scenario.controllers:
+        lin = histories.get(f"{PlantKind.LINEAR.value}-{spec.name}")
+        jsb = histories.get(f"{PlantKind.JSBSIM.value}-{spec.name}")
+        if lin is None or jsb is None or not lin.t_s.size or not jsb.t_s.size:
+            continue
+        cvs = [cv for cv in spec.cvs if cv in lin and cv in jsb]
+        comparison[spec.name] = compare_runs(lin, jsb, cvs)
+    if comparison:
+        out["comparison"] = comparison
+    if plots and histories:
+        from flightsim.scenario_plots import plot_scenario
+
+        try:
+            out["plots"] = plot_scenario(scenario, folder, runs, histories,
+                                         next(iter(references.values()), None))
+        except Exception as exc:  # a plot must not lose the results
+            print(f"warning: scenario plots failed: {exc}", file=sys.stderr)
+    return out
 
 
 def _failed(run: RunSummary, reason: str) -> RunSummary:
@@ -275,16 +313,27 @@ def _model_setup(scenario: Scenario, kind: PlantKind) -> PlantSetup | str:
 
 
 def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, folder: Path, *,
-                  plots: bool) -> RunSummary:
-    """Fly one run and write its CSV (and PNG); return its summary entry."""
+                  plots: bool
+                  ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
+    """Fly one run and write its CSV (and PNG).
+
+    Returns
+    -------
+    tuple
+        The run's summary entry, its time history (None when it could not be set up) and its
+        reference waypoints (None without guidance).
+    """
     name = f"{setup.kind.value}-{spec.name}"
     base = RunSummary(name=name, plant=setup.kind.value, controller=spec.name,
                       controller_type=spec.type.value, status=RunStatus.PENDING)
     try:
         plant, controller, limits = setup_run(scenario, setup, spec)
+        guided = guidance_for(scenario, plant, controller)
     except Exception as exc:  # a plant that will not build, a design that fails
-        return _failed(base, f"setting up the run failed: {exc}")
-    flight = fly(scenario, plant, controller)
+        return _failed(base, f"setting up the run failed: {exc}"), None, None
+    with ProgressBar(scenario.duration_s, name) as progress:
+        flight = fly(scenario, plant, controller, guided, progress)
+        progress.close(flight.status.value)
     csv_name = f"{name}.csv"
     flight.history.write_csv(folder / csv_name)
     plot_name = None
@@ -297,7 +346,19 @@ def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, f
             plot_name = f"{name}.png"
         except Exception as exc:  # a plot must not lose a run's results
             print(f"warning: {name}: plot failed: {exc}", file=sys.stderr)
-    return summarise(scenario, base, flight, controller, limits, csv_name, plot_name)
+    reference = guided.law.waypoints_m if guided is not None else None
+    summary = summarise(scenario, base, flight, controller, limits, csv_name, plot_name,
+                        reference)
+    return summary, flight.history, reference
+
+
+def guidance_for(scenario: Scenario, plant: Plant, controller: Controller
+                 ) -> GuidedSetpoints | None:
+    """Return the run's guidance (waypoints placed at the plant's start), or None."""
+    if scenario.guidance is None:
+        return None
+    trim = {cv: float(v) for cv, v in zip(controller.cvs, controller.cv_trim, strict=True)}
+    return build_guided(scenario.guidance, plant.signal_names, plant.signals(), trim)
 
 
 def setup_run(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec
@@ -360,8 +421,9 @@ def record_qps(path: Path) -> dict[str, list[RecordedQP]]:
 
 
 def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: Controller,
-              limits: LimitSet, csv_name: str, plot_name: str | None) -> RunSummary:
-    """Turn a :class:`Flight` into the run's summary entry."""
+              limits: LimitSet, csv_name: str, plot_name: str | None,
+              reference_m: np.ndarray | None = None) -> RunSummary:
+    """Turn a :class:`Flight` into the run's summary entry (``reference_m``: the waypoints)."""
     h = flight.history
     changes = [s.last_change_s for s in scenario.setpoints] + [f.t_s for f in scenario.faults]
     if scenario.heading_loop is not None:
@@ -386,14 +448,49 @@ def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: 
                                   + flight.rate_violations.sum()),
         violations_by_surface=by_surface,
         input_clips={s: int(c) for s, c in zip(limits.names, flight.clips, strict=True)},
-        timing={"plant": Timing.from_ns(flight.plant_ns),
-                "controller": Timing.from_ns(flight.controller_ns)},
+        timing=_timing(flight),
         tracking_error=tracking_stats(h, tracked, settled_from),
         units=h.units,
         qp=qp,
         unconstrained_input=flight.unconstrained,
         step_response=step_responses(scenario, controller, h),
+        **_flight_metrics(scenario, h, reference_m),
     )
+
+
+def _timing(flight: Flight) -> dict[str, Timing]:
+    """Per-step wall time of the plant, the control laws, the estimators and the guidance.
+
+    The controller's own time excludes its estimators (timed inside it, one entry per step).
+    """
+    own = flight.controller_ns
+    est = flight.estimator_ns
+    if est.size and est.size == own.size:
+        own = own - est
+    out = {"plant": Timing.from_ns(flight.plant_ns), "controller": Timing.from_ns(own)}
+    if est.size:
+        out["estimator"] = Timing.from_ns(est)
+    if flight.guidance_ns.size:
+        out["guidance"] = Timing.from_ns(flight.guidance_ns)
+    return out
+
+
+def _flight_metrics(scenario: Scenario, h: TimeHistory, reference_m: np.ndarray | None
+                    ) -> dict[str, Any]:
+    """Path and altitude errors (with guidance) and fault-estimation metrics (with estimates)."""
+    from controllers.fdd import fault_estimation_summary
+    from flightsim.flight_metrics import fault_estimate_error, loe_surfaces, path_errors
+
+    out: dict[str, Any] = {}
+    if reference_m is not None and scenario.guidance is not None and h.t_s.size:
+        out.update(path_errors(h, reference_m, capture_s=scenario.guidance.capture_s))
+    surfaces = loe_surfaces(h)
+    if surfaces and h.t_s.size:
+        truth = np.column_stack([h[f"loe_true_{s}"] for s in surfaces])
+        est = np.column_stack([h[f"loe_est_{s}"] for s in surfaces])
+        out["fault_estimation"] = fault_estimation_summary(h.t_s, truth, est, surfaces)
+        out["fault_estimate_error"] = fault_estimate_error(h, settle_s=scenario.outputs.settle_s)
+    return out
 
 
 def step_responses(scenario: Scenario, controller: Controller, h: TimeHistory
@@ -432,223 +529,3 @@ def step_responses(scenario: Scenario, controller: Controller, h: TimeHistory
             out[cv] = entries
     return out
 
-
-class DivergenceCheck:
-    """Decides when a run has diverged; only the signals the plant has are checked.
-
-    Parameters
-    ----------
-    names
-        The plant's signal names.
-    spec
-        The thresholds.
-    """
-
-    def __init__(self, names: tuple[str, ...], spec: DivergenceSpec) -> None:
-        self.names = names
-        self.spec = spec
-        self._alt = names.index("alt_m") if "alt_m" in names else None
-        self._alpha = names.index("alpha_rad") if "alpha_rad" in names else None
-        self._speed = names.index("airspeed_mps") if "airspeed_mps" in names else None
-
-    def reason(self, y: np.ndarray) -> str | None:
-        """Return why signals ``y`` count as diverged, or None."""
-        spec = self.spec
-        if not np.isfinite(y).all():
-            bad = [n for n, v in zip(self.names, y, strict=True) if not np.isfinite(v)]
-            return f"non-finite signal(s): {', '.join(bad)}"
-        if self._alt is not None and y[self._alt] < spec.min_alt_m:
-            return f"altitude {y[self._alt]:.1f} m below {spec.min_alt_m:g} m"
-        if self._alpha is not None and abs(y[self._alpha]) > spec.max_abs_alpha_rad:
-            return f"|alpha| {abs(y[self._alpha]):.3f} rad above {spec.max_abs_alpha_rad:g} rad"
-        if self._speed is not None and not (spec.min_airspeed_mps <= y[self._speed]
-                                            <= spec.max_airspeed_mps):
-            return (f"airspeed {y[self._speed]:.1f} m/s outside "
-                    f"{spec.min_airspeed_mps:g}..{spec.max_airspeed_mps:g} m/s")
-        return None
-
-
-def history_columns(plant: Plant, controller: Controller) -> tuple[str, ...]:
-    """Return the CSV columns after ``t_s``.
-
-    Signals, setpoints (``sp_psi_rad`` too with a heading loop), inputs, positions, true LOE;
-    then for each MPC loop ``qp_mode_<loop>`` (0 unconstrained optimum, 1 QP, 2 fallback),
-    ``qp_iter_<loop>`` (dual iterations) and ``unc_<input>`` (the unconstrained optimum,
-    absolute), held like the command between controller steps.
-    """
-    inputs = plant.input_names
-    heading = ("sp_psi_rad",) if controller.heading is not None else ()
-    qp = [f"qp_{kind}_{loop.name.value}" for loop in controller.qp_loops
-          for kind in ("mode", "iter")]
-    unc = [f"unc_{inputs[j]}" for loop in controller.qp_loops for j in loop.input_index]
-    return (*plant.signal_names, *(f"sp_{cv}" for cv in controller.cvs), *heading,
-            *(f"u_{s}" for s in inputs), *(f"pos_{s}" for s in inputs),
-            *(f"loe_true_{s}" for s in inputs), *qp, *unc)
-
-
-@dataclass
-class _Tally:
-    """Per-input counts, controller timings and MPC diagnostics of one run.
-
-    ``diagnostics`` is the tail of the CSV row that :func:`history_columns` names after the true
-    LOE: per MPC loop its mode code and iterations, then its unconstrained optimum (absolute).
-    """
-
-    controller: Controller
-    n_inputs: int
-    position: np.ndarray = field(init=False)
-    rate: np.ndarray = field(init=False)
-    clips: np.ndarray = field(init=False)
-    controller_ns: list[int] = field(default_factory=list)
-    infos: dict[str, list[StepInfo]] = field(init=False)
-    diagnostics: np.ndarray = field(init=False)
-
-    def __post_init__(self) -> None:
-        self.position = np.zeros(self.n_inputs, dtype=int)
-        self.rate = np.zeros(self.n_inputs, dtype=int)
-        self.clips = np.zeros(self.n_inputs, dtype=int)
-        loops = self.controller.qp_loops
-        self.infos = {loop.name.value: [] for loop in loops}
-        self._qp_index = [self.controller.loops.index(loop) for loop in loops]
-        self._unc_index = np.array([j for loop in loops for j in loop.input_index], dtype=int)
-        n_unc = self._unc_index.size
-        self._unc_min = np.full(n_unc, np.inf)
-        self._unc_max = np.full(n_unc, -np.inf)
-        self._outside = np.zeros(n_unc, dtype=int)
-        self._rate_max = np.zeros(n_unc)
-        self._over_rate = np.zeros(n_unc, dtype=int)
-        trim = self.controller.u_trim[self._unc_index]
-        self.diagnostics = np.concatenate([np.zeros(2 * len(loops)), trim])
-
-    def control(self, controller: Controller, y_meas: np.ndarray, z_ref: np.ndarray,
-                input_names: tuple[str, ...], t_s: float) -> np.ndarray | str:
-        """Run one controller step; return the applied command, or why it failed."""
-        c0 = time.perf_counter_ns()
-        u_cmd = controller.command(y_meas, z_ref, t_s)
-        if not np.all(np.isfinite(u_cmd)):
-            bad = [s for s, v in zip(input_names, u_cmd, strict=True) if not np.isfinite(v)]
-            return f"controller returned a non-finite input for {', '.join(bad)}"
-        u_prev = controller.u_applied
-        u, clipped = controller.apply(u_cmd)
-        self.controller_ns.append(time.perf_counter_ns() - c0)
-        self.clips += clipped
-        self.rate += controller.limits.rate_violations(u, u_prev, controller.dt_s)
-        self.position += controller.limits.position_violations(u)
-        if self._qp_index:
-            self._diagnose(controller, u_prev)
-        return u
-
-    def _diagnose(self, controller: Controller, u_prev: np.ndarray) -> None:
-        unc = []
-        for slot, i in enumerate(self._qp_index):
-            loop, info = controller.loops[i], controller.infos[i]
-            if info is None:  # an MPC loop always reports; keep the columns aligned anyway
-                unc.append(u_prev[loop.input_index])
-                continue
-            self.infos[loop.name.value].append(info)
-            self.diagnostics[2 * slot] = QP_MODE_CODE[info.mode]
-            self.diagnostics[2 * slot + 1] = info.iterations
-            unc.append(loop.u0 + info.u_unconstrained)
-        u_unc = np.concatenate(unc)
-        self.diagnostics[2 * len(self._qp_index):] = u_unc
-        lim = controller.limits
-        j = self._unc_index
-        self._unc_min = np.minimum(self._unc_min, u_unc)
-        self._unc_max = np.maximum(self._unc_max, u_unc)
-        self._outside += (u_unc < lim.min[j] - LIMIT_TOLERANCE) | (u_unc > lim.max[j]
-                                                                   + LIMIT_TOLERANCE)
-        rate = np.abs(u_unc - u_prev[j]) / controller.dt_s
-        self._rate_max = np.maximum(self._rate_max, rate)
-        self._over_rate += rate > lim.rate_max_per_s[j] + LIMIT_TOLERANCE / controller.dt_s
-
-    def qp_stats(self) -> dict[str, QPStats]:
-        """Return the QP statistics of each MPC loop."""
-        return {loop: QPStats.from_infos(infos) for loop, infos in self.infos.items()}
-
-    def unconstrained(self, input_names: tuple[str, ...]) -> dict[str, dict[str, float | int]]:
-        """Return the would-be (unconstrained) input statistics per MPC input."""
-        if not self.infos or not any(self.infos.values()):
-            return {}
-        lim = self.controller.limits
-        out: dict[str, dict[str, float | int]] = {}
-        for k, j in enumerate(self._unc_index):
-            excess = max(0.0, float(self._unc_max[k] - lim.max[j]),
-                         float(lim.min[j] - self._unc_min[k]))
-            out[input_names[j]] = {
-                "min": float(self._unc_min[k]), "max": float(self._unc_max[k]),
-                "position_excess": excess, "steps_outside_position": int(self._outside[k]),
-                "rate_demand_max_per_s": float(self._rate_max[k]),
-                "steps_over_rate": int(self._over_rate[k])}
-        return out
-
-
-def fly(scenario: Scenario, plant: Plant, controller: Controller) -> Flight:
-    """Fly one run from trim; see the module docstring for the order of events in a step."""
-    dt = scenario.plant_dt_s
-    n_steps = int(round(scenario.duration_s / dt))
-    every = int(round(controller.dt_s / dt))
-    names, inputs = plant.signal_names, plant.input_names
-    recorder = Recorder(history_columns(plant, controller), n_steps + 1)
-    check = DivergenceCheck(names, scenario.divergence)
-    schedules = [scenario.setpoint(cv) for cv in controller.cvs]
-    std = np.zeros(len(names))
-    for sig, s in scenario.noise.measurement_std:
-        std[names.index(sig)] = s
-    rng = np.random.default_rng(scenario.seed)
-    faults = list(scenario.faults)
-    loe = np.zeros(len(inputs))
-    plant_ns = np.zeros(n_steps, dtype=np.int64)
-    tally = _Tally(controller, len(inputs))
-
-    controller.reset(plant.signals())
-    heading = controller.heading
-    u = controller.u_applied.copy()
-    sp = np.concatenate([controller.cv_trim, [heading.psi_trim_rad] if heading else []])
-    status, reason, event_t = RunStatus.COMPLETED, None, None
-    wall0 = time.perf_counter()
-    k, t = 0, 0.0
-    try:
-        for k in range(n_steps + 1):
-            t = k * dt
-            while faults and faults[0].t_s <= t + TIME_EPS_S:
-                f = faults.pop(0)
-                plant.set_effectiveness(f.surface, 1.0 + f.loe)
-                loe[inputs.index(f.surface)] = plant.get_effectiveness(f.surface) - 1.0
-            y = plant.signals()
-            why = check.reason(y)
-            if why is not None:
-                status, reason, event_t = RunStatus.DIVERGED, why, t
-                if np.all(np.isfinite(y)):
-                    recorder.append(t, _row(y, sp, u, plant, loe, tally.diagnostics))
-                break
-            if k % every == 0 and k < n_steps:
-                y_meas = y + std * rng.standard_normal(len(names))
-                z_ref = controller.setpoints(t, np.array([s.value_at(t) for s in schedules]),
-                                             y_meas)
-                sp = controller.cv_trim + z_ref
-                if heading is not None:
-                    sp = np.append(sp, heading.psi_trim_rad + heading.psi_ref_dev(t))
-                applied = tally.control(controller, y_meas, z_ref, inputs, t)
-                if isinstance(applied, str):
-                    status, reason, event_t = RunStatus.FAILED, applied, t
-                    break
-                u = applied
-            recorder.append(t, _row(y, sp, u, plant, loe, tally.diagnostics))
-            if k == n_steps:
-                break
-            p0 = time.perf_counter_ns()
-            plant.step(u)
-            plant_ns[k] = time.perf_counter_ns() - p0
-    except Exception as exc:  # a plant or controller error ends this run only
-        status, reason, event_t = RunStatus.FAILED, f"{type(exc).__name__}: {exc}", t
-    return Flight(status=status, history=recorder.history(), reason=reason, event_time_s=event_t,
-                  wall_time_s=time.perf_counter() - wall0, plant_ns=plant_ns[:k],
-                  controller_ns=np.array(tally.controller_ns, dtype=np.int64),
-                  position_violations=tally.position, rate_violations=tally.rate,
-                  clips=tally.clips, qp=tally.qp_stats(),
-                  unconstrained=tally.unconstrained(inputs) or None)
-
-
-def _row(y: np.ndarray, sp: np.ndarray, u: np.ndarray, plant: Plant, loe: np.ndarray,
-         diagnostics: np.ndarray) -> np.ndarray:
-    return np.concatenate([y, sp, u, plant.surface_positions(), loe, diagnostics])

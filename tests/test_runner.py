@@ -89,6 +89,7 @@ def test_thesis_scenario_writes_labelled_results(tmp_path: Path) -> None:
         assert header(csv_path) == [
             "t_s", "airspeed_mps", "alpha_rad", "theta_rad", "q_radps",
             "sp_airspeed_mps", "sp_theta_rad", "u_throttle", "u_elevator",
+            "du_throttle", "du_elevator",
             "pos_throttle", "pos_elevator", "loe_true_throttle", "loe_true_elevator"]
         h = TimeHistory.read_csv(csv_path)
         assert np.all(np.isfinite(h.data)) and h.t_s.size == 6001

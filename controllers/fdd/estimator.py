@@ -19,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from controllers.fdd._common import FloatArray
-from controllers.fdd.loe import LOEEstimator
+from controllers.fdd.loe import BinChoice, LOEEstimator
 from controllers.fdd.observer_bank import ObserverBank
 
 
@@ -68,13 +68,24 @@ class ObserverBankEstimator:
         The observer bank.
     loe
         The LOE estimator, built for ``bank.m`` inputs.
+    input_offset
+        Operating point u₀ (m,) added to both U and Û_f before the FFT ratio, in input units
+        (default 0: the ratio of deviations). On a plant whose LOE scales the *absolute*
+        deflection (JSBSim: u_eff = (1 + f)(u₀ + U)), the bank's Û_f absorbs the trim part
+        f·u₀, and the ratio of absolute deflections (u₀ + Û_f)/(u₀ + U) is 1 + f again; the
+        trim part then sits in the DC bin (use ``bins="any"``).
     """
 
-    def __init__(self, bank: ObserverBank, loe: LOEEstimator) -> None:
+    def __init__(self, bank: ObserverBank, loe: LOEEstimator,
+                 input_offset: npt.ArrayLike | None = None) -> None:
         if loe.m != bank.m:
             raise ValueError(f"the LOE estimator has {loe.m} inputs, the bank {bank.m}")
         self.bank = bank
         self.loe = loe
+        offset = np.zeros(bank.m) if input_offset is None else np.asarray(input_offset, float)
+        if offset.shape != (bank.m,) or not np.all(np.isfinite(offset)):
+            raise ValueError(f"input_offset must be {bank.m} finite values, got {offset!r}")
+        self.input_offset = offset
         self._first = True
 
     @classmethod
@@ -90,6 +101,8 @@ class ObserverBankEstimator:
         min_amplitude: float | npt.ArrayLike = 1e-6,
         gain_correction: bool = False,
         lag_samples: int = 0,
+        bins: BinChoice = "nonzero",
+        input_offset: npt.ArrayLike | None = None,
         **bank_settings: Any,
     ) -> ObserverBankEstimator:
         """Build the bank and its LOE estimator from one set of settings.
@@ -104,6 +117,11 @@ class ObserverBankEstimator:
         gain_correction
             Divide the FFT ratio by the adaptive loop's gain at each bin
             (:meth:`ObserverBank.bin_gains`); False is the thesis's plain ratio.
+        bins
+            ``"nonzero"`` or ``"any"`` (whether the DC bin may be the dominant one), as
+            :class:`LOEEstimator`.
+        input_offset
+            Operating point added to U and Û_f before the ratio (see the class).
         **bank_settings
             Further keyword arguments of :class:`ObserverBank` (``L``, ``D``, ``Q_w``, ``R_v``,
             ``update_order``, ``others``, ``feedback``, ``x0``, ``u_f0``).
@@ -111,8 +129,9 @@ class ObserverBankEstimator:
         bank = ObserverBank(A, B, C, epsilon, **bank_settings)
         loe = LOEEstimator(bank.m, ma_length=ma_length, fft_length=fft_length,
                            min_amplitude=min_amplitude, lag_samples=lag_samples,
+                           bins=bins,
                            bin_gain=bank.bin_gains(fft_length) if gain_correction else None)
-        return cls(bank, loe)
+        return cls(bank, loe, input_offset)
 
     def step(self, y: npt.ArrayLike, u_prev: npt.ArrayLike) -> FaultEstimate:
         """Run one controller step (see :class:`FaultEstimator`)."""
@@ -121,7 +140,8 @@ class ObserverBankEstimator:
         if self._first:
             self._first = False
             return FaultEstimate(est.x_hat, self.loe.loe, self.loe.held, est.u_f_hat)
-        loe = self.loe.update(u, est.u_f_hat)
+        off = self.input_offset
+        loe = self.loe.update(u + off, est.u_f_hat + off)
         return FaultEstimate(est.x_hat, loe.loe, loe.held, est.u_f_hat)
 
     def reset(self) -> None:

@@ -78,6 +78,10 @@ class TwoStageKalmanFilter:
         Their covariances; default ``Q_x`` and 0.25·I (a standard deviation of 0.5 on f).
     forgetting
         λ ∈ (0, 1]; ``Pᶠ₋ = Pᶠ / λ + Qᶠ``.
+    input_offset
+        Operating point u₀ (m,) of the inputs, when the LOE scales the *absolute* input: the
+        model becomes x⁺ = A x + B u + B diag(u₀ + u) f (the fault also scales the trim part,
+        as JSBSim's effectiveness does); default 0, the model of TSKF.md.
     """
 
     def __init__(
@@ -94,9 +98,14 @@ class TwoStageKalmanFilter:
         P_x0: npt.ArrayLike | None = None,
         P_f0: npt.ArrayLike | None = None,
         forgetting: float = 1.0,
+        input_offset: npt.ArrayLike | None = None,
     ) -> None:
         self._s = _FilterSetup(A, B, C, Q_x, Q_f, R, x0, f0, P_x0, P_f0, forgetting)
         self.n, self.m, self.p = self._s.n, self._s.m, self._s.p
+        off = np.zeros(self.m) if input_offset is None else np.asarray(input_offset, float)
+        if off.shape != (self.m,) or not np.all(np.isfinite(off)):
+            raise ValueError(f"input_offset must be {self.m} finite values, got {off!r}")
+        self._offset = off
         self._I_n, self._I_m = np.eye(self.n), np.eye(self.m)
         self.reset()
 
@@ -119,7 +128,7 @@ class TwoStageKalmanFilter:
         """Coupling and prediction with the input u[k] (m,) applied until the next sample."""
         s = self._s
         u_ = np.asarray(u, dtype=float)
-        W = s.A @ self._V + s.B * u_  # A V + B diag(u)
+        W = s.A @ self._V + s.B * (u_ + self._offset)  # A V + B diag(u₀ + u)
         Pf = self._Pf
         Pf_m = Pf / s.forgetting + s.Q_f
         WPf = W @ Pf
@@ -158,8 +167,9 @@ class TwoStageKalmanFilter:
             self.predict(u_prev)
         self.update(y)
         loe = self.loe
+        off = self._offset
         return FaultEstimate(self.x_hat, loe, np.zeros(self.m, dtype=bool),
-                             (1.0 + loe) * self._u_prev)
+                             (1.0 + loe) * (self._u_prev + off) - off)
 
     # ------------------------------------------------------------------ estimates
     @property

@@ -39,6 +39,7 @@ from flightsim.scenario.fields import (
     string,
     weights,
 )
+from flightsim.scenario.parse_fdd import FDD_KEYS, parse_guidance, parse_loop_fdd
 from flightsim.scenario.schema import (
     AircraftSpec,
     AircraftType,
@@ -62,10 +63,16 @@ from flightsim.scenario.schema import (
     SolverOptions,
     TrimSpec,
 )
+from flightsim.scenario.schema_fdd import GUIDED_CVS, GuidanceSpec
 
 _REQUIRED = ("name", "duration_s", "plants", "controllers")
 _OPTIONAL = ("description", "seed", "plant_dt_s", "aircraft", "model", "setpoints",
-             "heading_loop", "faults", "noise", "limits", "divergence", "outputs")
+             "heading_loop", "guidance", "faults", "noise", "limits", "divergence", "outputs")
+
+#: States an MPC loop drops with ``integrator_states: false`` (pure integrators: h, ψ).
+INTEGRATOR_STATES = ("alt_m", "psi_rad")
+#: Plant signals the guidance reads.
+GUIDANCE_SIGNALS = ("north_m", "east_m", "alt_m", "psi_rad")
 
 #: Largest MPC horizons accepted: efficient-MPC horizon (s), integral-action N_p and N_c (steps).
 #: They keep the matrices small (G_z is N_p·r × N_c·m, M̄ has 4·m·N_c rows).
@@ -126,6 +133,9 @@ def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenari
     if heading is not None and any(sp.cv == HEADING_PHI_CV for sp in setpoints):
         raise at.key("setpoints").key(HEADING_PHI_CV).error(
             "the heading_loop generates this setpoint; remove the schedule (or the heading_loop)")
+    guidance = None
+    if "guidance" in m:
+        guidance = _guidance(m, at, context, controllers, setpoints, plant_dt_s, duration_s)
     return Scenario(
         name=name,
         description=description,
@@ -138,6 +148,7 @@ def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenari
         controllers=controllers,
         setpoints=setpoints,
         heading_loop=heading,
+        guidance=guidance,
         faults=_faults(m.get("faults", []), at.key("faults"), context, duration_s),
         noise=_noise(m.get("noise", {}), at.key("noise"), context),
         limits=limits,
@@ -293,7 +304,8 @@ def _cvs(m: Mapping[str, Any], at: KeyPath, loop: LoopName, info: LoopInfo) -> t
     return names_list(m["cvs"], at.key("cvs"), info.states, f"{loop.value} state", min_len=1)
 
 
-_MPC_OPTIONAL = ("cvs", "constrained", "solver", "solver_options")
+_MPC_OPTIONAL = ("cvs", "constrained", "solver", "solver_options", "integrator_states",
+                 *FDD_KEYS)
 
 
 def _solver_options(value: Any, at: KeyPath) -> SolverOptions:
@@ -306,8 +318,13 @@ def _solver_options(value: Any, at: KeyPath) -> SolverOptions:
     )
 
 
-def _mpc_common(m: Mapping[str, Any], at: KeyPath) -> dict[str, Any]:
+def _mpc_common(m: Mapping[str, Any], at: KeyPath, info: LoopInfo, *, efficient: bool
+                ) -> dict[str, Any]:
+    keep = boolean(m.get("integrator_states", True), at.key("integrator_states"))
+    states = info.states if keep else tuple(s for s in info.states if s not in INTEGRATOR_STATES)
     return {
+        "integrator_states": keep,
+        "fdd": parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient),
         "constrained": boolean(m.get("constrained", True), at.key("constrained")),
         "solver": choice(m.get("solver", QPSolverName.HILDRETH.value), at.key("solver"),
                          QPSolverName),
@@ -329,7 +346,7 @@ def _empc_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> EMPCL
         loop=loop, cvs=cvs, horizons_s=horizons,
         Q=weights(m["Q"], at.key("Q"), cvs, positive=True),
         R=weights(m["R"], at.key("R"), info.inputs, positive=True),
-        **_mpc_common(m, at),
+        **_mpc_common(m, at, info, efficient=True),
     )
 
 
@@ -344,7 +361,7 @@ def _impc_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> IMPCL
         loop=loop, cvs=cvs, n_p=n_p, n_c=n_c,
         Q=weights(m["Q"], at.key("Q"), cvs, positive=True),
         R=weights(m["R"], at.key("R"), info.inputs, positive=True),
-        **_mpc_common(m, at),
+        **_mpc_common(m, at, info, efficient=False),
     )
 
 
@@ -385,11 +402,45 @@ def _heading_loop(value: Any, at: KeyPath, context: PlantContext,
     )
 
 
+def _guidance(m: Mapping[str, Any], at: KeyPath, context: PlantContext,
+              controllers: tuple[ControllerSpec, ...], setpoints: tuple[SetpointSchedule, ...],
+              plant_dt_s: float, duration_s: float) -> GuidanceSpec:
+    g_at = at.key("guidance")
+    if "heading_loop" in m:
+        raise g_at.error("guidance and heading_loop both command phi_rad; keep one")
+    missing = [s for s in GUIDANCE_SIGNALS if s not in context.signals]
+    if missing:
+        raise g_at.error(f"the plant has no {', '.join(missing)} signal(s) for the guidance; "
+                         "it needs the aircraft's position and heading")
+    spec = parse_guidance(m["guidance"], g_at, plant_dt_s=plant_dt_s, duration_s=duration_s)
+    for i, c in enumerate(controllers):
+        if not set(c.cvs) & set(GUIDED_CVS):
+            raise g_at.error(f"controller {c.name!r} (controllers[{i}]) has none of the CVs the "
+                             f"guidance commands ({', '.join(GUIDED_CVS)}); its CVs are "
+                             f"{', '.join(c.cvs)}")
+        ratio = spec.dt_s / c.dt_s
+        if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+            raise g_at.key("dt_s").error(f"must be a whole multiple of controller {c.name!r}'s "
+                                         f"dt_s = {c.dt_s:g} s, got {spec.dt_s:g} s")
+    for sp in setpoints:
+        if sp.cv in GUIDED_CVS:
+            raise at.key("setpoints").key(sp.cv).error(
+                "the guidance generates this setpoint; remove the schedule (or the guidance)")
+    return spec
+
+
 def _setpoints(value: Any, at: KeyPath, cvs: set[str], duration_s: float
                ) -> tuple[SetpointSchedule, ...]:
     m = mapping(value, at, (), tuple(sorted(cvs)))
-    return tuple(SetpointSchedule(cv=cv, steps=_schedule(steps, at.key(cv), duration_s))
-                 for cv, steps in m.items())
+    out = []
+    for cv, steps in m.items():
+        if isinstance(steps, dict):  # {linear: [[t, v], ...]}: piecewise-linear
+            lin = mapping(steps, at.key(cv), ("linear",))
+            out.append(SetpointSchedule(cv=cv, linear=True, steps=_schedule(
+                lin["linear"], at.key(cv).key("linear"), duration_s)))
+        else:
+            out.append(SetpointSchedule(cv=cv, steps=_schedule(steps, at.key(cv), duration_s)))
+    return tuple(out)
 
 
 def _schedule(value: Any, where: KeyPath, duration_s: float) -> tuple[tuple[float, float], ...]:

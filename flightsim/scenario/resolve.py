@@ -6,6 +6,7 @@ equal :class:`Scenario` (a test checks the round trip).
 
 from __future__ import annotations
 
+from dataclasses import fields
 from typing import Any
 
 import yaml
@@ -21,6 +22,7 @@ from flightsim.scenario.schema import (
     LQRLoopSpec,
     Scenario,
 )
+from flightsim.scenario.schema_fdd import EstimatorType, GuidanceSpec, LoopFDDSpec, TrajectoryKind
 
 
 def _loop(spec: LoopSpec) -> dict[str, Any]:
@@ -33,8 +35,56 @@ def _loop(spec: LoopSpec) -> dict[str, Any]:
     elif isinstance(spec, IMPCLoopSpec):
         out.update(n_p=spec.n_p, n_c=spec.n_c)
     out.update(Q=list(spec.Q), R=list(spec.R), constrained=spec.constrained,
-               solver=spec.solver.value, solver_options=spec.solver_options.as_kwargs())
+               solver=spec.solver.value, solver_options=spec.solver_options.as_kwargs(),
+               integrator_states=spec.integrator_states)
+    out.update(_fdd(spec.fdd))
     return out
+
+
+def _fdd(f: LoopFDDSpec) -> dict[str, Any]:
+    out: dict[str, Any] = {"reconfiguration": f.reconfiguration}
+    if f.excitation:
+        out["excitation"] = [{"input": e.input, "amplitude": e.amplitude,
+                              "frequency_hz": e.frequency_hz} for e in f.excitation]
+    e = f.estimator
+    if e is None:
+        return out
+    est: dict[str, Any] = {"type": e.type.value, "feed": e.feed.value,
+                           "loe_signal": e.loe_signal.value}
+    if e.type is EstimatorType.TSKF:
+        est.update(Q_x=list(e.Q_x), Q_f=list(e.Q_f), R=list(e.R), forgetting=e.forgetting)
+    else:
+        est.update(epsilon=list(e.epsilon), ma_length=e.ma_length, fft_length=e.fft_length,
+                   min_amplitude=list(e.min_amplitude), bins=e.bins,
+                   gain_correction=e.gain_correction, lag_samples=e.lag_samples,
+                   update_order=e.update_order)
+        for key in ("Q_w", "R_v"):
+            if getattr(e, key) is not None:
+                est[key] = list(getattr(e, key))
+        for key in ("L", "D"):
+            if getattr(e, key) is not None:
+                est[key] = [list(row) for row in getattr(e, key)]
+    out["estimator"] = est
+    return out
+
+
+def _guidance(g: GuidanceSpec) -> dict[str, Any]:
+    out: dict[str, Any] = {"trajectory": g.trajectory.value}
+    if g.trajectory is TrajectoryKind.SEMI_HELIX:
+        out.update(radius_m=g.radius_m, turn_angle_rad=g.turn_angle_rad, climb_m=g.climb_m,
+                   turn=g.turn, step_rad=g.step_rad)
+    elif g.trajectory is TrajectoryKind.SINGLE_WAYPOINT:
+        out["offset_m"] = list(g.offset_m)
+    else:
+        out["waypoints_m"] = [list(p) for p in g.waypoints_m]
+    for f in fields(g):
+        if f.name not in _TRAJECTORY_FIELDS:
+            out[f.name] = getattr(g, f.name)
+    return out
+
+
+_TRAJECTORY_FIELDS = ("trajectory", "radius_m", "turn_angle_rad", "climb_m", "turn", "step_rad",
+                      "offset_m", "waypoints_m")
 
 
 def _heading(h: HeadingLoopSpec) -> dict[str, Any]:
@@ -76,9 +126,12 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
         out["model"] = (loops[LoopName.LOOP] if LoopName.LOOP in loops
                         else {loop.value: name for loop, name in s.model.loops})
     out["controllers"] = [_controller(c) for c in s.controllers]
-    out["setpoints"] = {sp.cv: [[t, v] for t, v in sp.steps] for sp in s.setpoints}
+    out["setpoints"] = {sp.cv: ({"linear": [[t, v] for t, v in sp.steps]} if sp.linear
+                                else [[t, v] for t, v in sp.steps]) for sp in s.setpoints}
     if s.heading_loop is not None:
         out["heading_loop"] = _heading(s.heading_loop)
+    if s.guidance is not None:
+        out["guidance"] = _guidance(s.guidance)
     out["faults"] = [{"t_s": f.t_s, "surface": f.surface, "loe": f.loe} for f in s.faults]
     out["noise"] = {"measurement_std": dict(s.noise.measurement_std)}
     out["limits"] = _limits(s.limits)

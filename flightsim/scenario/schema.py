@@ -11,7 +11,10 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
 
+import numpy as np
+
 from flightsim.limits import ActuatorLimit
+from flightsim.scenario.schema_fdd import GuidanceSpec, LoopFDDSpec
 
 #: Tolerance when comparing a simulated time with a scheduled time, seconds.
 TIME_EPS_S = 1e-9
@@ -185,6 +188,12 @@ class EMPCLoopSpec:
         Dual QP solver.
     solver_options
         Solver options.
+    integrator_states
+        Keep the loop model's pure integrators (``alt_m``, ``psi_rad``); False designs the
+        law and its estimator on the model without them (thesis §4.2.6 shape).
+    fdd
+        Estimator, reconfiguration and excitation (YAML keys ``estimator``,
+        ``reconfiguration``, ``excitation`` in the loop block).
     """
 
     loop: LoopName
@@ -195,6 +204,8 @@ class EMPCLoopSpec:
     constrained: bool = True
     solver: QPSolverName = QPSolverName.HILDRETH
     solver_options: SolverOptions = field(default_factory=SolverOptions)
+    integrator_states: bool = True
+    fdd: LoopFDDSpec = field(default_factory=LoopFDDSpec)
 
 
 @dataclass(frozen=True)
@@ -219,6 +230,12 @@ class IMPCLoopSpec:
         Dual QP solver.
     solver_options
         Solver options.
+    integrator_states
+        Keep the loop model's pure integrators (``alt_m``, ``psi_rad``); False designs the
+        law and its estimator on the model without them (thesis §4.2.6 shape).
+    fdd
+        Estimator, reconfiguration and excitation (YAML keys ``estimator``,
+        ``reconfiguration``, ``excitation`` in the loop block).
     """
 
     loop: LoopName
@@ -230,6 +247,8 @@ class IMPCLoopSpec:
     constrained: bool = True
     solver: QPSolverName = QPSolverName.HILDRETH
     solver_options: SolverOptions = field(default_factory=SolverOptions)
+    integrator_states: bool = True
+    fdd: LoopFDDSpec = field(default_factory=LoopFDDSpec)
 
 
 #: Settings of a loop, one dataclass per controller type.
@@ -269,7 +288,7 @@ class ControllerSpec:
 
 @dataclass(frozen=True)
 class SetpointSchedule:
-    """Piecewise-constant setpoint of one CV, as a deviation from trim.
+    """Piecewise-constant (or piecewise-linear) setpoint of one CV, as a deviation from trim.
 
     Attributes
     ----------
@@ -278,13 +297,20 @@ class SetpointSchedule:
     steps
         ``(t_s, value)`` pairs, time in seconds strictly increasing, value in the CV's unit. The
         value holds from ``t_s`` until the next step; before the first step it is 0.
+    linear
+        Interpolate linearly between the points instead (held before the first and after the
+        last point; YAML ``{linear: [[t_s, value], ...]}``).
     """
 
     cv: str
     steps: tuple[tuple[float, float], ...]
+    linear: bool = False
 
     def value_at(self, t_s: float) -> float:
         """Return the setpoint deviation at time ``t_s``."""
+        if self.linear and self.steps:
+            ts, vs = zip(*self.steps, strict=True)
+            return float(np.interp(t_s, ts, vs))
         value = 0.0
         for t_step, v in self.steps:
             if t_step <= t_s + TIME_EPS_S:
@@ -427,6 +453,8 @@ class Scenario:
         Setpoint schedules; CVs without one hold 0 (trim).
     heading_loop
         The heading loop that generates the ``phi_rad`` setpoint, or None.
+    guidance
+        Algorithm 2 guidance that generates the setpoints of the guided CVs, or None.
     faults
         Loss-of-effectiveness steps, in time order.
     noise
@@ -453,6 +481,7 @@ class Scenario:
     model: ModelSpec | None = None
     setpoints: tuple[SetpointSchedule, ...] = ()
     heading_loop: HeadingLoopSpec | None = None
+    guidance: GuidanceSpec | None = None
     faults: tuple[FaultSpec, ...] = ()
     noise: NoiseSpec = field(default_factory=NoiseSpec)
     limits: tuple[ActuatorLimit, ...] = ()

@@ -1,0 +1,180 @@
+"""A loop's fault diagnosis in the closed loop: estimator, reconfiguration and dither.
+
+:class:`DiagnosedLaw` wraps an MPC loop law (``LoopLaw``: state deviation, setpoint and previous
+applied input in, input out) with the loop's estimator (``controllers.fdd``). At every controller
+step it
+
+1. gives the estimator the measured state deviation y[k] (C = I) and the input applied since
+   the previous step u[k−1], and gets x̂, f̂, the held flags and Û_f;
+2. runs the law on x̂ (or on the measurement, ``feed: measurement``), with the efficient MPC's
+   unconstrained optimum shifted by the reconfiguration term before its constraints (eq. 58:
+   u_prev − Û_f; or −f̂ u_prev; or (1/(1 + f̂) − 1)·u_unc);
+3. adds the dither, if any (the actuator clip comes after, in the controller).
+
+*Trim and the LOE on JSBSim.* JSBSim's effectiveness scales the absolute deflection,
+u_eff = (1 + f)(u₀ + U), so the effective deviation is (1 + f) U + f u₀: the linear model's
+B (I + diag f) U plus a constant f u₀. The observer bank's Û_f is an estimate of the effective
+input itself, so it absorbs the trim part; ``loe_signal: absolute`` then takes the FFT ratio of
+absolute deflections (u₀ + Û_f)/(u₀ + U) = 1 + f, where the trim part lives in the DC bin
+(``bins: any``). Eq. (58) needs no change: u_prev − Û_f = −f (u₀ + u_prev) is exactly the
+absolute shortfall, and "eq58_loe" and "scaled" use the absolute deflection with that setting.
+The two-stage Kalman filter models the fault on its input, so with ``loe_signal: absolute`` it is
+given the absolute deflection and the known trim term −B u₀ (TwoStageKalmanFilter's
+``input_offset``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from controllers.fdd import (
+    FaultEstimate,
+    FaultEstimator,
+    ObserverBankEstimator,
+    TwoStageKalmanFilter,
+)
+from controllers.mpc import EfficientMPC, StepInfo
+from flightsim.models import LinearModel
+from flightsim.scenario.schema_fdd import (
+    EstimatorSpec,
+    EstimatorType,
+    LOESignal,
+    LoopFDDSpec,
+    StateFeed,
+)
+
+
+def build_estimator(spec: EstimatorSpec, model: LinearModel, dt_s: float) -> FaultEstimator:
+    """Build a loop's estimator on ``model`` discretised at ``dt_s`` (all states measured).
+
+    Raises
+    ------
+    ValueError
+        When the design fails (an unstable A − LC, a singular covariance, ...).
+    """
+    disc = model.discretize(dt_s)
+    n = model.n_states
+    C = np.eye(n)
+    u0 = np.asarray(model.u0, dtype=float)
+    offset = u0 if spec.loe_signal is LOESignal.ABSOLUTE else None
+    if spec.type is EstimatorType.TSKF:
+        return TwoStageKalmanFilter(disc.A, disc.B, C, Q_x=np.diag(spec.Q_x),
+                                    Q_f=np.diag(spec.Q_f), R=np.diag(spec.R),
+                                    forgetting=spec.forgetting, input_offset=offset)
+    return ObserverBankEstimator.design(
+        disc.A, disc.B, C, np.array(spec.epsilon), ma_length=spec.ma_length,
+        fft_length=spec.fft_length, min_amplitude=np.array(spec.min_amplitude),
+        gain_correction=spec.gain_correction, lag_samples=spec.lag_samples,
+        bins="any" if spec.bins == "any" else "nonzero", input_offset=offset,
+        update_order="simultaneous" if spec.update_order == "simultaneous" else "input_first",
+        L=None if spec.L is None else np.array(spec.L),
+        D=None if spec.D is None else np.array(spec.D),
+        Q_w=None if spec.Q_w is None else np.diag(spec.Q_w),
+        R_v=None if spec.R_v is None else np.diag(spec.R_v))
+
+
+class DiagnosedLaw:
+    """An MPC loop law with its estimator, reconfiguration and dither (see the module notes).
+
+    Parameters
+    ----------
+    law
+        The loop's law (``step(x_dev, z_ref_dev, u_prev_dev)``, ``reset()``).
+    spec
+        The loop's fault-diagnosis settings.
+    model
+        The loop's continuous model (its ``u0`` and input names).
+    dt_s
+        Controller sampling time, seconds.
+
+    Attributes
+    ----------
+    last
+        The estimate of the last step (None before the first).
+    estimator_ns
+        Wall time of the estimator at each step, ns.
+    """
+
+    def __init__(self, law: object, spec: LoopFDDSpec, model: LinearModel, dt_s: float) -> None:
+        self.law = law
+        self.spec = spec
+        self.dt_s = float(dt_s)
+        self.u0 = np.asarray(model.u0, dtype=float)
+        self.m = len(model.inputs)
+        self.estimator = (build_estimator(spec.estimator, model, dt_s)
+                          if spec.estimator is not None else None)
+        self._absolute = (spec.estimator is not None
+                          and spec.estimator.loe_signal is LOESignal.ABSOLUTE)
+        self._feed_estimate = (spec.estimator is not None
+                               and spec.estimator.feed is StateFeed.ESTIMATE)
+        self._dither = [(model.inputs.index(e.input), e.amplitude, 2.0 * math.pi * e.frequency_hz)
+                        for e in spec.excitation]
+        if spec.reconfiguration != "off" and not isinstance(law, EfficientMPC):
+            raise ValueError("reconfiguration applies to the efficient MPC only")
+        #: The MPC itself (``law`` may later be wrapped, e.g. by a QP recorder).
+        self.mpc = law
+        self.last: FaultEstimate | None = None
+        self.estimator_ns: list[int] = []
+        self._k = 0
+
+    @property
+    def constraints(self) -> object:
+        """The MPC's constraints (None for an unconstrained law)."""
+        return getattr(self.mpc, "constraints", None)
+
+    def reset(self) -> None:
+        """Reset the law, the estimator and the dither clock."""
+        self.law.reset()  # type: ignore[attr-defined]
+        if self.estimator is not None:
+            self.estimator.reset()
+        self.last = None
+        self.estimator_ns = []
+        self._k = 0
+
+    def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /
+             ) -> tuple[np.ndarray, StepInfo | None]:
+        """Estimate, run the (reconfigured) law and add the dither; see the module notes."""
+        x_ctrl = x_dev
+        if self.estimator is not None:
+            t0 = time.perf_counter_ns()
+            est = self.estimator.step(x_dev, u_prev_dev)
+            self.estimator_ns.append(time.perf_counter_ns() - t0)
+            self.last = est
+            if self._feed_estimate:
+                x_ctrl = est.x_hat
+        shift = self._reconfiguration(x_ctrl, z_ref_dev, u_prev_dev)
+        law = self.law
+        if shift is None:
+            u, info = law.step(x_ctrl, z_ref_dev, u_prev_dev)  # type: ignore[attr-defined]
+        else:
+            u, info = law.step(x_ctrl, z_ref_dev, u_prev_dev,  # type: ignore[attr-defined]
+                               u_reconf=shift)
+        if self._dither:
+            u = np.array(u, dtype=float)
+            t = self._k * self.dt_s
+            for j, amplitude, omega in self._dither:
+                u[j] += amplitude * math.sin(omega * t)
+        self._k += 1
+        return u, info
+
+    def _reconfiguration(self, x: np.ndarray, z_ref: np.ndarray, u_prev: np.ndarray
+                         ) -> np.ndarray | None:
+        method = self.spec.reconfiguration
+        est = self.last
+        if method == "off" or est is None:
+            return None
+        base = u_prev + self.u0 if self._absolute else u_prev
+        if method == "eq58":
+            return np.asarray(u_prev - est.u_f_hat, dtype=float)
+        if method == "eq58_loe":
+            return np.asarray(-est.loe * base, dtype=float)
+        # scaled: u = u_unc / (1 + f̂) (absolute deflection with loe_signal absolute)
+        assert isinstance(self.mpc, EfficientMPC)
+        _, u_unc = self.mpc.qp_terms(x, z_ref)
+        effectiveness = np.maximum(1.0 + est.loe, 0.1)
+        if self._absolute:
+            return np.asarray((self.u0 + u_unc) / effectiveness - self.u0 - u_unc, dtype=float)
+        return np.asarray(u_unc / effectiveness - u_unc, dtype=float)
