@@ -27,8 +27,33 @@ def _condition(args: argparse.Namespace) -> Any:
 def _cmd_run(args: argparse.Namespace) -> int:
     from flightsim.runner import run_scenario_file
 
+    jobs = args.jobs
+    if jobs is None:
+        from flightsim.parallel import default_jobs
+
+        jobs = default_jobs(len(_quick_run_count(Path(args.file))))
     return run_scenario_file(Path(args.file), Path(args.out), plots=not args.no_plots,
-                             force=args.force)
+                             force=args.force, jobs=jobs)
+
+
+def _quick_run_count(path: Path) -> tuple[str, ...]:
+    """Return the scenario's run names (none when it does not load: the run reports why)."""
+    from flightsim.errors import ScenarioError
+    from flightsim.scenario import load_scenario
+
+    try:
+        return load_scenario(path).run_names
+    except ScenarioError:
+        return ()
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from flightsim.scenario import load_scenario
+
+    scenario = load_scenario(Path(args.file))
+    print(f"{args.file}: valid scenario {scenario.name!r}, {len(scenario.run_names)} run(s): "
+          f"{', '.join(scenario.run_names)}; {scenario.duration_s:g} s")
+    return 0
 
 
 def _cmd_trim(args: argparse.Namespace) -> int:
@@ -142,6 +167,16 @@ def _add_condition(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print JSON")
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1, got {value}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every subcommand."""
     parser = argparse.ArgumentParser(prog="python -m flightsim", description=__doc__)
@@ -152,7 +187,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default="runs", help="output folder (default ./runs)")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     run.add_argument("--force", action="store_true", help="replace an existing output folder")
+    run.add_argument("--jobs", type=_positive_int, default=None,
+                     help="worker processes for the runs and figures (default: one per core, "
+                          "at most one per run; 1 flies in this process with a progress bar)")
     run.set_defaults(func=_cmd_run)
+
+    val = sub.add_parser("validate", help="check a scenario file without flying it")
+    val.add_argument("file", help="scenario YAML")
+    val.set_defaults(func=_cmd_validate)
 
     trim = sub.add_parser("trim", help="trim the JSBSim F-16 for straight-and-level flight")
     _add_condition(trim)

@@ -20,9 +20,9 @@ from __future__ import annotations
 import shutil
 import sys
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -57,6 +57,9 @@ from flightsim.scenario import (
     dump_resolved,
     load_scenario,
 )
+
+if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
+    from flightsim.scenario_plots import FigureTask
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_OK", "EXIT_RUN_FAILED", "DivergenceCheck", "Flight",
            "OutputFolderError", "PlantSetup", "fly", "history_columns", "record_qps",
@@ -99,7 +102,8 @@ class PlantSetup:
 
 
 
-def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = False) -> int:
+def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = False,
+                      jobs: int = 1) -> int:
     """Load a scenario, fly all its runs into ``out_dir/<name>/`` and return the exit status.
 
     Parameters
@@ -112,6 +116,8 @@ def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = Fals
         Write a PNG per run (also needs ``outputs.plots`` in the scenario).
     force
         Replace an existing output folder (without it, an existing folder is refused).
+    jobs
+        Worker processes for the runs and figures (1: all in this process).
 
     Returns
     -------
@@ -125,7 +131,7 @@ def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = Fals
     except (ScenarioError, OutputFolderError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    runs = run_scenario(scenario, folder, plots=plots and scenario.outputs.plots)
+    runs = run_scenario(scenario, folder, plots=plots and scenario.outputs.plots, jobs=jobs)
     print(f"wrote {folder / SUMMARY_NAME}")
     return exit_status(runs)
 
@@ -160,12 +166,14 @@ def prepare_output_folder(folder: Path, *, force: bool) -> Path:
     return folder
 
 
-def run_scenario(scenario: Scenario, folder: Path, *, plots: bool) -> list[RunSummary]:
+def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
+                 ) -> list[RunSummary]:
     """Fly every run of ``scenario`` and write its files into the (empty) ``folder``.
 
-    After the runs: with guidance, ``reference.csv`` (the waypoint polyline) and the
-    scenario-level overlay plots; with both plants, the ``comparison`` of each controller's
-    linear and JSBSim runs in summary.json; and the table of runs on stdout.
+    After the runs: with guidance, ``reference.csv`` (the waypoint polyline); with both plants,
+    the ``comparison`` of each controller's linear and JSBSim runs in summary.json; the figures;
+    and the table of runs on stdout. ``jobs`` > 1 flies the runs and draws the figures in that
+    many worker processes (:mod:`flightsim.parallel`; the files are the same).
     """
     atomic_write_text(folder / RESOLVED_NAME, dump_resolved(scenario))
     extra: dict[str, object] = {
@@ -176,69 +184,123 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool) -> list[RunSu
     runs = [RunSummary(name=f"{p.value}-{c.name}", plant=p.value, controller=c.name,
                        controller_type=c.type.value, status=RunStatus.PENDING)
             for p, c in pending]
-    histories: dict[str, TimeHistory] = {}
-    references: dict[str, np.ndarray] = {}
+    out = _Outcome(runs)
     write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=False, extra=extra)
     try:
-        setups = build_setups(scenario)
-        for i, (kind, spec) in enumerate(pending):
-            setup = setups[kind]
-            if isinstance(setup, str):
-                runs[i] = _failed(runs[i], setup)
-            else:
-                runs[i], history, reference = fly_and_write(scenario, setup, spec, folder,
-                                                            plots=plots)
-                if history is not None:
-                    histories[runs[i].name] = history
-                if reference is not None:
-                    references[kind.value] = reference
-            print(_one_line(runs[i]))
-            last = i == len(pending) - 1
-            if last:
-                extra.update(_scenario_results(scenario, folder, runs, histories, references,
-                                               plots=plots))
-            write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=last,
-                          extra=extra)
+        if jobs > 1 and len(pending) > 1:
+            _run_parallel(scenario, folder, pending, out, extra, plots=plots, jobs=jobs)
+        else:
+            setups = build_setups(scenario)
+            for i, (kind, spec) in enumerate(pending):
+                setup = setups[kind]
+                result = ((setup_failure(scenario, kind, spec, setup), None, None)
+                          if isinstance(setup, str)
+                          else fly_and_write(scenario, setup, spec, folder, plots=plots))
+                out.record(i, result)
+                _written(scenario, folder, out, extra, i)
+            extra.update(_scenario_results(scenario, folder, out))
+            if plots:
+                extra["plots"] = _draw(_figures(scenario, folder, out), None)
     except KeyboardInterrupt:  # leave a valid summary: finished runs kept, the rest marked
-        runs = [replace(r, status=RunStatus.INTERRUPTED) if r.status is RunStatus.PENDING else r
-                for r in runs]
-        write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=True, extra=extra)
+        from flightsim.parallel import remove_temporaries
+
+        remove_temporaries(folder)
+        out.runs = [replace(r, status=RunStatus.INTERRUPTED)
+                    if r.status is RunStatus.PENDING else r for r in out.runs]
+        write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=True,
+                      extra=extra)
         raise
+    write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=True, extra=extra)
     print()
-    print(format_run_table([r.to_json() for r in runs]))
-    return runs
+    print(format_run_table([r.to_json() for r in out.runs]))
+    return out.runs
 
 
-def _scenario_results(scenario: Scenario, folder: Path, runs: list[RunSummary],
-                      histories: Mapping[str, TimeHistory], references: Mapping[str, np.ndarray],
-                      *, plots: bool) -> dict[str, object]:
-    """Write reference.csv and the overlay plots; return summary.json's top-level additions."""
+@dataclass
+class _Outcome:
+    """The runs' results as they come in: summaries, histories, the reference path."""
+
+    runs: list[RunSummary]
+    histories: dict[str, TimeHistory] = field(default_factory=dict)
+    reference: np.ndarray | None = None
+
+    def record(self, i: int, result: tuple[RunSummary, TimeHistory | None, np.ndarray | None]
+               ) -> None:
+        summary, history, reference = result
+        self.runs[i] = summary
+        if history is not None:
+            self.histories[summary.name] = history
+        if reference is not None and self.reference is None:
+            self.reference = reference
+
+
+def _written(scenario: Scenario, folder: Path, out: _Outcome, extra: dict[str, object],
+             i: int) -> None:
+    print(_one_line(out.runs[i]))
+    write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=False, extra=extra)
+
+
+def _run_parallel(scenario: Scenario, folder: Path, pending: list[tuple[PlantKind,
+                  ControllerSpec]], out: _Outcome, extra: dict[str, object], *, plots: bool,
+                  jobs: int) -> None:
+    from flightsim import parallel
+
+    with parallel.worker_pool(jobs) as pool:
+        index = {spec.name: j for j, spec in enumerate(scenario.controllers)}
+        tasks = [pool.apply_async(parallel.fly_one, (scenario, kind.value, index[spec.name],
+                                                     folder)) for kind, spec in pending]
+        for i, task in enumerate(tasks):
+            out.record(i, task.get())
+            _written(scenario, folder, out, extra, i)
+        extra.update(_scenario_results(scenario, folder, out))
+        if plots:
+            extra["plots"] = _draw(_figures(scenario, folder, out), pool)
+
+
+def _figures(scenario: Scenario, folder: Path, out: _Outcome) -> list[FigureTask]:
+    from flightsim.scenario_plots import figure_tasks
+
+    return figure_tasks(scenario, folder, out.runs, out.histories, out.reference)
+
+
+def _draw(tasks: list[FigureTask], pool: Any) -> list[str]:
+    """Draw the figures (in the pool when given); warn about the ones that failed."""
+    from flightsim.parallel import draw
+
+    names = pool.map(draw, tasks) if pool is not None else [draw(t) for t in tasks]
+    for (_, args, _), name in zip(tasks, names, strict=True):
+        if name is None:
+            print(f"warning: figure {Path(args[1]).name} failed", file=sys.stderr)
+    return [n for n in names if n is not None]
+
+
+def _scenario_results(scenario: Scenario, folder: Path, out: _Outcome) -> dict[str, object]:
+    """Write reference.csv; return summary.json's top-level additions (the comparison)."""
     from flightsim.flight_metrics import compare_runs, write_reference_csv
 
-    out: dict[str, object] = {}
-    if references:
-        reference = next(iter(references.values()))
-        write_reference_csv(folder / REFERENCE_NAME, reference)
-        out["reference"] = REFERENCE_NAME
+    extra: dict[str, object] = {}
+    if out.reference is not None:
+        write_reference_csv(folder / REFERENCE_NAME, out.reference)
+        extra["reference"] = REFERENCE_NAME
     comparison: dict[str, object] = {}
     for spec in scenario.controllers:
-        lin = histories.get(f"{PlantKind.LINEAR.value}-{spec.name}")
-        jsb = histories.get(f"{PlantKind.JSBSIM.value}-{spec.name}")
+        lin = out.histories.get(f"{PlantKind.LINEAR.value}-{spec.name}")
+        jsb = out.histories.get(f"{PlantKind.JSBSIM.value}-{spec.name}")
         if lin is None or jsb is None or not lin.t_s.size or not jsb.t_s.size:
             continue
         cvs = [cv for cv in spec.cvs if cv in lin and cv in jsb]
         comparison[spec.name] = compare_runs(lin, jsb, cvs)
     if comparison:
-        out["comparison"] = comparison
-    if plots and histories:
-        from flightsim.scenario_plots import plot_scenario
+        extra["comparison"] = comparison
+    return extra
 
-        try:
-            out["plots"] = plot_scenario(scenario, folder, runs, histories,
-                                         next(iter(references.values()), None))
-        except Exception as exc:  # a plot must not lose the results
-            print(f"warning: scenario plots failed: {exc}", file=sys.stderr)
-    return out
+
+def setup_failure(scenario: Scenario, kind: PlantKind, spec: ControllerSpec, reason: str
+                  ) -> RunSummary:
+    """Return the summary entry of a run whose plant could not be built."""
+    base = RunSummary(name=f"{kind.value}-{spec.name}", plant=kind.value, controller=spec.name,
+                      controller_type=spec.type.value, status=RunStatus.PENDING)
+    return _failed(base, reason)
 
 
 def _failed(run: RunSummary, reason: str) -> RunSummary:
@@ -313,7 +375,7 @@ def _model_setup(scenario: Scenario, kind: PlantKind) -> PlantSetup | str:
 
 
 def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, folder: Path, *,
-                  plots: bool
+                  plots: bool, progress: bool = True
                   ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
     """Fly one run and write its CSV (and PNG).
 
@@ -331,13 +393,13 @@ def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, f
         guided = guidance_for(scenario, plant, controller)
     except Exception as exc:  # a plant that will not build, a design that fails
         return _failed(base, f"setting up the run failed: {exc}"), None, None
-    with ProgressBar(scenario.duration_s, name) as progress:
-        flight = fly(scenario, plant, controller, guided, progress)
-        progress.close(flight.status.value)
+    with ProgressBar(scenario.duration_s, name, enabled=None if progress else False) as bar:
+        flight = fly(scenario, plant, controller, guided, bar)
+        bar.close(flight.status.value)
     csv_name = f"{name}.csv"
     flight.history.write_csv(folder / csv_name)
     plot_name = None
-    if plots:
+    if plots and scenario.guidance is None:  # guided runs: the scenario plots (per run too)
         from flightsim.plots import plot_run
 
         try:

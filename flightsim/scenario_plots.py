@@ -9,8 +9,9 @@ estimates of the runs that have them (the per-run PNG of :mod:`flightsim.plots` 
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -20,44 +21,72 @@ from flightsim.limits import ActuatorLimit
 from flightsim.results import RunStatus, RunSummary, TimeHistory
 from flightsim.scenario import ControllerType, PlantKind, Scenario
 
+#: Sample spacing of the histories the path-based figures use (the path error needs the nearest
+#: point of the polyline for every sample drawn; 0.1 s is ~15 m of flight, below a line width).
+PATH_SAMPLE_S = 0.1
+
 #: Signals drawn in the overlays, when the runs have them.
 OVERLAY_SIGNALS = ("path_error_m", "alt_m", "airspeed_mps", "theta_rad", "phi_rad", "beta_rad",
                    "u_elevator", "u_aileron")
 
 
-def plot_scenario(scenario: Scenario, folder: Path, runs: Sequence[RunSummary],
-                  histories: Mapping[str, TimeHistory], reference_m: np.ndarray | None
-                  ) -> list[str]:
-    """Write the scenario's plots into ``folder``; return their file names."""
+#: One figure to draw: (function, positional arguments, keyword arguments).
+FigureTask = tuple[Callable[..., Path], tuple[Any, ...], dict[str, Any]]
+
+
+def figure_tasks(scenario: Scenario, folder: Path, runs: Sequence[RunSummary],
+                 histories: Mapping[str, TimeHistory], reference_m: np.ndarray | None
+                 ) -> list[FigureTask]:
+    """Return the scenario's figures as independent tasks (drawn in any order, any process)."""
     done = {r.name: histories[r.name] for r in runs
             if r.name in histories and r.status is not RunStatus.FAILED
             and histories[r.name].t_s.size > 1}
     if not done:
         return []
-    written: list[Path] = []
+    tasks: list[FigureTask] = []
     name = scenario.name
     if scenario.guidance is not None:
-        written += [
-            fp.plot_path_3d(done, folder / "path_3d.png", reference_points_m=reference_m,
-                            title=f"{name}: 3-D path"),
-            fp.plot_ground_track(done, folder / "ground_track.png",
-                                 reference_points_m=reference_m,
-                                 title=f"{name}: ground track"),
-            fp.plot_altitude(done, folder / "altitude.png", reference_points_m=reference_m,
-                             title=f"{name}: altitude"),
+        coarse = {run: _every(h, PATH_SAMPLE_S) for run, h in done.items()}
+        ref = {"reference_points_m": reference_m}
+        tasks += [
+            (fp.plot_path_3d, (coarse, folder / "path_3d.png"),
+             {**ref, "title": f"{name}: 3-D path"}),
+            (fp.plot_ground_track, (coarse, folder / "ground_track.png"),
+             {**ref, "title": f"{name}: ground track"}),
+            (fp.plot_altitude, (coarse, folder / "altitude.png"),
+             {**ref, "title": f"{name}: altitude"}),
         ]
         limits = _limits(scenario)
         for run, h in done.items():
             spec = next(c for c in scenario.controllers if run.endswith(f"-{c.name}"))
-            written.append(fp.plot_cvs(h, folder / f"{run}-cvs.png", title=f"{run}: CVs"))
-            written.append(fp.plot_inputs(h, folder / f"{run}-inputs.png", dt_s=spec.dt_s,
-                                          limits=limits, title=f"{run}: inputs"))
-        written += _overlays(scenario, folder, done, reference_m)
+            tasks.append((fp.plot_cvs, (h, folder / f"{run}-cvs.png"), {"title": f"{run}: CVs"}))
+            tasks.append((fp.plot_inputs, (h, folder / f"{run}-inputs.png"),
+                          {"dt_s": spec.dt_s, "limits": limits, "title": f"{run}: inputs"}))
+        tasks += _overlays(scenario, folder, coarse, reference_m)
     for run, h in done.items():
         if loe_surfaces(h):
-            written.append(fp.plot_loe(h, folder / f"{run}-loe.png",
-                                       title=f"{run}: fault estimates"))
-    return [p.name for p in written]
+            tasks.append((fp.plot_loe, (h, folder / f"{run}-loe.png"),
+                          {"title": f"{run}: fault estimates"}))
+    return tasks
+
+
+def plot_scenario(scenario: Scenario, folder: Path, runs: Sequence[RunSummary],
+                  histories: Mapping[str, TimeHistory], reference_m: np.ndarray | None
+                  ) -> list[str]:
+    """Draw the scenario's figures into ``folder`` one after another; return their names."""
+    return [Path(fn(*args, **kwargs)).name
+            for fn, args, kwargs in figure_tasks(scenario, folder, runs, histories, reference_m)]
+
+
+def _every(h: TimeHistory, spacing_s: float) -> TimeHistory:
+    """Return every sample of ``h`` about ``spacing_s`` apart (and the last one)."""
+    if h.t_s.size < 3:
+        return h
+    step = max(1, int(round(spacing_s / float(h.t_s[1] - h.t_s[0]))))
+    keep = np.arange(0, h.t_s.size, step)
+    if keep[-1] != h.t_s.size - 1:
+        keep = np.append(keep, h.t_s.size - 1)
+    return TimeHistory(t_s=h.t_s[keep], names=h.names, data=h.data[keep])
 
 
 def _limits(scenario: Scenario) -> dict[str, ActuatorLimit]:
@@ -65,18 +94,19 @@ def _limits(scenario: Scenario) -> dict[str, ActuatorLimit]:
 
 
 def _overlays(scenario: Scenario, folder: Path, done: Mapping[str, TimeHistory],
-              reference_m: np.ndarray | None) -> list[Path]:
-    out: list[Path] = []
+              reference_m: np.ndarray | None) -> list[FigureTask]:
+    out: list[FigureTask] = []
     any_h = next(iter(done.values()))
     signals = [s for s in OVERLAY_SIGNALS if s in any_h or s in fp.DERIVED_SIGNALS]
     for spec in scenario.controllers:
         pair = {plant.value: done.get(f"{plant.value}-{spec.name}")
                 for plant in (PlantKind.LINEAR, PlantKind.JSBSIM)}
         if all(h is not None for h in pair.values()):
-            out.append(fp.plot_overlay(
+            out.append((fp.plot_overlay, (
                 {k: v for k, v in pair.items() if v is not None}, signals,
-                folder / f"overlay-{spec.name}-linear-vs-jsbsim.png",
-                reference_points_m=reference_m, title=f"{spec.name}: linear vs JSBSim"))
+                folder / f"overlay-{spec.name}-linear-vs-jsbsim.png"),
+                {"reference_points_m": reference_m,
+                 "title": f"{spec.name}: linear vs JSBSim"}))
     first = {kind: next((c for c in scenario.controllers if c.type is kind), None)
              for kind in (ControllerType.EMPC, ControllerType.IMPC)}
     empc, impc = first[ControllerType.EMPC], first[ControllerType.IMPC]
@@ -86,9 +116,9 @@ def _overlays(scenario: Scenario, folder: Path, done: Mapping[str, TimeHistory],
         a = done.get(f"{plant.value}-{empc.name}")
         b = done.get(f"{plant.value}-{impc.name}")
         if a is not None and b is not None:
-            out.append(fp.plot_overlay(
+            out.append((fp.plot_overlay, (
                 {empc.name: a, impc.name: b}, signals,
-                folder / f"overlay-{plant.value}-{empc.name}-vs-{impc.name}.png",
-                reference_points_m=reference_m,
-                title=f"{plant.value}: {empc.name} vs {impc.name}"))
+                folder / f"overlay-{plant.value}-{empc.name}-vs-{impc.name}.png"),
+                {"reference_points_m": reference_m,
+                 "title": f"{plant.value}: {empc.name} vs {impc.name}"}))
     return out

@@ -10,7 +10,7 @@ import pytest
 from flightsim import cli
 from flightsim.paths import scenarios_dir
 
-SUBCOMMANDS = ("run", "trim", "linearize", "qp-check", "stability")
+SUBCOMMANDS = ("run", "trim", "linearize", "qp-check", "stability", "validate")
 LQR_ONLY = scenarios_dir() / "lqr_linear_thesis.yaml"
 
 
@@ -68,3 +68,17 @@ def test_stability_of_a_scenario_with_mpcs_exits_0(monkeypatch, capsys):
     assert cli.main(["stability", "x.yaml"]) == 0
     out = capsys.readouterr().out
     assert "empc (efficient, N_p = 1 s)" in out and "closed loop" in out
+
+
+def test_validate_accepts_a_shipped_scenario_and_refuses_a_broken_one(tmp_path):
+    good = subprocess.run([sys.executable, "-m", "flightsim", "validate",
+                           "scenarios/lqr_altitude_step.yaml"], capture_output=True, text=True,
+                          check=False, timeout=60)
+    assert good.returncode == 0 and "valid scenario 'lqr_altitude_step'" in good.stdout
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\nduration_s: 10\nplants: [linear]\ncontrollers: []\nsetpiont: {}\n")
+    proc = subprocess.run([sys.executable, "-m", "flightsim", "validate", str(bad)],
+                          capture_output=True, text=True, check=False, timeout=60)
+    assert proc.returncode == 2
+    assert "setpiont" in proc.stderr and "Traceback" not in proc.stderr
+    assert not list(tmp_path.glob("runs*"))

@@ -1,0 +1,95 @@
+"""Runs and figures of one scenario spread over worker processes (``run --jobs N``).
+
+Each run is independent (its own plant, controller and seeded noise generator), so the runs can
+fly in separate processes and give the same files as flown one after another: a worker builds
+the plant kind it needs once (JSBSim load, trim, linearisation; cached per worker), flies the
+run, writes its CSV and returns the summary entry and the time history. The figures are
+independent too and are drawn by the same workers afterwards.
+
+Workers are started with ``spawn`` (no state inherited from the parent: JSBSim and numba are
+built fresh in each) and ignore SIGINT: an interrupt reaches the parent, which terminates the
+pool, removes any temporary file a worker was writing and marks the unfinished runs
+``"interrupted"``. Worker processes do not draw progress bars.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import signal
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from multiprocessing.pool import Pool
+from pathlib import Path
+from typing import Any
+
+#: Per-worker cache of built plant setups: (scenario name, plant kind) → setup or reason.
+_SETUPS: dict[tuple[str, str], Any] = {}
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextmanager
+def worker_pool(jobs: int) -> Iterator[Pool]:
+    """Yield a pool of ``jobs`` spawned workers; terminated (not joined) on any exception."""
+    pool = multiprocessing.get_context("spawn").Pool(jobs, initializer=_ignore_sigint)
+    try:
+        yield pool
+    except BaseException:
+        pool.terminate()
+        pool.join()
+        raise
+    pool.close()
+    pool.join()
+
+
+def fly_one(scenario: Any, plant: str, controller: int, folder: Path) -> Any:
+    """Worker task: fly run (``plant``, ``controllers[controller]``) and write its CSV.
+
+    Returns what :func:`flightsim.runner.fly_and_write` returns (figures are drawn later).
+    """
+    from flightsim.runner import build_setups, fly_and_write, setup_failure
+    from flightsim.scenario import PlantKind
+
+    kind = PlantKind(plant)
+    key = (scenario.name, plant)
+    if key not in _SETUPS:
+        one = _replace_plants(scenario, (kind,))
+        _SETUPS[key] = build_setups(one)[kind]
+    setup = _SETUPS[key]
+    spec = scenario.controllers[controller]
+    if isinstance(setup, str):
+        return setup_failure(scenario, kind, spec, setup), None, None
+    return fly_and_write(scenario, setup, spec, folder, plots=False, progress=False)
+
+
+def _replace_plants(scenario: Any, plants: tuple[Any, ...]) -> Any:
+    from dataclasses import replace
+
+    return replace(scenario, plants=plants)
+
+
+def draw(task: tuple[Callable[..., Any], tuple[Any, ...], dict[str, Any]]) -> str | None:
+    """Worker task: draw one figure; return its file name, or None when it failed."""
+    fn, args, kwargs = task
+    try:
+        return Path(fn(*args, **kwargs)).name
+    except Exception:  # a figure must not lose the results; the parent reports the gap
+        return None
+
+
+def remove_temporaries(folder: Path) -> None:
+    """Delete the hidden temporary files (``.<name>.<pid>.<hex>.tmp``) a terminated worker left."""
+    for tmp in folder.glob(".*.tmp"):
+        tmp.unlink(missing_ok=True)
+
+
+def default_jobs(n_runs: int) -> int:
+    """Return the default number of workers: one per core, at most one per run, at least 1."""
+    return max(1, min(n_runs, multiprocessing.cpu_count()))
+
+
+def ordered(results: Sequence[Any]) -> list[Any]:
+    """Return ``AsyncResult`` values in submission order (each waited for in turn)."""
+    return [r.get() for r in results]
