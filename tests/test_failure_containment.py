@@ -1,0 +1,85 @@
+"""One scenario with a trim failure, a QP fallback and a divergence: each run says what happened.
+
+The JSBSim plant is made to fail its trim (the plant factory raises the trim solver's error, as
+an untrimmable condition does); on the linear plant one controller's QP is capped at one dual
+iteration under tight rate limits (every constrained step falls back to the nearest admissible
+input) and another descends through the scenario's altitude floor. The other runs complete, no
+non-finite value reaches a CSV, and the exit status is 1.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from flightsim import runner
+from flightsim.errors import TrimError
+from flightsim.results import TimeHistory
+
+LON = {"cvs": ["airspeed_mps", "theta_rad"], "horizons_s": [3.5, 3.5], "Q": [150.0, 150.0],
+       "R": [1.0, 0.1], "integrator_states": False}
+LAT = {"cvs": ["beta_rad", "phi_rad"], "horizons_s": [1.0, 1.0], "Q": [150.0, 150.0],
+       "R": [1.0, 0.1], "integrator_states": False}
+DOC: dict[str, Any] = {
+    "name": "failures",
+    "duration_s": 10.0,
+    "plants": ["jsbsim", "linear"],
+    "aircraft": {"type": "f16", "trim": {"altitude_m": 3048.0, "airspeed_mps": 152.4}},
+    "controllers": [
+        {"name": "ok", "type": "empc", "dt_s": 0.01, "longitudinal": LON, "lateral": LAT},
+        {"name": "capped", "type": "empc", "dt_s": 0.01,
+         "longitudinal": {**LON, "solver_options": {"max_iter": 1}}, "lateral": LAT,
+         "limits": {"elevator": {"min": -0.4363, "max": 0.4363, "rate_max_per_s": 0.02}}},
+        {"name": "descend", "type": "empc", "dt_s": 0.01,
+         "longitudinal": {**LON, "cvs": ["airspeed_mps", "alt_m"], "integrator_states": True},
+         "lateral": LAT},
+    ],
+    "setpoints": {"theta_rad": [[0.0, 0.0], [1.0, 0.05]], "alt_m": [[0.0, 0.0], [1.0, -40.0]]},
+    "divergence": {"min_alt_m": 3030.0},
+    "outputs": {"plots": False},
+}
+
+
+def test_each_failure_is_contained_and_named(tmp_path: Path,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    real = runner.build_setups
+
+    def build_setups(scenario: Any) -> Any:
+        setups = real(scenario)
+        jsb = setups[runner.PlantKind.JSBSIM]
+
+        def untrimmable() -> Any:
+            raise TrimError("cannot trim straight-and-level flight at 3048 m and 152.4 m/s: "
+                            "udot_mps2 = -1.75 remains with throttle at its limit")
+
+        setups[runner.PlantKind.JSBSIM] = runner.PlantSetup(jsb.kind, untrimmable, jsb.models)
+        return setups
+
+    monkeypatch.setattr(runner, "build_setups", build_setups)
+    path = tmp_path / "failures.yaml"
+    path.write_text(yaml.safe_dump(DOC))
+    status = runner.run_scenario_file(path, tmp_path / "runs", plots=False)
+    assert status == runner.EXIT_RUN_FAILED
+    folder = tmp_path / "runs" / "failures"
+    runs = {r["name"]: r for r in json.loads((folder / "summary.json").read_text())["runs"]}
+    for name in ("jsbsim-ok", "jsbsim-capped", "jsbsim-descend"):
+        assert runs[name]["status"] == "failed"
+        assert "cannot trim straight-and-level flight" in runs[name]["reason"]
+        assert runs[name]["timeseries"] is None
+    ok, capped, descend = runs["linear-ok"], runs["linear-capped"], runs["linear-descend"]
+    assert ok["status"] == "completed" and ok["reason"] is None
+    assert ok["qp"]["fallbacks"] == 0
+    assert capped["status"] == "completed"
+    assert capped["qp"]["fallbacks"] > 0 and capped["constraint_violations"] == 0
+    h = TimeHistory.read_csv(folder / capped["timeseries"])
+    assert np.any(h["qp_mode_longitudinal"] == 2)  # fallback steps marked in the history
+    assert descend["status"] == "diverged"
+    assert descend["reason"].startswith("altitude ") and "below 3030 m" in descend["reason"]
+    assert 1.0 < descend["event_time_s"] < 10.0
+    for r in (ok, capped, descend):
+        assert np.all(np.isfinite(TimeHistory.read_csv(folder / r["timeseries"]).data))
