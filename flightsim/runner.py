@@ -243,18 +243,54 @@ def _written(scenario: Scenario, folder: Path, out: _Outcome, extra: dict[str, o
 def _run_parallel(scenario: Scenario, folder: Path, pending: list[tuple[PlantKind,
                   ControllerSpec]], out: _Outcome, extra: dict[str, object], *, plots: bool,
                   jobs: int) -> None:
+    """Fly the runs and draw the figures with this process as one of ``jobs`` workers.
+
+    The runs are shared by estimated cost (controller steps, JSBSim counted 1.5×): this process
+    flies its share while ``jobs − 1`` spawned workers fly the rest (one process less to load
+    JSBSim, numba and matplotlib into, which keeps the peak memory down).
+    """
     from flightsim import parallel
 
-    with parallel.worker_pool(jobs) as pool:
-        index = {spec.name: j for j, spec in enumerate(scenario.controllers)}
-        tasks = [pool.apply_async(parallel.fly_one, (scenario, kind.value, index[spec.name],
-                                                     folder)) for kind, spec in pending]
-        for i, task in enumerate(tasks):
+    mine = _share(scenario, pending, jobs)
+    index = {spec.name: j for j, spec in enumerate(scenario.controllers)}
+    with parallel.worker_pool(jobs - 1) as pool:
+        remote = {i: pool.apply_async(parallel.fly_one, (scenario, kind.value,
+                                                         index[spec.name], folder))
+                  for i, (kind, spec) in enumerate(pending) if i not in mine}
+        if mine:
+            kinds = tuple(dict.fromkeys(pending[i][0] for i in mine))
+            setups = build_setups(replace(scenario, plants=kinds))
+            for i in sorted(mine):
+                kind, spec = pending[i]
+                setup = setups[kind]
+                out.record(i, (setup_failure(scenario, kind, spec, setup), None, None)
+                           if isinstance(setup, str)
+                           else fly_and_write(scenario, setup, spec, folder, plots=False,
+                                              progress=False))
+                _written(scenario, folder, out, extra, i)
+        for i, task in remote.items():
             out.record(i, task.get())
             _written(scenario, folder, out, extra, i)
         extra.update(_scenario_results(scenario, folder, out))
         if plots:
-            extra["plots"] = _draw(_figures(scenario, folder, out), pool)
+            tasks = _figures(scenario, folder, out)
+            theirs = pool.map_async(parallel.draw, tasks[1::2])
+            names = _draw(tasks[0::2], None) + [n for n in theirs.get() if n is not None]
+            extra["plots"] = sorted(names)
+
+
+def _share(scenario: Scenario, pending: list[tuple[PlantKind, ControllerSpec]], jobs: int
+           ) -> set[int]:
+    """Return the runs this process flies: its bin of a greedy split over ``jobs`` bins."""
+    cost = [scenario.duration_s / spec.dt_s * (1.5 if kind is PlantKind.JSBSIM else 1.0)
+            for kind, spec in pending]
+    bins: list[list[int]] = [[] for _ in range(jobs)]
+    load = [0.0] * jobs
+    for i in sorted(range(len(pending)), key=lambda j: -cost[j]):
+        b = min(range(jobs), key=lambda j: load[j])
+        bins[b].append(i)
+        load[b] += cost[i]
+    return set(bins[0])
 
 
 def _figures(scenario: Scenario, folder: Path, out: _Outcome) -> list[FigureTask]:

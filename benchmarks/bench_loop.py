@@ -1,0 +1,153 @@
+"""Cost of the closed loop against JSBSim's own step, and of the whole main job.
+
+    python benchmarks/bench_loop.py [SCENARIO] [--repeats N] [--skip-run]
+
+Part 1 flies every run of the scenario in this process (no files) and reports, per run, the
+median wall time per step of the plant, of the control laws, of the estimators and of the
+guidance, and the loop's own cost (laws + estimators + guidance) per controller step and
+amortised per plant step, beside the median cost of one JSBSim step of this F-16 measured in the
+same process (the F-16 held at trim with its trim inputs, ``plant.step`` only).
+
+Part 2 times ``python -m flightsim run SCENARIO`` (all runs, figures included) in a subprocess,
+``--repeats`` times, and samples the resident memory of its whole process tree (the parent and
+its workers) every 20 ms; it prints the median wall time and the largest summed RSS.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from flightsim import runner
+from flightsim.scenario import PlantKind, load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT = ROOT / "scenarios" / "helix_faults.yaml"
+
+
+def jsbsim_step_us(steps: int = 5000, repeats: int = 5) -> float:
+    """Return the median wall time of one JSBSim F-16 step at trim, µs."""
+    from flightsim.setup import prepare_f16
+    from flightsim.trim import TrimCondition
+
+    prepared = prepare_f16(TrimCondition(altitude_m=3048.0, airspeed_mps=152.4), 0.01)
+    plant = prepared.plant
+    u = plant.trim_inputs()
+    samples = []
+    for _ in range(repeats):
+        plant.reset()
+        t0 = time.perf_counter_ns()
+        for _ in range(steps):
+            plant.step(u)
+        samples.append((time.perf_counter_ns() - t0) / steps / 1000.0)
+    return float(np.median(samples))
+
+
+def _median_us(ns: np.ndarray) -> float:
+    return float(np.median(ns)) / 1000.0 if ns.size else 0.0
+
+
+def loop_costs(path: Path) -> list[dict[str, object]]:
+    """Fly every run of the scenario in this process; return per-run median costs, µs."""
+    scenario = load_scenario(path)
+    setups = runner.build_setups(scenario)
+    rows = []
+    for kind in scenario.plants:
+        setup = setups[kind]
+        if isinstance(setup, str):
+            raise SystemExit(f"{kind.value}: {setup}")
+        for spec in scenario.controllers:
+            plant, controller, _ = runner.setup_run(scenario, setup, spec)
+            guided = runner.guidance_for(scenario, plant, controller)
+            flight = runner.fly(scenario, plant, controller, guided)
+            est = flight.estimator_ns
+            law = flight.controller_ns - est if est.size == flight.controller_ns.size \
+                else flight.controller_ns
+            n = law.size
+            guid = np.zeros(n, dtype=np.int64)
+            g = flight.guidance_ns[:n]
+            guid[:g.size] = g
+            total = law + (est if est.size == n else 0) + guid
+            per_plant = spec.dt_s / scenario.plant_dt_s
+            rows.append({"run": f"{kind.value}-{spec.name}", "status": flight.status.value,
+                         "plant": _median_us(flight.plant_ns), "law": _median_us(law),
+                         "estimator": _median_us(est), "guidance": _median_us(flight.guidance_ns),
+                         "loop": _median_us(total), "loop_per_plant_step":
+                         _median_us(total) / per_plant, "jsbsim": kind is PlantKind.JSBSIM})
+    return rows
+
+
+def _tree_rss_kb(pid: int) -> int:
+    """Return the summed VmRSS of ``pid`` and all its descendants, kB (Linux /proc)."""
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    total, todo = 0, [pid]
+    while todo:
+        p = todo.pop()
+        todo += children.get(p, [])
+        try:
+            for line in Path(f"/proc/{p}/status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    total += int(line.split()[1])
+        except OSError:
+            pass
+    return total
+
+
+def whole_run(path: Path, repeats: int) -> tuple[list[float], int]:
+    """Time ``python -m flightsim run`` ``repeats`` times; return the walls and the peak RSS."""
+    walls, peak = [], 0
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as out:
+            t0 = time.perf_counter()
+            proc = subprocess.Popen([sys.executable, "-m", "flightsim", "run", str(path),
+                                     "--out", out], cwd=ROOT, stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.DEVNULL)
+            while proc.poll() is None:
+                peak = max(peak, _tree_rss_kb(proc.pid))
+                time.sleep(0.02)
+            walls.append(time.perf_counter() - t0)
+            if proc.returncode not in (0, 1):
+                raise SystemExit(f"run exited with status {proc.returncode}")
+    return walls, peak
+
+
+def main() -> None:
+    """Print the two tables."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenario", nargs="?", default=str(DEFAULT))
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--skip-run", action="store_true", help="only part 1")
+    args = parser.parse_args()
+    path = Path(args.scenario)
+    jsb = jsbsim_step_us()
+    rows = loop_costs(path)
+    print(f"\nLoop cost per step, medians, µs (JSBSim F-16 step alone: {jsb:.1f} µs)\n")
+    print(f"{'run':<22}{'status':<11}{'plant':>8}{'law':>8}{'estim.':>8}{'guid.':>8}"
+          f"{'loop':>8}{'loop/plant step':>17}{'ratio to JSBSim':>17}")
+    for r in rows:
+        print(f"{r['run']:<22}{r['status']:<11}{r['plant']:>8.1f}{r['law']:>8.1f}"
+              f"{r['estimator']:>8.1f}{r['guidance']:>8.1f}{r['loop']:>8.1f}"
+              f"{r['loop_per_plant_step']:>17.1f}{r['loop_per_plant_step'] / jsb:>17.2f}")
+    if args.skip_run:
+        return
+    walls, peak = whole_run(path, args.repeats)
+    print(f"\nWhole run (python -m flightsim run {path.name}, figures included), "
+          f"{args.repeats} repeats\n")
+    print(f"wall median {np.median(walls):.1f} s (min {min(walls):.1f}, max {max(walls):.1f});"
+          f" peak memory of the process tree {peak / 1024:.0f} MB")
+
+
+if __name__ == "__main__":
+    main()
