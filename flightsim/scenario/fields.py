@@ -42,7 +42,9 @@ class KeyPath:
     path: str = ""
 
     def key(self, name: str) -> KeyPath:
-        """Return the path of mapping key ``name`` under this one."""
+        """Return the path of mapping key ``name`` under this one (quoted if not printable)."""
+        if not name.isprintable() or not name:
+            name = repr(name)  # a newline or control character in a key stays on one line
         return KeyPath(self.file, f"{self.path}.{name}" if self.path else name)
 
     def index(self, i: int) -> KeyPath:
@@ -73,15 +75,42 @@ def one_of(word: str, choices: Sequence[str]) -> str:
 # --- YAML -------------------------------------------------------------------------------------
 
 
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
 class _Loader(yaml.SafeLoader):
     """Safe loader that refuses duplicate keys and reads ``1e-3`` as a float (YAML 1.2)."""
+
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
+        """Construct a node; a value Python cannot represent becomes a marked YAML error.
+
+        PyYAML's scalar constructors raise plain ``ValueError``/``OverflowError`` (a date
+        ``2001-13-45``, ``!!float abc``, an integer of more than 4300 digits), without a line.
+        """
+        try:
+            return super().construct_object(node, deep=deep)
+        except (ValueError, OverflowError) as exc:
+            text = str(node.value) if isinstance(node, yaml.ScalarNode) else node.tag
+            text = text if len(text) <= 40 else text[:37] + "..."
+            reason = str(exc).split(";")[0]  # not Python's advice on sys.set_int_max_str_digits
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read the value {text!r}: {reason}", node.start_mark
+            ) from None
 
 
 def _construct_mapping(loader: _Loader, node: yaml.MappingNode, deep: bool = False) -> dict:
     seen: dict[Any, Any] = {}
     for key_node, _ in node.value:
+        if key_node.tag == _MERGE_TAG:  # "<<: *anchor": construct_mapping merges it
+            continue
         key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
+        try:
+            duplicate = key in seen
+        except TypeError:  # a list or mapping as a key ("? [a, b]")
+            raise yaml.constructor.ConstructorError(
+                None, None, f"a key must be a name, got {_kind(key)}",
+                key_node.start_mark) from None
+        if duplicate:
             line = key_node.start_mark.line + 1
             raise yaml.constructor.ConstructorError(
                 None, None, f"duplicate key {key!r} (line {line})", key_node.start_mark)
@@ -107,20 +136,34 @@ def read_yaml(path: Path) -> Any:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ScenarioError(f"{path}: no such scenario file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path}: cannot read: {exc}") from None
+    except UnicodeDecodeError as exc:
+        line = exc.object[: exc.start].count(b"\n") + 1
+        raise ScenarioError(f"{path}: not UTF-8 text: byte 0x{exc.object[exc.start]:02x} at "
+                            f"line {line} cannot be decoded") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
     try:
         doc = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
     except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = exc.problem or exc.context or "invalid YAML"
-        raise ScenarioError(f"{path}: YAML error{where}: {problem}") from None
+        raise ScenarioError(f"{path}: YAML error{_marked(exc)}") from None
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{path}: YAML error: {exc}") from None
+    except RecursionError:  # PyYAML composes nested collections recursively
+        raise ScenarioError(f"{path}: YAML error: lists or mappings nested too deeply") from None
     if doc is None:
         raise ScenarioError(f"{path}: the file is empty; expected a scenario mapping")
     return doc
+
+
+def _marked(exc: yaml.MarkedYAMLError) -> str:
+    """Return the ``at line L, column C: problem (context at line L2)`` part of a YAML error."""
+    mark = exc.problem_mark or exc.context_mark
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+    problem = exc.problem or exc.context or "invalid YAML"
+    if exc.problem and exc.context:  # "but found another document" needs its "expected ..."
+        at = exc.context_mark
+        problem += f" ({exc.context}{f' at line {at.line + 1}' if at else ''})"
+    return f"{where}: {problem}"
 
 
 # --- typed values -----------------------------------------------------------------------------
@@ -157,7 +200,11 @@ def number(value: Any, at: KeyPath, *, ge: float | None = None, gt: float | None
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise at.error(f"expected a number{f' in {unit}' if unit else ''}, got {_kind(value)} "
                        f"{value!r}")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise at.error(f"expected a finite number, got an integer of {int(value).bit_length()} "
+                       "bits") from None
     if not math.isfinite(x):
         raise at.error(f"expected a finite number, got {value!r}")
     u = f" {unit}" if unit else ""

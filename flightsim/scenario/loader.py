@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from flightsim.errors import FlightsimError, ScenarioError
-from flightsim.limits import ActuatorLimit, default_limit
+from flightsim.limits import LIMIT_TOLERANCE, ActuatorLimit, default_limit
 from flightsim.linear_plant import LAT_INPUTS, LON_INPUTS
 from flightsim.models import LinearModel
 from flightsim.plant import AIRCRAFT_SIGNALS
@@ -73,6 +73,9 @@ MAX_HORIZON_S = 1000.0
 MAX_N_P = 5000
 MAX_N_C = 200
 
+#: Most plant steps a run may take (duration_s / plant_dt_s): the recorder holds every one.
+MAX_PLANT_STEPS = 10**7
+
 #: Envelope a trim condition must lie in (the same as flightsim.trim's; a test checks it).
 ALTITUDE_RANGE_M = (0.0, 15000.0)
 AIRSPEED_RANGE_MPS = (60.0, 400.0)
@@ -112,6 +115,10 @@ def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenari
     seed = integer(m.get("seed", 0), at.key("seed"), ge=0, lt=2**63)
     plant_dt_s = number(m.get("plant_dt_s", 0.01), at.key("plant_dt_s"), gt=0.0, le=0.1,
                         unit="s")
+    if duration_s / plant_dt_s > MAX_PLANT_STEPS:
+        raise at.key("plant_dt_s").error(
+            f"duration_s / plant_dt_s is {duration_s / plant_dt_s:.3g} plant steps; at most "
+            f"{MAX_PLANT_STEPS:.0e} (a longer plant_dt_s or a shorter duration_s)")
     plants = _plants(m["plants"], at.key("plants"))
     aircraft, model, context = _vehicle(m, at, plants)
     limits = _limits(m.get("limits", {}), at.key("limits"), context)
@@ -264,7 +271,25 @@ def _controller(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: floa
         given = mapping(m["limits"], at.key("limits"), (), context.inputs)
         overrides = tuple(lim for lim in _limits(given, at.key("limits"), context, base)
                           if lim.surface in given)
+    _check_rates(limits, overrides, dt_s, at)
     return ControllerSpec(name=name, type=kind, dt_s=dt_s, loops=loops, limits=overrides)
+
+
+def _check_rates(limits: tuple[ActuatorLimit, ...], overrides: tuple[ActuatorLimit, ...],
+                 dt_s: float, at: KeyPath) -> None:
+    """Refuse a rate limit that cannot move its surface in one controller step.
+
+    A move of at most ``LIMIT_TOLERANCE`` per step is what the clip and the violation counts
+    treat as round-off, so such a surface could not be told from a frozen one.
+    """
+    own = {lim.surface for lim in overrides}
+    for lim in (*overrides, *(lim for lim in limits if lim.surface not in own)):
+        if lim.rate_max_per_s * dt_s <= LIMIT_TOLERANCE:
+            where = (at.key("limits") if lim.surface in own else KeyPath(at.file).key("limits"))
+            raise where.key(lim.surface).key("rate_max_per_s").error(
+                f"{lim.rate_max_per_s:g} per s moves the surface by at most "
+                f"{lim.rate_max_per_s * dt_s:.3g} per step of {at.key('dt_s').path} = "
+                f"{dt_s:g} s; it must exceed {LIMIT_TOLERANCE:g}")
 
 
 def _lqr_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> LQRLoopSpec:
@@ -466,7 +491,9 @@ def _divergence(value: Any, at: KeyPath) -> DivergenceSpec:
                                 at.key("max_airspeed_mps"), gt=0.0, unit="m/s"),
     )
     if spec.min_airspeed_mps >= spec.max_airspeed_mps:
-        raise at.key("min_airspeed_mps").error("must be < max_airspeed_mps")
+        raise at.key("min_airspeed_mps").error(
+            f"must be < max_airspeed_mps = {spec.max_airspeed_mps:g} m/s, got "
+            f"{spec.min_airspeed_mps:g} m/s")
     return spec
 
 

@@ -1,0 +1,18 @@
+# expect: controllers[0].limits.elevator: min must be < max, got min 0.5, max 0.4363
+# a per-controller min above the default elevator max
+name: bad
+duration_s: 6.0
+plants: [linear]
+model: reduced_longitudinal
+controllers:
+  - name: lqr
+    type: lqr
+    dt_s: 0.05
+    loop:
+      cvs: [airspeed_mps, theta_rad]
+      Q: [1.0, 0.0, 1000.0, 10.0]
+      R: [10.0, 100.0]
+    limits:
+      elevator: {min: 0.5}
+setpoints:
+  theta_rad: [[0.0, 0.0], [1.0, 0.02]]

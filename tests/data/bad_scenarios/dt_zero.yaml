@@ -1,0 +1,16 @@
+# expect: controllers[0].dt_s: must be > 0 s, got 0
+# a controller step of 0
+name: bad
+duration_s: 6.0
+plants: [linear]
+model: reduced_longitudinal
+controllers:
+  - name: lqr
+    type: lqr
+    dt_s: 0
+    loop:
+      cvs: [airspeed_mps, theta_rad]
+      Q: [1.0, 0.0, 1000.0, 10.0]
+      R: [10.0, 100.0]
+setpoints:
+  theta_rad: [[0.0, 0.0], [1.0, 0.02]]

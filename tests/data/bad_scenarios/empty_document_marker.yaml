@@ -1,0 +1,4 @@
+# expect: the file is empty; expected a scenario mapping
+# a document marker and nothing in it
+---
+...

@@ -1,0 +1,16 @@
+# expect: controllers[0].loop.horizons_s: expected 2 horizons (one per CV: h_m, v_mps), got 1
+# one horizon for two CVs
+name: bad
+duration_s: 6.0
+plants: [linear]
+model: f16_longitudinal
+controllers:
+  - name: empc
+    type: empc
+    dt_s: 0.01
+    loop:
+      cvs: [h_m, v_mps]
+      horizons_s: [1.5]
+      Q: [10.7639, 527.4312]
+      R: [20.0, 50.0]
+      solver: hildreth

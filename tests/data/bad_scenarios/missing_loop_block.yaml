@@ -1,0 +1,16 @@
+# expect: controllers[0].lateral: required key is missing
+# an aircraft controller without its lateral loop
+name: bad
+duration_s: 6.0
+plants: [jsbsim, linear]
+aircraft:
+  type: f16
+  trim: {altitude_m: 3048.0, airspeed_mps: 152.4}
+controllers:
+  - name: lqr
+    type: lqr
+    dt_s: 0.02
+    longitudinal:
+      cvs: [airspeed_mps, alt_m]
+      Q: [1.0, 0.0, 100.0, 400.0, 0.01]
+      R: [100.0, 900.0]

@@ -1,0 +1,18 @@
+# expect: noise.measurement_std.p_radps: unknown key
+# noise on a lateral signal of a longitudinal model
+name: bad
+duration_s: 6.0
+plants: [linear]
+model: reduced_longitudinal
+controllers:
+  - name: lqr
+    type: lqr
+    dt_s: 0.05
+    loop:
+      cvs: [airspeed_mps, theta_rad]
+      Q: [1.0, 0.0, 1000.0, 10.0]
+      R: [10.0, 100.0]
+setpoints:
+  theta_rad: [[0.0, 0.0], [1.0, 0.02]]
+noise:
+  measurement_std: {p_radps: 0.01}

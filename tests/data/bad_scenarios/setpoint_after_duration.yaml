@@ -1,0 +1,16 @@
+# expect: setpoints.theta_rad[1][0]: must be <= 6 s, got 7
+# a setpoint step after the run ends
+name: bad
+duration_s: 6.0
+plants: [linear]
+model: reduced_longitudinal
+controllers:
+  - name: lqr
+    type: lqr
+    dt_s: 0.05
+    loop:
+      cvs: [airspeed_mps, theta_rad]
+      Q: [1.0, 0.0, 1000.0, 10.0]
+      R: [10.0, 100.0]
+setpoints:
+  theta_rad: [[0.0, 0.0], [7.0, 0.02]]

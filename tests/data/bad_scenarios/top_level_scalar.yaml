@@ -1,0 +1,3 @@
+# expect: expected a mapping, got a string
+# a bare word
+scenario

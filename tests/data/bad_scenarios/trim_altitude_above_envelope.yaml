@@ -1,0 +1,19 @@
+# expect: aircraft.trim.altitude_m: must be <= 15000 m, got 20000
+# a trim altitude above the trim solver's envelope
+name: bad
+duration_s: 6.0
+plants: [jsbsim, linear]
+aircraft:
+  type: f16
+  trim: {altitude_m: 20000.0, airspeed_mps: 152.4}
+controllers:
+  - name: lqr
+    type: lqr
+    dt_s: 0.02
+    longitudinal:
+      cvs: [airspeed_mps, alt_m]
+      Q: [1.0, 0.0, 100.0, 400.0, 0.01]
+      R: [100.0, 900.0]
+    lateral:
+      Q: [1000.0, 400.0, 10.0, 10.0, 1.0]
+      R: [400.0, 400.0]

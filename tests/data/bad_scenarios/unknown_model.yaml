@@ -1,0 +1,16 @@
+# expect: model: 'reduced_longitudnal' is not a library model
+# a misspelt library model
+name: bad
+duration_s: 6.0
+plants: [linear]
+model: reduced_longitudnal
+controllers:
+  - name: lqr
+    type: lqr
+    dt_s: 0.05
+    loop:
+      cvs: [airspeed_mps, theta_rad]
+      Q: [1.0, 0.0, 1000.0, 10.0]
+      R: [10.0, 100.0]
+setpoints:
+  theta_rad: [[0.0, 0.0], [1.0, 0.02]]

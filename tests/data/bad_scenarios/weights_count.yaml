@@ -1,0 +1,16 @@
+# expect: controllers[0].loop.Q: expected 4 weights (one per airspeed_mps, alpha_rad, theta_rad, q_radps), got 3
+# one state weight missing
+name: bad
+duration_s: 6.0
+plants: [linear]
+model: reduced_longitudinal
+controllers:
+  - name: lqr
+    type: lqr
+    dt_s: 0.05
+    loop:
+      cvs: [airspeed_mps, theta_rad]
+      Q: [1.0, 1000.0, 10.0]
+      R: [10.0, 100.0]
+setpoints:
+  theta_rad: [[0.0, 0.0], [1.0, 0.02]]

@@ -1,0 +1,16 @@
+# expect: duration_s: expected a number in s, got a string 'six'
+# a word for a number
+name: bad
+duration_s: six
+plants: [linear]
+model: reduced_longitudinal
+controllers:
+  - name: lqr
+    type: lqr
+    dt_s: 0.05
+    loop:
+      cvs: [airspeed_mps, theta_rad]
+      Q: [1.0, 0.0, 1000.0, 10.0]
+      R: [10.0, 100.0]
+setpoints:
+  theta_rad: [[0.0, 0.0], [1.0, 0.02]]
