@@ -2,6 +2,10 @@
 
 import sys
 
-from flightsim.cli import main
+try:
+    from flightsim.cli import main
+except KeyboardInterrupt:  # Ctrl-C while the imports load: nothing has started yet
+    print("interrupted by SIGINT", file=sys.stderr)
+    sys.exit(130)
 
 sys.exit(main())

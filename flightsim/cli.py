@@ -1,13 +1,15 @@
 """``python -m flightsim``: a thin command line over the library.
 
 Each subcommand is a small function that calls the library and returns the exit status:
-0 success, 1 a run diverged or failed, 2 bad input (one line on stderr, no traceback).
+0 success, 1 a run diverged or failed, 2 bad input (one line on stderr, no traceback);
+130 / 143 when stopped by SIGINT / SIGTERM (:mod:`flightsim.interrupts`).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -16,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from flightsim.errors import FlightsimError
+from flightsim.interrupts import Stopped, stop_on_signals
 
 
 def _condition(args: argparse.Namespace) -> Any:
@@ -184,11 +187,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line and return the exit status."""
     args = build_parser().parse_args(argv)
     try:
-        status: int = args.func(args)
+        with stop_on_signals():
+            status: int = args.func(args)
     except FlightsimError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_status
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        stop = exc if isinstance(exc, Stopped) else Stopped(signal.SIGINT)
+        print(f"interrupted by {stop.signal_name}", file=sys.stderr)
+        return stop.exit_status
     return status
