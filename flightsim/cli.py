@@ -30,24 +30,8 @@ def _condition(args: argparse.Namespace) -> Any:
 def _cmd_run(args: argparse.Namespace) -> int:
     from flightsim.runner import run_scenario_file
 
-    jobs = args.jobs
-    if jobs is None:
-        from flightsim.parallel import default_jobs
-
-        jobs = default_jobs(len(_quick_run_count(Path(args.file))))
     return run_scenario_file(Path(args.file), Path(args.out), plots=not args.no_plots,
-                             force=args.force, jobs=jobs)
-
-
-def _quick_run_count(path: Path) -> tuple[str, ...]:
-    """Return the scenario's run names (none when it does not load: the run reports why)."""
-    from flightsim.errors import ScenarioError
-    from flightsim.scenario import load_scenario
-
-    try:
-        return load_scenario(path).run_names
-    except ScenarioError:
-        return ()
+                             force=args.force, jobs=args.jobs)
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:

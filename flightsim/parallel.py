@@ -3,8 +3,8 @@
 Each run is independent (its own plant, controller and seeded noise generator), so the runs can
 fly in separate processes and give the same files as flown one after another: a worker builds
 the plant kind it needs once (JSBSim load, trim, linearisation; cached per worker), flies the
-run, writes its CSV and returns the summary entry and the time history. The figures are
-independent too and are drawn by the same workers afterwards.
+run, writes its CSV and its own figures and returns the summary entry and the time history.
+The scenario's figures (paths, overlays) are independent too and are shared out afterwards.
 
 Workers are started with ``spawn`` (no state inherited from the parent: JSBSim and numba are
 built fresh in each) and ignore SIGINT: an interrupt reaches the parent, which terminates the
@@ -44,10 +44,10 @@ def worker_pool(jobs: int) -> Iterator[Pool]:
     pool.join()
 
 
-def fly_one(scenario: Any, plant: str, controller: int, folder: Path) -> Any:
-    """Worker task: fly run (``plant``, ``controllers[controller]``) and write its CSV.
+def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: bool) -> Any:
+    """Worker task: fly run (``plant``, ``controllers[controller]``), write its CSV and figures.
 
-    Returns what :func:`flightsim.runner.fly_and_write` returns (figures are drawn later).
+    Returns what :func:`flightsim.runner.fly_and_write` returns.
     """
     from flightsim.runner import build_setups, fly_and_write, setup_failure
     from flightsim.scenario import PlantKind
@@ -61,7 +61,7 @@ def fly_one(scenario: Any, plant: str, controller: int, folder: Path) -> Any:
     spec = scenario.controllers[controller]
     if isinstance(setup, str):
         return setup_failure(scenario, kind, spec, setup), None, None
-    return fly_and_write(scenario, setup, spec, folder, plots=False, progress=False)
+    return fly_and_write(scenario, setup, spec, folder, plots=plots, progress=False)
 
 
 def _replace_plants(scenario: Any, plants: tuple[Any, ...]) -> Any:

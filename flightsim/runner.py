@@ -103,7 +103,7 @@ class PlantSetup:
 
 
 def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = False,
-                      jobs: int = 1) -> int:
+                      jobs: int | None = 1) -> int:
     """Load a scenario, fly all its runs into ``out_dir/<name>/`` and return the exit status.
 
     Parameters
@@ -117,7 +117,8 @@ def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = Fals
     force
         Replace an existing output folder (without it, an existing folder is refused).
     jobs
-        Worker processes for the runs and figures (1: all in this process).
+        Processes for the runs and figures (1: all in this one; None: one per core, at most
+        one per run).
 
     Returns
     -------
@@ -131,6 +132,10 @@ def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = Fals
     except (ScenarioError, OutputFolderError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    if jobs is None:
+        from flightsim.parallel import default_jobs
+
+        jobs = default_jobs(len(scenario.run_names))
     runs = run_scenario(scenario, folder, plots=plots and scenario.outputs.plots, jobs=jobs)
     print(f"wrote {folder / SUMMARY_NAME}")
     return exit_status(runs)
@@ -255,7 +260,7 @@ def _run_parallel(scenario: Scenario, folder: Path, pending: list[tuple[PlantKin
     index = {spec.name: j for j, spec in enumerate(scenario.controllers)}
     with parallel.worker_pool(jobs - 1) as pool:
         remote = {i: pool.apply_async(parallel.fly_one, (scenario, kind.value,
-                                                         index[spec.name], folder))
+                                                         index[spec.name], folder, plots))
                   for i, (kind, spec) in enumerate(pending) if i not in mine}
         if mine:
             kinds = tuple(dict.fromkeys(pending[i][0] for i in mine))
@@ -265,7 +270,7 @@ def _run_parallel(scenario: Scenario, folder: Path, pending: list[tuple[PlantKin
                 setup = setups[kind]
                 out.record(i, (setup_failure(scenario, kind, spec, setup), None, None)
                            if isinstance(setup, str)
-                           else fly_and_write(scenario, setup, spec, folder, plots=False,
+                           else fly_and_write(scenario, setup, spec, folder, plots=plots,
                                               progress=False))
                 _written(scenario, folder, out, extra, i)
         for i, task in remote.items():
@@ -434,20 +439,31 @@ def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, f
         bar.close(flight.status.value)
     csv_name = f"{name}.csv"
     flight.history.write_csv(folder / csv_name)
-    plot_name = None
-    if plots and scenario.guidance is None:  # guided runs: the scenario plots (per run too)
+    plot_name = _run_figures(scenario, folder, name, flight, controller, limits) if plots \
+        else None
+    reference = guided.law.waypoints_m if guided is not None else None
+    summary = summarise(scenario, base, flight, controller, limits, csv_name, plot_name,
+                        reference)
+    return summary, flight.history, reference
+
+
+def _run_figures(scenario: Scenario, folder: Path, name: str, flight: Flight,
+                 controller: Controller, limits: LimitSet) -> str | None:
+    """Draw one run's own figures; return the main one's file name (None if none was drawn)."""
+    from flightsim.scenario_plots import run_figure_tasks
+
+    names = []
+    if scenario.guidance is None:
         from flightsim.plots import plot_run
 
         try:
             plot_run(flight.history, controller, limits, folder / f"{name}.png",
                      title=f"{scenario.name}: {name} ({flight.status.value})")
-            plot_name = f"{name}.png"
+            names.append(f"{name}.png")
         except Exception as exc:  # a plot must not lose a run's results
             print(f"warning: {name}: plot failed: {exc}", file=sys.stderr)
-    reference = guided.law.waypoints_m if guided is not None else None
-    summary = summarise(scenario, base, flight, controller, limits, csv_name, plot_name,
-                        reference)
-    return summary, flight.history, reference
+    names += _draw(run_figure_tasks(scenario, folder, name, flight.history), None)
+    return names[0] if names else None
 
 
 def guidance_for(scenario: Scenario, plant: Plant, controller: Controller

@@ -1,10 +1,11 @@
-"""The plots of a whole scenario, drawn after its runs (``flightsim.flight_plots``).
+"""The figures of a scenario as independent tasks (``flightsim.flight_plots``).
 
-With guidance: the 3-D path, the ground track and the altitude of every run against the
-reference; per run its CVs against the setpoints, its inputs and increments against the limits,
-and its fault estimates against the truth; the linear-versus-JSBSim overlay of each controller
-and the efficient-versus-integral-action overlay on each plant. Without guidance, the fault
-estimates of the runs that have them (the per-run PNG of :mod:`flightsim.plots` covers the rest).
+Per run (:func:`run_figure_tasks`, drawn right after the run by the process that flew it): with
+guidance, its CVs against the setpoints and its inputs and increments against the limits; with
+estimates, f̂ against the truth (without guidance the per-run PNG of :mod:`flightsim.plots`
+covers CVs and inputs). After all runs (:func:`figure_tasks`, with guidance): the 3-D path, the
+ground track and the altitude of every run against the reference, the linear-versus-JSBSim
+overlay of each controller and the efficient-versus-integral-action overlay on each plant.
 """
 
 from __future__ import annotations
@@ -34,48 +35,45 @@ OVERLAY_SIGNALS = ("path_error_m", "alt_m", "airspeed_mps", "theta_rad", "phi_ra
 FigureTask = tuple[Callable[..., Path], tuple[Any, ...], dict[str, Any]]
 
 
-def figure_tasks(scenario: Scenario, folder: Path, runs: Sequence[RunSummary],
-                 histories: Mapping[str, TimeHistory], reference_m: np.ndarray | None
-                 ) -> list[FigureTask]:
-    """Return the scenario's figures as independent tasks (drawn in any order, any process)."""
-    done = {r.name: histories[r.name] for r in runs
-            if r.name in histories and r.status is not RunStatus.FAILED
-            and histories[r.name].t_s.size > 1}
-    if not done:
+def run_figure_tasks(scenario: Scenario, folder: Path, run: str, h: TimeHistory
+                     ) -> list[FigureTask]:
+    """Return one run's own figures (drawn by the process that flew it)."""
+    if h.t_s.size < 2:
         return []
     tasks: list[FigureTask] = []
-    name = scenario.name
     if scenario.guidance is not None:
-        coarse = {run: _every(h, PATH_SAMPLE_S) for run, h in done.items()}
-        ref = {"reference_points_m": reference_m}
-        tasks += [
-            (fp.plot_path_3d, (coarse, folder / "path_3d.png"),
-             {**ref, "title": f"{name}: 3-D path"}),
-            (fp.plot_ground_track, (coarse, folder / "ground_track.png"),
-             {**ref, "title": f"{name}: ground track"}),
-            (fp.plot_altitude, (coarse, folder / "altitude.png"),
-             {**ref, "title": f"{name}: altitude"}),
-        ]
-        limits = _limits(scenario)
-        for run, h in done.items():
-            spec = next(c for c in scenario.controllers if run.endswith(f"-{c.name}"))
-            tasks.append((fp.plot_cvs, (h, folder / f"{run}-cvs.png"), {"title": f"{run}: CVs"}))
-            tasks.append((fp.plot_inputs, (h, folder / f"{run}-inputs.png"),
-                          {"dt_s": spec.dt_s, "limits": limits, "title": f"{run}: inputs"}))
-        tasks += _overlays(scenario, folder, coarse, reference_m)
-    for run, h in done.items():
-        if loe_surfaces(h):
-            tasks.append((fp.plot_loe, (h, folder / f"{run}-loe.png"),
-                          {"title": f"{run}: fault estimates"}))
+        spec = next(c for c in scenario.controllers if run.endswith(f"-{c.name}"))
+        tasks.append((fp.plot_cvs, (h, folder / f"{run}-cvs.png"), {"title": f"{run}: CVs"}))
+        tasks.append((fp.plot_inputs, (h, folder / f"{run}-inputs.png"),
+                      {"dt_s": spec.dt_s, "limits": _limits(scenario),
+                       "title": f"{run}: inputs"}))
+    if loe_surfaces(h):
+        tasks.append((fp.plot_loe, (h, folder / f"{run}-loe.png"),
+                      {"title": f"{run}: fault estimates"}))
     return tasks
 
 
-def plot_scenario(scenario: Scenario, folder: Path, runs: Sequence[RunSummary],
-                  histories: Mapping[str, TimeHistory], reference_m: np.ndarray | None
-                  ) -> list[str]:
-    """Draw the scenario's figures into ``folder`` one after another; return their names."""
-    return [Path(fn(*args, **kwargs)).name
-            for fn, args, kwargs in figure_tasks(scenario, folder, runs, histories, reference_m)]
+def figure_tasks(scenario: Scenario, folder: Path, runs: Sequence[RunSummary],
+                 histories: Mapping[str, TimeHistory], reference_m: np.ndarray | None
+                 ) -> list[FigureTask]:
+    """Return the figures of the whole scenario (with guidance: paths and overlays)."""
+    done = {r.name: histories[r.name] for r in runs
+            if r.name in histories and r.status is not RunStatus.FAILED
+            and histories[r.name].t_s.size > 1}
+    if not done or scenario.guidance is None:
+        return []
+    name = scenario.name
+    coarse = {run: _every(h, PATH_SAMPLE_S) for run, h in done.items()}
+    ref = {"reference_points_m": reference_m}
+    tasks: list[FigureTask] = [
+        (fp.plot_path_3d, (coarse, folder / "path_3d.png"),
+         {**ref, "title": f"{name}: 3-D path"}),
+        (fp.plot_ground_track, (coarse, folder / "ground_track.png"),
+         {**ref, "title": f"{name}: ground track"}),
+        (fp.plot_altitude, (coarse, folder / "altitude.png"),
+         {**ref, "title": f"{name}: altitude"}),
+    ]
+    return tasks + _overlays(scenario, folder, coarse, reference_m)
 
 
 def _every(h: TimeHistory, spacing_s: float) -> TimeHistory:

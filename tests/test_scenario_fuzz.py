@@ -154,8 +154,8 @@ def test_mutated_scenarios_exit_2_and_nothing_else(tmp_path: Path,
     from flightsim import runner
 
     accepted: list[str] = []  # a valid document reaches run_scenario, which here flies nothing
-    monkeypatch.setattr(runner, "run_scenario",
-                        lambda scenario, folder, plots: accepted.append(scenario.name) or [])
+    monkeypatch.setattr(runner, "run_scenario", lambda scenario, folder, plots, jobs=1:
+                        accepted.append(scenario.name) or [])
     refused: set[str] = set()
     still_valid: Counter[str] = Counter()
     path = tmp_path / "fuzz.yaml"
