@@ -434,7 +434,8 @@ class Controller:
 
 def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel],
                      signal_names: Sequence[str], input_names: Sequence[str], limits: LimitSet,
-                     u_trim: np.ndarray, heading: HeadingLoopSpec | None = None) -> Controller:
+                     u_trim: np.ndarray, heading: HeadingLoopSpec | None = None,
+                     input_latency_s: float = 0.0) -> Controller:
     """Build a scenario controller for a plant.
 
     Parameters
@@ -451,6 +452,8 @@ def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel
         The plant's absolute trim inputs.
     heading
         The scenario's heading loop, if any (drives the ``phi_rad`` setpoint).
+    input_latency_s
+        The plant's input latency (for the estimators' ``input_delay_samples: auto``).
 
     Raises
     ------
@@ -480,7 +483,7 @@ def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel
         diagnosed = None
         if isinstance(loop_spec, EMPCLoopSpec | IMPCLoopSpec) and _has_fdd(loop_spec.fdd):
             try:
-                diagnosed = DiagnosedLaw(law, loop_spec.fdd, model, spec.dt_s)
+                diagnosed = DiagnosedLaw(law, loop_spec.fdd, model, spec.dt_s, input_latency_s)
             except (ValueError, np.linalg.LinAlgError) as exc:
                 raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} estimator design "
                                         f"failed: {exc}") from exc

@@ -11,6 +11,11 @@ step it
    u_prev − Û_f; or −f̂ u_prev; or (1/(1 + f̂) − 1)·u_unc);
 3. adds the dither, if any (the actuator clip comes after, in the controller).
 
+With ``input_delay_samples`` d the estimator is given the input applied d samples earlier, and
+eq. (58) pairs Û_f with that same input (JSBSim's response to an input starts one frame later
+than the zero-order-hold model's, so at dT = plant step d = 1 lines the two up). Only the inputs
+in ``reconfigure_inputs`` are reconfigured.
+
 *Trim and the LOE on JSBSim.* JSBSim's effectiveness scales the absolute deflection,
 u_eff = (1 + f)(u₀ + U), so the effective deviation is (1 + f) U + f u₀: the linear model's
 B (I + diag f) U plus a constant f u₀. The observer bank's Û_f is an estimate of the effective
@@ -27,6 +32,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 
 import numpy as np
 
@@ -70,6 +76,9 @@ def build_estimator(spec: EstimatorSpec, model: LinearModel, dt_s: float) -> Fau
         gain_correction=spec.gain_correction, lag_samples=spec.lag_samples,
         bins="any" if spec.bins == "any" else "nonzero", input_offset=offset,
         update_order="simultaneous" if spec.update_order == "simultaneous" else "input_first",
+        others="estimated" if spec.others == "estimated" else "commanded",
+        readout="predicted" if spec.readout == "predicted" else "current",
+        update_every=spec.update_every,
         L=None if spec.L is None else np.array(spec.L),
         D=None if spec.D is None else np.array(spec.D),
         Q_w=None if spec.Q_w is None else np.diag(spec.Q_w),
@@ -89,6 +98,8 @@ class DiagnosedLaw:
         The loop's continuous model (its ``u0`` and input names).
     dt_s
         Controller sampling time, seconds.
+    input_latency_s
+        The plant's input latency (``Plant.input_latency_s``), for ``input_delay_samples: auto``.
 
     Attributes
     ----------
@@ -98,7 +109,8 @@ class DiagnosedLaw:
         Wall time of the estimator at each step, ns.
     """
 
-    def __init__(self, law: object, spec: LoopFDDSpec, model: LinearModel, dt_s: float) -> None:
+    def __init__(self, law: object, spec: LoopFDDSpec, model: LinearModel, dt_s: float,
+                 input_latency_s: float = 0.0) -> None:
         self.law = law
         self.spec = spec
         self.dt_s = float(dt_s)
@@ -112,6 +124,13 @@ class DiagnosedLaw:
                                and spec.estimator.feed is StateFeed.ESTIMATE)
         self._dither = [(model.inputs.index(e.input), e.amplitude, 2.0 * math.pi * e.frequency_hz)
                         for e in spec.excitation]
+        chosen = spec.reconfigure_inputs or tuple(model.inputs)
+        self._reconf_mask = np.array([name in chosen for name in model.inputs])
+        self._delay = 0
+        if spec.estimator is not None:
+            given = spec.estimator.input_delay_samples
+            self._delay = int(round(input_latency_s / dt_s)) if given is None else given
+        self._past: deque[np.ndarray] = deque(maxlen=self._delay + 1)
         if spec.reconfiguration != "off" and not isinstance(law, EfficientMPC):
             raise ValueError("reconfiguration applies to the efficient MPC only")
         #: The MPC itself (``law`` may later be wrapped, e.g. by a QP recorder).
@@ -133,19 +152,24 @@ class DiagnosedLaw:
         self.last = None
         self.estimator_ns = []
         self._k = 0
+        self._past.clear()
 
     def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /
              ) -> tuple[np.ndarray, StepInfo | None]:
         """Estimate, run the (reconfigured) law and add the dither; see the module notes."""
         x_ctrl = x_dev
+        self._past.append(np.array(u_prev_dev, dtype=float))
+        u_est = self._past[0] if len(self._past) > self._delay else np.zeros(self.m)
         if self.estimator is not None:
             t0 = time.perf_counter_ns()
-            est = self.estimator.step(x_dev, u_prev_dev)
+            est = self.estimator.step(x_dev, u_est)
             self.estimator_ns.append(time.perf_counter_ns() - t0)
             self.last = est
             if self._feed_estimate:
                 x_ctrl = est.x_hat
-        shift = self._reconfiguration(x_ctrl, z_ref_dev, u_prev_dev)
+        shift = self._reconfiguration(x_ctrl, z_ref_dev, u_est)
+        if shift is not None:
+            shift = np.where(self._reconf_mask, shift, 0.0)
         law = self.law
         if shift is None:
             u, info = law.step(x_ctrl, z_ref_dev, u_prev_dev)  # type: ignore[attr-defined]
@@ -162,6 +186,7 @@ class DiagnosedLaw:
 
     def _reconfiguration(self, x: np.ndarray, z_ref: np.ndarray, u_prev: np.ndarray
                          ) -> np.ndarray | None:
+        """Return the shift of the unconstrained optimum; ``u_prev`` is the input Û_f estimates."""
         method = self.spec.reconfiguration
         est = self.last
         if method == "off" or est is None:

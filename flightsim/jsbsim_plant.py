@@ -233,6 +233,15 @@ class JSBSimPlant:
         self._time0_s = float(self._fdm.get_sim_time())
 
     @property
+    def input_latency_s(self) -> float:
+        """Return one frame, seconds.
+
+        JSBSim's Propagate integrates the previous frame's derivatives, so a new input first
+        moves the rates a step later than a zero-order-hold model (the doublet test).
+        """
+        return self.dt_s
+
+    @property
     def time_s(self) -> float:
         """Simulated time since the last reset, seconds."""
         return float(self._fdm.get_sim_time()) - self._time0_s

@@ -218,6 +218,11 @@ class LinearPlant:
                    loe_applies_to=loe_applies_to, kinematics=kinematics)
 
     @property
+    def input_latency_s(self) -> float:
+        """Return 0: no latency beyond the zero-order hold."""
+        return 0.0
+
+    @property
     def time_s(self) -> float:
         """Simulated time since the last reset, seconds."""
         return self._steps * self.dt_s

@@ -67,6 +67,15 @@ class Plant(Protocol):
         """Simulated time since the last reset, seconds."""
         ...
 
+    @property
+    def input_latency_s(self) -> float:
+        """Return the input latency beyond a zero-order hold, seconds.
+
+        The delay between applying an input and the first response to it (JSBSim integrates
+        the previous frame's derivatives: one step; a linear plant none).
+        """
+        ...
+
     def reset(self) -> None:
         """Return to the trimmed initial condition with healthy surfaces."""
         ...

@@ -381,12 +381,14 @@ def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
         return dict.fromkeys(scenario.plants, reason)
     models = {LoopName.LONGITUDINAL: prepared.lon, LoopName.LATERAL: prepared.lat}
 
+    loe = scenario.linear_plant.loe_applies_to
+
     def jsbsim() -> Plant:
         prepared.plant.reset()
         return prepared.plant
 
     def linear() -> Plant:
-        return LinearPlant.aircraft(prepared.lon, prepared.lat, dt)
+        return LinearPlant.aircraft(prepared.lon, prepared.lat, dt, loe_applies_to=loe)
 
     makers = {PlantKind.JSBSIM: jsbsim, PlantKind.LINEAR: linear}
     return {kind: PlantSetup(kind, makers[kind], models) for kind in scenario.plants}
@@ -397,6 +399,7 @@ def _model_setup(scenario: Scenario, kind: PlantKind) -> PlantSetup | str:
 
     assert scenario.model is not None and kind is PlantKind.LINEAR
     dt = scenario.plant_dt_s
+    loe = scenario.linear_plant.loe_applies_to
     try:
         models = {loop: library.to_si(library.load_model(name))
                   for loop, name in scenario.model.loops}
@@ -404,12 +407,14 @@ def _model_setup(scenario: Scenario, kind: PlantKind) -> PlantSetup | str:
         return f"loading the model failed: {exc}"
     if LoopName.LOOP in models:
         only = models[LoopName.LOOP]
-        return PlantSetup(kind, lambda: LinearPlant.from_model(only, dt), models)
+        return PlantSetup(kind, lambda: LinearPlant.from_model(only, dt, loe_applies_to=loe),
+                          models)
     lon, lat = models[LoopName.LONGITUDINAL], models[LoopName.LATERAL]
     alt0 = None
     if "alt_m" not in lon.states:
         alt0 = library.trim_altitude_m(dict(scenario.model.loops)[LoopName.LONGITUDINAL])
-    return PlantSetup(kind, lambda: LinearPlant.aircraft(lon, lat, dt, alt0_m=alt0), models)
+    return PlantSetup(kind, lambda: LinearPlant.aircraft(lon, lat, dt, alt0_m=alt0,
+                                                         loe_applies_to=loe), models)
 
 
 # --- one run ----------------------------------------------------------------------------------
@@ -488,7 +493,8 @@ def setup_run(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec
     limits = LimitSet.from_limits([by_surface[s] for s in plant.input_names])
     limits = limits.intersect(setup.hardware)
     controller = build_controller(spec, setup.models, plant.signal_names, plant.input_names,
-                                  limits, plant.trim_inputs(), heading=scenario.heading_loop)
+                                  limits, plant.trim_inputs(), heading=scenario.heading_loop,
+                                  input_latency_s=plant.input_latency_s)
     return plant, controller, limits
 
 

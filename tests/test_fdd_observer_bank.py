@@ -234,3 +234,27 @@ def test_invalid_designs_are_refused(generic):
         ObserverBank(A, B, C, EPS_IMPC, update_order="later")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="L is"):
         ObserverBank(A, B, C, EPS_IMPC, L=np.zeros((5, 4)))
+
+
+def test_current_readout_is_the_next_updates_effective_input() -> None:
+    """readout="current" returns, at sample k, the Û_f the update with Y[k] will produce."""
+    rng = np.random.default_rng(5)
+    n, m = 4, 2
+    A = np.eye(n) + 0.01 * rng.standard_normal((n, n))
+    B = 0.1 * rng.standard_normal((n, m))
+    C = np.eye(n)
+    current = ObserverBank(A, B, C, [3.0, 5.0], readout="current")
+    predicted = ObserverBank(A, B, C, [3.0, 5.0])
+    u = np.zeros(m)
+    readouts, lagged = [], []
+    for _ in range(30):
+        y = rng.standard_normal(n)
+        readouts.append(current.step(y, u).u_f_hat)
+        lagged.append(predicted.step(y, u).u_f_hat)
+        u = rng.standard_normal(m)
+    # the predicted bank's next step returns what the current one already read out
+    nxt = predicted.step(rng.standard_normal(n), u).u_f_hat
+    np.testing.assert_allclose(nxt, readouts[-1], rtol=0, atol=1e-12)
+    assert np.abs(readouts[-1] - lagged[-1]).max() > 1e-3  # one sample ahead of the predictor
+    with pytest.raises(ValueError, match="readout"):
+        ObserverBank(A, B, C, [3.0, 5.0], readout="later")  # type: ignore[arg-type]

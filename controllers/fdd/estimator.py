@@ -103,6 +103,7 @@ class ObserverBankEstimator:
         lag_samples: int = 0,
         bins: BinChoice = "nonzero",
         input_offset: npt.ArrayLike | None = None,
+        update_every: int = 1,
         **bank_settings: Any,
     ) -> ObserverBankEstimator:
         """Build the bank and its LOE estimator from one set of settings.
@@ -122,6 +123,8 @@ class ObserverBankEstimator:
             :class:`LOEEstimator`.
         input_offset
             Operating point added to U and Û_f before the ratio (see the class).
+        update_every
+            Recompute the FFT ratio every this many samples, as :class:`LOEEstimator`.
         **bank_settings
             Further keyword arguments of :class:`ObserverBank` (``L``, ``D``, ``Q_w``, ``R_v``,
             ``update_order``, ``others``, ``feedback``, ``x0``, ``u_f0``).
@@ -129,7 +132,7 @@ class ObserverBankEstimator:
         bank = ObserverBank(A, B, C, epsilon, **bank_settings)
         loe = LOEEstimator(bank.m, ma_length=ma_length, fft_length=fft_length,
                            min_amplitude=min_amplitude, lag_samples=lag_samples,
-                           bins=bins,
+                           bins=bins, update_every=update_every,
                            bin_gain=bank.bin_gains(fft_length) if gain_correction else None)
         return cls(bank, loe, input_offset)
 

@@ -71,6 +71,10 @@ OthersInput = Literal["commanded", "estimated"]
 """What observer i assumes the other actuators deliver: their commands U_j (the thesis's bank)
 or the other observers' estimates Û_f,j."""
 
+Readout = Literal["predicted", "current"]
+"""Which Û_f a step returns: the one-step prediction Û_f[k] (from measurements up to k−1) or
+the current estimate that has used Y[k] too (eq. 55 applied once more with Y[k])."""
+
 Feedback = int | Literal["mean"]
 """Which state estimate feeds the controller: observer index i, or the mean over the bank."""
 
@@ -156,7 +160,11 @@ class ObserverBank:
         feedback: Feedback = "mean",
         x0: npt.ArrayLike | None = None,
         u_f0: npt.ArrayLike | None = None,
+        readout: Readout = "predicted",
     ) -> None:
+        if readout not in ("predicted", "current"):
+            raise ValueError(f"readout must be 'predicted' or 'current', got {readout!r}")
+        self.readout: Readout = readout
         A_ = as_matrix(A, "A", (None, None))
         n = A_.shape[0]
         B_ = as_matrix(B, "B", (n, None))
@@ -322,8 +330,9 @@ class ObserverBank:
         """Run one controller step.
 
         The bank is a one-step predictor (eq. 54): the estimate for sample k uses the
-        measurements up to k−1. This call therefore runs :meth:`update` with the *stored*
-        measurement of the previous call and ``u_prev``, and stores ``y`` for the next call.
+        measurements up to k−1 (with ``readout="current"`` the returned Û_f also uses Y[k]).
+        This call therefore runs :meth:`update` with the *stored* measurement of the previous
+        call and ``u_prev``, and stores ``y`` for the next call.
 
         Parameters
         ----------
@@ -340,8 +349,26 @@ class ObserverBank:
         """
         if self._y_prev is not None:
             self.update(self._y_prev, np.asarray(u_prev, dtype=float))
-        self._y_prev = np.array(y, dtype=float)
-        return BankEstimate(self.x_hat, self._z[self.m * self.n: self._ns].copy())
+        y_now = np.array(y, dtype=float)
+        self._y_prev = y_now
+        u_f = self._z[self.m * self.n: self._ns].copy()
+        if self.readout == "current":
+            u_f = self.current_u_f(y_now)
+        return BankEstimate(self.x_hat, u_f)
+
+    def current_u_f(self, y: FloatArray) -> FloatArray:
+        """Return Û_f after eq. (55) has also used Y[k]: Û_f[k] − 2ε ⊙ (e_iᵀ d_i)[k].
+
+        This is the effective-input update the next step makes anyway, read out one sample
+        earlier: the estimate of the input applied since the previous sample, consistent with
+        the measurement just taken. With eq. (58) in a closed loop the predicted read-out lags
+        by a sample, which can make the reconfiguration loop unstable (a limit cycle at the
+        rate limits); the current one does not.
+        """
+        mn = self.m * self.n
+        X = self._z[:mn].reshape(self.m, self.n)
+        innovation_d = (X * self._G).sum(axis=1) - self.D @ y
+        return self._z[mn: self._ns] - self._two_eps * innovation_d
 
     # ------------------------------------------------------------------ diagnostics
     def error_matrix(self, i: int) -> FloatArray:

@@ -50,6 +50,7 @@ from flightsim.scenario.schema import (
     FaultSpec,
     HeadingLoopSpec,
     IMPCLoopSpec,
+    LinearPlantSpec,
     LoopName,
     LoopSpec,
     LQRLoopSpec,
@@ -67,7 +68,8 @@ from flightsim.scenario.schema_fdd import GUIDED_CVS, GuidanceSpec
 
 _REQUIRED = ("name", "duration_s", "plants", "controllers")
 _OPTIONAL = ("description", "seed", "plant_dt_s", "aircraft", "model", "setpoints",
-             "heading_loop", "guidance", "faults", "noise", "limits", "divergence", "outputs")
+             "heading_loop", "guidance", "faults", "noise", "limits", "divergence",
+             "linear_plant", "outputs")
 
 #: States an MPC loop drops with ``integrator_states: false`` (pure integrators: h, ψ).
 INTEGRATOR_STATES = ("alt_m", "psi_rad")
@@ -160,6 +162,7 @@ def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenari
         noise=_noise(m.get("noise", {}), at.key("noise"), context),
         limits=limits,
         divergence=_divergence(m.get("divergence", {}), at.key("divergence")),
+        linear_plant=_linear_plant(m.get("linear_plant", {}), at.key("linear_plant")),
         outputs=_outputs(m.get("outputs", {}), at.key("outputs")),
         source=source,
     )
@@ -546,6 +549,15 @@ def _divergence(value: Any, at: KeyPath) -> DivergenceSpec:
             f"must be < max_airspeed_mps = {spec.max_airspeed_mps:g} m/s, got "
             f"{spec.min_airspeed_mps:g} m/s")
     return spec
+
+
+def _linear_plant(value: Any, at: KeyPath) -> LinearPlantSpec:
+    m = mapping(value, at, (), ("loe_applies_to",))
+    mode = m.get("loe_applies_to", "deviation")
+    options = ("deviation", "absolute")
+    if mode not in options:
+        raise at.key("loe_applies_to").error(one_of(str(mode), options))
+    return LinearPlantSpec(loe_applies_to="absolute" if mode == "absolute" else "deviation")
 
 
 def _outputs(value: Any, at: KeyPath) -> OutputSpec:

@@ -18,6 +18,7 @@ from flightsim.scenario.fields import (
     integer,
     mapping,
     name_in,
+    names_list,
     number,
     one_of,
     sequence,
@@ -36,12 +37,13 @@ from flightsim.scenario.schema_fdd import (
 )
 
 #: Loop-block keys handled here.
-FDD_KEYS = ("estimator", "reconfiguration", "excitation")
+FDD_KEYS = ("estimator", "reconfiguration", "reconfigure_inputs", "excitation")
 RECONFIGURATIONS: tuple[Reconfiguration, ...] = ("off", "eq58", "eq58_loe", "scaled")
 
-_COMMON = ("type", "feed", "loe_signal")
+_COMMON = ("type", "feed", "loe_signal", "input_delay_samples")
 _BANK = ("epsilon", "ma_length", "fft_length", "min_amplitude", "bins", "gain_correction",
-         "lag_samples", "update_order", "Q_w", "R_v", "L", "D")
+         "lag_samples", "update_order", "Q_w", "R_v", "L", "D", "others", "readout",
+         "update_every")
 _TSKF = ("Q_x", "Q_f", "R", "forgetting")
 #: Longest FFT window and moving average, samples (the window is recomputed every step).
 MAX_WINDOW = 4096
@@ -69,7 +71,14 @@ def parse_loop_fdd(m: Mapping[str, Any], at: KeyPath, *, states: Sequence[str],
     excitation = tuple(_excitation(item, at.key("excitation").index(i), inputs)
                        for i, item in enumerate(sequence(m.get("excitation", []),
                                                          at.key("excitation"))))
-    return LoopFDDSpec(estimator=estimator, reconfiguration=reconf, excitation=excitation)
+    chosen: tuple[str, ...] = ()
+    if "reconfigure_inputs" in m:
+        r_at = at.key("reconfigure_inputs")
+        if reconf == "off":
+            raise r_at.error("needs a reconfiguration other than off")
+        chosen = names_list(m["reconfigure_inputs"], r_at, inputs, "loop input", min_len=1)
+    return LoopFDDSpec(estimator=estimator, reconfiguration=reconf, excitation=excitation,
+                       reconfigure_inputs=chosen)
 
 
 def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[str]
@@ -88,6 +97,8 @@ def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[
         "feed": _enum(m.get("feed", StateFeed.ESTIMATE.value), at.key("feed"), StateFeed),
         "loe_signal": _enum(m.get("loe_signal", LOESignal.DEVIATION.value),
                             at.key("loe_signal"), LOESignal),
+        "input_delay_samples": _delay(m.get("input_delay_samples", "auto"),
+                                      at.key("input_delay_samples")),
     }
     if kind is EstimatorType.TSKF:
         return EstimatorSpec(
@@ -121,7 +132,21 @@ def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[
         R_v=(weights(m["R_v"], at.key("R_v"), states, positive=True) if "R_v" in m else None),
         L=_matrix(m["L"], at.key("L"), len(states), len(states)) if "L" in m else None,
         D=_matrix(m["D"], at.key("D"), len(inputs), len(states)) if "D" in m else None,
+        others=_literal(m.get("others", "commanded"), at.key("others"),
+                        ("commanded", "estimated")),
+        readout=_literal(m.get("readout", "current"), at.key("readout"),
+                         ("current", "predicted")),
+        update_every=integer(m.get("update_every", 1), at.key("update_every"), ge=1,
+                             lt=fft_length + 1),
     )
+
+
+def _delay(value: Any, at: KeyPath) -> int | None:
+    if value == "auto":
+        return None
+    if isinstance(value, str):
+        raise at.error(f"expected auto or an integer 0 … 99, got {value!r}")
+    return integer(value, at, ge=0, lt=100)
 
 
 def _enum(value: Any, at: KeyPath, enum: type[StateFeed] | type[LOESignal]) -> Any:

@@ -43,6 +43,8 @@ def _loop(spec: LoopSpec) -> dict[str, Any]:
 
 def _fdd(f: LoopFDDSpec) -> dict[str, Any]:
     out: dict[str, Any] = {"reconfiguration": f.reconfiguration}
+    if f.reconfigure_inputs:
+        out["reconfigure_inputs"] = list(f.reconfigure_inputs)
     if f.excitation:
         out["excitation"] = [{"input": e.input, "amplitude": e.amplitude,
                               "frequency_hz": e.frequency_hz} for e in f.excitation]
@@ -50,14 +52,17 @@ def _fdd(f: LoopFDDSpec) -> dict[str, Any]:
     if e is None:
         return out
     est: dict[str, Any] = {"type": e.type.value, "feed": e.feed.value,
-                           "loe_signal": e.loe_signal.value}
+                           "loe_signal": e.loe_signal.value,
+                           "input_delay_samples": ("auto" if e.input_delay_samples is None
+                                                   else e.input_delay_samples)}
     if e.type is EstimatorType.TSKF:
         est.update(Q_x=list(e.Q_x), Q_f=list(e.Q_f), R=list(e.R), forgetting=e.forgetting)
     else:
         est.update(epsilon=list(e.epsilon), ma_length=e.ma_length, fft_length=e.fft_length,
                    min_amplitude=list(e.min_amplitude), bins=e.bins,
                    gain_correction=e.gain_correction, lag_samples=e.lag_samples,
-                   update_order=e.update_order)
+                   update_order=e.update_order, others=e.others, readout=e.readout,
+                   update_every=e.update_every)
         for key in ("Q_w", "R_v"):
             if getattr(e, key) is not None:
                 est[key] = list(getattr(e, key))
@@ -139,6 +144,7 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
     out["divergence"] = {"min_alt_m": d.min_alt_m, "max_abs_alpha_rad": d.max_abs_alpha_rad,
                          "min_airspeed_mps": d.min_airspeed_mps,
                          "max_airspeed_mps": d.max_airspeed_mps}
+    out["linear_plant"] = {"loe_applies_to": s.linear_plant.loe_applies_to}
     out["outputs"] = {"plots": s.outputs.plots, "settle_s": s.outputs.settle_s}
     return out
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import StrEnum
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
@@ -409,6 +410,21 @@ class DivergenceSpec:
 
 
 @dataclass(frozen=True)
+class LinearPlantSpec:
+    """Options of the linear plant.
+
+    Attributes
+    ----------
+    loe_applies_to
+        ``"deviation"``: a LOE scales the input deviation, B (I + diag f) U (the thesis's
+        model); ``"absolute"``: it scales the absolute deflection u₀ + U, so the effective
+        deviation is (1 + f) U + f u₀, as JSBSim's effectiveness does.
+    """
+
+    loe_applies_to: Literal["deviation", "absolute"] = "deviation"
+
+
+@dataclass(frozen=True)
 class OutputSpec:
     """What the runner writes besides the CSV time histories and summary.json.
 
@@ -464,6 +480,8 @@ class Scenario:
         :mod:`flightsim.limits`, overridden per surface).
     divergence
         Divergence thresholds.
+    linear_plant
+        Options of the linear plant.
     outputs
         Output options.
     source
@@ -486,6 +504,7 @@ class Scenario:
     noise: NoiseSpec = field(default_factory=NoiseSpec)
     limits: tuple[ActuatorLimit, ...] = ()
     divergence: DivergenceSpec = field(default_factory=DivergenceSpec)
+    linear_plant: LinearPlantSpec = field(default_factory=LinearPlantSpec)
     outputs: OutputSpec = field(default_factory=OutputSpec)
     source: Path | None = field(default=None, compare=False)
 

@@ -81,6 +81,18 @@ class EstimatorSpec:
         covariances, in squared state, LOE and measurement units.
     forgetting
         TSKF: forgetting factor λ ∈ (0, 1].
+    others
+        Observer bank: what observer i assumes the other actuators deliver, ``"commanded"``
+        (the thesis's bank) or ``"estimated"`` (their Û_f).
+    readout
+        Observer bank: the Û_f a step returns, ``"current"`` (after Y[k], what eq. 58 needs in
+        a closed loop) or ``"predicted"`` (Û_f[k] from measurements up to k−1).
+    update_every
+        Observer bank: recompute the FFT ratio every this many samples (held in between).
+    input_delay_samples
+        Samples by which the input given to the estimator (and paired with Û_f in eq. 58) lags
+        the applied one: 1 on JSBSim at dT = plant step, whose response to an input starts one
+        frame later than the zero-order-hold linear model's; 0 on the linear plant.
     """
 
     type: EstimatorType
@@ -102,6 +114,10 @@ class EstimatorSpec:
     Q_f: tuple[float, ...] = ()
     R: tuple[float, ...] = ()
     forgetting: float = 1.0
+    others: str = "commanded"
+    readout: str = "current"
+    update_every: int = 1
+    input_delay_samples: int | None = None
 
 
 @dataclass(frozen=True)
@@ -137,11 +153,14 @@ class LoopFDDSpec:
         unconstrained optimum before the constraints.
     excitation
         Dithers added to the law's command (before the actuator clip).
+    reconfigure_inputs
+        The model inputs the reconfiguration acts on (empty: all of them).
     """
 
     estimator: EstimatorSpec | None = None
     reconfiguration: Reconfiguration = "off"
     excitation: tuple[ExcitationSpec, ...] = ()
+    reconfigure_inputs: tuple[str, ...] = ()
 
 
 #: CVs the guidance commands (Δθ, ΔV, φ, β of Algorithm 2), as deviations from trim.
