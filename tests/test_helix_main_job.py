@@ -1,0 +1,86 @@
+"""The main job, scenarios/helix_faults.yaml, against issue 5's acceptance figures.
+
+All four runs (JSBSim and linear plant × efficient MPC with reconfiguration and integral-action
+MPC, each with an observer bank) must complete without a limit violation; on JSBSim the efficient
+MPC must keep the path error RMS within 150 m and the altitude error within 100 m after capture,
+and estimate the 50 % elevator and aileron losses within ±0.1 from 20 s after the fault on. The
+same run without reconfiguration must be measurably worse (the reason reconfiguration exists).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from flightsim.results import TimeHistory
+from flightsim.runner import run_scenario_file
+
+ROOT = Path(__file__).resolve().parents[1]
+MAIN = ROOT / "scenarios" / "helix_faults.yaml"
+FAULT_S, BAND = 97.5, 0.1
+
+
+@pytest.fixture(scope="module")
+def main_job(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], Path]:
+    out = tmp_path_factory.mktemp("helix")
+    assert run_scenario_file(MAIN, out, plots=False, jobs=2) == 0
+    folder = out / "helix_faults"
+    return json.loads((folder / "summary.json").read_text()), folder
+
+
+def _runs(doc: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    return {r["name"]: r for r in doc["runs"]}
+
+
+def test_all_four_runs_complete_within_the_limits(main_job: tuple[dict[str, Any], Path]) -> None:
+    doc, folder = main_job
+    runs = _runs(doc)
+    assert sorted(runs) == ["jsbsim-empc", "jsbsim-impc", "linear-empc", "linear-impc"]
+    for r in runs.values():
+        assert r["status"] == "completed", (r["name"], r["reason"])
+        assert r["constraint_violations"] == 0
+        assert r["qp"]["fallbacks"] == 0
+    assert (folder / "reference.csv").exists()
+    assert set(doc["comparison"]) == {"empc", "impc"}
+
+
+@pytest.mark.parametrize("run", ["jsbsim-empc", "jsbsim-impc", "linear-empc", "linear-impc"])
+def test_path_and_altitude_errors(main_job: tuple[dict[str, Any], Path], run: str) -> None:
+    r = _runs(main_job[0])[run]
+    assert r["path_error_m"]["rms"] <= 150.0
+    assert r["altitude_error_m"]["max"] <= 100.0
+
+
+@pytest.mark.parametrize("run", ["jsbsim-empc", "linear-empc"])
+def test_elevator_and_aileron_loss_estimated_within_band(main_job: tuple[dict[str, Any], Path],
+                                                         run: str) -> None:
+    doc, folder = main_job
+    h = TimeHistory.read_csv(folder / _runs(doc)[run]["timeseries"])
+    after = h.t_s >= FAULT_S + 20.0 - 1e-9
+    for surface in ("elevator", "aileron"):
+        assert np.all(h[f"loe_true_{surface}"][after] == -0.5)
+        err = np.abs(h[f"loe_est_{surface}"][after] + 0.5)
+        assert err.max() <= BAND, (surface, err.max())
+        est = h[f"loe_est_{surface}"]
+        assert est.min() >= -1.0 and est.max() <= 0.0
+
+
+def test_without_reconfiguration_the_jsbsim_flight_is_measurably_worse(
+        tmp_path: Path, main_job: tuple[dict[str, Any], Path]) -> None:
+    doc = yaml.safe_load(MAIN.read_text())
+    empc = next(c for c in doc["controllers"] if c["name"] == "empc")
+    for loop in ("longitudinal", "lateral"):
+        empc[loop]["reconfiguration"] = "off"
+        empc[loop].pop("reconfigure_inputs")
+    doc.update(name="noreconf", plants=["jsbsim"], controllers=[{**empc, "name": "empc-noreconf"}])
+    path = tmp_path / "noreconf.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert run_scenario_file(path, tmp_path, plots=False) == 0
+    worse = json.loads((tmp_path / "noreconf" / "summary.json").read_text())["runs"][0]
+    best = _runs(main_job[0])["jsbsim-empc"]
+    assert worse["path_error_m"]["rms"] > 3.0 * best["path_error_m"]["rms"]
