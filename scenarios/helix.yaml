@@ -1,0 +1,114 @@
+# Fault-free companion of helix_faults.yaml (issue 5; thesis §5.3.3, Fig. 5.33 "Helical
+# Trajectory - Fault Free Tracking"): the efficient and the integral-action MPC, each with its
+# observer bank, fly Algorithm 2's semi-helix (8 km radius, 220° right turn, +500 m to halfway and
+# back down) on the nonlinear JSBSim F-16 and on its linearisation, 195 s (Table 5.12, E-MPC
+# helical). Trim 3048 m / 152.4 m/s (Table 5.2).
+#
+# Everything is helix_faults.yaml's, key for key (controllers, horizons, weights, estimators,
+# reconfiguration, guidance, limits, linear_plant), so that a run here and the same run there
+# differ only by the fault; see helix_faults.yaml's header for every choice and deviation from
+# the thesis, which apply here unchanged:
+# - empc: lateral horizon 1.0 s instead of Table 5.12's 2.2 s (unstable on this lateral model);
+# - impc: longitudinal N_p 15 (0.75 s) instead of 9 (0.45 s), which diverges on JSBSim; lateral
+#   "10.50, 0.00" read as N_p 10, N_c 1;
+# - observer bank L and D from the DARE (not the thesis's §5.3 gains, which belong to the
+#   reduced-order model), ε measured (the thesis's destabilise the adaptation with this D),
+#   loe_signal absolute, bins any, feed measurement.
+# The estimators and eq. 58 reconfiguration stay on: fault-free, eq. 58 adds U_prev − Û_f ≈ 0,
+# and the runs show what the banks report on a healthy aircraft (summary.json
+# fault_estimation.<surface>.false_alarm: f̂ below −0.05 after 2 s).
+# The only deviation from helix_faults.yaml: no faults. (The guidance's 20 s capture is left out
+# of the path and altitude statistics, as there.) Measured numbers: README / the lead's notes.
+name: helix
+description: >-
+  Fault-free semi-helix (8 km, 220°, ±500 m) under Algorithm 2 guidance on the JSBSim F-16 and on
+  its linearisation; efficient MPC with eq. 58 reconfiguration and integral-action MPC, each with
+  an observer bank (running, to show its false alarms). helix_faults.yaml without the faults. 195 s.
+duration_s: 195.0
+seed: 0
+plant_dt_s: 0.01
+plants: [jsbsim, linear]
+aircraft:
+  type: f16
+  trim: {altitude_m: 3048.0, airspeed_mps: 152.4}
+linear_plant: {loe_applies_to: absolute}
+controllers:
+  - name: empc
+    type: empc
+    dt_s: 0.01
+    longitudinal:
+      cvs: [airspeed_mps, theta_rad]
+      horizons_s: [3.5, 3.5]
+      Q: [150.0, 150.0]
+      R: [1.0, 0.1]
+      integrator_states: false
+      estimator: &bank_lon_empc
+        type: observer_bank
+        feed: measurement
+        loe_signal: absolute
+        bins: any
+        epsilon: [40.0, 40.0]
+        ma_length: 40
+        fft_length: 160
+        min_amplitude: 1.0e-3
+        others: estimated
+        update_every: 10
+      reconfiguration: eq58
+      reconfigure_inputs: [elevator]
+    lateral:
+      cvs: [beta_rad, phi_rad]
+      horizons_s: [1.0, 1.0]
+      Q: [150.0, 150.0]
+      R: [1.0, 0.1]
+      integrator_states: false
+      estimator: &bank_lat_empc
+        <<: *bank_lon_empc
+        epsilon: [50.0, 100.0]
+        others: commanded
+      reconfiguration: eq58
+      reconfigure_inputs: [aileron]
+  - name: impc
+    type: impc
+    dt_s: 0.05
+    longitudinal:
+      cvs: [airspeed_mps, theta_rad]
+      n_p: 15
+      n_c: 1
+      Q: [100.0, 900.0]
+      R: [1.0, 1.0]
+      integrator_states: false
+      estimator:
+        <<: *bank_lon_empc
+        epsilon: [5.0, 2.0]
+        ma_length: 8
+        fft_length: 32
+        update_every: 2
+    lateral:
+      cvs: [beta_rad, phi_rad]
+      n_p: 10
+      n_c: 1
+      Q: [150.0, 150.0]
+      R: [1.0, 1.0]
+      integrator_states: false
+      estimator:
+        <<: *bank_lat_empc
+        epsilon: [4.0, 5.0]
+        ma_length: 8
+        fft_length: 32
+        update_every: 2
+guidance:
+  trajectory: semi_helix
+  radius_m: 8000.0
+  turn_angle_rad: 3.839724354387525   # 220°
+  climb_m: 500.0
+  dt_s: 0.1
+faults: []   # fault-free: the only difference from helix_faults.yaml
+limits:
+  # Table 5.11 (ERRATA rows); throttle −0.2 … +0.8 about the 0.4564 trim, within 0 … 1
+  throttle: {min: 0.2564, max: 1.0, rate_max_per_s: 0.8}
+  elevator: {min: -0.4363, max: 0.4363, rate_max_per_s: 1.04}
+  aileron: {min: -0.3752, max: 0.3752, rate_max_per_s: 1.38}
+  rudder: {min: -0.4363, max: 0.4363, rate_max_per_s: 2.08}
+outputs:
+  plots: true
+  settle_s: 20.0

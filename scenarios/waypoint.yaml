@@ -1,0 +1,122 @@
+# Single waypoint, fault free (thesis §5.3.3, Fig. 5.30 "Single Waypoint - Fault Free
+# Tracking"): the efficient and the integral-action MPC, each with its observer bank, fly
+# Algorithm 2 towards one waypoint 10 km north, 3.6 km east and 300 m up from the start, from
+# ψ₀ = 0 (a ~20° turn), on the nonlinear JSBSim F-16 and on its linearisation.
+#
+# Duration: 54 s, Table 5.12's E-MPC "Simulation 2, straight line" time (the I-MPC's is 50 s);
+# one duration for both controllers, so their runs are compared over the same flight. The
+# waypoint (guidance/trajectories.py's default, written out below) is 10.63 km away: at
+# 152.4 m/s the aircraft covers about 8.2 km in 54 s, so it is still ~2.4 km short of the
+# waypoint when the run ends, as intended — no waypoint is passed, the guidance never reaches
+# its "finished" wings-level command, and the path error is the distance to the start→waypoint
+# segment throughout. (The thesis does not give its waypoint's coordinates; it says only that
+# ψ₀ = 0 and that the aircraft "has to also turn around 20 degrees while moving forward in X".)
+# capture_s is the default 20 s: the ~20° turn onto the line of sight is left out of the path-
+# and altitude-error statistics, as for the helix.
+#
+# Controllers, estimators, reconfiguration and limits: helix_faults.yaml's, key for key (the
+# same anchors), so that the waypoint and helix files differ only by the trajectory and the
+# duration. Their deviations from Table 5.12 apply here unchanged:
+# - empc: dT 0.01 s, horizons 3.5 s (V_T, θ) and 1.0 s (β, φ) instead of the thesis's 2.2 s
+#   lateral horizon (unstable on this lateral model: spectral radius 1.0005); Q diag(150, 150),
+#   R diag(1, 0.1) on both loops; eq. 58 reconfiguration on the elevator and the aileron;
+# - impc: dT 0.05 s, N_c 1; longitudinal N_p 15 (0.75 s) instead of 9 (0.45 s), which diverges
+#   on JSBSim near 40 s on the helix; lateral "10.50, 0.00" read as N_p 10 (0.5 s), N_c 1;
+# - observer banks with L and D from the DARE (identity weights), measured ε, M_v/M_v2 40/160
+#   (empc, 0.01 s) and 8/32 (impc, 0.05 s) as Table 5.12, loe_signal absolute, bins any, feed
+#   measurement, linear_plant.loe_applies_to absolute (the JSBSim LOE scales the whole
+#   deflection; the linear plant is run the same way).
+# Trim 3048 m / 152.4 m/s (Table 5.2); Table 5.11 limits with the ERRATA rows.
+# Fault free: the banks run (and eq. 58 adds U_prev − Û_f ≈ 0) so that the runs show their
+# false alarms and match waypoint_faults.yaml up to T/2.
+name: waypoint
+description: >-
+  Single waypoint (10 km N, 3.6 km E, +300 m; Fig. 5.30) under Algorithm 2 guidance on the JSBSim
+  F-16 and on its linearisation; efficient MPC with eq. 58 reconfiguration and integral-action
+  MPC, each with an observer bank; fault free. 54 s.
+duration_s: 54.0
+seed: 0
+plant_dt_s: 0.01
+plants: [jsbsim, linear]
+aircraft:
+  type: f16
+  trim: {altitude_m: 3048.0, airspeed_mps: 152.4}
+linear_plant: {loe_applies_to: absolute}
+controllers:
+  - name: empc
+    type: empc
+    dt_s: 0.01
+    longitudinal:
+      cvs: [airspeed_mps, theta_rad]
+      horizons_s: [3.5, 3.5]
+      Q: [150.0, 150.0]
+      R: [1.0, 0.1]
+      integrator_states: false
+      estimator: &bank_lon_empc
+        type: observer_bank
+        feed: measurement
+        loe_signal: absolute
+        bins: any
+        epsilon: [40.0, 40.0]
+        ma_length: 40
+        fft_length: 160
+        min_amplitude: 1.0e-3
+        others: estimated
+        update_every: 10
+      reconfiguration: eq58
+      reconfigure_inputs: [elevator]
+    lateral:
+      cvs: [beta_rad, phi_rad]
+      horizons_s: [1.0, 1.0]
+      Q: [150.0, 150.0]
+      R: [1.0, 0.1]
+      integrator_states: false
+      estimator: &bank_lat_empc
+        <<: *bank_lon_empc
+        epsilon: [50.0, 100.0]
+        others: commanded
+      reconfiguration: eq58
+      reconfigure_inputs: [aileron]
+  - name: impc
+    type: impc
+    dt_s: 0.05
+    longitudinal:
+      cvs: [airspeed_mps, theta_rad]
+      n_p: 15
+      n_c: 1
+      Q: [100.0, 900.0]
+      R: [1.0, 1.0]
+      integrator_states: false
+      estimator:
+        <<: *bank_lon_empc
+        epsilon: [5.0, 2.0]
+        ma_length: 8
+        fft_length: 32
+        update_every: 2
+    lateral:
+      cvs: [beta_rad, phi_rad]
+      n_p: 10
+      n_c: 1
+      Q: [150.0, 150.0]
+      R: [1.0, 1.0]
+      integrator_states: false
+      estimator:
+        <<: *bank_lat_empc
+        epsilon: [4.0, 5.0]
+        ma_length: 8
+        fft_length: 32
+        update_every: 2
+guidance:
+  trajectory: single_waypoint
+  offset_m: [10000.0, 3600.0, 300.0]   # the default, written out: bearing 19.8°, 10.63 km, 300 m up
+  dt_s: 0.1
+faults: []
+limits:
+  # Table 5.11 (ERRATA rows); throttle −0.2 … +0.8 about the 0.4564 trim, within 0 … 1
+  throttle: {min: 0.2564, max: 1.0, rate_max_per_s: 0.8}
+  elevator: {min: -0.4363, max: 0.4363, rate_max_per_s: 1.04}
+  aileron: {min: -0.3752, max: 0.3752, rate_max_per_s: 1.38}
+  rudder: {min: -0.4363, max: 0.4363, rate_max_per_s: 2.08}
+outputs:
+  plots: true
+  settle_s: 20.0
