@@ -73,7 +73,10 @@ def build_estimator(spec: EstimatorSpec, model: LinearModel, dt_s: float) -> Fau
     return ObserverBankEstimator.design(
         disc.A, disc.B, C, np.array(spec.epsilon), ma_length=spec.ma_length,
         fft_length=spec.fft_length, min_amplitude=np.array(spec.min_amplitude),
-        gain_correction=spec.gain_correction, lag_samples=spec.lag_samples,
+        gain_correction=spec.gain_correction,
+        lag_samples=spec.lag_samples if isinstance(spec.lag_samples, int) else 0,
+        u_lag_samples=(None if isinstance(spec.lag_samples, int)
+                       else np.array(spec.lag_samples)),
         bins="any" if spec.bins == "any" else "nonzero", input_offset=offset,
         update_order="simultaneous" if spec.update_order == "simultaneous" else "input_first",
         others="estimated" if spec.others == "estimated" else "commanded",

@@ -166,9 +166,12 @@ def column_unit(column: str) -> str:
     """Return the unit suffix of a CSV column (inputs by surface, QP diagnostics ``-``)."""
     if column.startswith(QP_PREFIXES):
         return "-"
+    own = signal_unit(column)
+    if own != "-":  # a name with its unit (u_mps, the generic model's speed; h_m; alt_m)
+        return own
     if column.startswith(INPUT_PREFIXES):
         return input_unit(column)
-    return signal_unit(column)
+    return own
 
 
 class Recorder:

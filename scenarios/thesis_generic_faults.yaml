@@ -15,12 +15,16 @@
 # within ±0.05 in 2 s (the prototype's table is summarised in the README):
 #   bins any      the DC bin may carry U's energy (a held setpoint);
 #   others estimated   observer i assumes the other actuator delivers its estimate;
-#   lag_samples   U delayed by the bank's low-frequency group delay before the ratio
-#                 (2 samples at 0.05 s, 9 at 0.01 s with the DARE's L and D);
+#   lag_samples   U delayed per actuator by the bank's low-frequency group delay minus one
+#                 sample before the ratio (τ_g − 1 of ObserverBank.effective_input_response:
+#                 2.54 / 1.91 samples at 0.05 s, 7.85 / 5.72 at 0.01 s with the DARE's L and D,
+#                 1.54 / 1.50 with the thesis's), fractional by linear interpolation;
 #   IMPC feed measurement (the IMPC on the bank's x̂ is not stable for every fault).
-# Controllers: impc; empc-noreconf and empc (eq. 58) on the bank with the L and D computed here;
-# empc-thesis-ld on the thesis's own L and D of §5.2.1; empc-tskf, the two-stage Kalman
-# filter baseline (TSKF.md) beside the bank, with eq. 58 on its Û_f.
+# Controllers: impc (bank with the L and D computed here: DARE with identity weights, D = (PB)ᵀ);
+# empc-noreconf and empc (eq. 58) on the bank with the thesis's own L and D of §5.2.1 (its
+# EMPC ε were evidently tuned with them: the computed D is ~10× smaller at dT 0.01 s, which
+# slows the adaptation 3.5×); empc-computed-ld, eq. 58 on the computed L and D; empc-tskf, the
+# two-stage Kalman filter baseline (TSKF.md) beside the bank, with eq. 58 on its Û_f.
 name: thesis_generic_faults
 description: >-
   Thesis §5.2: integral-action MPC and efficient MPC with and without eq. 58 reconfiguration on
@@ -50,7 +54,7 @@ controllers:
         fft_length: 32
         bins: any
         others: estimated
-        lag_samples: 2
+        lag_samples: [2.54, 1.91]
   - name: empc-noreconf
     type: empc
     dt_s: 0.01
@@ -68,22 +72,8 @@ controllers:
         fft_length: 160
         bins: any
         others: estimated
-        lag_samples: 9
-  - name: empc
-    type: empc
-    dt_s: 0.01
-    loop:
-      <<: *empc
-      reconfiguration: eq58
-  - name: empc-thesis-ld
-    type: empc
-    dt_s: 0.01
-    loop:
-      <<: *empc
-      reconfiguration: eq58
-      estimator:
-        <<: *bank_empc
-        lag_samples: 2
+        lag_samples: [1.54, 1.50]
+        # the thesis's own L and D (§5.2.1)
         L:
           - [0.63, -0.0062, -0.023, -0.27, 0.078]
           - [-0.012, 1.00, 1.80, 0.0068, 0.0012]
@@ -93,6 +83,28 @@ controllers:
         D:
           - [0.2755, -0.0009, -0.0007, 0.014, -0.0031]
           - [0.0279, -2.3998, -3.103, -0.0098, -0.014]
+  - name: empc
+    type: empc
+    dt_s: 0.01
+    loop:
+      <<: *empc
+      reconfiguration: eq58
+  - name: empc-computed-ld
+    type: empc
+    dt_s: 0.01
+    loop:
+      <<: *empc
+      reconfiguration: eq58
+      estimator:
+        type: observer_bank
+        feed: estimate
+        readout: predicted
+        epsilon: [15.995, 0.4]
+        ma_length: 40
+        fft_length: 160
+        bins: any
+        others: estimated
+        lag_samples: [7.85, 5.72]
   - name: empc-tskf
     type: empc
     dt_s: 0.01

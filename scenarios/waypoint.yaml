@@ -6,13 +6,19 @@
 # Duration: 54 s, Table 5.12's E-MPC "Simulation 2, straight line" time (the I-MPC's is 50 s);
 # one duration for both controllers, so their runs are compared over the same flight. The
 # waypoint (guidance/trajectories.py's default, written out below) is 10.63 km away: at
-# 152.4 m/s the aircraft covers about 8.2 km in 54 s, so it is still ~2.4 km short of the
+# 152.4 m/s the aircraft covers about 8.2 km in 54 s, so it is still ~2.5 km short of the
 # waypoint when the run ends, as intended — no waypoint is passed, the guidance never reaches
 # its "finished" wings-level command, and the path error is the distance to the start→waypoint
 # segment throughout. (The thesis does not give its waypoint's coordinates; it says only that
 # ψ₀ = 0 and that the aircraft "has to also turn around 20 degrees while moving forward in X".)
-# capture_s is the default 20 s: the ~20° turn onto the line of sight is left out of the path-
-# and altitude-error statistics, as for the helix.
+# capture_s is the default 20 s: the first 20 s of the turn onto the line of sight are left out
+# of the path- and altitude-error statistics, as for the helix. Algorithm 2 is a pure pursuit of
+# the waypoint, not a line follower: the bank is K_xy times the heading error, so the heading
+# closes on the line of sight with a time constant V/(g K_xy) ≈ 13.5 s, and the aircraft drifts
+# up to ~520-545 m west of the start→waypoint segment (at ~26 s), closing to ~300 m by 54 s as
+# it homes on the waypoint (thesis: "the aircraft deviates largely in the Y plane before
+# getting closer to the target"). The path error (distance to that segment) is this offset,
+# about 460-480 m RMS, not a tracking error of the inner loops.
 #
 # Controllers, estimators, reconfiguration and limits: helix_faults.yaml's, key for key (the
 # same anchors), so that the waypoint and helix files differ only by the trajectory and the

@@ -51,8 +51,7 @@ def _errors_pct(h: TimeHistory) -> dict[str, np.ndarray]:
     return {cv: np.abs(h[cv] - h[f"sp_{cv}"]) / s * 100.0 for cv, s in SCALE.items()}
 
 
-@pytest.mark.parametrize("controller", ["impc", "empc-noreconf", "empc", "empc-thesis-ld",
-                                        "empc-tskf"])
+@pytest.mark.parametrize("controller", ["impc", "empc-noreconf", "empc", "empc-tskf"])
 def test_every_fault_step_is_estimated_within_2_s(faulty: tuple[dict[str, Any], Path],
                                                   controller: str) -> None:
     runs, folder = faulty
@@ -72,7 +71,7 @@ def test_every_fault_step_is_estimated_within_2_s(faulty: tuple[dict[str, Any], 
 def test_reconfiguration_ends_the_last_segment_on_the_setpoints(
         faulty: tuple[dict[str, Any], Path]) -> None:
     runs, folder = faulty
-    for name in ("empc", "empc-thesis-ld", "empc-tskf"):
+    for name in ("empc", "empc-computed-ld", "empc-tskf"):
         err = _errors_pct(TimeHistory.read_csv(folder / runs[name]["timeseries"]))
         for cv, e in err.items():
             assert e[-1] < 2.0, (name, cv, e[-1])
@@ -92,8 +91,15 @@ def test_integral_action_absorbs_the_faults(faulty: tuple[dict[str, Any], Path])
     assert err["z_down_m"][-1] < 2.0 and err["u_mps"][-1] < 2.0
 
 
-def test_fault_free_runs_false_alarms(fault_free: dict[str, dict[str, Any]]) -> None:
-    """No false alarm without reconfiguration, with the thesis's L and D, and with the TSKF."""
-    for name in ("empc-noreconf", "empc-thesis-ld", "empc-tskf"):
+def test_fault_free_runs_raise_no_false_alarm(fault_free: dict[str, dict[str, Any]]) -> None:
+    for name in ("impc", "empc-noreconf", "empc", "empc-computed-ld", "empc-tskf"):
         fe = fault_free[name]["fault_estimation"]
         assert not any(v["false_alarm"] for v in fe.values()), (name, fe)
+
+
+def test_computed_l_and_d_with_eq58_settle_late_once(faulty: tuple[dict[str, Any], Path]) -> None:
+    """The shortfall of the DARE's L and D at dT 0.01 s: the throttle step at 8.25 s."""
+    steps = faulty[0]["empc-computed-ld"]["fault_estimation"]["throttle"]["steps"]
+    assert 3.0 < steps[1]["settling_time_s"] < 4.0
+    others = [s["settling_time_s"] for s in steps[::2]]
+    assert all(t <= 2.0 for t in others)

@@ -74,10 +74,19 @@ class ObserverBankEstimator:
         deflection (JSBSim: u_eff = (1 + f)(u₀ + U)), the bank's Û_f absorbs the trim part
         f·u₀, and the ratio of absolute deflections (u₀ + Û_f)/(u₀ + U) is 1 + f again; the
         trim part then sits in the DC bin (use ``bins="any"``).
+    u_lag_samples
+        Optional per-input delay (m,) of U before it is paired with Û_f, in samples, ≥ 0 and
+        possibly fractional (linear interpolation between whole-sample delays). The bank's
+        effective-input estimate lags the input by its adaptive loop's group delay τ_g,i (a
+        different one per actuator); delaying U by about τ_g,i − 1 aligns the two in the window,
+        which matters when U swings through zero inside one window (the DC ratio is then
+        ill-conditioned: each sample of misalignment costs ~15 % of the ratio on the generic
+        model). None: no extra delay (the LOE estimator's own integer ``lag_samples`` applies).
     """
 
     def __init__(self, bank: ObserverBank, loe: LOEEstimator,
-                 input_offset: npt.ArrayLike | None = None) -> None:
+                 input_offset: npt.ArrayLike | None = None,
+                 u_lag_samples: npt.ArrayLike | None = None) -> None:
         if loe.m != bank.m:
             raise ValueError(f"the LOE estimator has {loe.m} inputs, the bank {bank.m}")
         self.bank = bank
@@ -86,7 +95,24 @@ class ObserverBankEstimator:
         if offset.shape != (bank.m,) or not np.all(np.isfinite(offset)):
             raise ValueError(f"input_offset must be {bank.m} finite values, got {offset!r}")
         self.input_offset = offset
+        self._lag: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        if u_lag_samples is not None:
+            lag = np.broadcast_to(np.asarray(u_lag_samples, dtype=float), (bank.m,))
+            if not np.all(np.isfinite(lag)) or np.any(lag < 0.0) or np.any(lag > 1000.0):
+                raise ValueError(f"u_lag_samples must be finite and in [0, 1000], got {lag!r}")
+            whole = np.floor(lag).astype(int)
+            self._lag = (whole, lag - whole, np.arange(bank.m))
+            self._history = np.zeros((int(whole.max()) + 2, bank.m))
         self._first = True
+
+    def _delayed(self, u: np.ndarray) -> np.ndarray:
+        """Return U delayed by ``u_lag_samples`` (zeros before the first input)."""
+        assert self._lag is not None
+        whole, frac, cols = self._lag
+        h = self._history
+        h[1:] = h[:-1]
+        h[0] = u
+        return (1.0 - frac) * h[whole, cols] + frac * h[whole + 1, cols]
 
     @classmethod
     def design(
@@ -104,6 +130,7 @@ class ObserverBankEstimator:
         bins: BinChoice = "nonzero",
         input_offset: npt.ArrayLike | None = None,
         update_every: int = 1,
+        u_lag_samples: npt.ArrayLike | None = None,
         **bank_settings: Any,
     ) -> ObserverBankEstimator:
         """Build the bank and its LOE estimator from one set of settings.
@@ -125,6 +152,8 @@ class ObserverBankEstimator:
             Operating point added to U and Û_f before the ratio (see the class).
         update_every
             Recompute the FFT ratio every this many samples, as :class:`LOEEstimator`.
+        u_lag_samples
+            Per-input (fractional) delay of U before the ratio (see the class).
         **bank_settings
             Further keyword arguments of :class:`ObserverBank` (``L``, ``D``, ``Q_w``, ``R_v``,
             ``update_order``, ``others``, ``feedback``, ``x0``, ``u_f0``).
@@ -134,7 +163,7 @@ class ObserverBankEstimator:
                            min_amplitude=min_amplitude, lag_samples=lag_samples,
                            bins=bins, update_every=update_every,
                            bin_gain=bank.bin_gains(fft_length) if gain_correction else None)
-        return cls(bank, loe, input_offset)
+        return cls(bank, loe, input_offset, u_lag_samples)
 
     def step(self, y: npt.ArrayLike, u_prev: npt.ArrayLike) -> FaultEstimate:
         """Run one controller step (see :class:`FaultEstimator`)."""
@@ -144,11 +173,14 @@ class ObserverBankEstimator:
             self._first = False
             return FaultEstimate(est.x_hat, self.loe.loe, self.loe.held, est.u_f_hat)
         off = self.input_offset
-        loe = self.loe.update(u + off, est.u_f_hat + off)
+        u_ratio = self._delayed(u) if self._lag is not None else u
+        loe = self.loe.update(u_ratio + off, est.u_f_hat + off)
         return FaultEstimate(est.x_hat, loe.loe, loe.held, est.u_f_hat)
 
     def reset(self) -> None:
         """Reset the bank and the LOE estimator."""
         self.bank.reset()
         self.loe.reset()
+        if self._lag is not None:
+            self._history[:] = 0.0
         self._first = True

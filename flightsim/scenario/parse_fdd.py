@@ -124,8 +124,7 @@ def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[
         min_amplitude=amplitude,
         bins=_literal(m.get("bins", "nonzero"), at.key("bins"), ("nonzero", "any")),
         gain_correction=boolean(m.get("gain_correction", False), at.key("gain_correction")),
-        lag_samples=integer(m.get("lag_samples", 0), at.key("lag_samples"), ge=0,
-                            lt=fft_length),
+        lag_samples=_lag(m.get("lag_samples", 0), at.key("lag_samples"), inputs, fft_length),
         update_order=_literal(m.get("update_order", "input_first"), at.key("update_order"),
                               ("input_first", "simultaneous")),
         Q_w=(weights(m["Q_w"], at.key("Q_w"), states, positive=False) if "Q_w" in m else None),
@@ -139,6 +138,17 @@ def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[
         update_every=integer(m.get("update_every", 1), at.key("update_every"), ge=1,
                              lt=fft_length + 1),
     )
+
+
+def _lag(value: Any, at: KeyPath, inputs: Sequence[str], fft_length: int
+         ) -> int | tuple[float, ...]:
+    if isinstance(value, list):
+        lags = weights(value, at, inputs, positive=False)
+        for i, v in enumerate(lags):
+            if v >= fft_length:
+                raise at.index(i).error(f"must be < fft_length = {fft_length}, got {v:g}")
+        return lags
+    return integer(value, at, ge=0, lt=fft_length)
 
 
 def _delay(value: Any, at: KeyPath) -> int | None:

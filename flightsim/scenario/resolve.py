@@ -60,7 +60,9 @@ def _fdd(f: LoopFDDSpec) -> dict[str, Any]:
     else:
         est.update(epsilon=list(e.epsilon), ma_length=e.ma_length, fft_length=e.fft_length,
                    min_amplitude=list(e.min_amplitude), bins=e.bins,
-                   gain_correction=e.gain_correction, lag_samples=e.lag_samples,
+                   gain_correction=e.gain_correction,
+                   lag_samples=(list(e.lag_samples) if isinstance(e.lag_samples, tuple)
+                                else e.lag_samples),
                    update_order=e.update_order, others=e.others, readout=e.readout,
                    update_every=e.update_every)
         for key in ("Q_w", "R_v"):

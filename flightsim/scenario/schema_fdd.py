@@ -68,7 +68,8 @@ class EstimatorSpec:
     gain_correction
         Observer bank: divide the ratio by the adaptive loop's gain at the bin.
     lag_samples
-        Observer bank: delay of U before it is paired with Û_f, samples.
+        Observer bank: delay of U before it is paired with Û_f, samples: one whole number, or
+        one (possibly fractional) number per input (the bank's group delay per actuator).
     update_order
         Observer bank: ``"input_first"`` or ``"simultaneous"`` (``ObserverBank``).
     Q_w, R_v
@@ -104,7 +105,7 @@ class EstimatorSpec:
     min_amplitude: tuple[float, ...] = ()
     bins: str = "nonzero"
     gain_correction: bool = False
-    lag_samples: int = 0
+    lag_samples: int | tuple[float, ...] = 0
     update_order: str = "input_first"
     Q_w: tuple[float, ...] | None = None
     R_v: tuple[float, ...] | None = None
