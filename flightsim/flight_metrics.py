@@ -68,6 +68,10 @@ POSITION_COLUMNS: tuple[str, str, str] = ("north_m", "east_m", "alt_m")
 #: Columns of reference.csv (the reference polyline), m.
 REFERENCE_COLUMNS: tuple[str, str, str] = POSITION_COLUMNS
 
+#: Signals drawn in the scenario overlays (flightsim.scenario_plots), when the runs have them.
+OVERLAY_SIGNALS: tuple[str, ...] = ("path_error_m", "alt_m", "airspeed_mps", "theta_rad",
+                                    "phi_rad", "beta_rad", "u_elevator", "u_aileron")
+
 #: Signals compared between two runs besides the CVs: airspeed V_T and altitude.
 COMPARED_EXTRAS: tuple[str, ...] = ("airspeed_mps", "alt_m")
 

@@ -99,6 +99,12 @@ class TimeHistory:
         if len(set(self.names)) != len(self.names):
             raise ValueError("signal names must be unique")
 
+    def select(self, names: Sequence[str]) -> TimeHistory:
+        """Return a copy holding only the signals ``names`` that this history has (in order)."""
+        keep = [n for n in self.names if n in set(names)]
+        idx = [self.names.index(n) for n in keep]
+        return TimeHistory(t_s=self.t_s.copy(), names=tuple(keep), data=self.data[:, idx].copy())
+
     def __getitem__(self, name: str) -> np.ndarray:
         """Return the samples of signal ``name`` (or the time for ``"t_s"``)."""
         if name == "t_s":

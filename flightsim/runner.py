@@ -449,7 +449,20 @@ def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, f
     reference = guided.law.waypoints_m if guided is not None else None
     summary = summarise(scenario, base, flight, controller, limits, csv_name, plot_name,
                         reference)
-    return summary, flight.history, reference
+    return summary, flight.history.select(_kept_columns(scenario)), reference
+
+
+def _kept_columns(scenario: Scenario) -> list[str]:
+    """Columns the scenario-level results need (comparison, path and overlay figures).
+
+    The rest of a run's history is in its CSV; keeping only these keeps every process's memory
+    (and what a worker sends back) small.
+    """
+    from flightsim.flight_metrics import COMPARED_EXTRAS, OVERLAY_SIGNALS, POSITION_COLUMNS
+
+    cvs = [cv for spec in scenario.controllers for cv in spec.cvs]
+    return [*POSITION_COLUMNS, *COMPARED_EXTRAS, *OVERLAY_SIGNALS, *cvs,
+            *(f"sp_{cv}" for cv in cvs), "ref_north_m", "ref_east_m", "ref_alt_m"]
 
 
 def _run_figures(scenario: Scenario, folder: Path, name: str, flight: Flight,

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from flightsim import flight_plots as fp
-from flightsim.flight_metrics import loe_surfaces
+from flightsim.flight_metrics import OVERLAY_SIGNALS, loe_surfaces
 from flightsim.limits import ActuatorLimit
 from flightsim.results import RunStatus, RunSummary, TimeHistory
 from flightsim.scenario import ControllerType, PlantKind, Scenario
@@ -26,9 +26,6 @@ from flightsim.scenario import ControllerType, PlantKind, Scenario
 #: point of the polyline for every sample drawn; 0.1 s is ~15 m of flight, below a line width).
 PATH_SAMPLE_S = 0.1
 
-#: Signals drawn in the overlays, when the runs have them.
-OVERLAY_SIGNALS = ("path_error_m", "alt_m", "airspeed_mps", "theta_rad", "phi_rad", "beta_rad",
-                   "u_elevator", "u_aileron")
 
 
 #: One figure to draw: (function, positional arguments, keyword arguments).

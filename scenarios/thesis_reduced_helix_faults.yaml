@@ -49,7 +49,9 @@
 #    faults (171.4 s, 157.9 s). A longer look-ahead does not rescue it: with the acceptance
 #    radius at 400 or 500 m the impc still diverges (158-160 s), and the empc flies the
 #    fault-free helix at 500 m but climbs 4.6 km above it after the fault. In the thesis's own
-#    ft/s state the law's −20 would be ft/s per rad, which is what this file uses.
+#    ft/s state the law's −20 would be ft/s per rad, which is what this file uses. (The weak
+#    elevator is the library's per-radian reading of the printed B; reduced_longitudinal.yaml
+#    notes that B(4,2) = −0.1386 looks per degree, which would make it 57.3 × stronger.)
 # 2. Observer-bank ε 5-10 × the thesis's: empc (5, 7500) lon and (2500, 20500) lat, ×10 of
 #    (0.5, 750), (250, 2050); impc (0.75, 3500) lon, ×10 of (0.075, 350), and (750, 12000) lat,
 #    ×5 and ×10 of (150, 1200). With the thesis's ε the effective-input estimate Û_f lags the
@@ -76,9 +78,16 @@
 # I-MPC's θ is "pushed to its maximum constraint (−0.1 rad)" after the δe fault, with a large
 # steady θ error, so it "fails to track the required helix trajectory altitude": here the
 # impc's θ setpoint sits at trim − 0.1 rad for the whole descent while θ stays ~0.1 rad above it
-# and the aircraft ends ~690 m above the helix. The thesis's E-MPC tracks the helix "correctly",
-# φ and ψ "minimally affected": here the empc stays within 64 m of the altitude. The §5.3.2
-# Simulation 1 (setpoint tracking) is not this file.
+# and the aircraft ends ~690 m above the helix. The thesis's E-MPC tracks the helix "correctly"
+# with "near perfect tracking of θ": here the empc's θ also lags its saturated setpoint for
+# ~60 s after the fault, the altitude error peaks at 64 m near 130 s and is back to ~0 by 165 s
+# (fault free: 18 m). φ and ψ are little affected by the aileron fault itself, as the thesis
+# says; but the impc's φ setpoint saturates at ±0.5 rad for ~49 s after 100 s and its ground
+# track drifts up to 1.2 km outside the helix at the end: with the aircraft hundreds of metres
+# above the waypoints it never enters their 300 m acceptance spheres, they are passed by their
+# normal planes only, and the horizontal look-ahead collapses (median 73 m, 140-165 s, against
+# 362 m fault free). The same happens with the elevator fault alone (aileron healthy). The
+# §5.3.2 Simulation 1 (setpoint tracking) is not this file.
 name: thesis_reduced_helix_faults
 description: >-
   Semi-helix (8 km, 220°, ±500 m) under Algorithm 2 guidance on the thesis's §4.2.6 reduced-order
