@@ -167,6 +167,9 @@ class DiagnosedLaw:
             t0 = time.perf_counter_ns()
             est = self.estimator.step(x_dev, u_est)
             self.estimator_ns.append(time.perf_counter_ns() - t0)
+            if not (np.all(np.isfinite(est.x_hat)) and np.all(np.isfinite(est.u_f_hat))):
+                raise FloatingPointError("the estimator returned a non-finite estimate "
+                                         "(diverged); nothing of it was sent to the plant")
             self.last = est
             if self._feed_estimate:
                 x_ctrl = est.x_hat

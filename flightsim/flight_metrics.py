@@ -361,8 +361,10 @@ def fault_estimate_error(history: HistoryLike, settle_s: float = 20.0) -> dict[s
     Returns
     -------
     dict
-        ``{"max": float | None, "surfaces": {surface: float | None}}`` (LOE units); None where
-        no finite sample counts. No surfaces when the history has no estimate columns.
+        ``{"max": float | None, "surfaces": {surface: float | None}, "faulted": [surface]}``
+        (LOE units): ``max`` over the surfaces that had a fault (a healthy surface's estimate
+        is judged by the false-alarm flag instead); None where no finite sample counts or no
+        surface had a fault. No surfaces when the history has no estimate columns.
     """
     if not (math.isfinite(settle_s) and settle_s >= 0.0):
         raise ValueError(f"settle_s must be finite and ≥ 0, got {settle_s!r}")
@@ -379,8 +381,10 @@ def fault_estimate_error(history: HistoryLike, settle_s: float = 20.0) -> dict[s
             last_change[has] = t[changed[latest[has]]]
         counted = (t - last_change >= settle_s - _GRID_TOL_S) & np.isfinite(err)
         surfaces[s] = float(np.max(err[counted])) if counted.any() else None
-    values = [v for v in surfaces.values() if v is not None]
-    return {"max": max(values) if values else None, "surfaces": surfaces}
+    faulted = [s for s in surfaces
+               if np.any(np.abs(np.asarray(history[f"loe_true_{s}"], dtype=float)) > 1e-9)]
+    values = [v for s, v in surfaces.items() if v is not None and s in faulted]
+    return {"max": max(values) if values else None, "surfaces": surfaces, "faulted": faulted}
 
 
 # --- reference.csv ----------------------------------------------------------------------------

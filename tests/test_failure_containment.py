@@ -83,3 +83,33 @@ def test_each_failure_is_contained_and_named(tmp_path: Path,
     assert 1.0 < descend["event_time_s"] < 10.0
     for r in (ok, capped, descend):
         assert np.all(np.isfinite(TimeHistory.read_csv(folder / r["timeseries"]).data))
+
+
+def test_a_non_finite_estimate_fails_the_run_before_the_plant_sees_it(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from controllers.fdd import FaultEstimate, ObserverBankEstimator
+
+    scenario = Path(__file__).resolve().parents[1] / "scenarios" / "thesis_generic_faults.yaml"
+    doc = yaml.safe_load(scenario.read_text())
+    doc.update(name="nan_estimate", duration_s=4.0, controllers=doc["controllers"][1:3],
+               faults=doc["faults"][:2], setpoints={"u_mps": [[0.0, 25.0]]})
+    real = ObserverBankEstimator.step
+    calls = {"n": 0}
+
+    def step(self: Any, y: Any, u_prev: Any) -> FaultEstimate:
+        est = real(self, y, u_prev)
+        calls["n"] += 1
+        if calls["n"] > 150:  # the bank "diverges" at 1.5 s
+            return est._replace(u_f_hat=est.u_f_hat * np.nan)
+        return est
+
+    monkeypatch.setattr(ObserverBankEstimator, "step", step)
+    path = tmp_path / "nan.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert runner.run_scenario_file(path, tmp_path, plots=False) == runner.EXIT_RUN_FAILED
+    runs = json.loads((tmp_path / "nan_estimate" / "summary.json").read_text())["runs"]
+    first = runs[0]
+    assert first["status"] == "failed" and "non-finite estimate" in first["reason"]
+    assert first["event_time_s"] == pytest.approx(1.5, abs=0.011)
+    h = TimeHistory.read_csv(tmp_path / "nan_estimate" / first["timeseries"])
+    assert np.all(np.isfinite(h.data)) and h.t_s[-1] < 1.52

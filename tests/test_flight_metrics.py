@@ -200,8 +200,12 @@ def test_fault_estimate_error_counts_only_settled_samples():
     assert set(out["surfaces"]) == {"elevator", "rudder"}  # throttle has no estimate column
     assert out["surfaces"]["elevator"] == pytest.approx(0.07, abs=1e-12)
     assert out["surfaces"]["rudder"] == pytest.approx(0.02, abs=1e-12)
-    assert out["max"] == pytest.approx(0.07, abs=1e-12)
-    assert fault_estimate_error(history(t, alt_m=0.0 * t)) == {"max": None, "surfaces": {}}
+    assert out["max"] == pytest.approx(0.07, abs=1e-12)  # over the faulted surfaces only
+    assert out["faulted"] == ["elevator"]
+    healthy = history(t, loe_true_rudder=0.0 * t, loe_est_rudder=np.where(t == 50.0, -0.3, 0.0))
+    assert fault_estimate_error(healthy, settle_s=20.0)["max"] is None  # a false alarm instead
+    assert fault_estimate_error(history(t, alt_m=0.0 * t)) == {"max": None, "surfaces": {},
+                                                               "faulted": []}
 
 
 # --- reference.csv ----------------------------------------------------------------------------

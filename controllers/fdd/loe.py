@@ -42,6 +42,7 @@ zero; the estimate is held until they have filled.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Literal, NamedTuple
 
 import numpy as np
@@ -269,8 +270,9 @@ class LOEEstimator:
             u_power, f_power = power.item(b, i), power.item(b, m + i)
             amp_sq = u_power * self._scale_sq[b]
             amplitude.append(amp_sq ** 0.5)
-            if amp_sq > self._threshold_sq[i] and u_power > 0.0:
-                ratio = (f_power / u_power * self._inv_gain_sq[i][b]) ** 0.5
+            ratio = ((f_power / u_power * self._inv_gain_sq[i][b]) ** 0.5
+                     if amp_sq > self._threshold_sq[i] and u_power > 0.0 else math.nan)
+            if math.isfinite(ratio):  # a NaN window (a diverged Û_f) holds, never reads −1
                 loe[i] = min(0.0, max(-1.0, ratio - 1.0))
                 held[i] = False
             else:
