@@ -252,7 +252,8 @@ def _run_parallel(scenario: Scenario, folder: Path, pending: list[tuple[PlantKin
 
     The runs are shared by estimated cost (controller steps, JSBSim counted 1.5×): this process
     flies its share while ``jobs − 1`` spawned workers fly the rest (one process less to load
-    JSBSim, numba and matplotlib into, which keeps the peak memory down).
+    JSBSim, numba and matplotlib into, which keeps the peak memory down). This process draws a
+    progress bar for its own runs (on a terminal); the workers draw none.
     """
     from flightsim import parallel
 
@@ -270,8 +271,7 @@ def _run_parallel(scenario: Scenario, folder: Path, pending: list[tuple[PlantKin
                 setup = setups[kind]
                 out.record(i, (setup_failure(scenario, kind, spec, setup), None, None)
                            if isinstance(setup, str)
-                           else fly_and_write(scenario, setup, spec, folder, plots=plots,
-                                              progress=False))
+                           else fly_and_write(scenario, setup, spec, folder, plots=plots))
                 _written(scenario, folder, out, extra, i)
         for i, task in remote.items():
             out.record(i, task.get())
