@@ -139,6 +139,8 @@ class DiagnosedLaw:
         #: The MPC itself (``law`` may later be wrapped, e.g. by a QP recorder).
         self.mpc = law
         self.last: FaultEstimate | None = None
+        #: The input the estimator was last given (deviation, m,).
+        self.last_input = np.zeros(self.m)
         self.estimator_ns: list[int] = []
         self._k = 0
 
@@ -164,6 +166,7 @@ class DiagnosedLaw:
         self._past.append(np.array(u_prev_dev, dtype=float))
         u_est = self._past[0] if len(self._past) > self._delay else np.zeros(self.m)
         if self.estimator is not None:
+            self.last_input = u_est
             t0 = time.perf_counter_ns()
             est = self.estimator.step(x_dev, u_est)
             self.estimator_ns.append(time.perf_counter_ns() - t0)

@@ -95,9 +95,11 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
     (``ref_north_m``, ``ref_east_m``, ``ref_alt_m``) with guidance, inputs, their increments
     ``du_<input>`` (applied input minus the previous controller step's), positions, true LOE, then
     ``loe_est_<input>`` and ``loe_held_<input>`` (1 while f̂ is held) of every input a loop
-    estimates; then for each MPC loop ``qp_mode_<loop>`` (0 unconstrained optimum, 1 QP,
-    2 fallback), ``qp_iter_<loop>`` (dual iterations) and ``unc_<input>`` (the unconstrained
-    optimum, absolute), held like the command between controller steps.
+    estimates, and ``ma_u_<input>``, ``ma_uf_<input>``: the moving averages of U and Û_f the
+    observer bank's ratio is taken from (the TSKF: U and its Û_f, unfiltered); then for each
+    MPC loop ``qp_mode_<loop>`` (0 unconstrained optimum, 1 QP, 2 fallback),
+    ``qp_iter_<loop>`` (dual iterations) and ``unc_<input>`` (the unconstrained optimum,
+    absolute), held like the command between controller steps.
     """
     inputs = plant.input_names
     heading = ("sp_psi_rad",) if controller.heading is not None else ()
@@ -109,7 +111,8 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
     return (*plant.signal_names, *(f"sp_{cv}" for cv in controller.cvs), *heading, *ref,
             *(f"u_{s}" for s in inputs), *(f"du_{s}" for s in inputs),
             *(f"pos_{s}" for s in inputs), *(f"loe_true_{s}" for s in inputs),
-            *(f"loe_est_{s}" for s in est), *(f"loe_held_{s}" for s in est), *qp, *unc)
+            *(f"loe_est_{s}" for s in est), *(f"loe_held_{s}" for s in est),
+            *(f"ma_u_{s}" for s in est), *(f"ma_uf_{s}" for s in est), *qp, *unc)
 
 
 @dataclass
@@ -236,7 +239,8 @@ def fly(scenario: Scenario, plant: Plant, controller: Controller,
     tally = _Tally(controller, len(inputs))
     estimated = estimated_inputs(controller)
     n_est = sum(len(idx) for _, idx in estimated)
-    fdd = np.concatenate([np.zeros(n_est), np.ones(n_est)])  # f̂ 0 and held until estimated
+    # f̂ 0 and held until estimated, then the averaged U and Û_f
+    fdd = np.concatenate([np.zeros(n_est), np.ones(n_est), np.zeros(2 * n_est)])
 
     y0 = plant.signals()
     controller.reset(y0)
@@ -309,16 +313,24 @@ def fly(scenario: Scenario, plant: Plant, controller: Controller,
 
 def _fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
              previous: np.ndarray) -> np.ndarray:
-    """Return [f̂ of every estimated input, held flags] after a controller step."""
-    loe, held = [], []
+    """Return [f̂, held flags, averaged U, averaged Û_f] of every estimated input."""
+    loe, held, ma_u, ma_uf = [], [], [], []
     for i, _ in estimated:
         diag = controller.loops[i].diagnosed
         last = diag.last if diag is not None else None
-        if last is None:
+        if diag is None or last is None:
             return previous
         loe.append(last.loe)
         held.append(last.held.astype(float))
-    return np.concatenate(loe + held)
+        averaged = getattr(getattr(diag.estimator, "loe", None), "filtered", None)
+        m = last.loe.size
+        if averaged is not None and np.size(averaged) == 2 * m:
+            ma_u.append(np.asarray(averaged[:m], dtype=float))
+            ma_uf.append(np.asarray(averaged[m:], dtype=float))
+        else:  # no moving average (TSKF): the input and its estimated effective part
+            ma_u.append(np.asarray(diag.last_input, dtype=float))
+            ma_uf.append(np.asarray(last.u_f_hat, dtype=float))
+    return np.concatenate(loe + held + ma_u + ma_uf)
 
 
 def _estimator_ns(controller: Controller) -> np.ndarray:

@@ -41,6 +41,7 @@ from flightsim.results import UNIT_TEXT, atomic_write_bytes, input_unit
 __all__ = [
     "plot_altitude",
     "plot_cvs",
+    "plot_filtered_inputs",
     "plot_ground_track",
     "plot_inputs",
     "plot_loe",
@@ -555,6 +556,50 @@ def plot_loe(history: HistoryLike, path: Path, *, band: float = 0.1,
         ax.set_ylim(-1.15, 0.25)
         ax.set_ylabel(f"LOE {s} [-]")
         ax.legend(loc="lower left", fontsize="x-small")
+    _finish_time_axes(axes, len(surfaces))
+    return _save(fig, path, title)
+
+
+def plot_filtered_inputs(history: HistoryLike, path: Path, *, title: str | None = None) -> Path:
+    """Write the moving-average-filtered inputs the LOE ratio is taken from (thesis Fig. 5.20).
+
+    One panel per estimated surface: ``ma_u_<surface>`` (the averaged command U) and
+    ``ma_uf_<surface>`` (the averaged effective-input estimate Û_f), in the input's unit (as
+    deviations, or absolute with ``loe_signal: absolute``), with the fault times marked.
+
+    Parameters
+    ----------
+    history
+        Time history with the ``ma_u_`` / ``ma_uf_`` columns.
+    path
+        PNG to write.
+    title
+        Figure title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    surfaces = [n.removeprefix("ma_u_") for n in history.names if n.startswith("ma_u_")]
+    cols = 2 if len(surfaces) > 1 else 1
+    rows = max(1, math.ceil(len(surfaces) / cols))
+    fig, axes = _figure(rows, cols)
+    if not surfaces:
+        _note(axes[0, 0], "no moving-average columns (ma_u_<surface>, ma_uf_<surface>)")
+        return _save(fig, path, title)
+    t = np.asarray(history.t_s, dtype=float)
+    for ax, s in zip(axes.ravel(), surfaces, strict=False):
+        _trace(ax, t, history[f"ma_u_{s}"], color="k", linewidth=1.2, label="averaged U")
+        if f"ma_uf_{s}" in history:
+            _trace(ax, t, history[f"ma_uf_{s}"], color="tab:orange", linewidth=1.2,
+                   label=r"averaged $\hat{U}_f$")
+        if f"loe_true_{s}" in history:
+            truth = np.asarray(history[f"loe_true_{s}"], dtype=float)
+            for k in np.flatnonzero(np.abs(np.diff(truth)) > 1e-9) + 1:
+                ax.axvline(t[k], color="tab:red", linestyle=":", linewidth=0.9)
+        ax.set_ylabel(axis_label(f"u_{s}"))
+        ax.legend(loc="best", fontsize="x-small")
     _finish_time_axes(axes, len(surfaces))
     return _save(fig, path, title)
 

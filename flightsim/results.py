@@ -152,7 +152,7 @@ class TimeHistory:
 
 
 #: Column prefixes of inputs: applied command, actuator position, the MPC's unconstrained optimum.
-INPUT_PREFIXES = ("u_", "du_", "pos_", "unc_")
+INPUT_PREFIXES = ("u_", "du_", "pos_", "unc_", "ma_u_", "ma_uf_")
 #: Column prefixes of dimensionless per-step diagnostics (QP, LOE truth and estimate).
 QP_PREFIXES = ("qp_mode_", "qp_iter_", "loe_true_", "loe_est_", "loe_held_")
 

@@ -47,6 +47,9 @@ def run_figure_tasks(scenario: Scenario, folder: Path, run: str, h: TimeHistory
     if loe_surfaces(h):
         tasks.append((fp.plot_loe, (h, folder / f"{run}-loe.png"),
                       {"title": f"{run}: fault estimates"}))
+    if any(n.startswith("ma_u_") for n in h.names):
+        tasks.append((fp.plot_filtered_inputs, (h, folder / f"{run}-filtered-inputs.png"),
+                      {"title": f"{run}: moving-average-filtered inputs"}))
     return tasks
 
 

@@ -136,3 +136,18 @@ def test_thinning_keeps_the_envelope_and_the_ends():
     assert tt[0] == t[0] and tt[-1] == t[-1] and np.all(np.diff(tt) > 0)
     short_t, short_y = fp.thin(t[:100], y[:100])
     assert short_y.size == 100
+
+
+def test_filtered_inputs_figure_is_written_with_and_without_columns(tmp_path):
+    from flightsim.flight_plots import plot_filtered_inputs
+    from flightsim.results import TimeHistory
+
+    t = np.arange(0.0, 10.0, 0.01)
+    u = np.where(t >= 1.0, 0.8, 0.0)
+    truth = np.where(t >= 2.0, -0.2, 0.0)
+    h = TimeHistory(t_s=t, names=("ma_u_throttle", "ma_uf_throttle", "loe_true_throttle"),
+                    data=np.column_stack([u, (1.0 + truth) * u, truth]))
+    out = plot_filtered_inputs(h, tmp_path / "f.png", title="t")
+    assert out.read_bytes().startswith(b"\x89PNG")
+    empty = TimeHistory(t_s=t, names=("alt_m",), data=np.zeros((t.size, 1)))
+    assert plot_filtered_inputs(empty, tmp_path / "e.png").exists()
