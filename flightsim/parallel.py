@@ -4,7 +4,8 @@ Each run is independent (its own plant, controller and seeded noise generator), 
 fly in separate processes and give the same files as flown one after another: a worker builds
 the plant kind it needs once (JSBSim load, trim, linearisation; cached per worker), flies the
 run, writes its CSV and its own figures and returns the summary entry and the time history.
-The scenario's figures (paths, overlays) are independent too and are shared out afterwards.
+The scenario's figures (paths, overlays) are drawn by the parent once the workers have exited,
+so that their memory is not held meanwhile.
 
 Workers are started with ``spawn`` (no state inherited from the parent: JSBSim and numba are
 built fresh in each) and ignore SIGINT: an interrupt reaches the parent, which terminates the

@@ -14,11 +14,12 @@ import math
 import os
 import secrets
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 
@@ -32,23 +33,32 @@ UNIT_TEXT = {"mps": "m/s", "radps": "rad/s", "mps2": "m/s^2", "radps2": "rad/s^2
 CSV_FORMAT = "%.10g"
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename.
+@contextmanager
+def atomic_writer(path: Path) -> Iterator[BinaryIO]:
+    """Yield a binary file that becomes ``path`` only when the block ends without an exception.
 
-    The temporary name is hidden (``.<name>.<pid>.<random>.tmp``) and created exclusively, so
-    the file gets the usual permissions (umask) and two writers never share one.
+    The data go to a hidden temporary file in the same folder (``.<name>.<pid>.<random>.tmp``,
+    created exclusively, so it gets the usual permissions and two writers never share one),
+    which is flushed, synced and renamed over ``path``; on any exception it is removed. Large
+    outputs stream through it instead of being built in memory first.
     """
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
     try:
         with tmp.open("xb") as f:
-            f.write(data)
+            yield f
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename (:func:`atomic_writer`)."""
+    with atomic_writer(path) as f:
+        f.write(data)
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -137,8 +147,14 @@ class TimeHistory:
         return buf.getvalue()
 
     def write_csv(self, path: Path) -> None:
-        """Write the CSV atomically."""
-        atomic_write_text(path, self.to_csv_text())
+        """Write the CSV atomically, streaming (the same bytes as :meth:`to_csv_text`)."""
+        with atomic_writer(path) as f:
+            f.write((",".join(self.columns) + "\n").encode("utf-8"))
+            step = 2048  # rows per block: bounded memory, same formatting as savetxt
+            for start in range(0, self.t_s.size, step):
+                block = np.column_stack([self.t_s[start:start + step],
+                                         self.data[start:start + step]])
+                np.savetxt(f, block, fmt=CSV_FORMAT, delimiter=",")
 
     @classmethod
     def read_csv(cls, path: Path) -> TimeHistory:

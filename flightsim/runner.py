@@ -248,7 +248,7 @@ def _written(scenario: Scenario, folder: Path, out: _Outcome, extra: dict[str, o
 def _run_parallel(scenario: Scenario, folder: Path, pending: list[tuple[PlantKind,
                   ControllerSpec]], out: _Outcome, extra: dict[str, object], *, plots: bool,
                   jobs: int) -> None:
-    """Fly the runs and draw the figures with this process as one of ``jobs`` workers.
+    """Fly the runs with this process as one of ``jobs`` workers, then draw the figures.
 
     The runs are shared by estimated cost (controller steps, JSBSim counted 1.5×): this process
     flies its share while ``jobs − 1`` spawned workers fly the rest (one process less to load
@@ -276,12 +276,11 @@ def _run_parallel(scenario: Scenario, folder: Path, pending: list[tuple[PlantKin
         for i, task in remote.items():
             out.record(i, task.get())
             _written(scenario, folder, out, extra, i)
-        extra.update(_scenario_results(scenario, folder, out))
-        if plots:
-            tasks = _figures(scenario, folder, out)
-            theirs = pool.map_async(parallel.draw, tasks[1::2])
-            names = _draw(tasks[0::2], None) + [n for n in theirs.get() if n is not None]
-            extra["plots"] = sorted(names)
+    # The workers are gone before the scenario's figures are drawn here: their memory (JSBSim,
+    # numba, a run's history) is not held while this process draws.
+    extra.update(_scenario_results(scenario, folder, out))
+    if plots:
+        extra["plots"] = _draw(_figures(scenario, folder, out), None)
 
 
 def _share(scenario: Scenario, pending: list[tuple[PlantKind, ControllerSpec]], jobs: int

@@ -544,3 +544,12 @@ def test_mpc_with_heading_loop_on_a_synthetic_f16(tmp_path: Path,
         assert r["tracking_error"]["psi_rad"]["final"] == pytest.approx(0.0, abs=1e-3)
         assert r["tracking_error"]["alt_m"]["final"] == pytest.approx(0.0, abs=0.05)
         assert (folder / r["plot"]).exists()
+
+
+def test_streamed_csv_equals_the_in_memory_text(tmp_path: Path) -> None:
+    rng = np.random.default_rng(1)
+    h = TimeHistory(t_s=np.arange(5001) * 0.01, names=("a_m", "b_rad"),
+                    data=rng.standard_normal((5001, 2)))  # more rows than one streamed block
+    h.write_csv(tmp_path / "h.csv")
+    assert (tmp_path / "h.csv").read_text() == h.to_csv_text()
+    assert [p.name for p in tmp_path.iterdir()] == ["h.csv"]
