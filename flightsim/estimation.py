@@ -41,6 +41,7 @@ from controllers.fdd import (
     FaultEstimator,
     ObserverBankEstimator,
     TwoStageKalmanFilter,
+    reconfigure,
 )
 from controllers.mpc import EfficientMPC, StepInfo
 from flightsim.models import LinearModel
@@ -77,11 +78,8 @@ def build_estimator(spec: EstimatorSpec, model: LinearModel, dt_s: float) -> Fau
         lag_samples=spec.lag_samples if isinstance(spec.lag_samples, int) else 0,
         u_lag_samples=(None if isinstance(spec.lag_samples, int)
                        else np.array(spec.lag_samples)),
-        bins="any" if spec.bins == "any" else "nonzero", input_offset=offset,
-        update_order="simultaneous" if spec.update_order == "simultaneous" else "input_first",
-        others="estimated" if spec.others == "estimated" else "commanded",
-        readout="predicted" if spec.readout == "predicted" else "current",
-        update_every=spec.update_every,
+        bins=spec.bins, input_offset=offset, update_order=spec.update_order,
+        others=spec.others, readout=spec.readout, update_every=spec.update_every,
         L=None if spec.L is None else np.array(spec.L),
         D=None if spec.D is None else np.array(spec.D),
         Q_w=None if spec.Q_w is None else np.diag(spec.Q_w),
@@ -128,7 +126,8 @@ class DiagnosedLaw:
         self._dither = [(model.inputs.index(e.input), e.amplitude, 2.0 * math.pi * e.frequency_hz)
                         for e in spec.excitation]
         chosen = spec.reconfigure_inputs or tuple(model.inputs)
-        self._reconf_mask = np.array([name in chosen for name in model.inputs])
+        mask = np.array([name in chosen for name in model.inputs])
+        self._reconf_mask = None if mask.all() else mask
         self._delay = 0
         if spec.estimator is not None:
             given = spec.estimator.input_delay_samples
@@ -143,11 +142,6 @@ class DiagnosedLaw:
         self.last_input = np.zeros(self.m)
         self.estimator_ns: list[int] = []
         self._k = 0
-
-    @property
-    def constraints(self) -> object:
-        """The MPC's constraints (None for an unconstrained law)."""
-        return getattr(self.mpc, "constraints", None)
 
     def reset(self) -> None:
         """Reset the law, the estimator and the dither clock."""
@@ -177,7 +171,7 @@ class DiagnosedLaw:
             if self._feed_estimate:
                 x_ctrl = est.x_hat
         shift = self._reconfiguration(x_ctrl, z_ref_dev, u_est)
-        if shift is not None:
+        if shift is not None and self._reconf_mask is not None:
             shift = np.where(self._reconf_mask, shift, 0.0)
         law = self.law
         if shift is None:
@@ -195,20 +189,21 @@ class DiagnosedLaw:
 
     def _reconfiguration(self, x: np.ndarray, z_ref: np.ndarray, u_prev: np.ndarray
                          ) -> np.ndarray | None:
-        """Return the shift of the unconstrained optimum; ``u_prev`` is the input Û_f estimates."""
+        """Return the shift of the unconstrained optimum; ``u_prev`` is the input Û_f estimates.
+
+        ``controllers.fdd.reconfigure`` on absolute deflections (u₀ added to U_unc, U_prev and
+        Û_f) with ``loe_signal: absolute``, on deviations otherwise; only ``scaled`` needs the
+        unconstrained optimum itself (eq. 58 and its f̂ form are a shift independent of it).
+        """
         method = self.spec.reconfiguration
         est = self.last
         if method == "off" or est is None:
             return None
-        base = u_prev + self.u0 if self._absolute else u_prev
-        if method == "eq58":
-            return np.asarray(u_prev - est.u_f_hat, dtype=float)
-        if method == "eq58_loe":
-            return np.asarray(-est.loe * base, dtype=float)
-        # scaled: u = u_unc / (1 + f̂) (absolute deflection with loe_signal absolute)
-        assert isinstance(self.mpc, EfficientMPC)
-        _, u_unc = self.mpc.qp_terms(x, z_ref)
-        effectiveness = np.maximum(1.0 + est.loe, 0.1)
-        if self._absolute:
-            return np.asarray((self.u0 + u_unc) / effectiveness - self.u0 - u_unc, dtype=float)
-        return np.asarray(u_unc / effectiveness - u_unc, dtype=float)
+        offset = self.u0 if self._absolute else np.zeros(self.m)
+        u_unc = offset.copy()
+        if method == "scaled":
+            assert isinstance(self.mpc, EfficientMPC)
+            u_unc += self.mpc.qp_terms(x, z_ref)[1]
+        shifted = reconfigure(method, u_unc, u_prev=u_prev + offset,
+                              u_f_hat=est.u_f_hat + offset, loe_hat=est.loe)
+        return np.asarray(shifted - u_unc, dtype=float)

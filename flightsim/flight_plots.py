@@ -506,6 +506,12 @@ def _shade_runs(ax: Axes, t: NDArray[np.float64], flag: NDArray[np.float64], lab
                    label=label if k == 0 else None)
 
 
+def _surface_grid(n: int) -> tuple[Figure, NDArray[Any]]:
+    """Return a figure with one panel per surface, two per row (one panel when ``n`` ≤ 1)."""
+    cols = 2 if n > 1 else 1
+    return _figure(max(1, math.ceil(n / cols)), cols)
+
+
 def plot_loe(history: HistoryLike, path: Path, *, band: float = 0.1,
              title: str | None = None) -> Path:
     """Write the estimated LOE f̂ against the truth per surface, held segments shaded.
@@ -533,9 +539,7 @@ def plot_loe(history: HistoryLike, path: Path, *, band: float = 0.1,
     """
     surfaces = loe_surfaces(history) or [n.removeprefix("loe_true_") for n in history.names
                                          if n.startswith("loe_true_")]
-    cols = 2 if len(surfaces) > 1 else 1
-    rows = max(1, math.ceil(len(surfaces) / cols))
-    fig, axes = _figure(rows, cols)
+    fig, axes = _surface_grid(len(surfaces))
     if not surfaces:
         _note(axes[0, 0], "no LOE columns (loe_true_<surface>, loe_est_<surface>)")
         return _save(fig, path, title)
@@ -582,9 +586,7 @@ def plot_filtered_inputs(history: HistoryLike, path: Path, *, title: str | None 
         ``path``.
     """
     surfaces = [n.removeprefix("ma_u_") for n in history.names if n.startswith("ma_u_")]
-    cols = 2 if len(surfaces) > 1 else 1
-    rows = max(1, math.ceil(len(surfaces) / cols))
-    fig, axes = _figure(rows, cols)
+    fig, axes = _surface_grid(len(surfaces))
     if not surfaces:
         _note(axes[0, 0], "no moving-average columns (ma_u_<surface>, ma_uf_<surface>)")
         return _save(fig, path, title)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import multiprocessing
 import signal
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from multiprocessing.pool import Pool
 from pathlib import Path
@@ -50,25 +50,17 @@ def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: boo
 
     Returns what :func:`flightsim.runner.fly_and_write` returns.
     """
-    from flightsim.runner import build_setups, fly_and_write, setup_failure
+    from dataclasses import replace
+
+    from flightsim.runner import build_setups, fly_or_fail
     from flightsim.scenario import PlantKind
 
     kind = PlantKind(plant)
     key = (scenario.name, plant)
     if key not in _SETUPS:
-        one = _replace_plants(scenario, (kind,))
-        _SETUPS[key] = build_setups(one)[kind]
-    setup = _SETUPS[key]
-    spec = scenario.controllers[controller]
-    if isinstance(setup, str):
-        return setup_failure(scenario, kind, spec, setup), None, None
-    return fly_and_write(scenario, setup, spec, folder, plots=plots, progress=False)
-
-
-def _replace_plants(scenario: Any, plants: tuple[Any, ...]) -> Any:
-    from dataclasses import replace
-
-    return replace(scenario, plants=plants)
+        _SETUPS[key] = build_setups(replace(scenario, plants=(kind,)))[kind]
+    return fly_or_fail(scenario, _SETUPS[key], kind, scenario.controllers[controller], folder,
+                       plots=plots, progress=False)
 
 
 def draw(task: tuple[Callable[..., Any], tuple[Any, ...], dict[str, Any]]) -> str | None:
@@ -91,6 +83,3 @@ def default_jobs(n_runs: int) -> int:
     return max(1, min(n_runs, multiprocessing.cpu_count()))
 
 
-def ordered(results: Sequence[Any]) -> list[Any]:
-    """Return ``AsyncResult`` values in submission order (each waited for in turn)."""
-    return [r.get() for r in results]

@@ -197,11 +197,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
         else:
             setups = build_setups(scenario)
             for i, (kind, spec) in enumerate(pending):
-                setup = setups[kind]
-                result = ((setup_failure(scenario, kind, spec, setup), None, None)
-                          if isinstance(setup, str)
-                          else fly_and_write(scenario, setup, spec, folder, plots=plots))
-                out.record(i, result)
+                out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
+                                          plots=plots))
                 _written(scenario, folder, out, extra, i)
             extra.update(_scenario_results(scenario, folder, out))
             if plots:
@@ -268,10 +265,8 @@ def _run_parallel(scenario: Scenario, folder: Path, pending: list[tuple[PlantKin
             setups = build_setups(replace(scenario, plants=kinds))
             for i in sorted(mine):
                 kind, spec = pending[i]
-                setup = setups[kind]
-                out.record(i, (setup_failure(scenario, kind, spec, setup), None, None)
-                           if isinstance(setup, str)
-                           else fly_and_write(scenario, setup, spec, folder, plots=plots))
+                out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
+                                          plots=plots))
                 _written(scenario, folder, out, extra, i)
         for i, task in remote.items():
             out.record(i, task.get())
@@ -335,12 +330,19 @@ def _scenario_results(scenario: Scenario, folder: Path, out: _Outcome) -> dict[s
     return extra
 
 
-def setup_failure(scenario: Scenario, kind: PlantKind, spec: ControllerSpec, reason: str
-                  ) -> RunSummary:
-    """Return the summary entry of a run whose plant could not be built."""
-    base = RunSummary(name=f"{kind.value}-{spec.name}", plant=kind.value, controller=spec.name,
-                      controller_type=spec.type.value, status=RunStatus.PENDING)
-    return _failed(base, reason)
+def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
+                spec: ControllerSpec, folder: Path, *, plots: bool, progress: bool = True
+                ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
+    """Fly one run (:func:`fly_and_write`), or fail it when its plant could not be built.
+
+    ``setup`` is what :func:`build_setups` gave for ``kind``: the setup, or why it failed.
+    """
+    if isinstance(setup, str):
+        base = RunSummary(name=f"{kind.value}-{spec.name}", plant=kind.value,
+                          controller=spec.name, controller_type=spec.type.value,
+                          status=RunStatus.PENDING)
+        return _failed(base, setup), None, None
+    return fly_and_write(scenario, setup, spec, folder, plots=plots, progress=progress)
 
 
 def _failed(run: RunSummary, reason: str) -> RunSummary:

@@ -12,9 +12,12 @@ from collections.abc import Mapping, Sequence
 from typing import Any, cast
 
 from controllers.fdd import Reconfiguration
+from controllers.fdd.loe import BinChoice
+from controllers.fdd.observer_bank import OthersInput, Readout, UpdateOrder
 from flightsim.scenario.fields import (
     KeyPath,
     boolean,
+    choice,
     integer,
     mapping,
     name_in,
@@ -56,10 +59,8 @@ def parse_loop_fdd(m: Mapping[str, Any], at: KeyPath, *, states: Sequence[str],
     if "estimator" in m:
         estimator = _estimator(m["estimator"], at.key("estimator"), states, inputs)
     reconf_at = at.key("reconfiguration")
-    raw = m.get("reconfiguration", "off")
-    if not isinstance(raw, str) or raw not in RECONFIGURATIONS:
-        raise reconf_at.error(one_of(str(raw), RECONFIGURATIONS))
-    reconf = cast(Reconfiguration, raw)
+    reconf = cast(Reconfiguration, _literal(m.get("reconfiguration", "off"), reconf_at,
+                                            RECONFIGURATIONS))
     if reconf != "off":
         if not efficient:
             raise reconf_at.error("reconfiguration (eq. 58) applies to the efficient MPC; the "
@@ -92,11 +93,11 @@ def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[
     required = ("type", "epsilon") if kind is EstimatorType.OBSERVER_BANK else \
         ("type", "Q_x", "Q_f", "R")
     m = mapping(value, at, required, _COMMON + own)
-    common = {
+    common: dict[str, Any] = {
         "type": kind,
-        "feed": _enum(m.get("feed", StateFeed.ESTIMATE.value), at.key("feed"), StateFeed),
-        "loe_signal": _enum(m.get("loe_signal", LOESignal.DEVIATION.value),
-                            at.key("loe_signal"), LOESignal),
+        "feed": choice(m.get("feed", StateFeed.ESTIMATE.value), at.key("feed"), StateFeed),
+        "loe_signal": choice(m.get("loe_signal", LOESignal.DEVIATION.value),
+                             at.key("loe_signal"), LOESignal),
         "input_delay_samples": _delay(m.get("input_delay_samples", "auto"),
                                       at.key("input_delay_samples")),
     }
@@ -122,19 +123,21 @@ def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[
         ma_length=integer(m.get("ma_length", 8), at.key("ma_length"), ge=1, lt=MAX_WINDOW + 1),
         fft_length=fft_length,
         min_amplitude=amplitude,
-        bins=_literal(m.get("bins", "nonzero"), at.key("bins"), ("nonzero", "any")),
+        bins=cast(BinChoice, _literal(m.get("bins", "nonzero"), at.key("bins"),
+                                      ("nonzero", "any"))),
         gain_correction=boolean(m.get("gain_correction", False), at.key("gain_correction")),
         lag_samples=_lag(m.get("lag_samples", 0), at.key("lag_samples"), inputs, fft_length),
-        update_order=_literal(m.get("update_order", "input_first"), at.key("update_order"),
-                              ("input_first", "simultaneous")),
+        update_order=cast(UpdateOrder, _literal(m.get("update_order", "input_first"),
+                                                at.key("update_order"),
+                                                ("input_first", "simultaneous"))),
         Q_w=(weights(m["Q_w"], at.key("Q_w"), states, positive=False) if "Q_w" in m else None),
         R_v=(weights(m["R_v"], at.key("R_v"), states, positive=True) if "R_v" in m else None),
         L=_matrix(m["L"], at.key("L"), len(states), len(states)) if "L" in m else None,
         D=_matrix(m["D"], at.key("D"), len(inputs), len(states)) if "D" in m else None,
-        others=_literal(m.get("others", "commanded"), at.key("others"),
-                        ("commanded", "estimated")),
-        readout=_literal(m.get("readout", "current"), at.key("readout"),
-                         ("current", "predicted")),
+        others=cast(OthersInput, _literal(m.get("others", "commanded"), at.key("others"),
+                                          ("commanded", "estimated"))),
+        readout=cast(Readout, _literal(m.get("readout", "current"), at.key("readout"),
+                                       ("current", "predicted"))),
         update_every=integer(m.get("update_every", 1), at.key("update_every"), ge=1,
                              lt=fft_length + 1),
     )
@@ -157,13 +160,6 @@ def _delay(value: Any, at: KeyPath) -> int | None:
     if isinstance(value, str):
         raise at.error(f"expected auto or an integer 0 … 99, got {value!r}")
     return integer(value, at, ge=0, lt=100)
-
-
-def _enum(value: Any, at: KeyPath, enum: type[StateFeed] | type[LOESignal]) -> Any:
-    names = [e.value for e in enum]
-    if not isinstance(value, str) or value not in names:
-        raise at.error(one_of(str(value), names))
-    return enum(value)
 
 
 def _literal(value: Any, at: KeyPath, options: tuple[str, ...]) -> str:

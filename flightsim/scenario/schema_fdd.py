@@ -12,6 +12,8 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from controllers.fdd import Reconfiguration
+from controllers.fdd.loe import BinChoice
+from controllers.fdd.observer_bank import OthersInput, Readout, UpdateOrder
 
 
 class EstimatorType(StrEnum):
@@ -103,10 +105,10 @@ class EstimatorSpec:
     ma_length: int = 8
     fft_length: int = 32
     min_amplitude: tuple[float, ...] = ()
-    bins: str = "nonzero"
+    bins: BinChoice = "nonzero"
     gain_correction: bool = False
     lag_samples: int | tuple[float, ...] = 0
-    update_order: str = "input_first"
+    update_order: UpdateOrder = "input_first"
     Q_w: tuple[float, ...] | None = None
     R_v: tuple[float, ...] | None = None
     L: tuple[tuple[float, ...], ...] | None = None
@@ -115,8 +117,8 @@ class EstimatorSpec:
     Q_f: tuple[float, ...] = ()
     R: tuple[float, ...] = ()
     forgetting: float = 1.0
-    others: str = "commanded"
-    readout: str = "current"
+    others: OthersInput = "commanded"
+    readout: Readout = "current"
     update_every: int = 1
     input_delay_samples: int | None = None
 
