@@ -18,7 +18,7 @@ from controllers.fdd import (
     ObserverBankEstimator,
     TwoStageKalmanFilter,
 )
-from flightsim.library import load_model
+from flightsim.plants.library import load_model
 
 CALLS, REPEATS = 4000, 7
 

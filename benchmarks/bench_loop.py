@@ -33,8 +33,8 @@ DEFAULT = ROOT / "scenarios" / "helix_faults.yaml"
 
 def jsbsim_step_us(steps: int = 5000, repeats: int = 5) -> float:
     """Return the median wall time of one JSBSim F-16 step at trim, µs."""
-    from flightsim.setup import prepare_f16
-    from flightsim.trim import TrimCondition
+    from flightsim.plants.prepare import prepare_f16
+    from flightsim.plants.trim import TrimCondition
 
     prepared = prepare_f16(TrimCondition(altitude_m=3048.0, airspeed_mps=152.4), 0.01)
     plant = prepared.plant

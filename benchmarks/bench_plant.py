@@ -9,9 +9,9 @@ from __future__ import annotations
 import statistics
 import time
 
-from flightsim.jsbsim_plant import FlightState, JSBSimPlant
-from flightsim.setup import prepare_f16, trim_f16
-from flightsim.trim import TrimCondition
+from flightsim.plants.jsbsim import FlightState, JSBSimPlant
+from flightsim.plants.prepare import prepare_f16, trim_f16
+from flightsim.plants.trim import TrimCondition
 
 REPEATS = 7
 STEPS = 5000

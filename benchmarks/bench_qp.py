@@ -46,9 +46,9 @@ from controllers.mpc import ActuatorLimits, EfficientMPC, StepInfo, StepMode
 from controllers.qp import DualQP, _common, hildreth, pqp
 from controllers.qp.reference import OSQPSession
 from controllers.qp.types import DualResult, DualStatus
-from flightsim.library import load_model, to_si
-from flightsim.paths import scenarios_dir
-from flightsim.qpcheck import REFERENCE_SETTINGS, fly_efficient_mpc, solver_output_silenced
+from flightsim.plants.library import load_model, to_si
+from flightsim.resources import scenarios_dir
+from flightsim.tools.qpcheck import REFERENCE_SETTINGS, fly_efficient_mpc, solver_output_silenced
 
 SCENARIO = scenarios_dir() / "thesis_f16_longitudinal.yaml"
 TARGET_HILDRETH_US = 10.0

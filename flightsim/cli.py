@@ -22,7 +22,7 @@ from flightsim.interrupts import Stopped, stop_on_signals
 
 
 def _condition(args: argparse.Namespace) -> Any:
-    from flightsim.trim import TrimCondition
+    from flightsim.plants.trim import TrimCondition
 
     return TrimCondition(altitude_m=args.altitude_m, airspeed_mps=args.airspeed_mps)
 
@@ -44,8 +44,8 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_trim(args: argparse.Namespace) -> int:
-    from flightsim.jsbsim_plant import JSBSimPlant
-    from flightsim.setup import trim_f16
+    from flightsim.plants.jsbsim import JSBSimPlant
+    from flightsim.plants.prepare import trim_f16
 
     result = trim_f16(JSBSimPlant(), _condition(args))
     data = result.to_json()
@@ -72,9 +72,9 @@ def _model_json(model: Any, modes: list[dict[str, object]]) -> dict[str, Any]:
 
 
 def _cmd_linearize(args: argparse.Namespace) -> int:
-    from flightsim.fgcheck import compare_with_fglinearization
-    from flightsim.modes import lateral_modes, longitudinal_modes
-    from flightsim.setup import prepare_f16
+    from flightsim.plants.prepare import prepare_f16
+    from flightsim.tools.fgcheck import compare_with_fglinearization
+    from flightsim.tools.modes import lateral_modes, longitudinal_modes
 
     prepared = prepare_f16(_condition(args))
     lin = prepared.linearization
@@ -93,7 +93,7 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
                                               "worst_entry": check.full_worst_entry}
     text = json.dumps(data, indent=2)
     if args.out:
-        from flightsim.results import atomic_write_text
+        from flightsim.results.history import atomic_write_text
 
         atomic_write_text(Path(args.out), text + "\n")
     if args.json:
@@ -119,7 +119,7 @@ def _print_linearization(data: dict[str, Any]) -> None:
 
 
 def _cmd_qp_check(args: argparse.Namespace) -> int:
-    from flightsim.qpcheck import check_scenario, format_report
+    from flightsim.tools.qpcheck import check_scenario, format_report
 
     report = check_scenario(Path(args.file))
     if args.json:
@@ -130,11 +130,11 @@ def _cmd_qp_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_stability(args: argparse.Namespace) -> int:
-    from flightsim.stability import format_stability, scenario_stability
+    from flightsim.tools.stability import format_stability, scenario_stability
 
     results = scenario_stability(Path(args.file))
     if args.plot:
-        from flightsim.poleplot import plot_poles
+        from flightsim.plots.poles import plot_poles
 
         plot_poles(results, Path(args.plot), title=f"{args.file}: open vs closed loop")
     if args.json:

@@ -27,19 +27,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from flightsim import __version__
-from flightsim.control import Controller, build_controller
 from flightsim.errors import FlightsimError, ScenarioError
-from flightsim.flight import DivergenceCheck, Flight, fly, history_columns
-from flightsim.guided import GuidedSetpoints, build_guided
-from flightsim.limits import F16_LIMITS, ActuatorLimit, LimitSet
-from flightsim.linear_plant import LinearPlant
-from flightsim.metrics import schedule_steps, step_metrics
-from flightsim.models import LinearModel
-from flightsim.plant import Plant
+from flightsim.plants.base import Plant
+from flightsim.plants.linear import LinearPlant
+from flightsim.plants.models import LinearModel
 from flightsim.progress import ProgressBar
-from flightsim.qprecord import RecordedQP
-from flightsim.report_table import format_run_table
-from flightsim.results import (
+from flightsim.results.history import (
     QPStats,
     RunStatus,
     RunSummary,
@@ -49,6 +42,8 @@ from flightsim.results import (
     tracking_stats,
     write_summary,
 )
+from flightsim.results.metrics import schedule_steps, step_metrics
+from flightsim.results.table import format_run_table
 from flightsim.scenario import (
     ControllerSpec,
     LoopName,
@@ -57,9 +52,14 @@ from flightsim.scenario import (
     dump_resolved,
     load_scenario,
 )
+from flightsim.sim.controller import Controller, build_controller
+from flightsim.sim.guided import GuidedSetpoints, build_guided
+from flightsim.sim.limits import F16_LIMITS, ActuatorLimit, LimitSet
+from flightsim.sim.loop import DivergenceCheck, Flight, fly, history_columns
+from flightsim.sim.qprecord import RecordedQP
 
 if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
-    from flightsim.scenario_plots import FigureTask
+    from flightsim.plots.scenario import FigureTask
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_OK", "EXIT_RUN_FAILED", "DivergenceCheck", "Flight",
            "OutputFolderError", "PlantSetup", "fly", "history_columns", "record_qps",
@@ -293,7 +293,7 @@ def _share(scenario: Scenario, pending: list[tuple[PlantKind, ControllerSpec]], 
 
 
 def _figures(scenario: Scenario, folder: Path, out: _Outcome) -> list[FigureTask]:
-    from flightsim.scenario_plots import figure_tasks
+    from flightsim.plots.scenario import figure_tasks
 
     return figure_tasks(scenario, folder, out.runs, out.histories, out.reference)
 
@@ -311,7 +311,7 @@ def _draw(tasks: list[FigureTask], pool: Any) -> list[str]:
 
 def _scenario_results(scenario: Scenario, folder: Path, out: _Outcome) -> dict[str, object]:
     """Write reference.csv; return summary.json's top-level additions (the comparison)."""
-    from flightsim.flight_metrics import compare_runs, write_reference_csv
+    from flightsim.results.flight_metrics import compare_runs, write_reference_csv
 
     extra: dict[str, object] = {}
     if out.reference is not None:
@@ -371,8 +371,8 @@ def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
         return {kind: _model_setup(scenario, kind) for kind in scenario.plants}
     assert scenario.aircraft is not None
     try:
-        from flightsim.setup import prepare_f16
-        from flightsim.trim import TrimCondition
+        from flightsim.plants.prepare import prepare_f16
+        from flightsim.plants.trim import TrimCondition
 
         trim = scenario.aircraft.trim
         prepared = prepare_f16(TrimCondition(altitude_m=trim.altitude_m,
@@ -396,8 +396,7 @@ def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
 
 
 def _model_setup(scenario: Scenario, kind: PlantKind) -> PlantSetup | str:
-    from flightsim import library
-
+    from flightsim.plants import library
     assert scenario.model is not None and kind is PlantKind.LINEAR
     dt = scenario.plant_dt_s
     loe = scenario.linear_plant.loe_applies_to
@@ -459,7 +458,7 @@ def _kept_columns(scenario: Scenario) -> list[str]:
     The rest of a run's history is in its CSV; keeping only these keeps every process's memory
     (and what a worker sends back) small.
     """
-    from flightsim.flight_metrics import COMPARED_EXTRAS, OVERLAY_SIGNALS, POSITION_COLUMNS
+    from flightsim.results.flight_metrics import COMPARED_EXTRAS, OVERLAY_SIGNALS, POSITION_COLUMNS
 
     cvs = [cv for spec in scenario.controllers for cv in spec.cvs]
     return [*POSITION_COLUMNS, *COMPARED_EXTRAS, *OVERLAY_SIGNALS, *cvs,
@@ -469,11 +468,11 @@ def _kept_columns(scenario: Scenario) -> list[str]:
 def _run_figures(scenario: Scenario, folder: Path, name: str, flight: Flight,
                  controller: Controller, limits: LimitSet) -> str | None:
     """Draw one run's own figures; return the main one's file name (None if none was drawn)."""
-    from flightsim.scenario_plots import run_figure_tasks
+    from flightsim.plots.scenario import run_figure_tasks
 
     names = []
     if scenario.guidance is None:
-        from flightsim.plots import plot_run
+        from flightsim.plots.run import plot_run
 
         try:
             plot_run(flight.history, controller, limits, folder / f"{name}.png",
@@ -613,7 +612,7 @@ def _flight_metrics(scenario: Scenario, h: TimeHistory, reference_m: np.ndarray 
                     ) -> dict[str, Any]:
     """Path and altitude errors (with guidance) and fault-estimation metrics (with estimates)."""
     from controllers.fdd import fault_estimation_summary
-    from flightsim.flight_metrics import fault_estimate_error, loe_surfaces, path_errors
+    from flightsim.results.flight_metrics import fault_estimate_error, loe_surfaces, path_errors
 
     out: dict[str, Any] = {}
     if reference_m is not None and scenario.guidance is not None and h.t_s.size:
@@ -629,7 +628,7 @@ def _flight_metrics(scenario: Scenario, h: TimeHistory, reference_m: np.ndarray 
 
 def step_responses(scenario: Scenario, controller: Controller, h: TimeHistory
                    ) -> dict[str, list[dict[str, object]]]:
-    """Return the step metrics (:func:`flightsim.metrics.step_metrics`) of every setpoint step.
+    """Return the step metrics (``results.metrics.step_metrics``) of every setpoint step.
 
     Per CV with a schedule (and ``psi_rad`` with a heading loop): one entry per change of the
     setpoint, measured on the absolute CV against the absolute setpoint (trim + schedule), over

@@ -4,7 +4,7 @@
 # R = diag(20, 50), lambda tolerance 1e-6, PQP shift r = 0. Table 5.1: throttle 0..1 absolute,
 # +-4.0 /s; elevator +-0.4363 rad, +-1.04 rad/s.
 #
-# Units. The model is ft-based and flightsim.library.to_si converts it: the CVs are h_m and v_mps
+# Units. The model is ft-based and flightsim.plants.library.to_si converts it: the CVs are h_m and v_mps
 # (m, m/s). Table 5.2's Q weights h in 1/ft^2 and v in 1/(ft/s)^2, so the same cost in SI is
 # Q = diag(1, 49) / 0.3048^2 = diag(10.7639, 527.4312). The inputs (throttle, rad) are not
 # converted, so R is Table 5.2's. Setpoints are deviations from trim in m and m/s.

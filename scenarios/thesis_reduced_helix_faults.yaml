@@ -7,7 +7,7 @@
 # used, so that both fly the same flight).
 #
 # Plant. model: {longitudinal: reduced_longitudinal, lateral: reduced_lateral}, converted to SI
-# by flightsim.library.to_si (airspeed_fps -> airspeed_mps; the rest is rad). The models have
+# by flightsim.plants.library.to_si (airspeed_fps -> airspeed_mps; the rest is rad). The models have
 # no alt_m or psi_rad state: LinearPlant.aircraft integrates north/east/alt from V_T, γ = θ − α
 # and ψ (ψ' = r / cos θ, wings-level Euler kinematics), from the file's 10000 ft (3048 m) trim
 # altitude and ψ₀ = 0 — Algorithm 2 line 10 "get positions from OP, X_lon, X_lat". The LOE is

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from flightsim import cli
-from flightsim.paths import scenarios_dir
+from flightsim.resources import scenarios_dir
 
 SUBCOMMANDS = ("run", "trim", "linearize", "qp-check", "stability", "validate")
 LQR_ONLY = scenarios_dir() / "lqr_linear_thesis.yaml"
@@ -59,8 +59,7 @@ def test_stability_without_an_mpc_exits_2(capsys):
 
 def test_stability_of_a_scenario_with_mpcs_exits_0(monkeypatch, capsys):
     from controllers.mpc import EfficientMPC
-    from flightsim import stability
-
+    from flightsim.tools import stability
     mpc = EfficientMPC([[-0.5]], [[1.0]], [[1.0]], [[1.0]], horizons_s=[1.0], Q=[[1.0]],
                        R=[[1.0]], dT=0.05)
     result = stability.analyse(mpc, controller="empc", loop="loop", model="scalar")

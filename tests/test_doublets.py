@@ -20,10 +20,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from flightsim.linear_plant import LinearPlant
-from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES
-from flightsim.setup import prepare_f16, trim_f16
-from flightsim.trim import TrimCondition
+from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.linear import LinearPlant
+from flightsim.plants.prepare import prepare_f16, trim_f16
+from flightsim.plants.trim import TrimCondition
 
 DT_S = 0.01
 STEPS = 500  # 5 s

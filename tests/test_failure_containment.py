@@ -19,7 +19,7 @@ import yaml
 
 from flightsim import runner
 from flightsim.errors import TrimError
-from flightsim.results import TimeHistory
+from flightsim.results.history import TimeHistory
 
 LON = {"cvs": ["airspeed_mps", "theta_rad"], "horizons_s": [3.5, 3.5], "Q": [150.0, 150.0],
        "R": [1.0, 0.1], "integrator_states": False}

@@ -14,7 +14,7 @@ from controllers.fdd import (
     ObserverBankEstimator,
     TwoStageKalmanFilter,
 )
-from flightsim.library import load_model
+from flightsim.plants.library import load_model
 
 
 def _model():

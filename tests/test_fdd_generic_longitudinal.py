@@ -22,7 +22,7 @@ from controllers.fdd import (
     fault_estimation_summary,
 )
 from controllers.lqr import lqr_discrete
-from flightsim.library import load_model
+from flightsim.plants.library import load_model
 
 FAULTS = ((1.6, (-0.20, -0.45)), (8.25, (-0.50, -0.75)), (12.25, (-0.65, -0.55)))  # Table 5.8
 FREQ_HZ = np.array([0.625, 1.25])

@@ -11,7 +11,7 @@ from numpy.testing import assert_allclose
 
 from controllers.fdd.observer_bank import ObserverBank
 from controllers.lqr import lqr_discrete
-from flightsim.library import load_model
+from flightsim.plants.library import load_model
 
 DT_S = 0.05
 EPS_IMPC = (1.995, 0.018)  # thesis §5.2.1, integral-action MPC (dT = 0.05 s)

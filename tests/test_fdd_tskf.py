@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from controllers.fdd.tskf import AugmentedKalmanFilter, TwoStageKalmanFilter
-from flightsim.library import load_model
+from flightsim.plants.library import load_model
 
 TOL = 1e-12
 

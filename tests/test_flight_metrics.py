@@ -11,7 +11,8 @@ import pytest
 from numpy.testing import assert_allclose
 from numpy.typing import ArrayLike
 
-from flightsim.flight_metrics import (
+from flightsim.progress import ENV_VAR, ProgressBar
+from flightsim.results.flight_metrics import (
     compare_runs,
     fault_estimate_error,
     nearest_polyline_points,
@@ -19,9 +20,8 @@ from flightsim.flight_metrics import (
     read_reference_csv,
     write_reference_csv,
 )
-from flightsim.progress import ENV_VAR, ProgressBar
-from flightsim.report_table import MISSING, format_run_table
-from flightsim.results import TimeHistory
+from flightsim.results.history import TimeHistory
+from flightsim.results.table import MISSING, format_run_table
 from guidance.trajectories import polyline_distance, semi_helix
 
 

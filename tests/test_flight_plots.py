@@ -9,9 +9,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from flightsim import flight_plots as fp
-from flightsim.limits import F16_LIMITS
-from flightsim.results import TimeHistory
+from flightsim.plots import flight as fp
+from flightsim.results.history import TimeHistory
+from flightsim.sim.limits import F16_LIMITS
 from guidance.trajectories import semi_helix
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -139,8 +139,8 @@ def test_thinning_keeps_the_envelope_and_the_ends():
 
 
 def test_filtered_inputs_figure_is_written_with_and_without_columns(tmp_path):
-    from flightsim.flight_plots import plot_filtered_inputs
-    from flightsim.results import TimeHistory
+    from flightsim.plots.flight import plot_filtered_inputs
+    from flightsim.results.history import TimeHistory
 
     t = np.arange(0.0, 10.0, 0.01)
     u = np.where(t >= 1.0, 0.8, 0.0)

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import yaml
 
-from flightsim.results import TimeHistory
+from flightsim.results.history import TimeHistory
 from flightsim.runner import run_scenario_file
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "thesis_generic_faults.yaml"

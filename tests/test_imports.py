@@ -27,7 +27,7 @@ def _modules(package: str) -> list[Path]:
 def test_exactly_one_module_imports_jsbsim():
     importers = [p.relative_to(ROOT).as_posix() for pkg in PACKAGES for p in _modules(pkg)
                  if "jsbsim" in _imports(p)]
-    assert importers == ["flightsim/jsbsim_plant.py"]
+    assert importers == ["flightsim/plants/jsbsim.py"]
 
 
 @pytest.mark.parametrize("package", ["controllers", "guidance"])
@@ -42,5 +42,5 @@ def test_lower_packages_import_neither_flightsim_nor_jsbsim(package):
 def test_the_checker_sees_imports(tmp_path):
     # The rule above must be able to fail: a module importing jsbsim is detected.
     bad = tmp_path / "bad.py"
-    bad.write_text("import numpy\nfrom jsbsim import FGFDMExec\nimport flightsim.trim\n")
+    bad.write_text("import numpy\nfrom jsbsim import FGFDMExec\nimport flightsim.plants.trim\n")
     assert {"jsbsim", "flightsim", "numpy"} <= _imports(bad)

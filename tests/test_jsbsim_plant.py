@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from flightsim import compose
 from flightsim.errors import PropertyError, TrimError
-from flightsim.fgcheck import compare_with_fglinearization
-from flightsim.jsbsim_plant import JSBSimPlant
-from flightsim.limits import F16_LIMITS
-from flightsim.paths import aircraft_dir, project_root
-from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES
-from flightsim.setup import prepare_f16, trim_f16
-from flightsim.trim import TrimCondition
+from flightsim.plants import compose
+from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.jsbsim import JSBSimPlant
+from flightsim.plants.prepare import prepare_f16, trim_f16
+from flightsim.plants.trim import TrimCondition
+from flightsim.resources import aircraft_dir, project_root
+from flightsim.sim.limits import F16_LIMITS
+from flightsim.tools.fgcheck import compare_with_fglinearization
 
 SIG = {name: i for i, name in enumerate(AIRCRAFT_SIGNALS)}
 

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from flightsim.errors import ModelError
-from flightsim.library import (
+from flightsim.plants.library import (
     available_models,
     load_model,
     load_model_file,
@@ -23,7 +23,7 @@ from flightsim.library import (
     to_si,
     trim_altitude_m,
 )
-from flightsim.models import LinearModel
+from flightsim.plants.models import LinearModel
 
 #: Continuous-time eigenvalues as listed in ERRATA.md (the thesis's §4.2 poles, checked there).
 ERRATA_EIGENVALUES: dict[str, list[complex]] = {

@@ -7,10 +7,10 @@ import pytest
 import scipy.signal
 from numpy.testing import assert_allclose
 
-from flightsim.library import load_model, to_si
-from flightsim.linear_plant import LinearPlant
-from flightsim.models import LinearModel
-from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES, Plant
+from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES, Plant
+from flightsim.plants.library import load_model, to_si
+from flightsim.plants.linear import LinearPlant
+from flightsim.plants.models import LinearModel
 
 DT_S = 0.02
 

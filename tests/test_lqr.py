@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from controllers.lqr import LQRController, lqr_continuous, lqr_discrete
-from flightsim.library import available_models, load_model, to_si
+from flightsim.plants.library import available_models, load_model, to_si
 
 DT_S = 0.05
 # Relative Riccati residual a backward-stable solver reaches; the worst seen on the thesis models

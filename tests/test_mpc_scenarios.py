@@ -17,10 +17,10 @@ import pytest
 import yaml
 from numpy.testing import assert_allclose
 
-from flightsim import library
-from flightsim.metrics import schedule_steps, step_metrics
-from flightsim.paths import scenarios_dir
-from flightsim.results import TimeHistory
+from flightsim.plants import library
+from flightsim.resources import scenarios_dir
+from flightsim.results.history import TimeHistory
+from flightsim.results.metrics import schedule_steps, step_metrics
 from flightsim.runner import run_scenario_file
 from flightsim.scenario import load_scenario
 

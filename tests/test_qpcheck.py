@@ -12,9 +12,10 @@ import yaml
 import flightsim.runner
 from controllers.mpc import ActuatorLimits, EfficientMPC
 from flightsim import cli
-from flightsim.library import load_model, to_si
-from flightsim.paths import scenarios_dir
-from flightsim.qpcheck import (
+from flightsim.plants.library import load_model, to_si
+from flightsim.resources import scenarios_dir
+from flightsim.scenario import load_scenario
+from flightsim.tools.qpcheck import (
     REFERENCE,
     QPCheckReport,
     check_qps,
@@ -22,7 +23,6 @@ from flightsim.qpcheck import (
     format_report,
     objective,
 )
-from flightsim.scenario import load_scenario
 
 LONGITUDINAL = scenarios_dir() / "thesis_f16_longitudinal.yaml"
 AFTI = scenarios_dir() / "thesis_afti_coupled.yaml"
@@ -93,7 +93,7 @@ def test_infeasible_qps_are_reported_by_osqp_and_flagged_by_the_dual_solvers(gen
 
 
 def test_no_solver_returns_nan_on_infeasible_qps(generated_qps):
-    from flightsim.qpcheck import available_solvers
+    from flightsim.tools.qpcheck import available_solvers
 
     solvers = available_solvers()
     bad = [qp for qp in generated_qps if qp.run == "linear-outside"][:5]

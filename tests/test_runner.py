@@ -16,16 +16,16 @@ import pytest
 import yaml
 from numpy.testing import assert_allclose
 
-from flightsim import control
-from flightsim.control import ControlLoop
-from flightsim.limits import F16_LIMITS, LimitSet
-from flightsim.linear_plant import LinearPlant
-from flightsim.models import LinearModel
-from flightsim.paths import scenarios_dir
-from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES
-from flightsim.results import TimeHistory
+from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.linear import LinearPlant
+from flightsim.plants.models import LinearModel
+from flightsim.resources import scenarios_dir
+from flightsim.results.history import TimeHistory
 from flightsim.runner import run_scenario_file
 from flightsim.scenario import ControllerType, LoopName, load_scenario
+from flightsim.sim import controller as control
+from flightsim.sim.controller import ControlLoop
+from flightsim.sim.limits import F16_LIMITS, LimitSet
 
 THESIS = scenarios_dir() / "lqr_linear_thesis.yaml"
 ALTITUDE = scenarios_dir() / "lqr_altitude_step.yaml"
@@ -301,7 +301,7 @@ def _model(name: str, A: list, B: list, states: tuple, inputs: tuple, cvs: tuple
 
 
 def synthetic_setup() -> types.ModuleType:
-    """A stand-in for flightsim.setup: prepare_f16 returning linear plants for both kinds."""
+    """A stand-in for plants.prepare: prepare_f16 returning linear plants for both kinds."""
     lon = _model("synthetic_lon", _LON_A, _LON_B,
                  ("airspeed_mps", "alpha_rad", "theta_rad", "q_radps", "alt_m"),
                  ("throttle", "elevator"), ("airspeed_mps", "theta_rad"),
@@ -310,7 +310,7 @@ def synthetic_setup() -> types.ModuleType:
                  ("beta_rad", "phi_rad", "p_radps", "r_radps", "psi_rad"),
                  ("aileron", "rudder"), ("beta_rad", "phi_rad"),
                  [0.00066, 0.0, 0.0, 0.0, 0.0], [0.00082, 0.00338])
-    module = types.ModuleType("flightsim.setup")
+    module = types.ModuleType("flightsim.plants.prepare")
 
     def prepare_f16(condition: Any, dt_s: float) -> Any:
         plant = LinearPlant.aircraft(lon, lat, dt_s)
@@ -343,7 +343,7 @@ def _check_altitude_acceptance(folder: Path, run_name: str) -> dict[str, Any]:
 
 def test_altitude_step_on_a_synthetic_f16(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                           capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.setitem(sys.modules, "flightsim.setup", synthetic_setup())
+    monkeypatch.setitem(sys.modules, "flightsim.plants.prepare", synthetic_setup())
     status, folder = run(tmp_path, ALTITUDE)
     assert status == 0
     assert [r["name"] for r in summary(folder)["runs"]] == ["jsbsim-lqr", "linear-lqr"]
@@ -355,13 +355,13 @@ def test_altitude_step_on_a_synthetic_f16(tmp_path: Path, monkeypatch: pytest.Mo
 def test_trim_failure_fails_every_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from flightsim.errors import TrimError
 
-    module = types.ModuleType("flightsim.setup")
+    module = types.ModuleType("flightsim.plants.prepare")
 
     def prepare_f16(condition: Any, dt_s: float) -> Any:
         raise TrimError("cannot trim at 12192 m and 91.4 m/s")
 
     module.prepare_f16 = prepare_f16  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "flightsim.setup", module)
+    monkeypatch.setitem(sys.modules, "flightsim.plants.prepare", module)
     status, folder = run(tmp_path, ALTITUDE)
     assert status == 1
     runs = summary(folder)["runs"]
@@ -402,8 +402,7 @@ MPC_DOC: dict[str, Any] = {
 
 
 def test_loop_limits_are_deviations_from_the_models_trim() -> None:
-    from flightsim import library
-
+    from flightsim.plants import library
     model = library.to_si(library.load_model("f16_longitudinal"))  # u0 = (0.06, -0.039)
     lim = LimitSet.from_limits([F16_LIMITS["throttle"], F16_LIMITS["elevator"]])
     dev = control.loop_limits(model, lim)
@@ -415,7 +414,7 @@ def test_loop_limits_are_deviations_from_the_models_trim() -> None:
 
 
 def test_limit_set_select_and_intersect() -> None:
-    from flightsim.limits import ActuatorLimit
+    from flightsim.sim.limits import ActuatorLimit
 
     wide = LimitSet.from_limits([ActuatorLimit("throttle", -1.0, 2.0, 9.0),
                                  ActuatorLimit("elevator", -0.1, 0.1, 0.5),
@@ -462,8 +461,8 @@ def test_mpc_runs_write_qp_diagnostics(tmp_path: Path) -> None:
 def test_record_qps_returns_what_the_controllers_solved(tmp_path: Path,
                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     from controllers.qp import DualStatus
-    from flightsim.qprecord import RecordedQP
     from flightsim.runner import record_qps
+    from flightsim.sim.qprecord import RecordedQP
 
     path = tmp_path / "mpc.yaml"
     path.write_text(yaml.safe_dump(MPC_DOC))
@@ -519,7 +518,7 @@ def test_recording_does_not_change_the_flight(tmp_path: Path) -> None:
 
 def test_mpc_with_heading_loop_on_a_synthetic_f16(tmp_path: Path,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(sys.modules, "flightsim.setup", synthetic_setup())
+    monkeypatch.setitem(sys.modules, "flightsim.plants.prepare", synthetic_setup())
     doc = {
         "name": "ac", "duration_s": 40.0, "plants": ["jsbsim", "linear"], "aircraft": {},
         "controllers": [{

@@ -13,8 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from flightsim.errors import ScenarioError
-from flightsim.limits import F16_LIMITS
-from flightsim.paths import scenarios_dir
+from flightsim.resources import scenarios_dir
 from flightsim.scenario import (
     ControllerType,
     LoopName,
@@ -25,6 +24,7 @@ from flightsim.scenario import (
     parse_scenario,
 )
 from flightsim.scenario.fields import KeyPath
+from flightsim.sim.limits import F16_LIMITS
 
 SHIPPED = sorted(scenarios_dir().glob("*.yaml"))
 
@@ -150,7 +150,7 @@ def test_setpoint_schedule_holds_between_steps() -> None:
 
 
 def test_envelope_matches_the_trim_solver() -> None:
-    from flightsim import trim
+    from flightsim.plants import trim
     from flightsim.scenario import loader
 
     assert loader.ALTITUDE_RANGE_M == trim.ALTITUDE_RANGE_M

@@ -36,7 +36,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from flightsim import cli
-from flightsim.paths import scenarios_dir
+from flightsim.resources import scenarios_dir
 from flightsim.scenario.fields import read_yaml
 
 SHIPPED = {p.stem: read_yaml(p) for p in sorted(scenarios_dir().glob("*.yaml"))}

@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 from controllers.mpc import EfficientMPC, IntegralMPC
-from flightsim import cli, stability
-from flightsim.library import load_model, to_si
-from flightsim.poleplot import plot_poles
-from flightsim.stability import LoopStability, Pole, analyse, format_stability, poles
+from flightsim import cli
+from flightsim.plants.library import load_model, to_si
+from flightsim.plots.poles import plot_poles
+from flightsim.tools import stability
+from flightsim.tools.stability import LoopStability, Pole, analyse, format_stability, poles
 
 POLE_KEYS = {"re", "im", "magnitude", "settling_s", "overshoot_pct"}
 

@@ -1,16 +1,16 @@
 """What a scenario is checked against: the plant's signals and inputs and each loop's model names.
 
 For the aircraft these are fixed by the project (the JSBSim F-16's signals and surfaces, and the
-decoupled longitudinal and lateral models of :mod:`flightsim.setup`); for a library model they
-come from the model itself, converted to SI.
+decoupled longitudinal and lateral models of :mod:`flightsim.plants.prepare`); for a library
+model they come from the model itself, converted to SI.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from flightsim.models import LinearModel
-from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.models import LinearModel
 from flightsim.scenario.schema import LoopName
 
 

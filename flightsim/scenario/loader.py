@@ -12,10 +12,9 @@ from pathlib import Path
 from typing import Any
 
 from flightsim.errors import FlightsimError, ScenarioError
-from flightsim.limits import LIMIT_TOLERANCE, ActuatorLimit, default_limit
-from flightsim.linear_plant import LAT_INPUTS, LON_INPUTS
-from flightsim.models import LinearModel
-from flightsim.plant import AIRCRAFT_SIGNALS
+from flightsim.plants.base import AIRCRAFT_SIGNALS
+from flightsim.plants.linear import LAT_INPUTS, LON_INPUTS
+from flightsim.plants.models import LinearModel
 from flightsim.scenario.context import (
     AIRCRAFT_CONTEXT,
     LoopInfo,
@@ -65,6 +64,7 @@ from flightsim.scenario.schema import (
     TrimSpec,
 )
 from flightsim.scenario.schema_fdd import GUIDED_CVS, GuidanceSpec
+from flightsim.sim.limits import LIMIT_TOLERANCE, ActuatorLimit, default_limit
 
 _REQUIRED = ("name", "duration_s", "plants", "controllers")
 _OPTIONAL = ("description", "seed", "plant_dt_s", "aircraft", "model", "setpoints",
@@ -85,7 +85,7 @@ MAX_N_C = 200
 #: Most plant steps a run may take (duration_s / plant_dt_s): the recorder holds every one.
 MAX_PLANT_STEPS = 10**7
 
-#: Envelope a trim condition must lie in (the same as flightsim.trim's; a test checks it).
+#: Envelope a trim condition must lie in (the same as flightsim.plants.trim's; a test checks it).
 ALTITUDE_RANGE_M = (0.0, 15000.0)
 AIRSPEED_RANGE_MPS = (60.0, 400.0)
 
@@ -208,8 +208,7 @@ def _vehicle(m: Mapping[str, Any], at: KeyPath, plants: tuple[PlantKind, ...]
 
 
 def _library_model(name: str, at: KeyPath) -> LinearModel:
-    from flightsim import library
-
+    from flightsim.plants import library
     names = tuple(library.available_models())
     if name not in names:
         raise at.error(f"{name!r} is not a library model; {one_of(name, names)}")
@@ -221,8 +220,7 @@ def _library_model(name: str, at: KeyPath) -> LinearModel:
 
 def library_trim_altitude_m(name: str) -> float | None:
     """Return the trim altitude a library model's file gives, metres (None if none)."""
-    from flightsim import library
-
+    from flightsim.plants import library
     return library.trim_altitude_m(name)
 
 

@@ -11,7 +11,6 @@ from typing import Any
 
 import yaml
 
-from flightsim.limits import ActuatorLimit
 from flightsim.scenario.schema import (
     ControllerSpec,
     EMPCLoopSpec,
@@ -23,6 +22,7 @@ from flightsim.scenario.schema import (
     Scenario,
 )
 from flightsim.scenario.schema_fdd import EstimatorType, GuidanceSpec, LoopFDDSpec, TrajectoryKind
+from flightsim.sim.limits import ActuatorLimit
 
 
 def _loop(spec: LoopSpec) -> dict[str, Any]:

@@ -14,8 +14,8 @@ from typing import Literal
 
 import numpy as np
 
-from flightsim.limits import ActuatorLimit
 from flightsim.scenario.schema_fdd import GuidanceSpec, LoopFDDSpec
+from flightsim.sim.limits import ActuatorLimit
 
 #: Tolerance when comparing a simulated time with a scheduled time, seconds.
 TIME_EPS_S = 1e-9
@@ -35,7 +35,7 @@ class AircraftType(StrEnum):
 
 
 class ControllerType(StrEnum):
-    """Controller types, each with a loop-settings parser and a builder in flightsim.control."""
+    """Controller types, each with a loop-settings parser and a builder."""
 
     LQR = "lqr"
     EMPC = "empc"
@@ -100,7 +100,7 @@ class ModelSpec:
     loops
         ``(loop, model name)`` pairs (names are file stems in ``aircraft/thesis/``): one ``loop``
         entry (the plant's signals and inputs are the model's own), or ``longitudinal`` and
-        ``lateral`` (an aircraft plant: :data:`~flightsim.plant.AIRCRAFT_SIGNALS`, positions
+        ``lateral`` (an aircraft plant: :data:`~flightsim.plants.base.AIRCRAFT_SIGNALS`, positions
         integrated, the F-16 surfaces).
     """
 
@@ -477,7 +477,7 @@ class Scenario:
         Sensor noise.
     limits
         Actuator limits of every plant input, in input order (defaults from
-        :mod:`flightsim.limits`, overridden per surface).
+        :mod:`flightsim.sim.limits`, overridden per surface).
     divergence
         Divergence thresholds.
     linear_plant

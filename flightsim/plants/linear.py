@@ -14,8 +14,8 @@ Two layouts:
 * a thesis-model plant (:meth:`LinearPlant.from_model`): the signals are the model's states,
   ``x0 + x``, in the model's units;
 * an aircraft plant (:meth:`LinearPlant.aircraft`) from a longitudinal and a lateral model in SI:
-  the signals are :data:`flightsim.plant.AIRCRAFT_SIGNALS`, the inputs
-  :data:`flightsim.plant.F16_SURFACES`, and the positions are integrated from the states (see
+  the signals are :data:`flightsim.plants.base.AIRCRAFT_SIGNALS`, the inputs
+  :data:`flightsim.plants.base.F16_SURFACES`, and the positions are integrated from the states (see
   :class:`AircraftKinematics`).
 """
 
@@ -28,8 +28,8 @@ from typing import Literal
 import numpy as np
 import scipy.linalg
 
-from flightsim.models import DiscreteModel, LinearModel
-from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.models import DiscreteModel, LinearModel
 
 #: States an aircraft plant needs from its longitudinal and lateral models (SI, radians).
 LON_STATES: tuple[str, ...] = ("airspeed_mps", "alpha_rad", "theta_rad", "q_radps")
@@ -380,7 +380,7 @@ def _check_names(model: LinearModel, states: tuple[str, ...], inputs: tuple[str,
     missing = [name for name in states if name not in model.states]
     if missing:
         raise ValueError(f"{label} model {model.name!r} lacks state(s) {', '.join(missing)}; "
-                         f"it has {', '.join(model.states)} (convert with flightsim.library.to_si)")
+                         f"it has {', '.join(model.states)} (convert with library.to_si)")
     if set(model.inputs) != set(inputs):
         raise ValueError(f"{label} model {model.name!r} has inputs {', '.join(model.inputs)}, "
                          f"expected {', '.join(inputs)}")

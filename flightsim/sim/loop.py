@@ -16,14 +16,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from controllers.mpc import StepInfo
-from flightsim.control import Controller
-from flightsim.guided import GuidedSetpoints
-from flightsim.limits import LIMIT_TOLERANCE
-from flightsim.plant import Plant
+from flightsim.plants.base import Plant
 from flightsim.progress import ProgressBar
-from flightsim.results import QP_MODE_CODE, QPStats, Recorder, RunStatus, TimeHistory
+from flightsim.results.history import QP_MODE_CODE, QPStats, Recorder, RunStatus, TimeHistory
 from flightsim.scenario import DivergenceSpec, Scenario
 from flightsim.scenario.schema import TIME_EPS_S
+from flightsim.sim.controller import Controller
+from flightsim.sim.guided import GuidedSetpoints
+from flightsim.sim.limits import LIMIT_TOLERANCE
 
 
 @dataclass

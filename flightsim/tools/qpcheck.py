@@ -73,7 +73,7 @@ every 25 iterations. With osqp 1.1's default (every 50), 21 of 6000 §5.1.1 QPs 
 
 
 class QPRecord(Protocol):
-    """One QP a controller solved (``flightsim.qprecord.RecordedQP`` has these fields).
+    """One QP a controller solved (``flightsim.sim.qprecord.RecordedQP`` has these fields).
 
     Attributes
     ----------

@@ -1,7 +1,6 @@
 """The table printed at the end of ``python -m flightsim run``: one row per run.
 
-The rows are summary.json run entries (:meth:`flightsim.results.RunSummary.to_json` extended by
-this issue), read by key, each key optional::
+The rows are summary.json run entries (``RunSummary.to_json``), read by key, each key optional::
 
     plant, controller, status, event_time_s
     path_error_m: {rms, max}          altitude_error_m: {rms, max}

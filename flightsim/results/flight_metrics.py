@@ -46,7 +46,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flightsim.results import CSV_FORMAT, atomic_write_text
+from flightsim.results.history import CSV_FORMAT, atomic_write_text
 from guidance.trajectories import polyline_distance
 
 __all__ = [
@@ -68,7 +68,7 @@ POSITION_COLUMNS: tuple[str, str, str] = ("north_m", "east_m", "alt_m")
 #: Columns of reference.csv (the reference polyline), m.
 REFERENCE_COLUMNS: tuple[str, str, str] = POSITION_COLUMNS
 
-#: Signals drawn in the scenario overlays (flightsim.scenario_plots), when the runs have them.
+#: Signals drawn in the scenario overlays (flightsim.plots.scenario), when the runs have them.
 OVERLAY_SIGNALS: tuple[str, ...] = ("path_error_m", "alt_m", "airspeed_mps", "theta_rad",
                                     "phi_rad", "beta_rad", "u_elevator", "u_aileron")
 
@@ -80,7 +80,7 @@ _GRID_TOL_S = 1e-9
 
 
 class HistoryLike(Protocol):
-    """What these functions need of a time history (:class:`flightsim.results.TimeHistory`)."""
+    """What these functions need of a time history (:class:`~TimeHistory`)."""
 
     @property
     def t_s(self) -> np.ndarray:

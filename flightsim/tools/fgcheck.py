@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from flightsim.linearize import FULL_STATES, LAT_INPUTS, LAT_STATES, LON_INPUTS, LON_STATES
-from flightsim.plant import F16_SURFACES
+from flightsim.plants.base import F16_SURFACES
+from flightsim.plants.linearize import FULL_STATES, LAT_INPUTS, LAT_STATES, LON_INPUTS, LON_STATES
 from flightsim.units import FT_TO_M
 
 #: FGLinearization state name -> (project state name, factor from JSBSim unit to SI).
@@ -45,7 +45,7 @@ class FGComparison:
     Attributes
     ----------
     A_fg, B_fg
-        FGLinearization's matrices converted to :data:`flightsim.linearize.FULL_STATES` and
+        FGLinearization's matrices converted to :data:`flightsim.plants.linearize.FULL_STATES` and
         physical inputs.
     A_err, B_err
         Entry-wise ``|own - fg| / max(|fg|, floor)``.
@@ -94,7 +94,7 @@ def compare_with_fglinearization(prepared: Any) -> FGComparison:
     Parameters
     ----------
     prepared
-        A :class:`flightsim.setup.PreparedAircraft`; its plant is reset afterwards.
+        A :class:`flightsim.plants.prepare.PreparedAircraft`; its plant is reset afterwards.
     """
     A_fg, B_fg = convert(prepared.plant.fg_linearization())
     full = prepared.linearization.full

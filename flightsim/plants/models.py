@@ -3,7 +3,7 @@
 A :class:`LinearModel` is continuous time, ``x' = A x + B u``, ``y = C x``, ``z = H y``, about an
 operating point ``(x0, u0)``: states and inputs are *deviations* from it. Models come from the
 thesis library (``aircraft/thesis/*.yaml``) or from the numerical linearisation of the JSBSim
-F-16 (:mod:`flightsim.linearize`); both are the same kind of object.
+F-16 (:mod:`flightsim.plants.linearize`); both are the same kind of object.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """The JSBSim plant: the one module of flightsim that imports jsbsim.
 
-It loads the project's F-16 (:mod:`flightsim.compose`) or, for benchmarks, the stock F-16, and
-offers the :class:`flightsim.plant.Plant` interface in SI units and radians. For trim and
+It loads the project's F-16 (:mod:`flightsim.plants.compose`) or, for benchmarks, the stock
+F-16, and
+offers the :class:`flightsim.plants.base.Plant` interface in SI units and radians. For trim and
 linearisation it also evaluates the state derivatives at an arbitrary state and input without
 advancing time (:meth:`JSBSimPlant.derivatives`), and wraps JSBSim's own ``FGLinearization`` as
 an independent reference (:meth:`JSBSimPlant.fg_linearization`).
@@ -18,10 +19,10 @@ from typing import Any
 import jsbsim
 import numpy as np
 
-from flightsim import properties as props
-from flightsim.compose import MODEL_NAME, composed_aircraft_dir
 from flightsim.errors import FlightsimError, PropertyError
-from flightsim.plant import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants import properties as props
+from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.compose import MODEL_NAME, composed_aircraft_dir
 from flightsim.units import M_TO_FT
 
 #: Start point of every flight (geodetic latitude and longitude, rad). The exact place does not
@@ -262,7 +263,7 @@ class JSBSimPlant:
             run()
 
     def signals(self) -> np.ndarray:
-        """Return the state in :data:`flightsim.plant.AIRCRAFT_SIGNALS` order (SI, radians)."""
+        """Return the state in ``AIRCRAFT_SIGNALS`` order (SI, radians)."""
         out = np.array([node.get_double_value() for node in self._state_nodes])
         out *= self._state_scale
         out[_PSI] = math.remainder(out[_PSI], 2.0 * math.pi)  # JSBSim reports 0..2π

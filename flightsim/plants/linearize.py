@@ -16,9 +16,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from flightsim.models import LinearModel
-from flightsim.plant import F16_SURFACES
-from flightsim.trim import TrimResult
+from flightsim.plants.base import F16_SURFACES
+from flightsim.plants.models import LinearModel
+from flightsim.plants.trim import TrimResult
 
 #: Full-model state names, in Jacobian order.
 FULL_STATES: tuple[str, ...] = ("airspeed_mps", "alpha_rad", "beta_rad", "p_radps", "q_radps",
@@ -79,7 +79,7 @@ def _rates(d: dict[str, float]) -> np.ndarray:
 
 
 def _state(x: np.ndarray) -> Any:
-    from flightsim.jsbsim_plant import FlightState  # the adapter is the jsbsim importer
+    from flightsim.plants.jsbsim import FlightState  # the adapter is the jsbsim importer
 
     return FlightState(airspeed_mps=x[0], alpha_rad=x[1], beta_rad=x[2], p_radps=x[3],
                        q_radps=x[4], r_radps=x[5], phi_rad=x[6], theta_rad=x[7], psi_rad=x[8],
@@ -151,7 +151,7 @@ def linearize(plant: _Evaluator, trim: TrimResult) -> Linearization:
     plant
         An evaluator of state derivatives (the JSBSim plant).
     trim
-        The trim point (from :func:`flightsim.trim.trim` on the same plant).
+        The trim point (from :func:`flightsim.plants.trim.trim` on the same plant).
 
     Returns
     -------

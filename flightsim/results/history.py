@@ -24,7 +24,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from controllers.mpc import StepInfo, StepMode
-from flightsim.plant import signal_unit
+from flightsim.plants.base import signal_unit
 
 #: How a unit suffix reads on axes and in summary.json.
 UNIT_TEXT = {"mps": "m/s", "radps": "rad/s", "mps2": "m/s^2", "radps2": "rad/s^2", "fps": "ft/s"}
@@ -436,17 +436,17 @@ class RunSummary:
         against the previous applied input) and ``steps_over_rate``.
     step_response
         Per CV (and ``psi_rad`` with a heading loop), the metrics of each setpoint step
-        (:class:`flightsim.metrics.StepMetrics`).
+        (:class:`flightsim.results.metrics.StepMetrics`).
     path_error_m, altitude_error_m
         With guidance: ``{"rms", "max"}`` of the distance to the reference polyline and of the
-        altitude error, after the capture (:func:`flightsim.flight_metrics.path_errors`), m.
+        altitude error, after the capture (:func:`flightsim.results.flight_metrics.path_errors`), m.
     fault_estimation
         Per estimated surface, the fault-step metrics (``controllers.fdd.metrics``):
         ``{"steps": [{"t_s", "true_loe", "detection_delay_s", "settling_time_s",
         "final_error"}], "false_alarm": bool}``.
     fault_estimate_error
         ``{"max", "surfaces"}``: the largest |f̂ − f| once ``outputs.settle_s`` has passed
-        after the start and after each fault (:func:`flightsim.flight_metrics.
+        after the start and after each fault (:func:`flightsim.results.flight_metrics.
         fault_estimate_error`).
     """
 

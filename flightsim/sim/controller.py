@@ -30,11 +30,8 @@ from controllers.heading import HeadingLoop, wrap_angle
 from controllers.lqr import LQRController
 from controllers.mpc import ActuatorLimits, EfficientMPC, IntegralMPC, StepInfo
 from flightsim.errors import FlightsimError
-from flightsim.estimation import DiagnosedLaw
-from flightsim.limits import LIMIT_TOLERANCE, LimitSet
-from flightsim.linearize import without_integrators
-from flightsim.models import LinearModel
-from flightsim.qprecord import QPRecorder, RecordingLaw
+from flightsim.plants.linearize import without_integrators
+from flightsim.plants.models import LinearModel
 from flightsim.scenario import (
     ControllerSpec,
     ControllerType,
@@ -46,6 +43,9 @@ from flightsim.scenario import (
     LQRLoopSpec,
 )
 from flightsim.scenario.schema_fdd import LoopFDDSpec
+from flightsim.sim.diagnosed import DiagnosedLaw
+from flightsim.sim.limits import LIMIT_TOLERANCE, LimitSet
+from flightsim.sim.qprecord import QPRecorder, RecordingLaw
 
 
 class ControlSetupError(FlightsimError):
@@ -403,7 +403,7 @@ class Controller:
     def apply(self, u_cmd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Clip a command to the limits, hold it, and return (applied, clipped-per-input).
 
-        A change below :data:`~flightsim.limits.LIMIT_TOLERANCE` (round-off of a command the
+        A change below :data:`~flightsim.sim.limits.LIMIT_TOLERANCE` (round-off of a command the
         MPC already kept inside the limits) does not count as a clip.
         """
         u = self.limits.clip(u_cmd, self.u_applied, self.dt_s)

@@ -1,8 +1,8 @@
-"""The figures of a scenario as independent tasks (``flightsim.flight_plots``).
+"""The figures of a scenario as independent tasks (``flightsim.plots.flight``).
 
 Per run (:func:`run_figure_tasks`, drawn right after the run by the process that flew it): with
 guidance, its CVs against the setpoints and its inputs and increments against the limits; with
-estimates, f̂ against the truth (without guidance the per-run PNG of :mod:`flightsim.plots`
+estimates, f̂ against the truth (without guidance the per-run PNG of :mod:`flightsim.plots.run`
 covers CVs and inputs). After all runs (:func:`figure_tasks`, with guidance): the 3-D path, the
 ground track and the altitude of every run against the reference, the linear-versus-JSBSim
 overlay of each controller and the efficient-versus-integral-action overlay on each plant.
@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from flightsim import flight_plots as fp
-from flightsim.flight_metrics import OVERLAY_SIGNALS, loe_surfaces
-from flightsim.limits import ActuatorLimit
-from flightsim.results import RunStatus, RunSummary, TimeHistory
+from flightsim.plots import flight as fp
+from flightsim.results.flight_metrics import OVERLAY_SIGNALS, loe_surfaces
+from flightsim.results.history import RunStatus, RunSummary, TimeHistory
 from flightsim.scenario import ControllerType, PlantKind, Scenario
+from flightsim.sim.limits import ActuatorLimit
 
 #: Sample spacing of the histories the path-based figures use (the path error needs the nearest
 #: point of the polyline for every sample drawn; 0.1 s is ~15 m of flight, below a line width).

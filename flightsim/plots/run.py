@@ -17,9 +17,9 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from flightsim.control import Controller
-from flightsim.limits import LimitSet
-from flightsim.results import TimeHistory, atomic_write_bytes
+from flightsim.results.history import TimeHistory, atomic_write_bytes
+from flightsim.sim.controller import Controller
+from flightsim.sim.limits import LimitSet
 
 #: States shown under the CVs and inputs when the plant has them (and they are not CVs).
 EXTRA_STATES = ("alt_m", "airspeed_mps", "alpha_rad", "q_radps", "phi_rad", "beta_rad")

@@ -90,7 +90,7 @@ class QPRecorder:
     run
         Run name written into every entry.
     t_s
-        Time of the controller step being computed (set by :class:`flightsim.control.Controller`).
+        Time of the controller step being computed (set by the Controller).
     records
         What was recorded, in solve order.
     """

@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from flightsim.errors import FlightsimError
-from flightsim.paths import aircraft_dir, cache_dir
+from flightsim.resources import aircraft_dir, cache_dir
 
 #: Name of the composed model (folder and file stem JSBSim loads).
 MODEL_NAME = "flightsim_f16"

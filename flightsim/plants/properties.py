@@ -38,7 +38,7 @@ def _p(name: str, unit: str, to_si: float, description: str) -> Prop:
     return Prop(name, unit, to_si, description)
 
 
-# --- state read back each step (order matches flightsim.plant.AIRCRAFT_SIGNALS) -------------
+# --- state read back each step (order matches flightsim.plants.base.AIRCRAFT_SIGNALS) -------------
 STATE: tuple[Prop, ...] = (
     _p("velocities/vt-fps", "ft/s", FT_TO_M, "true airspeed V_T"),
     _p("aero/alpha-rad", "rad", 1.0, "angle of attack"),

@@ -23,7 +23,7 @@ import numpy as np
 import scipy.optimize
 
 from flightsim.errors import TrimError
-from flightsim.plant import F16_SURFACES
+from flightsim.plants.base import F16_SURFACES
 
 #: Residual tolerances the trim must meet: linear (m/s²) and angular (rad/s²) accelerations.
 LINEAR_TOL_MPS2 = 1e-6
@@ -42,7 +42,7 @@ _RESIDUAL_NAMES = ("udot_mps2", "vdot_mps2", "wdot_mps2", "pdot_radps2", "qdot_r
 
 
 class _Evaluator(Protocol):
-    """What trim needs from a plant (implemented by :class:`flightsim.jsbsim_plant.JSBSimPlant`)."""
+    """What trim needs from a plant (implemented by :class:`~JSBSimPlant`)."""
 
     def derivatives(self, s: Any, u: np.ndarray) -> dict[str, float]:
         """Return the state derivatives at state ``s`` and inputs ``u``."""
@@ -83,7 +83,7 @@ class TrimResult:
     alpha_rad, theta_rad, beta_rad, phi_rad
         Trim angle of attack, pitch (level flight path), sideslip (0) and roll (≈ 0), rad.
     inputs
-        Absolute trim inputs in :data:`flightsim.plant.F16_SURFACES` order (throttle 0..1,
+        Absolute trim inputs in :data:`flightsim.plants.base.F16_SURFACES` order (throttle 0..1,
         surfaces rad).
     residuals
         Body-axis accelerations left at the trim point (m/s², rad/s²), keyed ``udot_mps2`` …
@@ -130,7 +130,7 @@ def level_theta_rad(alpha_rad: float, phi_rad: float) -> float:
 
 def flight_state(condition: TrimCondition, alpha_rad: float, phi_rad: float) -> Any:
     """Return the plant state for a trim candidate (β = 0, level flight path, no rates)."""
-    from flightsim.jsbsim_plant import FlightState  # the adapter is the jsbsim importer
+    from flightsim.plants.jsbsim import FlightState  # the adapter is the jsbsim importer
 
     return FlightState(altitude_m=condition.altitude_m, airspeed_mps=condition.airspeed_mps,
                        alpha_rad=alpha_rad, phi_rad=phi_rad,

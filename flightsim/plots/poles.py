@@ -3,7 +3,7 @@
 One row per loop model and sampling time: on the left the whole unit circle, on the right a zoom
 on the poles near z = 1 (at dT = 0.01 s most poles sit within a few hundredths of it). Open-loop
 poles are black crosses, each controller's closed-loop poles hollow circles of its own colour.
-Drawn like :mod:`flightsim.plots`: matplotlib's object API on an Agg canvas, written atomically.
+Drawn like :mod:`flightsim.plots.run`: matplotlib's object API on an Agg canvas, written atomically.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ from matplotlib import rcParams
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from flightsim.results import atomic_write_bytes
-from flightsim.stability import LoopStability, Pole, loop_label
+from flightsim.results.history import atomic_write_bytes
+from flightsim.tools.stability import LoopStability, Pole, loop_label
 
 ZOOM_RADIUS = 0.3
 """Poles within this distance of z = 1 define the zoomed panel."""
@@ -47,7 +47,7 @@ def plot_poles(results: Sequence[LoopStability], path: Path, title: str = "") ->
     Parameters
     ----------
     results : sequence of LoopStability
-        From :func:`flightsim.stability.scenario_stability`.
+        From :func:`flightsim.tools.stability.scenario_stability`.
     path : Path
         Output file.
     title : str

@@ -227,9 +227,9 @@ def scenario_stability(path: Path) -> list[LoopStability]:
     FlightsimError
         For an invalid scenario, models that cannot be built, or a scenario without an MPC.
     """
-    from flightsim.control import CONTROLLER_TYPES
     from flightsim.runner import build_setups
     from flightsim.scenario import load_scenario
+    from flightsim.sim.controller import CONTROLLER_TYPES
 
     scenario = load_scenario(path)
     setups = build_setups(scenario)

@@ -1,7 +1,7 @@
 """Plots of guided flights: path, ground track, altitude, CVs, inputs, LOE, overlays.
 
 Each function writes one PNG and returns its path. They read time histories by column name
-(:class:`flightsim.flight_metrics.HistoryLike`; ``t_s`` is the time axis) and draw what the
+(:class:`flightsim.results.flight_metrics.HistoryLike`; ``t_s`` is the time axis) and draw what the
 history has: a panel whose columns are absent is left out, and a figure with nothing to draw
 says so in its middle instead of failing. Axes carry units; references and setpoints are black
 dashed lines; limits red dashed lines. Drawn with matplotlib's object API on an Agg canvas (no
@@ -27,16 +27,16 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
-from flightsim.flight_metrics import (
+from flightsim.plants.base import signal_unit
+from flightsim.results.flight_metrics import (
     POSITION_COLUMNS,
     HistoryLike,
     loe_surfaces,
     nearest_polyline_points,
     path_error_series,
 )
-from flightsim.limits import ActuatorLimit, LimitSet, default_limit
-from flightsim.plant import signal_unit
-from flightsim.results import UNIT_TEXT, atomic_write_bytes, input_unit
+from flightsim.results.history import UNIT_TEXT, atomic_write_bytes, input_unit
+from flightsim.sim.limits import ActuatorLimit, LimitSet, default_limit
 
 __all__ = [
     "plot_altitude",
@@ -309,9 +309,9 @@ def plot_altitude(histories: Histories, path: Path, *,
     """Write altitude against time with the reference altitude.
 
     The reference altitude is that of the nearest point of the reference polyline (black dashed,
-    the altitude the altitude error is measured from; see :mod:`flightsim.flight_metrics`); the
-    active waypoint's ``ref_alt_m``, when recorded, is dotted. A second panel shows the altitude
-    error when a reference is given.
+    the altitude the altitude error is measured from; see
+    :mod:`flightsim.results.flight_metrics`); the active waypoint's ``ref_alt_m``, when recorded,
+    is dotted. A second panel shows the altitude error when a reference is given.
 
     Parameters
     ----------
@@ -447,7 +447,7 @@ def plot_inputs(history: HistoryLike, path: Path, *, dt_s: float | Mapping[str, 
         Controller step dT, s: one for all surfaces or ``{surface: dT}`` (the longitudinal and
         lateral loops may differ).
     limits
-        Actuator limits (default: the F-16's, :data:`flightsim.limits.F16_LIMITS`); a surface
+        Actuator limits (default: the F-16's, :data:`flightsim.sim.limits.F16_LIMITS`); a surface
         without one is drawn without limit lines.
     title
         Figure title.

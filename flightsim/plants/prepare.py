@@ -6,12 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flightsim.jsbsim_plant import JSBSimPlant
-from flightsim.limits import F16_LIMITS
-from flightsim.linearize import Linearization, linearize
-from flightsim.models import LinearModel
-from flightsim.plant import F16_SURFACES
-from flightsim.trim import TrimCondition, TrimResult, flight_state, trim
+from flightsim.plants.base import F16_SURFACES
+from flightsim.plants.jsbsim import JSBSimPlant
+from flightsim.plants.linearize import Linearization, linearize
+from flightsim.plants.models import LinearModel
+from flightsim.plants.trim import TrimCondition, TrimResult, flight_state, trim
+from flightsim.sim.limits import F16_LIMITS
 
 
 @dataclass(frozen=True)

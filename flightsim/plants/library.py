@@ -21,8 +21,8 @@ import numpy as np
 import yaml
 
 from flightsim.errors import ModelError
-from flightsim.models import LinearModel
-from flightsim.paths import aircraft_dir
+from flightsim.plants.models import LinearModel
+from flightsim.resources import aircraft_dir
 from flightsim.units import FT_TO_M
 
 #: Unit suffixes that :func:`to_si` converts: imperial suffix -> (SI suffix, factor to SI).
@@ -185,7 +185,7 @@ def to_si(model: LinearModel) -> LinearModel:
         cvs=cvs,
         x0=t * model.x0,
         u0=s * model.u0,
-        description=f"{model.description} Converted to SI by flightsim.library.to_si.",
+        description=f"{model.description} Converted to SI by flightsim.plants.library.to_si.",
     )
 
 

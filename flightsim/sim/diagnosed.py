@@ -44,7 +44,7 @@ from controllers.fdd import (
     reconfigure,
 )
 from controllers.mpc import EfficientMPC, StepInfo
-from flightsim.models import LinearModel
+from flightsim.plants.models import LinearModel
 from flightsim.scenario.schema_fdd import (
     EstimatorSpec,
     EstimatorType,
