@@ -84,3 +84,22 @@ def test_without_reconfiguration_the_jsbsim_flight_is_measurably_worse(
     worse = json.loads((tmp_path / "noreconf" / "summary.json").read_text())["runs"][0]
     best = _runs(main_job[0])["jsbsim-empc"]
     assert worse["path_error_m"]["rms"] > 3.0 * best["path_error_m"]["rms"]
+
+
+REFERENCE = ROOT / "tests" / "data" / "reference" / "helix_faults_every_1s.npz"
+
+
+@pytest.mark.parametrize("run", ["jsbsim-empc", "jsbsim-impc", "linear-empc", "linear-impc"])
+def test_csvs_equal_the_checked_in_reference_run(main_job: tuple[dict[str, Any], Path],
+                                                 run: str) -> None:
+    # Every 100th row (1 s) of the main job's CSVs as flown before the library/layout refactor
+    # (commit efb36c8): the same columns in the same order, every value equal to 1e-9 (the
+    # CSVs carry 10 significant digits, so a last-digit flip is the most a refactor may cause).
+    ref = np.load(REFERENCE)
+    key = run.replace("-", "_")
+    history = TimeHistory.read_csv(main_job[1] / f"{run}.csv")
+    assert history.columns == tuple(str(c) for c in ref[f"{key}__columns"])
+    rows = ref[f"{key}__rows"]
+    assert history.t_s.size == rows[-1] + 1
+    flown = np.column_stack([history.t_s, history.data])[rows]
+    np.testing.assert_allclose(flown, ref[f"{key}__data"], rtol=1e-9, atol=1e-9)
