@@ -93,7 +93,7 @@ def _cmd_linearize(args: argparse.Namespace) -> int:
                                               "worst_entry": check.full_worst_entry}
     text = json.dumps(data, indent=2)
     if args.out:
-        from flightsim.results.history import atomic_write_text
+        from flightsim.results.files import atomic_write_text
 
         atomic_write_text(Path(args.out), text + "\n")
     if args.json:

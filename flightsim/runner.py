@@ -32,17 +32,10 @@ from flightsim.plants.base import Plant
 from flightsim.plants.linear import LinearPlant
 from flightsim.plants.models import LinearModel
 from flightsim.progress import ProgressBar
-from flightsim.results.history import (
-    QPStats,
-    RunStatus,
-    RunSummary,
-    TimeHistory,
-    Timing,
-    atomic_write_text,
-    tracking_stats,
-    write_summary,
-)
-from flightsim.results.metrics import schedule_steps, step_metrics
+from flightsim.results.csv import write_history_csv
+from flightsim.results.files import atomic_write_text
+from flightsim.results.summarise import summarise
+from flightsim.results.summary import RunSummary, write_summary
 from flightsim.results.table import format_run_table
 from flightsim.scenario import (
     ControllerSpec,
@@ -54,9 +47,11 @@ from flightsim.scenario import (
 )
 from flightsim.sim.controller import Controller, build_controller
 from flightsim.sim.guided import GuidedSetpoints, build_guided
+from flightsim.sim.history import TimeHistory
 from flightsim.sim.limits import F16_LIMITS, ActuatorLimit, LimitSet
 from flightsim.sim.loop import DivergenceCheck, Flight, fly, history_columns
 from flightsim.sim.qprecord import RecordedQP
+from flightsim.sim.status import RunStatus
 
 if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
     from flightsim.plots.scenario import FigureTask
@@ -443,7 +438,7 @@ def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, f
         flight = fly(scenario, plant, controller, guided, bar)
         bar.close(flight.status.value)
     csv_name = f"{name}.csv"
-    flight.history.write_csv(folder / csv_name)
+    write_history_csv(flight.history, folder / csv_name)
     plot_name = _run_figures(scenario, folder, name, flight, controller, limits) if plots \
         else None
     reference = guided.law.waypoints_m if guided is not None else None
@@ -551,114 +546,3 @@ def record_qps(path: Path) -> dict[str, list[RecordedQP]]:
             fly(scenario, plant, controller)
             out[name] = recorder.records
     return out
-
-
-def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: Controller,
-              limits: LimitSet, csv_name: str, plot_name: str | None,
-              reference_m: np.ndarray | None = None) -> RunSummary:
-    """Turn a :class:`Flight` into the run's summary entry (``reference_m``: the waypoints)."""
-    h = flight.history
-    changes = [s.last_change_s for s in scenario.setpoints] + [f.t_s for f in scenario.faults]
-    if scenario.heading_loop is not None:
-        changes.append(scenario.heading_loop.psi_setpoints.last_change_s)
-    settled_from = max(changes, default=0.0) + scenario.outputs.settle_s
-    tracked = list(controller.cvs)
-    if controller.heading is not None:
-        tracked.append("psi_rad")
-    qp = None
-    if flight.qp:
-        qp = QPStats.merge(list(flight.qp.values())).to_json()
-        qp["by_loop"] = {loop: stats.to_json() for loop, stats in flight.qp.items()}
-    by_surface = {s: {"position": int(p), "rate": int(r)} for s, p, r in
-                  zip(limits.names, flight.position_violations, flight.rate_violations,
-                      strict=True)}
-    return RunSummary(
-        name=base.name, plant=base.plant, controller=base.controller,
-        controller_type=base.controller_type, status=flight.status, reason=flight.reason,
-        event_time_s=flight.event_time_s, timeseries=csv_name, plot=plot_name,
-        sim_time_s=float(h.t_s[-1]) if h.t_s.size else 0.0, wall_time_s=flight.wall_time_s,
-        constraint_violations=int(flight.position_violations.sum()
-                                  + flight.rate_violations.sum()),
-        violations_by_surface=by_surface,
-        input_clips={s: int(c) for s, c in zip(limits.names, flight.clips, strict=True)},
-        timing=_timing(flight),
-        tracking_error=tracking_stats(h, tracked, settled_from),
-        units=h.units,
-        qp=qp,
-        unconstrained_input=flight.unconstrained,
-        step_response=step_responses(scenario, controller, h),
-        **_flight_metrics(scenario, h, reference_m),
-    )
-
-
-def _timing(flight: Flight) -> dict[str, Timing]:
-    """Per-step wall time of the plant, the control laws, the estimators and the guidance.
-
-    The controller's own time excludes its estimators (timed inside it, one entry per step).
-    """
-    own = flight.controller_ns
-    est = flight.estimator_ns
-    if est.size and est.size == own.size:
-        own = own - est
-    out = {"plant": Timing.from_ns(flight.plant_ns), "controller": Timing.from_ns(own)}
-    if est.size:
-        out["estimator"] = Timing.from_ns(est)
-    if flight.guidance_ns.size:
-        out["guidance"] = Timing.from_ns(flight.guidance_ns)
-    return out
-
-
-def _flight_metrics(scenario: Scenario, h: TimeHistory, reference_m: np.ndarray | None
-                    ) -> dict[str, Any]:
-    """Path and altitude errors (with guidance) and fault-estimation metrics (with estimates)."""
-    from controllers.fdd import fault_estimation_summary
-    from flightsim.results.flight_metrics import fault_estimate_error, loe_surfaces, path_errors
-
-    out: dict[str, Any] = {}
-    if reference_m is not None and scenario.guidance is not None and h.t_s.size:
-        out.update(path_errors(h, reference_m, capture_s=scenario.guidance.capture_s))
-    surfaces = loe_surfaces(h)
-    if surfaces and h.t_s.size:
-        truth = np.column_stack([h[f"loe_true_{s}"] for s in surfaces])
-        est = np.column_stack([h[f"loe_est_{s}"] for s in surfaces])
-        out["fault_estimation"] = fault_estimation_summary(h.t_s, truth, est, surfaces)
-        out["fault_estimate_error"] = fault_estimate_error(h, settle_s=scenario.outputs.settle_s)
-    return out
-
-
-def step_responses(scenario: Scenario, controller: Controller, h: TimeHistory
-                   ) -> dict[str, list[dict[str, object]]]:
-    """Return the step metrics (``results.metrics.step_metrics``) of every setpoint step.
-
-    Per CV with a schedule (and ``psi_rad`` with a heading loop): one entry per change of the
-    setpoint, measured on the absolute CV against the absolute setpoint (trim + schedule), over
-    the window up to the CV's next change or the end of the run.
-    """
-    schedules = [(cv, scenario.setpoint(cv).steps, trim)
-                 for cv, trim in zip(controller.cvs, controller.cv_trim, strict=True)]
-    if controller.heading is not None:
-        schedules = [x for x in schedules if x[0] != "phi_rad"]
-        schedules.append(("psi_rad", controller.heading.spec.psi_setpoints.steps,
-                          controller.heading.psi_trim_rad))
-    out: dict[str, list[dict[str, object]]] = {}
-    if h.t_s.size < 2:
-        return out
-    end = float(h.t_s[-1])
-    for cv, steps, trim in schedules:
-        entries = []
-        for t0, t1, before, after in schedule_steps(steps, scenario.duration_s):
-            if t0 >= end:
-                break
-            y = h[cv]
-            if cv.startswith("psi"):  # unwrap so that a heading step across ±π stays a step
-                y = np.unwrap(y)
-            try:
-                m = step_metrics(h.t_s, y, t_step_s=t0, t_end_s=min(t1, end),
-                                 setpoint_from=trim + before, setpoint_to=trim + after)
-            except ValueError:
-                continue
-            entries.append(m.to_json())
-        if entries:
-            out[cv] = entries
-    return out
-

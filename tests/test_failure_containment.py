@@ -19,7 +19,7 @@ import yaml
 
 from flightsim import runner
 from flightsim.errors import TrimError
-from flightsim.results.history import TimeHistory
+from flightsim.results.csv import read_history_csv
 
 LON = {"cvs": ["airspeed_mps", "theta_rad"], "horizons_s": [3.5, 3.5], "Q": [150.0, 150.0],
        "R": [1.0, 0.1], "integrator_states": False}
@@ -76,13 +76,13 @@ def test_each_failure_is_contained_and_named(tmp_path: Path,
     assert ok["qp"]["fallbacks"] == 0
     assert capped["status"] == "completed"
     assert capped["qp"]["fallbacks"] > 0 and capped["constraint_violations"] == 0
-    h = TimeHistory.read_csv(folder / capped["timeseries"])
+    h = read_history_csv(folder / capped["timeseries"])
     assert np.any(h["qp_mode_longitudinal"] == 2)  # fallback steps marked in the history
     assert descend["status"] == "diverged"
     assert descend["reason"].startswith("altitude ") and "below 3030 m" in descend["reason"]
     assert 1.0 < descend["event_time_s"] < 10.0
     for r in (ok, capped, descend):
-        assert np.all(np.isfinite(TimeHistory.read_csv(folder / r["timeseries"]).data))
+        assert np.all(np.isfinite(read_history_csv(folder / r["timeseries"]).data))
 
 
 def test_a_non_finite_estimate_fails_the_run_before_the_plant_sees_it(
@@ -111,5 +111,5 @@ def test_a_non_finite_estimate_fails_the_run_before_the_plant_sees_it(
     first = runs[0]
     assert first["status"] == "failed" and "non-finite estimate" in first["reason"]
     assert first["event_time_s"] == pytest.approx(1.5, abs=0.011)
-    h = TimeHistory.read_csv(tmp_path / "nan_estimate" / first["timeseries"])
+    h = read_history_csv(tmp_path / "nan_estimate" / first["timeseries"])
     assert np.all(np.isfinite(h.data)) and h.t_s[-1] < 1.52

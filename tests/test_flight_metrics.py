@@ -20,8 +20,8 @@ from flightsim.results.flight_metrics import (
     read_reference_csv,
     write_reference_csv,
 )
-from flightsim.results.history import TimeHistory
 from flightsim.results.table import MISSING, format_run_table
+from flightsim.sim.history import TimeHistory
 from guidance.trajectories import polyline_distance, semi_helix
 
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from flightsim.plots import flight as fp
-from flightsim.results.history import TimeHistory
+from flightsim.sim.history import TimeHistory
 from flightsim.sim.limits import F16_LIMITS
 from guidance.trajectories import semi_helix
 
@@ -140,7 +140,7 @@ def test_thinning_keeps_the_envelope_and_the_ends():
 
 def test_filtered_inputs_figure_is_written_with_and_without_columns(tmp_path):
     from flightsim.plots.flight import plot_filtered_inputs
-    from flightsim.results.history import TimeHistory
+    from flightsim.sim.history import TimeHistory
 
     t = np.arange(0.0, 10.0, 0.01)
     u = np.where(t >= 1.0, 0.8, 0.0)

@@ -18,8 +18,9 @@ import numpy as np
 import pytest
 import yaml
 
-from flightsim.results.history import TimeHistory
+from flightsim.results.csv import read_history_csv
 from flightsim.runner import run_scenario_file
+from flightsim.sim.history import TimeHistory
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "thesis_generic_faults.yaml"
 SCALE = {"z_down_m": 18.0, "u_mps": 25.0}  # setpoint changes: the ramp's peak, the u step
@@ -63,7 +64,7 @@ def test_every_fault_step_is_estimated_within_2_s(faulty: tuple[dict[str, Any], 
         for s in steps:
             assert s["settling_time_s"] is not None and s["settling_time_s"] <= 2.0, (surface, s)
             assert abs(s["final_error"]) <= 0.05
-    h = TimeHistory.read_csv(folder / r["timeseries"])
+    h = read_history_csv(folder / r["timeseries"])
     for surface in ("throttle", "elevator"):
         assert h[f"loe_est_{surface}"].min() >= -1.0 and h[f"loe_est_{surface}"].max() <= 0.0
 
@@ -72,11 +73,11 @@ def test_reconfiguration_ends_the_last_segment_on_the_setpoints(
         faulty: tuple[dict[str, Any], Path]) -> None:
     runs, folder = faulty
     for name in ("empc", "empc-computed-ld", "empc-tskf"):
-        err = _errors_pct(TimeHistory.read_csv(folder / runs[name]["timeseries"]))
+        err = _errors_pct(read_history_csv(folder / runs[name]["timeseries"]))
         for cv, e in err.items():
             assert e[-1] < 2.0, (name, cv, e[-1])
-    no = _errors_pct(TimeHistory.read_csv(folder / runs["empc-noreconf"]["timeseries"]))
-    h = TimeHistory.read_csv(folder / runs["empc-noreconf"]["timeseries"])
+    no = _errors_pct(read_history_csv(folder / runs["empc-noreconf"]["timeseries"]))
+    h = read_history_csv(folder / runs["empc-noreconf"]["timeseries"])
     after = h.t_s >= FIRST_FAULT_S
     assert no["z_down_m"][-1] > 50.0  # never reaches the height setpoint (thesis Fig. 5.19)
     assert no["z_down_m"][after].max() > 150.0  # thesis: up to 210 %
@@ -84,7 +85,7 @@ def test_reconfiguration_ends_the_last_segment_on_the_setpoints(
 
 def test_integral_action_absorbs_the_faults(faulty: tuple[dict[str, Any], Path]) -> None:
     runs, folder = faulty
-    h = TimeHistory.read_csv(folder / runs["impc"]["timeseries"])
+    h = read_history_csv(folder / runs["impc"]["timeseries"])
     err = _errors_pct(h)
     after = h.t_s >= FIRST_FAULT_S
     assert err["z_down_m"][after].max() < 35.0  # thesis: at most 35 %

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import yaml
 
-from flightsim.results.history import TimeHistory
+from flightsim.results.csv import read_history_csv
 from flightsim.runner import run_scenario_file
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,7 +60,7 @@ def test_path_and_altitude_errors(main_job: tuple[dict[str, Any], Path], run: st
 def test_elevator_and_aileron_loss_estimated_within_band(main_job: tuple[dict[str, Any], Path],
                                                          run: str) -> None:
     doc, folder = main_job
-    h = TimeHistory.read_csv(folder / _runs(doc)[run]["timeseries"])
+    h = read_history_csv(folder / _runs(doc)[run]["timeseries"])
     after = h.t_s >= FAULT_S + 20.0 - 1e-9
     for surface in ("elevator", "aileron"):
         assert np.all(h[f"loe_true_{surface}"][after] == -0.5)
@@ -97,7 +97,7 @@ def test_csvs_equal_the_checked_in_reference_run(main_job: tuple[dict[str, Any],
     # CSVs carry 10 significant digits, so a last-digit flip is the most a refactor may cause).
     ref = np.load(REFERENCE)
     key = run.replace("-", "_")
-    history = TimeHistory.read_csv(main_job[1] / f"{run}.csv")
+    history = read_history_csv(main_job[1] / f"{run}.csv")
     assert history.columns == tuple(str(c) for c in ref[f"{key}__columns"])
     rows = ref[f"{key}__rows"]
     assert history.t_s.size == rows[-1] + 1

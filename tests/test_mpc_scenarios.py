@@ -19,10 +19,11 @@ from numpy.testing import assert_allclose
 
 from flightsim.plants import library
 from flightsim.resources import scenarios_dir
-from flightsim.results.history import TimeHistory
+from flightsim.results.csv import read_history_csv
 from flightsim.results.metrics import schedule_steps, step_metrics
 from flightsim.runner import run_scenario_file
 from flightsim.scenario import load_scenario
+from flightsim.sim.history import TimeHistory
 
 LONGITUDINAL = scenarios_dir() / "thesis_f16_longitudinal.yaml"
 LATERAL = scenarios_dir() / "thesis_f16_lateral.yaml"
@@ -63,7 +64,7 @@ def history(flown: dict[str, tuple[Path, dict[str, Any]]], scenario: str,
             controller: str) -> TimeHistory:
     folder, summary = flown[scenario]
     run = next(r for r in summary["runs"] if r["controller"] == controller)
-    return TimeHistory.read_csv(folder / run["timeseries"])
+    return read_history_csv(folder / run["timeseries"])
 
 
 SCENARIOS = ("thesis_f16_longitudinal", "thesis_f16_lateral", "thesis_afti_coupled")
@@ -78,7 +79,7 @@ def test_every_applied_input_respects_position_and_rate_limits(
     assert len(summary["runs"]) == len(s.controllers)
     for spec, run in zip(s.controllers, summary["runs"], strict=True):
         assert run["constraint_violations"] == 0, run["name"]
-        h = TimeHistory.read_csv(folder / run["timeseries"])
+        h = read_history_csv(folder / run["timeseries"])
         assert np.all(np.isfinite(h.data)), run["name"]
         every = round(spec.dt_s / s.plant_dt_s)
         for lim, u0 in zip(s.limits_for(spec), model.u0, strict=True):
@@ -95,7 +96,7 @@ def test_qp_statistics_match_the_time_history(flown: dict[str, tuple[Path, dict[
     folder, summary = flown[scenario]
     for run in summary["runs"]:
         qp = run["qp"]
-        h = TimeHistory.read_csv(folder / run["timeseries"])
+        h = read_history_csv(folder / run["timeseries"])
         mode = h["qp_mode_loop"][:-1]  # one row per controller step (dt_s = plant_dt_s); the
         it = h["qp_iter_loop"][:-1]    # last row only holds the last command
         assert qp["steps"] == mode.size

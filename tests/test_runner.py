@@ -20,11 +20,12 @@ from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
 from flightsim.plants.linear import LinearPlant
 from flightsim.plants.models import LinearModel
 from flightsim.resources import scenarios_dir
-from flightsim.results.history import TimeHistory
+from flightsim.results.csv import history_csv_text, read_history_csv, write_history_csv
 from flightsim.runner import run_scenario_file
 from flightsim.scenario import ControllerType, LoopName, load_scenario
 from flightsim.sim import controller as control
 from flightsim.sim.controller import ControlLoop
+from flightsim.sim.history import TimeHistory
 from flightsim.sim.limits import F16_LIMITS, LimitSet
 
 THESIS = scenarios_dir() / "lqr_linear_thesis.yaml"
@@ -91,7 +92,7 @@ def test_thesis_scenario_writes_labelled_results(tmp_path: Path) -> None:
             "sp_airspeed_mps", "sp_theta_rad", "u_throttle", "u_elevator",
             "du_throttle", "du_elevator",
             "pos_throttle", "pos_elevator", "loe_true_throttle", "loe_true_elevator"]
-        h = TimeHistory.read_csv(csv_path)
+        h = read_history_csv(csv_path)
         assert np.all(np.isfinite(h.data)) and h.t_s.size == 6001
         assert_allclose(np.diff(h.t_s), 0.01, atol=1e-9)
         # tracking: theta steps by 0.02 rad at 5 s and is held; airspeed is held.
@@ -152,7 +153,7 @@ def test_divergence_stops_one_run_and_the_others_go_on(tmp_path: Path) -> None:
     bad = runs["linear-lqr"]
     assert bad["status"] == "diverged" and "airspeed" in bad["reason"]
     assert 1.0 < bad["event_time_s"] < 6.0
-    h = TimeHistory.read_csv(folder / bad["timeseries"])
+    h = read_history_csv(folder / bad["timeseries"])
     assert h.t_s[-1] == pytest.approx(bad["event_time_s"]) and np.all(np.isfinite(h.data))
     assert runs["linear-theta-only"]["status"] == "completed"
 
@@ -176,7 +177,7 @@ def test_non_finite_command_never_reaches_the_plant(tmp_path: Path,
     assert r["status"] == "failed"
     assert "controller returned a non-finite input for throttle, elevator" in r["reason"]
     assert r["event_time_s"] == pytest.approx(1.0)
-    h = TimeHistory.read_csv(folder / r["timeseries"])
+    h = read_history_csv(folder / r["timeseries"])
     assert np.all(np.isfinite(h.data))
 
 
@@ -210,7 +211,7 @@ def test_faults_are_injected_at_their_time(tmp_path: Path) -> None:
     doc["faults"] = [{"t_s": 2.0, "surface": "elevator", "loe": -0.5}]
     status, folder = run(tmp_path, doc)
     assert status == 0
-    h = TimeHistory.read_csv(folder / "linear-lqr.csv")
+    h = read_history_csv(folder / "linear-lqr.csv")
     assert np.all(h["loe_true_elevator"][h.t_s < 2.0 - 1e-9] == 0.0)
     assert np.all(h["loe_true_elevator"][h.t_s >= 2.0 - 1e-9] == -0.5)
     assert np.all(h["loe_true_throttle"] == 0.0)
@@ -240,7 +241,7 @@ def test_commands_are_clipped_to_rate_and_position_limits(tmp_path: Path) -> Non
     assert status == 0
     r = summary(folder)["runs"][0]
     assert r["input_clips"]["throttle"] > 0 and r["constraint_violations"] == 0
-    h = TimeHistory.read_csv(folder / "linear-lqr.csv")
+    h = read_history_csv(folder / "linear-lqr.csv")
     assert np.max(np.abs(np.diff(h["u_throttle"]))) <= 0.05 * 0.05 + 1e-9
     assert h["u_elevator"].min() >= -0.045 - 1e-12
 
@@ -325,7 +326,7 @@ def _check_altitude_acceptance(folder: Path, run_name: str) -> dict[str, Any]:
     r = next(r for r in summary(folder)["runs"] if r["name"] == run_name)
     assert r["status"] == "completed", r["reason"]
     assert r["constraint_violations"] == 0
-    h = TimeHistory.read_csv(folder / r["timeseries"])
+    h = read_history_csv(folder / r["timeseries"])
     assert list(h.columns[:13]) == ["t_s", *AIRCRAFT_SIGNALS]
     assert [c for c in h.columns if c.startswith(("u_", "loe_true_"))] == [
         *(f"u_{s}" for s in F16_SURFACES), *(f"loe_true_{s}" for s in F16_SURFACES)]
@@ -442,13 +443,13 @@ def test_mpc_runs_write_qp_diagnostics(tmp_path: Path) -> None:
     assert unc["qp"]["solves"] == 0 and unc["unconstrained_input"]["elevator"][
         "position_excess"] > 0
     assert impc["qp"]["steps"] == 8.0 / 0.05
-    h = TimeHistory.read_csv(folder / empc["timeseries"])
+    h = read_history_csv(folder / empc["timeseries"])
     assert header(folder / empc["timeseries"])[-4:] == ["qp_mode_loop", "qp_iter_loop",
                                                         "unc_throttle", "unc_elevator"]
     assert set(np.unique(h["qp_mode_loop"])) <= {0.0, 1.0}
     assert empc["units"]["qp_mode_loop"] == "-" and empc["units"]["unc_elevator"] == "rad"
     # the impc's own limits: elevator at 0.5 rad/s per 0.05 s step
-    hi = TimeHistory.read_csv(folder / impc["timeseries"])
+    hi = read_history_csv(folder / impc["timeseries"])
     moves = np.diff(hi["u_elevator"][::5])
     assert np.max(np.abs(moves)) <= 0.5 * 0.05 + 1e-9
     assert np.max(np.abs(moves)) == pytest.approx(0.5 * 0.05)
@@ -479,7 +480,7 @@ def test_record_qps_returns_what_the_controllers_solved(tmp_path: Path,
     for name, every in (("linear-empc", 1), ("linear-impc", 5)):
         qps = recorded[name]
         assert len(qps) == runs[name]["qp"]["solves"] > 0
-        h = TimeHistory.read_csv(folder / runs[name]["timeseries"])
+        h = read_history_csv(folder / runs[name]["timeseries"])
         mode, it = h["qp_mode_loop"][:-1:every], h["qp_iter_loop"][:-1:every]
         assert [q.iterations for q in qps] == [int(i) for i in it[mode > 0]]
         assert_allclose([q.t_s for q in qps], h.t_s[:-1:every][mode > 0], atol=1e-9)
@@ -536,7 +537,7 @@ def test_mpc_with_heading_loop_on_a_synthetic_f16(tmp_path: Path,
     for r in summary(folder)["runs"]:
         assert r["status"] == "completed" and r["constraint_violations"] == 0
         assert set(r["qp"]["by_loop"]) == {"longitudinal", "lateral"}
-        h = TimeHistory.read_csv(folder / r["timeseries"])
+        h = read_history_csv(folder / r["timeseries"])
         for column in ("sp_psi_rad", "qp_mode_longitudinal", "qp_iter_lateral", "unc_rudder"):
             assert column in h
         assert np.max(np.abs(h["sp_phi_rad"] - h["phi_rad"][0])) <= 0.3 + 1e-9
@@ -549,6 +550,6 @@ def test_streamed_csv_equals_the_in_memory_text(tmp_path: Path) -> None:
     rng = np.random.default_rng(1)
     h = TimeHistory(t_s=np.arange(5001) * 0.01, names=("a_m", "b_rad"),
                     data=rng.standard_normal((5001, 2)))  # more rows than one streamed block
-    h.write_csv(tmp_path / "h.csv")
-    assert (tmp_path / "h.csv").read_text() == h.to_csv_text()
+    write_history_csv(h, tmp_path / "h.csv")
+    assert (tmp_path / "h.csv").read_text() == history_csv_text(h)
     assert [p.name for p in tmp_path.iterdir()] == ["h.csv"]

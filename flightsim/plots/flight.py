@@ -28,6 +28,7 @@ from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
 from flightsim.plants.base import signal_unit
+from flightsim.results.files import atomic_write_bytes
 from flightsim.results.flight_metrics import (
     POSITION_COLUMNS,
     HistoryLike,
@@ -35,7 +36,7 @@ from flightsim.results.flight_metrics import (
     nearest_polyline_points,
     path_error_series,
 )
-from flightsim.results.history import UNIT_TEXT, atomic_write_bytes, input_unit
+from flightsim.sim.history import UNIT_TEXT, input_unit
 from flightsim.sim.limits import ActuatorLimit, LimitSet, default_limit
 
 __all__ = [

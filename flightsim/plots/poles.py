@@ -17,7 +17,7 @@ from matplotlib import rcParams
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from flightsim.results.history import atomic_write_bytes
+from flightsim.results.files import atomic_write_bytes
 from flightsim.tools.stability import LoopStability, Pole, loop_label
 
 ZOOM_RADIUS = 0.3

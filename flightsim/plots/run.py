@@ -17,8 +17,9 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from flightsim.results.history import TimeHistory, atomic_write_bytes
+from flightsim.results.files import atomic_write_bytes
 from flightsim.sim.controller import Controller
+from flightsim.sim.history import TimeHistory
 from flightsim.sim.limits import LimitSet
 
 #: States shown under the CVs and inputs when the plant has them (and they are not CVs).

@@ -18,9 +18,11 @@ import numpy as np
 
 from flightsim.plots import flight as fp
 from flightsim.results.flight_metrics import OVERLAY_SIGNALS, loe_surfaces
-from flightsim.results.history import RunStatus, RunSummary, TimeHistory
+from flightsim.results.summary import RunSummary
 from flightsim.scenario import ControllerType, PlantKind, Scenario
+from flightsim.sim.history import TimeHistory
 from flightsim.sim.limits import ActuatorLimit
+from flightsim.sim.status import RunStatus
 
 #: Sample spacing of the histories the path-based figures use (the path error needs the nearest
 #: point of the polyline for every sample drawn; 0.1 s is ~15 m of flight, below a line width).

@@ -46,7 +46,8 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from flightsim.results.history import CSV_FORMAT, atomic_write_text
+from flightsim.results.csv import CSV_FORMAT
+from flightsim.results.files import atomic_write_text
 from guidance.trajectories import polyline_distance
 
 __all__ = [

@@ -18,12 +18,14 @@ import numpy as np
 from controllers.mpc import StepInfo
 from flightsim.plants.base import Plant
 from flightsim.progress import ProgressBar
-from flightsim.results.history import QP_MODE_CODE, QPStats, Recorder, RunStatus, TimeHistory
+from flightsim.results.summary import QPStats
 from flightsim.scenario import DivergenceSpec, Scenario
 from flightsim.scenario.schema import TIME_EPS_S
 from flightsim.sim.controller import Controller
 from flightsim.sim.guided import GuidedSetpoints
+from flightsim.sim.history import Recorder, TimeHistory
 from flightsim.sim.limits import LIMIT_TOLERANCE
+from flightsim.sim.status import QP_MODE_CODE, RunStatus
 
 
 @dataclass

@@ -1,244 +1,19 @@
-"""Labelled results and the files they are written to.
-
-A :class:`TimeHistory` is a run's record in the spirit of python-control's ``TimeResponseData``:
-a time vector and named signals, each name carrying its unit (``alt_m``, ``u_elevator``), never a
-bare array. Files are written atomically (a temporary name in the same folder, then
-``os.replace``), so a reader never sees a half-written CSV, JSON or YAML.
-"""
+"""Run summaries: what summary.json holds for each run, and writing it."""
 
 from __future__ import annotations
 
-import io
-import json
-import math
-import os
-import secrets
 from collections import Counter
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from dataclasses import dataclass
-from enum import StrEnum
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any
 
 import numpy as np
 
 from controllers.mpc import StepInfo, StepMode
-from flightsim.plants.base import signal_unit
-
-#: How a unit suffix reads on axes and in summary.json.
-UNIT_TEXT = {"mps": "m/s", "radps": "rad/s", "mps2": "m/s^2", "radps2": "rad/s^2", "fps": "ft/s"}
-
-#: Number format of the CSV files: 10 significant digits, the same bytes for the same numbers.
-CSV_FORMAT = "%.10g"
-
-
-@contextmanager
-def atomic_writer(path: Path) -> Iterator[BinaryIO]:
-    """Yield a binary file that becomes ``path`` only when the block ends without an exception.
-
-    The data go to a hidden temporary file in the same folder (``.<name>.<pid>.<random>.tmp``,
-    created exclusively, so it gets the usual permissions and two writers never share one),
-    which is flushed, synced and renamed over ``path``; on any exception it is removed. Large
-    outputs stream through it instead of being built in memory first.
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
-        with tmp.open("xb") as f:
-            yield f
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename (:func:`atomic_writer`)."""
-    with atomic_writer(path) as f:
-        f.write(data)
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write UTF-8 ``text`` to ``path`` atomically (see :func:`atomic_write_bytes`)."""
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def _json_safe(value: Any) -> Any:
-    """Return ``value`` with non-finite floats as None and numpy scalars as Python numbers."""
-    if isinstance(value, dict):
-        return {str(k): _json_safe(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
-def write_json(path: Path, obj: Any) -> None:
-    """Write ``obj`` as indented JSON atomically (NaN/Inf become null: the file is strict JSON)."""
-    atomic_write_text(path, json.dumps(_json_safe(obj), indent=2, allow_nan=False) + "\n")
-
-
-@dataclass(frozen=True)
-class TimeHistory:
-    """A run's time history: time and named signals.
-
-    Attributes
-    ----------
-    t_s
-        Time of each sample, seconds (length T).
-    names
-        Signal names, units in the names (``t_s`` excluded; it is the time axis).
-    data
-        Samples, shape (T, len(names)), in the units the names give.
-    """
-
-    t_s: np.ndarray
-    names: tuple[str, ...]
-    data: np.ndarray
-
-    def __post_init__(self) -> None:
-        if self.data.shape != (self.t_s.size, len(self.names)):
-            raise ValueError(f"data is {self.data.shape}, expected "
-                             f"{(self.t_s.size, len(self.names))}")
-        if len(set(self.names)) != len(self.names):
-            raise ValueError("signal names must be unique")
-
-    def select(self, names: Sequence[str]) -> TimeHistory:
-        """Return a copy holding only the signals ``names`` that this history has (in order)."""
-        keep = [n for n in self.names if n in set(names)]
-        idx = [self.names.index(n) for n in keep]
-        return TimeHistory(t_s=self.t_s.copy(), names=tuple(keep), data=self.data[:, idx].copy())
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        """Return the samples of signal ``name`` (or the time for ``"t_s"``)."""
-        if name == "t_s":
-            return self.t_s
-        try:
-            return self.data[:, self.names.index(name)]
-        except ValueError:
-            raise KeyError(f"no signal {name!r}; signals are {', '.join(self.names)}") from None
-
-    def __contains__(self, name: object) -> bool:
-        return name == "t_s" or name in self.names
-
-    @property
-    def columns(self) -> tuple[str, ...]:
-        """CSV column names: ``t_s`` then the signals."""
-        return ("t_s", *self.names)
-
-    @property
-    def units(self) -> dict[str, str]:
-        """Unit of each column, read from its name (``"-"`` for dimensionless or normalised)."""
-        units = {name: column_unit(name) for name in self.columns}
-        return {name: UNIT_TEXT.get(unit, unit) for name, unit in units.items()}
-
-    def to_csv_text(self) -> str:
-        """Return the CSV text: a header of column names, then one row per sample."""
-        buf = io.StringIO()
-        table = np.column_stack([self.t_s, self.data])
-        np.savetxt(buf, table, fmt=CSV_FORMAT, delimiter=",", header=",".join(self.columns),
-                   comments="")
-        return buf.getvalue()
-
-    def write_csv(self, path: Path) -> None:
-        """Write the CSV atomically, streaming (the same bytes as :meth:`to_csv_text`)."""
-        with atomic_writer(path) as f:
-            f.write((",".join(self.columns) + "\n").encode("utf-8"))
-            step = 2048  # rows per block: bounded memory, same formatting as savetxt
-            for start in range(0, self.t_s.size, step):
-                block = np.column_stack([self.t_s[start:start + step],
-                                         self.data[start:start + step]])
-                np.savetxt(f, block, fmt=CSV_FORMAT, delimiter=",")
-
-    @classmethod
-    def read_csv(cls, path: Path) -> TimeHistory:
-        """Read a CSV written by :meth:`write_csv`."""
-        with path.open(encoding="utf-8") as f:
-            header = f.readline().strip().split(",")
-        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        if header[0] != "t_s":
-            raise ValueError(f"{path}: first column is {header[0]!r}, expected 't_s'")
-        return cls(t_s=table[:, 0], names=tuple(header[1:]), data=table[:, 1:])
-
-
-#: Column prefixes of inputs: applied command, actuator position, the MPC's unconstrained optimum.
-INPUT_PREFIXES = ("u_", "du_", "pos_", "unc_", "ma_u_", "ma_uf_")
-#: Column prefixes of dimensionless per-step diagnostics (QP, LOE truth and estimate).
-QP_PREFIXES = ("qp_mode_", "qp_iter_", "loe_true_", "loe_est_", "loe_held_")
-
-
-def input_unit(column: str) -> str:
-    """Return the unit of an input column (``u_elevator`` -> ``rad``, ``u_throttle`` -> ``-``)."""
-    name = column
-    for prefix in INPUT_PREFIXES:
-        name = name.removeprefix(prefix)
-    unit = signal_unit(name)
-    if unit != "-":
-        return unit
-    return "-" if name.startswith("throttle") else "rad"
-
-
-def column_unit(column: str) -> str:
-    """Return the unit suffix of a CSV column (inputs by surface, QP diagnostics ``-``)."""
-    if column.startswith(QP_PREFIXES):
-        return "-"
-    own = signal_unit(column)
-    if own != "-":  # a name with its unit (u_mps, the generic model's speed; h_m; alt_m)
-        return own
-    if column.startswith(INPUT_PREFIXES):
-        return input_unit(column)
-    return own
-
-
-class Recorder:
-    """Fills a :class:`TimeHistory` row by row without reallocating.
-
-    Parameters
-    ----------
-    names
-        Signal names (``t_s`` excluded), in column order.
-    capacity
-        Largest number of rows.
-    """
-
-    def __init__(self, names: Sequence[str], capacity: int) -> None:
-        self.names = tuple(names)
-        self._t = np.empty(capacity)
-        self._data = np.empty((capacity, len(self.names)))
-        self._n = 0
-
-    def append(self, t_s: float, row: np.ndarray) -> None:
-        """Add one sample."""
-        self._t[self._n] = t_s
-        self._data[self._n] = row
-        self._n += 1
-
-    def __len__(self) -> int:
-        return self._n
-
-    def history(self) -> TimeHistory:
-        """Return the rows recorded so far."""
-        return TimeHistory(t_s=self._t[: self._n].copy(), names=self.names,
-                           data=self._data[: self._n].copy())
-
-
-# --- run summaries ----------------------------------------------------------------------------
-
-
-class RunStatus(StrEnum):
-    """Outcome of one run, as written to summary.json."""
-
-    PENDING = "pending"
-    COMPLETED = "completed"
-    DIVERGED = "diverged"
-    FAILED = "failed"
-    INTERRUPTED = "interrupted"
+from flightsim.results.files import write_json
+from flightsim.sim.history import TimeHistory
+from flightsim.sim.status import RunStatus
 
 
 @dataclass(frozen=True)
@@ -306,10 +81,6 @@ def tracking_stats(history: TimeHistory, cvs: Sequence[str], settled_from_s: flo
                          settled_rms=float(np.sqrt(np.mean(e**2))))
         out[cv] = stats
     return out
-
-
-#: Codes of the ``qp_mode_<loop>`` CSV columns.
-QP_MODE_CODE = {StepMode.SOLVED_UNCONSTRAINED: 0, StepMode.SOLVED_QP: 1, StepMode.FALLBACK: 2}
 
 
 @dataclass(frozen=True)
