@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import shutil
 import sys
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -28,9 +27,7 @@ import numpy as np
 
 from flightsim import __version__
 from flightsim.errors import FlightsimError, ScenarioError
-from flightsim.plants.base import Plant
-from flightsim.plants.linear import LinearPlant
-from flightsim.plants.models import LinearModel
+from flightsim.ids import RunId
 from flightsim.progress import ProgressBar
 from flightsim.results.csv import write_history_csv
 from flightsim.results.files import atomic_write_text
@@ -39,26 +36,30 @@ from flightsim.results.summary import RunSummary, write_summary
 from flightsim.results.table import format_run_table
 from flightsim.scenario import (
     ControllerSpec,
-    LoopName,
     PlantKind,
     Scenario,
     dump_resolved,
     load_scenario,
 )
-from flightsim.sim.controller import Controller, build_controller
-from flightsim.sim.guided import GuidedSetpoints, build_guided
+from flightsim.scenario.build import (
+    PlantSetup,
+    build_guidance,
+    build_plan,
+    build_setups,
+    setup_run,
+)
+from flightsim.sim.controller import Controller
 from flightsim.sim.history import TimeHistory
-from flightsim.sim.limits import F16_LIMITS, ActuatorLimit, LimitSet
-from flightsim.sim.loop import DivergenceCheck, Flight, fly, history_columns
+from flightsim.sim.limits import LimitSet
+from flightsim.sim.loop import FlightRecord, fly
 from flightsim.sim.qprecord import RecordedQP
 from flightsim.sim.status import RunStatus
 
 if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
     from flightsim.plots.scenario import FigureTask
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_OK", "EXIT_RUN_FAILED", "DivergenceCheck", "Flight",
-           "OutputFolderError", "PlantSetup", "fly", "history_columns", "record_qps",
-           "run_scenario", "run_scenario_file"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_OK", "EXIT_RUN_FAILED", "OutputFolderError", "PlantSetup",
+           "record_qps", "run_scenario", "run_scenario_file"]
 
 #: Exit statuses: all runs completed / any diverged or failed / bad input (nothing flown).
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -70,31 +71,6 @@ REFERENCE_NAME = "reference.csv"
 
 class OutputFolderError(FlightsimError):
     """An output folder that cannot be used (it exists without --force, or is not a run folder)."""
-
-
-@dataclass(frozen=True)
-class PlantSetup:
-    """What the runs on one plant kind need.
-
-    Attributes
-    ----------
-    kind
-        Plant kind.
-    make
-        Returns the plant at trim with healthy surfaces (a fresh plant or a reset one).
-    models
-        The linear model of each loop the controllers are designed on (SI, about trim).
-    """
-
-    kind: PlantKind
-    make: Callable[[], Plant]
-    models: Mapping[LoopName, LinearModel]
-
-    @property
-    def hardware(self) -> Mapping[str, ActuatorLimit]:
-        """Actuator limits the plant itself enforces (JSBSim's FCS), by surface."""
-        return F16_LIMITS if self.kind is PlantKind.JSBSIM else {}
-
 
 
 def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = False,
@@ -181,9 +157,7 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
         "source": str(scenario.source) if scenario.source else None,
         "resolved_scenario": RESOLVED_NAME, "flightsim_version": __version__}
     pending = [(p, c) for p in scenario.plants for c in scenario.controllers]
-    runs = [RunSummary(name=f"{p.value}-{c.name}", plant=p.value, controller=c.name,
-                       controller_type=c.type.value, status=RunStatus.PENDING)
-            for p, c in pending]
+    runs = [_pending(RunId(p.value, c.name), c) for p, c in pending]
     out = _Outcome(runs)
     write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=False, extra=extra)
     try:
@@ -314,8 +288,8 @@ def _scenario_results(scenario: Scenario, folder: Path, out: _Outcome) -> dict[s
         extra["reference"] = REFERENCE_NAME
     comparison: dict[str, object] = {}
     for spec in scenario.controllers:
-        lin = out.histories.get(f"{PlantKind.LINEAR.value}-{spec.name}")
-        jsb = out.histories.get(f"{PlantKind.JSBSIM.value}-{spec.name}")
+        lin = out.histories.get(RunId(PlantKind.LINEAR.value, spec.name).name)
+        jsb = out.histories.get(RunId(PlantKind.JSBSIM.value, spec.name).name)
         if lin is None or jsb is None or not lin.t_s.size or not jsb.t_s.size:
             continue
         cvs = [cv for cv in spec.cvs if cv in lin and cv in jsb]
@@ -333,11 +307,13 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
     ``setup`` is what :func:`build_setups` gave for ``kind``: the setup, or why it failed.
     """
     if isinstance(setup, str):
-        base = RunSummary(name=f"{kind.value}-{spec.name}", plant=kind.value,
-                          controller=spec.name, controller_type=spec.type.value,
-                          status=RunStatus.PENDING)
-        return _failed(base, setup), None, None
+        return _failed(_pending(RunId(kind.value, spec.name), spec), setup), None, None
     return fly_and_write(scenario, setup, spec, folder, plots=plots, progress=progress)
+
+
+def _pending(run: RunId, spec: ControllerSpec) -> RunSummary:
+    return RunSummary(name=run.name, plant=run.plant, controller=run.controller,
+                      controller_type=spec.type, status=RunStatus.PENDING)
 
 
 def _failed(run: RunSummary, reason: str) -> RunSummary:
@@ -356,62 +332,6 @@ def _one_line(run: RunSummary) -> str:
     return line
 
 
-# --- plants -----------------------------------------------------------------------------------
-
-
-def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
-    """Build each plant kind the scenario names; a kind that cannot be built maps to its reason."""
-    dt = scenario.plant_dt_s
-    if scenario.model is not None:
-        return {kind: _model_setup(scenario, kind) for kind in scenario.plants}
-    assert scenario.aircraft is not None
-    try:
-        from flightsim.plants.prepare import prepare_f16
-        from flightsim.plants.trim import TrimCondition
-
-        trim = scenario.aircraft.trim
-        prepared = prepare_f16(TrimCondition(altitude_m=trim.altitude_m,
-                                             airspeed_mps=trim.airspeed_mps), dt)
-    except Exception as exc:  # trim failure, JSBSim error: every run fails with the reason
-        reason = f"preparing the F-16 failed: {exc}"
-        return dict.fromkeys(scenario.plants, reason)
-    models = {LoopName.LONGITUDINAL: prepared.lon, LoopName.LATERAL: prepared.lat}
-
-    loe = scenario.linear_plant.loe_applies_to
-
-    def jsbsim() -> Plant:
-        prepared.plant.reset()
-        return prepared.plant
-
-    def linear() -> Plant:
-        return LinearPlant.aircraft(prepared.lon, prepared.lat, dt, loe_applies_to=loe)
-
-    makers = {PlantKind.JSBSIM: jsbsim, PlantKind.LINEAR: linear}
-    return {kind: PlantSetup(kind, makers[kind], models) for kind in scenario.plants}
-
-
-def _model_setup(scenario: Scenario, kind: PlantKind) -> PlantSetup | str:
-    from flightsim.plants import library
-    assert scenario.model is not None and kind is PlantKind.LINEAR
-    dt = scenario.plant_dt_s
-    loe = scenario.linear_plant.loe_applies_to
-    try:
-        models = {loop: library.to_si(library.load_model(name))
-                  for loop, name in scenario.model.loops}
-    except FlightsimError as exc:
-        return f"loading the model failed: {exc}"
-    if LoopName.LOOP in models:
-        only = models[LoopName.LOOP]
-        return PlantSetup(kind, lambda: LinearPlant.from_model(only, dt, loe_applies_to=loe),
-                          models)
-    lon, lat = models[LoopName.LONGITUDINAL], models[LoopName.LATERAL]
-    alt0 = None
-    if "alt_m" not in lon.states:
-        alt0 = library.trim_altitude_m(dict(scenario.model.loops)[LoopName.LONGITUDINAL])
-    return PlantSetup(kind, lambda: LinearPlant.aircraft(lon, lat, dt, alt0_m=alt0,
-                                                         loe_applies_to=loe), models)
-
-
 # --- one run ----------------------------------------------------------------------------------
 
 
@@ -426,16 +346,17 @@ def fly_and_write(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec, f
         The run's summary entry, its time history (None when it could not be set up) and its
         reference waypoints (None without guidance).
     """
-    name = f"{setup.kind.value}-{spec.name}"
-    base = RunSummary(name=name, plant=setup.kind.value, controller=spec.name,
-                      controller_type=spec.type.value, status=RunStatus.PENDING)
+    run = RunId(setup.kind.value, spec.name)
+    name = run.name
+    base = _pending(run, spec)
     try:
         plant, controller, limits = setup_run(scenario, setup, spec)
-        guided = guidance_for(scenario, plant, controller)
+        guided = build_guidance(scenario, plant, controller)
     except Exception as exc:  # a plant that will not build, a design that fails
         return _failed(base, f"setting up the run failed: {exc}"), None, None
     with ProgressBar(scenario.duration_s, name, enabled=None if progress else False) as bar:
-        flight = fly(scenario, plant, controller, guided, bar)
+        flight = fly(plant, controller, build_plan(scenario, plant.signal_names), guided,
+                     bar.update)
         bar.close(flight.status.value)
     csv_name = f"{name}.csv"
     write_history_csv(flight.history, folder / csv_name)
@@ -460,7 +381,7 @@ def _kept_columns(scenario: Scenario) -> list[str]:
             *(f"sp_{cv}" for cv in cvs), "ref_north_m", "ref_east_m", "ref_alt_m"]
 
 
-def _run_figures(scenario: Scenario, folder: Path, name: str, flight: Flight,
+def _run_figures(scenario: Scenario, folder: Path, name: str, flight: FlightRecord,
                  controller: Controller, limits: LimitSet) -> str | None:
     """Draw one run's own figures; return the main one's file name (None if none was drawn)."""
     from flightsim.plots.scenario import run_figure_tasks
@@ -477,33 +398,6 @@ def _run_figures(scenario: Scenario, folder: Path, name: str, flight: Flight,
             print(f"warning: {name}: plot failed: {exc}", file=sys.stderr)
     names += _draw(run_figure_tasks(scenario, folder, name, flight.history), None)
     return names[0] if names else None
-
-
-def guidance_for(scenario: Scenario, plant: Plant, controller: Controller
-                 ) -> GuidedSetpoints | None:
-    """Return the run's guidance (waypoints placed at the plant's start), or None."""
-    if scenario.guidance is None:
-        return None
-    trim = {cv: float(v) for cv, v in zip(controller.cvs, controller.cv_trim, strict=True)}
-    return build_guided(scenario.guidance, plant.signal_names, plant.signals(), trim)
-
-
-def setup_run(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec
-              ) -> tuple[Plant, Controller, LimitSet]:
-    """Make the plant and build the controller of one run; return them and the input limits.
-
-    The limits are the scenario's (defaults overridden per surface, then by the controller's
-    own ``limits``), narrowed by what the plant itself enforces (JSBSim's actuators), so the
-    controller's clip and its MPC constraints are never wider than the hardware.
-    """
-    plant = setup.make()
-    by_surface = {lim.surface: lim for lim in scenario.limits_for(spec)}
-    limits = LimitSet.from_limits([by_surface[s] for s in plant.input_names])
-    limits = limits.intersect(setup.hardware)
-    controller = build_controller(spec, setup.models, plant.signal_names, plant.input_names,
-                                  limits, plant.trim_inputs(), heading=scenario.heading_loop,
-                                  input_latency_s=plant.input_latency_s)
-    return plant, controller, limits
 
 
 def record_qps(path: Path) -> dict[str, list[RecordedQP]]:
@@ -533,7 +427,7 @@ def record_qps(path: Path) -> dict[str, list[RecordedQP]]:
     out: dict[str, list[RecordedQP]] = {}
     for kind in scenario.plants:
         for spec in scenario.controllers:
-            name = f"{kind.value}-{spec.name}"
+            name = RunId(kind.value, spec.name).name
             setup = setups[kind]
             out[name] = []
             if isinstance(setup, str):
@@ -543,6 +437,6 @@ def record_qps(path: Path) -> dict[str, list[RecordedQP]]:
             except Exception:  # the same runs fail in ``run``; nothing to record
                 continue
             recorder = controller.record_qps(name)
-            fly(scenario, plant, controller)
+            fly(plant, controller, build_plan(scenario, plant.signal_names))
             out[name] = recorder.records
     return out

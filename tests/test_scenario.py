@@ -15,7 +15,6 @@ from hypothesis import strategies as st
 from flightsim.errors import ScenarioError
 from flightsim.resources import scenarios_dir
 from flightsim.scenario import (
-    ControllerType,
     LoopName,
     PlantKind,
     SetpointSchedule,
@@ -97,14 +96,14 @@ def test_defaults_are_filled(tmp_path: Path) -> None:
     assert [lim.surface for lim in s.limits] == ["throttle", "elevator", "aileron", "rudder"]
     assert s.limits[1] == F16_LIMITS["elevator"]
     c = s.controllers[0]
-    assert c.type is ControllerType.LQR
+    assert c.type == "lqr"
     lat = c.loops[1]
     assert lat.loop is LoopName.LATERAL and lat.cvs == ("beta_rad", "phi_rad")
     assert lat.integral_cvs == () and lat.Q_integral == ()
     assert s.run_names == ("linear-lqr",)
-    assert s.setpoint("alt_m").value_at(4.99) == 0.0
-    assert s.setpoint("alt_m").value_at(5.0) == 20.0
-    assert s.setpoint("airspeed_mps").value_at(7.0) == 0.0
+    assert s.setpoint("alt_m").schedule.value_at(4.99) == 0.0
+    assert s.setpoint("alt_m").schedule.value_at(5.0) == 20.0
+    assert s.setpoint("airspeed_mps").schedule.value_at(7.0) == 0.0
 
 
 def test_round_trip_of_a_full_document(tmp_path: Path) -> None:
@@ -145,7 +144,7 @@ def test_faults_are_sorted_by_time(tmp_path: Path) -> None:
 
 def test_setpoint_schedule_holds_between_steps() -> None:
     s = SetpointSchedule("alt_m", ((1.0, 5.0), (3.0, -2.0)))
-    assert [s.value_at(t) for t in (0.0, 1.0, 2.9, 3.0, 100.0)] == [0.0, 5.0, 5.0, -2.0, -2.0]
+    assert [s.schedule.value_at(t) for t in (0.0, 1.0, 2.9, 3.0, 100.0)] == [0.0, 5.0, 5.0, -2.0, -2.0]
     assert s.last_change_s == 3.0
 
 
@@ -390,7 +389,9 @@ LATERAL_DOC: dict[str, Any] = {
 
 
 def test_mpc_settings_load_with_defaults(tmp_path: Path) -> None:
-    from flightsim.scenario import EMPCLoopSpec, IMPCLoopSpec, QPSolverName, SolverOptions
+    from flightsim.scenario import QPSolverName, SolverOptions
+    from flightsim.scenario.controllers.empc import EMPCLoopSpec
+    from flightsim.scenario.controllers.impc import IMPCLoopSpec
 
     s = load_scenario(write(tmp_path, MPC_DOC))
     empc, impc = (c.loops[0] for c in s.controllers)
@@ -415,7 +416,7 @@ def test_heading_loop_loads_with_defaults(tmp_path: Path) -> None:
     s = load_scenario(write(tmp_path, LATERAL_DOC))
     h = s.heading_loop
     assert h is not None
-    assert h.psi_setpoints.cv == "psi_rad" and h.psi_setpoints.value_at(2.0) == 0.5
+    assert h.psi_setpoints.cv == "psi_rad" and h.psi_setpoints.schedule.value_at(2.0) == 0.5
     assert (h.k_p, h.k_i, h.k_d, h.precompensator, h.phi_max_rad) == (1.0, 0.0, 0.0, 7.5, 0.3)
     assert load_scenario(write(tmp_path, dump_resolved(s), "r.yaml")) == s
 

@@ -1,53 +1,52 @@
-"""Scenarios: YAML files loaded once into frozen dataclasses, validated at the edge.
+"""Scenarios: YAML files (or dicts) loaded once into frozen dataclasses, validated at the edge.
 
 :func:`load_scenario` is the entry point; ``docs/scenarios.md`` documents every key. Modules:
-``schema`` (the dataclasses), ``fields`` (YAML reading and typed checks with key-path errors),
-``context`` (the names a scenario may refer to), ``loader`` (validation), ``resolve`` (back to
-plain data, for ``scenario.resolved.yaml``).
+``schema`` (the scenario's dataclasses), ``fields`` (YAML reading and typed checks with key-path
+errors), ``context`` (the names a scenario may refer to), ``loader`` (validation), ``resolve``
+(back to plain data), ``registry`` (one registry per kind of component; the kinds are the modules
+of ``controllers/``, ``estimators/``, ``faults/``, ``guidance/``, ``sensors/``) and ``build``
+(from specs to the objects the loop flies).
 """
 
-from flightsim.scenario.loader import LOOP_PARSERS, load_scenario, parse_scenario
+from flightsim.scenario.controllers._common import (
+    LoopSpec,
+    MPCLoopSpec,
+    QPSolverName,
+    SolverOptions,
+)
+from flightsim.scenario.loader import load_scenario, parse_scenario
+from flightsim.scenario.names import LoopName, PlantKind
+from flightsim.scenario.registry import CONTROLLERS, ESTIMATORS, FAULTS, GUIDANCE, SENSORS, Kind
 from flightsim.scenario.resolve import dump_resolved, scenario_to_dict
 from flightsim.scenario.schema import (
     AircraftSpec,
-    AircraftType,
     ControllerSpec,
-    ControllerType,
     DivergenceSpec,
-    EMPCLoopSpec,
     FaultSpec,
     HeadingLoopSpec,
-    IMPCLoopSpec,
-    LoopName,
-    LoopSpec,
-    LQRLoopSpec,
     ModelSpec,
-    NoiseSpec,
     OutputSpec,
-    PlantKind,
-    QPSolverName,
     Scenario,
     SetpointSchedule,
-    SolverOptions,
     TrimSpec,
 )
 
 __all__ = [
-    "LOOP_PARSERS",
+    "CONTROLLERS",
+    "ESTIMATORS",
+    "FAULTS",
+    "GUIDANCE",
+    "SENSORS",
     "AircraftSpec",
-    "AircraftType",
     "ControllerSpec",
-    "ControllerType",
     "DivergenceSpec",
-    "EMPCLoopSpec",
     "FaultSpec",
     "HeadingLoopSpec",
-    "IMPCLoopSpec",
-    "LQRLoopSpec",
+    "Kind",
     "LoopName",
     "LoopSpec",
+    "MPCLoopSpec",
     "ModelSpec",
-    "NoiseSpec",
     "OutputSpec",
     "PlantKind",
     "QPSolverName",

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
 from flightsim.plants.models import LinearModel
-from flightsim.scenario.schema import LoopName
+from flightsim.scenario.names import LoopName
 
 
 @dataclass(frozen=True)

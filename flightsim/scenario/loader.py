@@ -7,7 +7,7 @@ valid), then controllers, then everything that refers to CVs, surfaces and signa
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +17,6 @@ from flightsim.plants.linear import LAT_INPUTS, LON_INPUTS
 from flightsim.plants.models import LinearModel
 from flightsim.scenario.context import (
     AIRCRAFT_CONTEXT,
-    LoopInfo,
     PlantContext,
     aircraft_model_context,
     model_context,
@@ -28,59 +27,34 @@ from flightsim.scenario.fields import (
     choice,
     integer,
     mapping,
-    name_in,
-    names_list,
     number,
     one_of,
     read_yaml,
     safe_name,
     sequence,
     string,
-    weights,
 )
-from flightsim.scenario.parse_fdd import FDD_KEYS, parse_guidance, parse_loop_fdd
+from flightsim.scenario.names import LoopName, PlantKind
+from flightsim.scenario.registry import CONTROLLERS, FAULTS, GUIDANCE, SENSORS, Registry
 from flightsim.scenario.schema import (
     AircraftSpec,
-    AircraftType,
     ControllerSpec,
-    ControllerType,
     DivergenceSpec,
-    EMPCLoopSpec,
     FaultSpec,
     HeadingLoopSpec,
-    IMPCLoopSpec,
     LinearPlantSpec,
-    LoopName,
-    LoopSpec,
-    LQRLoopSpec,
     ModelSpec,
-    NoiseSpec,
     OutputSpec,
-    PlantKind,
-    QPSolverName,
     Scenario,
     SetpointSchedule,
-    SolverOptions,
     TrimSpec,
 )
-from flightsim.scenario.schema_fdd import GUIDED_CVS, GuidanceSpec
 from flightsim.sim.limits import LIMIT_TOLERANCE, ActuatorLimit, default_limit
 
 _REQUIRED = ("name", "duration_s", "plants", "controllers")
 _OPTIONAL = ("description", "seed", "plant_dt_s", "aircraft", "model", "setpoints",
              "heading_loop", "guidance", "faults", "noise", "limits", "divergence",
              "linear_plant", "outputs")
-
-#: States an MPC loop drops with ``integrator_states: false`` (pure integrators: h, ψ).
-INTEGRATOR_STATES = ("alt_m", "psi_rad")
-#: Plant signals the guidance reads.
-GUIDANCE_SIGNALS = ("north_m", "east_m", "alt_m", "psi_rad")
-
-#: Largest MPC horizons accepted: efficient-MPC horizon (s), integral-action N_p and N_c (steps).
-#: They keep the matrices small (G_z is N_p·r × N_c·m, M̄ has 4·m·N_c rows).
-MAX_HORIZON_S = 1000.0
-MAX_N_P = 5000
-MAX_N_C = 200
 
 #: Most plant steps a run may take (duration_s / plant_dt_s): the recorder holds every one.
 MAX_PLANT_STEPS = 10**7
@@ -89,8 +63,6 @@ MAX_PLANT_STEPS = 10**7
 ALTITUDE_RANGE_M = (0.0, 15000.0)
 AIRSPEED_RANGE_MPS = (60.0, 400.0)
 
-#: Parses one loop's settings block for a controller type: (block, where, loop, loop model names).
-LoopParser = Callable[[Any, KeyPath, LoopName, LoopInfo], LoopSpec]
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -234,9 +206,17 @@ def _check_aircraft_model(model: LinearModel, inputs: tuple[str, ...], at: KeyPa
                        f"needs {', '.join(inputs)}")
 
 
+def _aircraft_names() -> tuple[str, ...]:
+    """Return the aircraft the JSBSim plant can fly (folders of ``aircraft/``)."""
+    return ("f16",)
+
+
 def _aircraft(value: Any, at: KeyPath) -> AircraftSpec:
     m = mapping(value, at, (), ("type", "trim"))
-    kind = choice(m.get("type", AircraftType.F16.value), at.key("type"), AircraftType)
+    names = _aircraft_names()
+    kind = m.get("type", "f16")
+    if not isinstance(kind, str) or kind not in names:
+        raise at.key("type").error(f"{kind!r}: {one_of(str(kind), names)}")
     t_at = at.key("trim")
     t = mapping(m.get("trim", {}), t_at, (), ("altitude_m", "airspeed_mps"))
     lo_h, hi_h = ALTITUDE_RANGE_M
@@ -268,13 +248,13 @@ def _controller(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: floa
     loop_keys = tuple(loop.value for loop in context.loops)
     m = mapping(value, at, ("name", "type", "dt_s", *loop_keys), ("limits",))
     name = safe_name(m["name"], at.key("name"))
-    kind = choice(m["type"], at.key("type"), ControllerType)
+    kind = _kind_name(m["type"], at.key("type"), CONTROLLERS)
     dt_s = number(m["dt_s"], at.key("dt_s"), gt=0.0, le=duration_s, unit="s")
     ratio = dt_s / plant_dt_s
     if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
         raise at.key("dt_s").error(
             f"must be a whole multiple of plant_dt_s = {plant_dt_s:g} s, got {dt_s:g} s")
-    parser = LOOP_PARSERS[kind]
+    parser = CONTROLLERS[kind].parse
     loops = tuple(parser(m[loop.value], at.key(loop.value), loop, info)
                   for loop, info in context.loops.items())
     overrides: tuple[ActuatorLimit, ...] = ()
@@ -304,99 +284,13 @@ def _check_rates(limits: tuple[ActuatorLimit, ...], overrides: tuple[ActuatorLim
                 f"{dt_s:g} s; it must exceed {LIMIT_TOLERANCE:g}")
 
 
-def _lqr_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> LQRLoopSpec:
-    m = mapping(value, at, ("Q", "R"), ("cvs", "integral_cvs", "Q_integral"))
-    cvs = _cvs(m, at, loop, info)
-    integral_cvs = names_list(m.get("integral_cvs", []), at.key("integral_cvs"), cvs,
-                              f"CV of this loop ({', '.join(cvs)})")
-    if integral_cvs and "Q_integral" not in m:
-        raise at.key("Q_integral").error("required when integral_cvs is given")
-    q_int: tuple[float, ...] = ()
-    if "Q_integral" in m:
-        q_int = weights(m["Q_integral"], at.key("Q_integral"), integral_cvs, positive=True)
-    return LQRLoopSpec(
-        loop=loop,
-        cvs=cvs,
-        Q=weights(m["Q"], at.key("Q"), info.states, positive=False),
-        R=weights(m["R"], at.key("R"), info.inputs, positive=True),
-        integral_cvs=integral_cvs,
-        Q_integral=q_int,
-    )
+def _kind_name(value: Any, at: KeyPath, registry: Registry) -> str:
+    """Check the name of a registered kind (``type: empc``)."""
+    names = registry.names()
+    if not isinstance(value, str) or value not in names:
+        raise at.error(f"{value!r}: {one_of(str(value), names)}")
+    return value
 
-
-def _cvs(m: Mapping[str, Any], at: KeyPath, loop: LoopName, info: LoopInfo) -> tuple[str, ...]:
-    if "cvs" not in m:
-        return info.default_cvs
-    return names_list(m["cvs"], at.key("cvs"), info.states, f"{loop.value} state", min_len=1)
-
-
-_MPC_OPTIONAL = ("cvs", "constrained", "solver", "solver_options", "integrator_states",
-                 *FDD_KEYS)
-
-
-def _solver_options(value: Any, at: KeyPath) -> SolverOptions:
-    m = mapping(value, at, (), ("tol", "max_iter", "kkt_tol"))
-    return SolverOptions(
-        tol=number(m["tol"], at.key("tol"), gt=0.0) if "tol" in m else None,
-        max_iter=(integer(m["max_iter"], at.key("max_iter"), ge=1, lt=10**7)
-                  if "max_iter" in m else None),
-        kkt_tol=number(m["kkt_tol"], at.key("kkt_tol"), gt=0.0) if "kkt_tol" in m else None,
-    )
-
-
-def _mpc_common(m: Mapping[str, Any], at: KeyPath, info: LoopInfo, *, efficient: bool
-                ) -> dict[str, Any]:
-    keep = boolean(m.get("integrator_states", True), at.key("integrator_states"))
-    states = info.states if keep else tuple(s for s in info.states if s not in INTEGRATOR_STATES)
-    return {
-        "integrator_states": keep,
-        "fdd": parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient),
-        "constrained": boolean(m.get("constrained", True), at.key("constrained")),
-        "solver": choice(m.get("solver", QPSolverName.HILDRETH.value), at.key("solver"),
-                         QPSolverName),
-        "solver_options": _solver_options(m.get("solver_options", {}), at.key("solver_options")),
-    }
-
-
-def _empc_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> EMPCLoopSpec:
-    m = mapping(value, at, ("horizons_s", "Q", "R"), _MPC_OPTIONAL)
-    cvs = _cvs(m, at, loop, info)
-    h_at = at.key("horizons_s")
-    items = sequence(m["horizons_s"], h_at)
-    if len(items) != len(cvs):
-        raise h_at.error(f"expected {len(cvs)} horizons (one per CV: {', '.join(cvs)}), "
-                         f"got {len(items)}")
-    horizons = tuple(number(v, h_at.index(i), gt=0.0, le=MAX_HORIZON_S, unit="s")
-                     for i, v in enumerate(items))
-    return EMPCLoopSpec(
-        loop=loop, cvs=cvs, horizons_s=horizons,
-        Q=weights(m["Q"], at.key("Q"), cvs, positive=True),
-        R=weights(m["R"], at.key("R"), info.inputs, positive=True),
-        **_mpc_common(m, at, info, efficient=True),
-    )
-
-
-def _impc_loop(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> IMPCLoopSpec:
-    m = mapping(value, at, ("n_p", "n_c", "Q", "R"), _MPC_OPTIONAL)
-    cvs = _cvs(m, at, loop, info)
-    n_p = integer(m["n_p"], at.key("n_p"), ge=1, lt=MAX_N_P + 1)
-    n_c = integer(m["n_c"], at.key("n_c"), ge=1, lt=MAX_N_C + 1)
-    if n_c > n_p:
-        raise at.key("n_c").error(f"must be <= n_p = {n_p} (N_c <= N_p), got {n_c}")
-    return IMPCLoopSpec(
-        loop=loop, cvs=cvs, n_p=n_p, n_c=n_c,
-        Q=weights(m["Q"], at.key("Q"), cvs, positive=True),
-        R=weights(m["R"], at.key("R"), info.inputs, positive=True),
-        **_mpc_common(m, at, info, efficient=False),
-    )
-
-
-#: One loop-settings parser per controller type.
-LOOP_PARSERS: dict[ControllerType, LoopParser] = {
-    ControllerType.LQR: _lqr_loop,
-    ControllerType.EMPC: _empc_loop,
-    ControllerType.IMPC: _impc_loop,
-}
 
 #: The CV the heading loop drives and the signal it feeds back.
 HEADING_PHI_CV = "phi_rad"
@@ -430,26 +324,31 @@ def _heading_loop(value: Any, at: KeyPath, context: PlantContext,
 
 def _guidance(m: Mapping[str, Any], at: KeyPath, context: PlantContext,
               controllers: tuple[ControllerSpec, ...], setpoints: tuple[SetpointSchedule, ...],
-              plant_dt_s: float, duration_s: float) -> GuidanceSpec:
+              plant_dt_s: float, duration_s: float) -> Any:
     g_at = at.key("guidance")
     if "heading_loop" in m:
         raise g_at.error("guidance and heading_loop both command phi_rad; keep one")
-    missing = [s for s in GUIDANCE_SIGNALS if s not in context.signals]
+    block = m["guidance"]
+    law = _kind_name(block.get("law", "algorithm2") if isinstance(block, dict) else "algorithm2",
+                     g_at.key("law"), GUIDANCE)
+    kind = GUIDANCE[law]
+    missing = [s for s in kind.traits["signals"] if s not in context.signals]
     if missing:
         raise g_at.error(f"the plant has no {', '.join(missing)} signal(s) for the guidance; "
                          "it needs the aircraft's position and heading")
-    spec = parse_guidance(m["guidance"], g_at, plant_dt_s=plant_dt_s, duration_s=duration_s)
+    spec = kind.parse(block, g_at, plant_dt_s, duration_s)
+    commands = kind.traits["commands"]
     for i, c in enumerate(controllers):
-        if not set(c.cvs) & set(GUIDED_CVS):
+        if not set(c.cvs) & set(commands):
             raise g_at.error(f"controller {c.name!r} (controllers[{i}]) has none of the CVs the "
-                             f"guidance commands ({', '.join(GUIDED_CVS)}); its CVs are "
+                             f"guidance commands ({', '.join(commands)}); its CVs are "
                              f"{', '.join(c.cvs)}")
         ratio = spec.dt_s / c.dt_s
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             raise g_at.key("dt_s").error(f"must be a whole multiple of controller {c.name!r}'s "
                                          f"dt_s = {c.dt_s:g} s, got {spec.dt_s:g} s")
     for sp in setpoints:
-        if sp.cv in GUIDED_CVS:
+        if sp.cv in commands:
             raise at.key("setpoints").key(sp.cv).error(
                 "the guidance generates this setpoint; remove the schedule (or the guidance)")
     return spec
@@ -489,21 +388,20 @@ def _faults(value: Any, at: KeyPath, context: PlantContext, duration_s: float
     out = []
     for i, item in enumerate(sequence(value, at)):
         f_at = at.index(i)
-        m = mapping(item, f_at, ("t_s", "surface", "loe"))
-        out.append(FaultSpec(
-            t_s=number(m["t_s"], f_at.key("t_s"), ge=0.0, le=duration_s, unit="s"),
-            surface=name_in(m["surface"], f_at.key("surface"), context.inputs, "plant surface"),
-            loe=number(m["loe"], f_at.key("loe"), ge=-1.0, le=0.0),
-        ))
+        name = item.get("type", "loe") if isinstance(item, dict) else "loe"
+        kind = FAULTS[_kind_name(name, f_at.key("type"), FAULTS)]
+        required = kind.traits["required"]
+        optional = ("type", *(k for k in kind.traits["keys"] if k not in required))
+        m = mapping(item, f_at, required, optional)
+        out.append(kind.parse(m, f_at, context.inputs, duration_s))
     return tuple(sorted(out, key=lambda f: f.t_s))
 
 
-def _noise(value: Any, at: KeyPath, context: PlantContext) -> NoiseSpec:
-    m = mapping(value, at, (), ("measurement_std",))
-    s_at = at.key("measurement_std")
-    stds = mapping(m.get("measurement_std", {}), s_at, (), context.signals)
-    return NoiseSpec(measurement_std=tuple(
-        (sig, number(std, s_at.key(sig), ge=0.0)) for sig, std in stds.items()))
+def _noise(value: Any, at: KeyPath, context: PlantContext) -> Any:
+    name = value.get("type", "white") if isinstance(value, dict) else "white"
+    kind = SENSORS[_kind_name(name, at.key("type"), SENSORS)]
+    m = mapping(value, at, (), (*kind.traits["keys"], "type"))
+    return kind.parse(m, at, context.signals)
 
 
 def _limits(value: Any, at: KeyPath, context: PlantContext,
@@ -567,5 +465,5 @@ def _outputs(value: Any, at: KeyPath) -> OutputSpec:
     )
 
 
-__all__ = ["HEADING_PHI_CV", "HEADING_PSI_SIGNAL", "LOOP_PARSERS", "ScenarioError",
+__all__ = ["HEADING_PHI_CV", "HEADING_PSI_SIGNAL", "ScenarioError",
            "load_scenario", "parse_scenario"]

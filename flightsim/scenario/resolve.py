@@ -6,92 +6,14 @@ equal :class:`Scenario` (a test checks the round trip).
 
 from __future__ import annotations
 
-from dataclasses import fields
 from typing import Any
 
 import yaml
 
-from flightsim.scenario.schema import (
-    ControllerSpec,
-    EMPCLoopSpec,
-    HeadingLoopSpec,
-    IMPCLoopSpec,
-    LoopName,
-    LoopSpec,
-    LQRLoopSpec,
-    Scenario,
-)
-from flightsim.scenario.schema_fdd import EstimatorType, GuidanceSpec, LoopFDDSpec, TrajectoryKind
+from flightsim.scenario.names import LoopName
+from flightsim.scenario.registry import CONTROLLERS, FAULTS, GUIDANCE, SENSORS
+from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec, Scenario
 from flightsim.sim.limits import ActuatorLimit
-
-
-def _loop(spec: LoopSpec) -> dict[str, Any]:
-    if isinstance(spec, LQRLoopSpec):
-        return {"cvs": list(spec.cvs), "Q": list(spec.Q), "R": list(spec.R),
-                "integral_cvs": list(spec.integral_cvs), "Q_integral": list(spec.Q_integral)}
-    out: dict[str, Any] = {"cvs": list(spec.cvs)}
-    if isinstance(spec, EMPCLoopSpec):
-        out["horizons_s"] = list(spec.horizons_s)
-    elif isinstance(spec, IMPCLoopSpec):
-        out.update(n_p=spec.n_p, n_c=spec.n_c)
-    out.update(Q=list(spec.Q), R=list(spec.R), constrained=spec.constrained,
-               solver=spec.solver.value, solver_options=spec.solver_options.as_kwargs(),
-               integrator_states=spec.integrator_states)
-    out.update(_fdd(spec.fdd))
-    return out
-
-
-def _fdd(f: LoopFDDSpec) -> dict[str, Any]:
-    out: dict[str, Any] = {"reconfiguration": f.reconfiguration}
-    if f.reconfigure_inputs:
-        out["reconfigure_inputs"] = list(f.reconfigure_inputs)
-    if f.excitation:
-        out["excitation"] = [{"input": e.input, "amplitude": e.amplitude,
-                              "frequency_hz": e.frequency_hz} for e in f.excitation]
-    e = f.estimator
-    if e is None:
-        return out
-    est: dict[str, Any] = {"type": e.type.value, "feed": e.feed.value,
-                           "loe_signal": e.loe_signal.value,
-                           "input_delay_samples": ("auto" if e.input_delay_samples is None
-                                                   else e.input_delay_samples)}
-    if e.type is EstimatorType.TSKF:
-        est.update(Q_x=list(e.Q_x), Q_f=list(e.Q_f), R=list(e.R), forgetting=e.forgetting)
-    else:
-        est.update(epsilon=list(e.epsilon), ma_length=e.ma_length, fft_length=e.fft_length,
-                   min_amplitude=list(e.min_amplitude), bins=e.bins,
-                   gain_correction=e.gain_correction,
-                   lag_samples=(list(e.lag_samples) if isinstance(e.lag_samples, tuple)
-                                else e.lag_samples),
-                   update_order=e.update_order, others=e.others, readout=e.readout,
-                   update_every=e.update_every)
-        for key in ("Q_w", "R_v"):
-            if getattr(e, key) is not None:
-                est[key] = list(getattr(e, key))
-        for key in ("L", "D"):
-            if getattr(e, key) is not None:
-                est[key] = [list(row) for row in getattr(e, key)]
-    out["estimator"] = est
-    return out
-
-
-def _guidance(g: GuidanceSpec) -> dict[str, Any]:
-    out: dict[str, Any] = {"trajectory": g.trajectory.value}
-    if g.trajectory is TrajectoryKind.SEMI_HELIX:
-        out.update(radius_m=g.radius_m, turn_angle_rad=g.turn_angle_rad, climb_m=g.climb_m,
-                   turn=g.turn, step_rad=g.step_rad)
-    elif g.trajectory is TrajectoryKind.SINGLE_WAYPOINT:
-        out["offset_m"] = list(g.offset_m)
-    else:
-        out["waypoints_m"] = [list(p) for p in g.waypoints_m]
-    for f in fields(g):
-        if f.name not in _TRAJECTORY_FIELDS:
-            out[f.name] = getattr(g, f.name)
-    return out
-
-
-_TRAJECTORY_FIELDS = ("trajectory", "radius_m", "turn_angle_rad", "climb_m", "turn", "step_rad",
-                      "offset_m", "waypoints_m")
 
 
 def _heading(h: HeadingLoopSpec) -> dict[str, Any]:
@@ -101,9 +23,10 @@ def _heading(h: HeadingLoopSpec) -> dict[str, Any]:
 
 
 def _controller(c: ControllerSpec) -> dict[str, Any]:
-    out: dict[str, Any] = {"name": c.name, "type": c.type.value, "dt_s": c.dt_s}
+    out: dict[str, Any] = {"name": c.name, "type": c.type, "dt_s": c.dt_s}
+    kind = CONTROLLERS[c.type]
     for loop in c.loops:
-        out[loop.loop.value] = _loop(loop)
+        out[loop.loop.value] = kind.dump(loop)
     if c.limits:
         out["limits"] = _limits(c.limits)
     return out
@@ -112,6 +35,10 @@ def _controller(c: ControllerSpec) -> dict[str, Any]:
 def _limits(limits: tuple[ActuatorLimit, ...]) -> dict[str, Any]:
     return {lim.surface: {"min": lim.min, "max": lim.max, "rate_max_per_s": lim.rate_max_per_s}
             for lim in limits}
+
+
+def _kinded(name: str, block: dict[str, Any]) -> dict[str, Any]:
+    return {"type": name, **block}
 
 
 def scenario_to_dict(s: Scenario) -> dict[str, Any]:
@@ -125,7 +52,7 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
         "plants": [p.value for p in s.plants],
     }
     if s.aircraft is not None:
-        out["aircraft"] = {"type": s.aircraft.type.value,
+        out["aircraft"] = {"type": s.aircraft.type,
                            "trim": {"altitude_m": s.aircraft.trim.altitude_m,
                                     "airspeed_mps": s.aircraft.trim.airspeed_mps}}
     if s.model is not None:
@@ -138,9 +65,10 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
     if s.heading_loop is not None:
         out["heading_loop"] = _heading(s.heading_loop)
     if s.guidance is not None:
-        out["guidance"] = _guidance(s.guidance)
-    out["faults"] = [{"t_s": f.t_s, "surface": f.surface, "loe": f.loe} for f in s.faults]
-    out["noise"] = {"measurement_std": dict(s.noise.measurement_std)}
+        law = GUIDANCE.of(s.guidance)
+        out["guidance"] = {"law": law.name, **law.dump(s.guidance)}
+    out["faults"] = [_kinded(FAULTS.of(f).name, FAULTS.of(f).dump(f)) for f in s.faults]
+    out["noise"] = _kinded(SENSORS.of(s.noise).name, SENSORS.of(s.noise).dump(s.noise))
     out["limits"] = _limits(s.limits)
     d = s.divergence
     out["divergence"] = {"min_alt_m": d.min_alt_m, "max_abs_alpha_rad": d.max_abs_alpha_rad,

@@ -8,55 +8,15 @@ are the field names.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import StrEnum
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal, Protocol
 
-import numpy as np
-
-from flightsim.scenario.schema_fdd import GuidanceSpec, LoopFDDSpec
+from flightsim.ids import RunId
+from flightsim.scenario.controllers._common import LoopSpec
+from flightsim.scenario.names import LoopName, PlantKind
+from flightsim.scenario.sensors.white import WhiteNoiseSpec
 from flightsim.sim.limits import ActuatorLimit
-
-#: Tolerance when comparing a simulated time with a scheduled time, seconds.
-TIME_EPS_S = 1e-9
-
-
-class PlantKind(StrEnum):
-    """Which plant a run flies on."""
-
-    JSBSIM = "jsbsim"
-    LINEAR = "linear"
-
-
-class AircraftType(StrEnum):
-    """Aircraft the JSBSim plant can fly."""
-
-    F16 = "f16"
-
-
-class ControllerType(StrEnum):
-    """Controller types, each with a loop-settings parser and a builder."""
-
-    LQR = "lqr"
-    EMPC = "empc"
-    """Efficient MPC (thesis §2.3): one prediction point per CV, horizons in seconds."""
-    IMPC = "impc"
-    """Integral-action MPC (thesis §2.4): N_p, N_c in steps, moves ΔU weighted."""
-
-
-class QPSolverName(StrEnum):
-    """Dual QP solvers an MPC loop can use (keys of ``controllers.qp.SOLVERS``)."""
-
-    HILDRETH = "hildreth"
-    PQP = "pqp"
-
-
-class LoopName(StrEnum):
-    """A control loop: the aircraft's two decoupled loops, or the one loop of a library model."""
-
-    LONGITUDINAL = "longitudinal"
-    LATERAL = "lateral"
-    LOOP = "loop"
+from flightsim.sim.plan import Schedule
 
 
 @dataclass(frozen=True)
@@ -82,12 +42,12 @@ class AircraftSpec:
     Attributes
     ----------
     type
-        Aircraft type.
+        Aircraft name (a folder of ``aircraft/`` holding ``aircraft.yaml``).
     trim
         Trim condition the runs start from and the controllers are designed at.
     """
 
-    type: AircraftType = AircraftType.F16
+    type: str = "f16"
     trim: TrimSpec = field(default_factory=TrimSpec)
 
 
@@ -112,148 +72,18 @@ class ModelSpec:
         return any(loop is LoopName.LONGITUDINAL for loop, _ in self.loops)
 
 
-@dataclass(frozen=True)
-class LQRLoopSpec:
-    """Settings of one LQR loop (discrete LQR at the controller's ``dt_s``).
+class FaultSpec(Protocol):
+    """What every fault kind's spec has (``flightsim.scenario.faults``)."""
 
-    Attributes
-    ----------
-    loop
-        Which loop these settings are for.
-    cvs
-        Controlled variables (state names of the loop's model; units in the names).
-    Q
-        State weights, the diagonal of Q, one per model state, in 1/(state unit)².
-    R
-        Input weights, the diagonal of R, one per model input, in 1/(input unit)².
-    integral_cvs
-        CVs with integral action (a subset of ``cvs``); empty for none.
-    Q_integral
-        Weights of the integrated CV errors, one per ``integral_cvs``, in 1/(CV unit · s)².
-    """
+    @property
+    def t_s(self) -> float:
+        """Injection time, seconds."""
+        ...
 
-    loop: LoopName
-    cvs: tuple[str, ...]
-    Q: tuple[float, ...]
-    R: tuple[float, ...]
-    integral_cvs: tuple[str, ...] = ()
-    Q_integral: tuple[float, ...] = ()
-
-
-@dataclass(frozen=True)
-class SolverOptions:
-    """Options of a dual QP solver; None keeps the solver's default (``controllers/qp``).
-
-    Attributes
-    ----------
-    tol
-        Convergence threshold on the largest change of a multiplier (thesis λ units; Table 5.2:
-        1e-6).
-    max_iter
-        Iteration cap; a QP that reaches it falls back to the nearest admissible input.
-    kkt_tol
-        KKT residual threshold, in the units of the constraint rows (the loop's input units).
-    """
-
-    tol: float | None = None
-    max_iter: int | None = None
-    kkt_tol: float | None = None
-
-    def as_kwargs(self) -> dict[str, float | int]:
-        """Return the options that are set, as solver keyword arguments."""
-        given = {"tol": self.tol, "max_iter": self.max_iter, "kkt_tol": self.kkt_tol}
-        return {k: v for k, v in given.items() if v is not None}
-
-
-@dataclass(frozen=True)
-class EMPCLoopSpec:
-    """Settings of one efficient-MPC loop (thesis §2.3), at the controller's ``dt_s``.
-
-    Attributes
-    ----------
-    loop
-        Which loop these settings are for.
-    cvs
-        Controlled variables (state names of the loop's model).
-    horizons_s
-        Prediction horizon N_pi of each CV, seconds (one per CV, in CV order).
-    Q
-        CV error weights, the diagonal of Q, one per CV, in 1/(CV unit)².
-    R
-        Input weights, the diagonal of R, one per model input, in 1/(input unit)² (the input is
-        the deviation from the model's trim).
-    constrained
-        Position and rate constraints in the QP; False is the unconstrained law U = K E, whose
-        command the actuators still clip.
-    solver
-        Dual QP solver.
-    solver_options
-        Solver options.
-    integrator_states
-        Keep the loop model's pure integrators (``alt_m``, ``psi_rad``); False designs the
-        law and its estimator on the model without them (thesis §4.2.6 shape).
-    fdd
-        Estimator, reconfiguration and excitation (YAML keys ``estimator``,
-        ``reconfiguration``, ``excitation`` in the loop block).
-    """
-
-    loop: LoopName
-    cvs: tuple[str, ...]
-    horizons_s: tuple[float, ...]
-    Q: tuple[float, ...]
-    R: tuple[float, ...]
-    constrained: bool = True
-    solver: QPSolverName = QPSolverName.HILDRETH
-    solver_options: SolverOptions = field(default_factory=SolverOptions)
-    integrator_states: bool = True
-    fdd: LoopFDDSpec = field(default_factory=LoopFDDSpec)
-
-
-@dataclass(frozen=True)
-class IMPCLoopSpec:
-    """Settings of one integral-action MPC loop (thesis §2.4), at the controller's ``dt_s``.
-
-    Attributes
-    ----------
-    loop
-        Which loop these settings are for.
-    cvs
-        Controlled variables (state names of the loop's model).
-    n_p, n_c
-        Prediction and control horizons in controller steps, 1 ≤ N_c ≤ N_p.
-    Q
-        CV error weights, one per CV, in 1/(CV unit)².
-    R
-        Move weights (ΔU per step), one per model input, in 1/(input unit)².
-    constrained
-        Position and rate constraints over the N_c moves; False for the unconstrained law.
-    solver
-        Dual QP solver.
-    solver_options
-        Solver options.
-    integrator_states
-        Keep the loop model's pure integrators (``alt_m``, ``psi_rad``); False designs the
-        law and its estimator on the model without them (thesis §4.2.6 shape).
-    fdd
-        Estimator, reconfiguration and excitation (YAML keys ``estimator``,
-        ``reconfiguration``, ``excitation`` in the loop block).
-    """
-
-    loop: LoopName
-    cvs: tuple[str, ...]
-    n_p: int
-    n_c: int
-    Q: tuple[float, ...]
-    R: tuple[float, ...]
-    constrained: bool = True
-    solver: QPSolverName = QPSolverName.HILDRETH
-    solver_options: SolverOptions = field(default_factory=SolverOptions)
-    integrator_states: bool = True
-    fdd: LoopFDDSpec = field(default_factory=LoopFDDSpec)
-
-
-#: Settings of a loop, one dataclass per controller type.
-LoopSpec = LQRLoopSpec | EMPCLoopSpec | IMPCLoopSpec
+    @property
+    def surface(self) -> str:
+        """The plant input it acts on."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -265,7 +95,7 @@ class ControllerSpec:
     name
         Controller name, used in run names and summary.json.
     type
-        Controller type.
+        Controller type (a name registered in ``flightsim.scenario.controllers``).
     dt_s
         Controller sampling time, seconds (a whole multiple of the plant's ``plant_dt_s``).
     loops
@@ -276,7 +106,7 @@ class ControllerSpec:
     """
 
     name: str
-    type: ControllerType
+    type: str
     dt_s: float
     loops: tuple[LoopSpec, ...]
     limits: tuple[ActuatorLimit, ...] = ()
@@ -307,18 +137,10 @@ class SetpointSchedule:
     steps: tuple[tuple[float, float], ...]
     linear: bool = False
 
-    def value_at(self, t_s: float) -> float:
-        """Return the setpoint deviation at time ``t_s``."""
-        if self.linear and self.steps:
-            ts, vs = zip(*self.steps, strict=True)
-            return float(np.interp(t_s, ts, vs))
-        value = 0.0
-        for t_step, v in self.steps:
-            if t_step <= t_s + TIME_EPS_S:
-                value = v
-            else:
-                break
-        return value
+    @property
+    def schedule(self) -> Schedule:
+        """The schedule as the loop flies it."""
+        return Schedule(self.steps, self.linear)
 
     @property
     def last_change_s(self) -> float:
@@ -355,38 +177,6 @@ class HeadingLoopSpec:
     k_d: float = 0.0
     precompensator: float = 7.5
     phi_max_rad: float = 0.3
-
-
-@dataclass(frozen=True)
-class FaultSpec:
-    """A step loss of effectiveness (thesis eq. 7): effectiveness becomes ``1 + loe`` at ``t_s``.
-
-    Attributes
-    ----------
-    t_s
-        Injection time, seconds.
-    surface
-        Surface (plant input) name.
-    loe
-        Loss of effectiveness f, −1 ≤ f ≤ 0 (dimensionless; −0.5 halves the surface's effect).
-    """
-
-    t_s: float
-    surface: str
-    loe: float
-
-
-@dataclass(frozen=True)
-class NoiseSpec:
-    """Seeded sensor noise added to the signals the controllers see (not to the recorded truth).
-
-    Attributes
-    ----------
-    measurement_std
-        ``(signal, std)`` pairs: white Gaussian noise, std in the signal's unit.
-    """
-
-    measurement_std: tuple[tuple[str, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -470,11 +260,12 @@ class Scenario:
     heading_loop
         The heading loop that generates the ``phi_rad`` setpoint, or None.
     guidance
-        Algorithm 2 guidance that generates the setpoints of the guided CVs, or None.
+        The guidance law's spec (``flightsim.scenario.guidance``) that generates the setpoints
+        of the CVs it commands, or None.
     faults
-        Loss-of-effectiveness steps, in time order.
+        Fault specs (``flightsim.scenario.faults``), in time order.
     noise
-        Sensor noise.
+        The sensor model's spec (``flightsim.scenario.sensors``).
     limits
         Actuator limits of every plant input, in input order (defaults from
         :mod:`flightsim.sim.limits`, overridden per surface).
@@ -499,9 +290,9 @@ class Scenario:
     model: ModelSpec | None = None
     setpoints: tuple[SetpointSchedule, ...] = ()
     heading_loop: HeadingLoopSpec | None = None
-    guidance: GuidanceSpec | None = None
+    guidance: Any = None
     faults: tuple[FaultSpec, ...] = ()
-    noise: NoiseSpec = field(default_factory=NoiseSpec)
+    noise: Any = field(default_factory=WhiteNoiseSpec)
     limits: tuple[ActuatorLimit, ...] = ()
     divergence: DivergenceSpec = field(default_factory=DivergenceSpec)
     linear_plant: LinearPlantSpec = field(default_factory=LinearPlantSpec)
@@ -521,6 +312,11 @@ class Scenario:
         return tuple(overrides.get(lim.surface, lim) for lim in self.limits)
 
     @property
+    def run_ids(self) -> tuple[RunId, ...]:
+        """All runs, plant by plant."""
+        return tuple(RunId(p.value, c.name) for p in self.plants for c in self.controllers)
+
+    @property
     def run_names(self) -> tuple[str, ...]:
         """Names of all runs, ``<plant>-<controller>``, plant by plant."""
-        return tuple(f"{p.value}-{c.name}" for p in self.plants for c in self.controllers)
+        return tuple(run.name for run in self.run_ids)

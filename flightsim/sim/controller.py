@@ -1,50 +1,34 @@
-"""From a scenario's controller spec and linear models to control loops that fly a plant.
+"""Control loops that fly a plant: control laws wired to it by signal and input names.
 
 A :class:`ControlLoop` connects one control law (arrays in, arrays out; from ``controllers/``)
 to a plant by *names*: it picks the loop model's states out of the plant's signals and subtracts
 the model's operating point (state deviations), takes the setpoints of its CVs (deviations from
 trim, in the CVs' units), and writes its inputs into the plant's input vector (trim + deviation).
-A :class:`Controller` holds a scenario controller's loops, runs them every ``dt_s`` (a whole
-multiple of the plant's step), clips the command to the actuators' position and rate limits and
-holds it between its steps. With a heading loop (thesis §5.1.2) it first turns the heading error
-into the ``phi_rad`` setpoint (:class:`HeadingSetpoint`).
+A :class:`Controller` holds a controller's loops, runs them every ``dt_s`` (a whole multiple of
+the plant's step), clips the command to the actuators' position and rate limits and holds it
+between its steps. With a heading loop (thesis §5.1.2) it first turns the heading error into the
+``phi_rad`` setpoint (:class:`HeadingSetpoint`).
 
-Controller types are registered by name in :data:`CONTROLLER_TYPES`: a builder takes the loop's
-(continuous) model, the loop's settings from the scenario, ``dt_s`` and the loop's actuator
-limits as deviations from the model's trim, and returns a :class:`LoopLaw`. ``lqr`` wraps
-``controllers.lqr``; ``empc`` and ``impc`` are ``controllers.mpc``'s efficient and
-integral-action MPCs, which take the previous applied input (rate constraints) and return
-per-step diagnostics (``controllers.mpc.StepInfo``: mode, QP status, iterations, solve time,
-the unconstrained optimum).
+The laws are built by :mod:`flightsim.scenario.build` from a scenario (each controller type is
+registered in ``flightsim.scenario.controllers``), or by hand: anything with the
+:class:`LoopLaw` interface flies.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
 
 from controllers.heading import HeadingLoop, wrap_angle
-from controllers.lqr import LQRController
-from controllers.mpc import ActuatorLimits, EfficientMPC, IntegralMPC, StepInfo
+from controllers.mpc import ActuatorLimits, StepInfo
 from flightsim.errors import FlightsimError
-from flightsim.plants.linearize import without_integrators
 from flightsim.plants.models import LinearModel
-from flightsim.scenario import (
-    ControllerSpec,
-    ControllerType,
-    EMPCLoopSpec,
-    HeadingLoopSpec,
-    IMPCLoopSpec,
-    LoopName,
-    LoopSpec,
-    LQRLoopSpec,
-)
-from flightsim.scenario.schema_fdd import LoopFDDSpec
 from flightsim.sim.diagnosed import DiagnosedLaw
 from flightsim.sim.limits import LIMIT_TOLERANCE, LimitSet
+from flightsim.sim.plan import Schedule
 from flightsim.sim.qprecord import QPRecorder, RecordingLaw
 
 
@@ -70,32 +54,6 @@ class LoopLaw(Protocol):
     def reset(self) -> None:
         """Clear the law's memory."""
         ...
-
-
-class LawBuilder(Protocol):
-    """Builds a loop's law: ``(model, spec, dt_s, limits=None) -> LoopLaw``.
-
-    ``model`` is the loop's continuous model, ``spec`` its settings, ``dt_s`` the controller's
-    sampling time and ``limits`` the loop's actuator limits as deviations from the model's
-    ``u0`` (:func:`loop_limits`). Without limits an MPC is built without constraints (enough
-    for its gains and closed-loop poles, which do not depend on them).
-    """
-
-    def __call__(self, model: LinearModel, spec: LoopSpec, dt_s: float,
-                 limits: ActuatorLimits | None = None, /) -> LoopLaw:
-        """Return the law."""
-        ...
-
-#: Controller types by name; each entry builds one loop's law.
-CONTROLLER_TYPES: dict[ControllerType, LawBuilder] = {}
-
-
-def register(kind: ControllerType) -> Callable[[LawBuilder], LawBuilder]:
-    """Register a builder for controller type ``kind`` (decorator)."""
-    def add(builder: LawBuilder) -> LawBuilder:
-        CONTROLLER_TYPES[kind] = builder
-        return builder
-    return add
 
 
 class FeedbackLaw:
@@ -140,63 +98,6 @@ def cv_selector(model: LinearModel, cvs: Sequence[str]) -> np.ndarray:
     return sel
 
 
-@register(ControllerType.LQR)
-def build_lqr(model: LinearModel, spec: LoopSpec, dt_s: float,
-              limits: ActuatorLimits | None = None, /) -> LoopLaw:
-    """Build a discrete LQR on ``model`` at ``dt_s`` (ZOH), with integral action if asked."""
-    if not isinstance(spec, LQRLoopSpec):
-        raise ControlSetupError(f"lqr: expected LQR loop settings, got {type(spec).__name__}")
-    disc = model.discretize(dt_s)
-    integral = [spec.cvs.index(cv) for cv in spec.integral_cvs]
-    q_i = np.diag(spec.Q_integral) if integral else None
-    try:
-        inner = LQRController(disc.A, disc.B, cv_selector(model, spec.cvs),
-                              np.diag(spec.Q), np.diag(spec.R), dt_s=dt_s,
-                              integral_cvs=integral, Q_i=q_i)
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        raise ControlSetupError(f"{spec.loop.value} LQR design failed: {exc}") from exc
-    return FeedbackLaw(inner)
-
-
-@register(ControllerType.EMPC)
-def build_empc(model: LinearModel, spec: LoopSpec, dt_s: float,
-               limits: ActuatorLimits | None = None, /) -> LoopLaw:
-    """Build the efficient MPC (thesis §2.3) on the continuous ``model``, CVs picked by name."""
-    if not isinstance(spec, EMPCLoopSpec):
-        raise ControlSetupError(f"empc: expected efficient-MPC loop settings, got "
-                                f"{type(spec).__name__}")
-    try:
-        return EfficientMPC(model.A, model.B, np.eye(model.n_states), cv_selector(model, spec.cvs),
-                            horizons_s=spec.horizons_s, Q=np.diag(spec.Q), R=np.diag(spec.R),
-                            dT=dt_s, limits=limits if spec.constrained else None,
-                            solver=spec.solver.value,
-                            solver_options=spec.solver_options.as_kwargs())
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        raise ControlSetupError(f"{spec.loop.value} efficient MPC design failed: {exc}") from exc
-
-
-@register(ControllerType.IMPC)
-def build_impc(model: LinearModel, spec: LoopSpec, dt_s: float,
-               limits: ActuatorLimits | None = None, /) -> LoopLaw:
-    """Build the integral-action MPC (thesis §2.4) on ``model`` discretised at ``dt_s``."""
-    if not isinstance(spec, IMPCLoopSpec):
-        raise ControlSetupError(f"impc: expected integral-action MPC loop settings, got "
-                                f"{type(spec).__name__}")
-    try:
-        return IntegralMPC.from_continuous(
-            model.A, model.B, np.eye(model.n_states), cv_selector(model, spec.cvs), dT=dt_s,
-            n_p=spec.n_p, n_c=spec.n_c, Q=np.diag(spec.Q), R=np.diag(spec.R),
-            limits=limits if spec.constrained else None, solver=spec.solver.value,
-            solver_options=spec.solver_options.as_kwargs())
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        raise ControlSetupError(f"{spec.loop.value} integral-action MPC design failed: "
-                                f"{exc}") from exc
-
-
-def _has_fdd(fdd: LoopFDDSpec) -> bool:
-    return fdd.estimator is not None or fdd.reconfiguration != "off" or bool(fdd.excitation)
-
-
 def _is_heading(name: str) -> bool:
     return name.startswith("psi")
 
@@ -232,9 +133,11 @@ class ControlLoop:
     diagnosed
         The law's fault-diagnosis wrapper when the loop has an estimator, a reconfiguration or
         a dither (``law`` is then that wrapper), else None.
+    kind
+        The controller type that built the law (``empc``, ``impc``, ``lqr``, ...).
     """
 
-    name: LoopName
+    name: str
     law: LoopLaw
     cvs: tuple[str, ...]
     cv_index: np.ndarray
@@ -246,6 +149,7 @@ class ControlLoop:
     qp: bool = False
     solver: str = ""
     diagnosed: DiagnosedLaw | None = None
+    kind: str = ""
 
     def state_deviation(self, signals: np.ndarray) -> np.ndarray:
         """Return the model-state deviation from the plant signals (headings wrapped)."""
@@ -283,8 +187,8 @@ class HeadingSetpoint:
     ----------
     law
         The outer loop (``controllers.heading.HeadingLoop``).
-    spec
-        Its scenario settings (the ψ_ref schedule, deviation from the trim heading).
+    psi_setpoints
+        The heading reference ψ_ref, a deviation from the trim heading (rad).
     psi_index
         Index of ``psi_rad`` in the plant's signals.
     phi_cv
@@ -294,14 +198,14 @@ class HeadingSetpoint:
     """
 
     law: HeadingLoop
-    spec: HeadingLoopSpec
+    psi_setpoints: Schedule
     psi_index: int
     phi_cv: int
     psi_trim_rad: float = 0.0
 
     def psi_ref_dev(self, t_s: float) -> float:
         """Return ψ_ref at ``t_s`` as a deviation from the trim heading, rad."""
-        return self.spec.psi_setpoints.value_at(t_s)
+        return self.psi_setpoints.value_at(t_s)
 
     def phi_setpoint(self, t_s: float, signals: np.ndarray) -> float:
         """Return the φ setpoint deviation for the measured ``signals`` at ``t_s``, rad."""
@@ -421,98 +325,11 @@ class Controller:
             mpc = loop.diagnosed.mpc if loop.diagnosed is not None else loop.law
             if getattr(mpc, "constraints", None) is None:
                 continue  # unconstrained law: it never solves a QP
-            kind = "impc" if isinstance(mpc, IntegralMPC) else "empc"
-            law = RecordingLaw(mpc, recorder, loop=loop.name.value, solver=loop.solver,
-                               controller_type=kind)
+            law = RecordingLaw(mpc, recorder, loop=loop.name, solver=loop.solver,
+                               controller_type=loop.kind)
             if loop.diagnosed is not None:
                 loop.diagnosed.law = law
             else:
                 loop.law = law
         self._recorder = recorder
         return recorder
-
-
-def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel],
-                     signal_names: Sequence[str], input_names: Sequence[str], limits: LimitSet,
-                     u_trim: np.ndarray, heading: HeadingLoopSpec | None = None,
-                     input_latency_s: float = 0.0) -> Controller:
-    """Build a scenario controller for a plant.
-
-    Parameters
-    ----------
-    spec
-        The controller's settings from the scenario.
-    models
-        The continuous linear model of each loop (SI, about the plant's trim).
-    signal_names, input_names
-        The plant's signal and input names.
-    limits
-        Actuator limits of the plant's inputs (absolute).
-    u_trim
-        The plant's absolute trim inputs.
-    heading
-        The scenario's heading loop, if any (drives the ``phi_rad`` setpoint).
-    input_latency_s
-        The plant's input latency (for the estimators' ``input_delay_samples: auto``).
-
-    Raises
-    ------
-    ControlSetupError
-        When a loop's model names a state or input the plant does not have, or a design fails.
-    """
-    builder = CONTROLLER_TYPES.get(spec.type)
-    if builder is None:
-        raise ControlSetupError(f"no builder registered for controller type {spec.type.value!r}")
-    loops = []
-    for loop_spec in spec.loops:
-        model = models[loop_spec.loop]
-        mpc = isinstance(loop_spec, EMPCLoopSpec | IMPCLoopSpec)
-        if mpc and not loop_spec.integrator_states:  # type: ignore[union-attr]
-            model = without_integrators(model)
-        missing = [s for s in model.states if s not in signal_names]
-        missing += [u for u in model.inputs if u not in input_names]
-        if missing:
-            raise ControlSetupError(f"{spec.name}: the {loop_spec.loop.value} model "
-                                    f"{model.name!r} names {', '.join(missing)}, which the plant "
-                                    "does not have")
-        try:
-            limits_dev = loop_limits(model, limits)
-        except ValueError as exc:
-            raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} limits: {exc}") from exc
-        law: LoopLaw = builder(model, loop_spec, spec.dt_s, limits_dev)
-        diagnosed = None
-        if isinstance(loop_spec, EMPCLoopSpec | IMPCLoopSpec) and _has_fdd(loop_spec.fdd):
-            try:
-                diagnosed = DiagnosedLaw(law, loop_spec.fdd, model, spec.dt_s, input_latency_s)
-            except (ValueError, np.linalg.LinAlgError) as exc:
-                raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} estimator design "
-                                        f"failed: {exc}") from exc
-            law = diagnosed
-        loops.append(ControlLoop(
-            name=loop_spec.loop,
-            law=law,
-            diagnosed=diagnosed,
-            cvs=loop_spec.cvs,
-            cv_index=np.array([model.state_index(cv) for cv in loop_spec.cvs], dtype=int),
-            state_index=np.array([list(signal_names).index(s) for s in model.states]),
-            x0=np.asarray(model.x0, dtype=float),
-            wrap=np.array([_is_heading(s) for s in model.states]),
-            input_index=np.array([list(input_names).index(u) for u in model.inputs]),
-            u0=np.asarray(model.u0, dtype=float),
-            qp=isinstance(loop_spec, EMPCLoopSpec | IMPCLoopSpec),
-            solver=(loop_spec.solver.value
-                    if isinstance(loop_spec, EMPCLoopSpec | IMPCLoopSpec) else ""),
-        ))
-    controller = Controller(spec.name, spec.dt_s, loops, limits, u_trim)
-    if heading is not None:
-        cvs = controller.cvs
-        if "phi_rad" not in cvs or "psi_rad" not in signal_names:
-            raise ControlSetupError(f"{spec.name}: the heading loop needs a phi_rad CV and a "
-                                    "psi_rad plant signal")
-        controller.heading = HeadingSetpoint(
-            law=HeadingLoop(k_p=heading.k_p, k_i=heading.k_i, k_d=heading.k_d,
-                            precompensator=heading.precompensator,
-                            phi_max_rad=heading.phi_max_rad, dt_s=spec.dt_s),
-            spec=heading, psi_index=list(signal_names).index("psi_rad"),
-            phi_cv=cvs.index("phi_rad"))
-    return controller

@@ -33,57 +33,12 @@ from __future__ import annotations
 import math
 import time
 from collections import deque
+from collections.abc import Sequence
 
 import numpy as np
 
-from controllers.fdd import (
-    FaultEstimate,
-    FaultEstimator,
-    ObserverBankEstimator,
-    TwoStageKalmanFilter,
-    reconfigure,
-)
+from controllers.fdd import FaultEstimate, FaultEstimator, Reconfiguration, reconfigure
 from controllers.mpc import EfficientMPC, StepInfo
-from flightsim.plants.models import LinearModel
-from flightsim.scenario.schema_fdd import (
-    EstimatorSpec,
-    EstimatorType,
-    LOESignal,
-    LoopFDDSpec,
-    StateFeed,
-)
-
-
-def build_estimator(spec: EstimatorSpec, model: LinearModel, dt_s: float) -> FaultEstimator:
-    """Build a loop's estimator on ``model`` discretised at ``dt_s`` (all states measured).
-
-    Raises
-    ------
-    ValueError
-        When the design fails (an unstable A − LC, a singular covariance, ...).
-    """
-    disc = model.discretize(dt_s)
-    n = model.n_states
-    C = np.eye(n)
-    u0 = np.asarray(model.u0, dtype=float)
-    offset = u0 if spec.loe_signal is LOESignal.ABSOLUTE else None
-    if spec.type is EstimatorType.TSKF:
-        return TwoStageKalmanFilter(disc.A, disc.B, C, Q_x=np.diag(spec.Q_x),
-                                    Q_f=np.diag(spec.Q_f), R=np.diag(spec.R),
-                                    forgetting=spec.forgetting, input_offset=offset)
-    return ObserverBankEstimator.design(
-        disc.A, disc.B, C, np.array(spec.epsilon), ma_length=spec.ma_length,
-        fft_length=spec.fft_length, min_amplitude=np.array(spec.min_amplitude),
-        gain_correction=spec.gain_correction,
-        lag_samples=spec.lag_samples if isinstance(spec.lag_samples, int) else 0,
-        u_lag_samples=(None if isinstance(spec.lag_samples, int)
-                       else np.array(spec.lag_samples)),
-        bins=spec.bins, input_offset=offset, update_order=spec.update_order,
-        others=spec.others, readout=spec.readout, update_every=spec.update_every,
-        L=None if spec.L is None else np.array(spec.L),
-        D=None if spec.D is None else np.array(spec.D),
-        Q_w=None if spec.Q_w is None else np.diag(spec.Q_w),
-        R_v=None if spec.R_v is None else np.diag(spec.R_v))
 
 
 class DiagnosedLaw:
@@ -93,14 +48,24 @@ class DiagnosedLaw:
     ----------
     law
         The loop's law (``step(x_dev, z_ref_dev, u_prev_dev)``, ``reset()``).
-    spec
-        The loop's fault-diagnosis settings.
-    model
-        The loop's continuous model (its ``u0`` and input names).
+    estimator
+        The loop's state-and-fault estimator (``controllers.fdd``), or None.
+    u0
+        The loop model's trim inputs (absolute), for the absolute-deflection LOE.
     dt_s
         Controller sampling time, seconds.
-    input_latency_s
-        The plant's input latency (``Plant.input_latency_s``), for ``input_delay_samples: auto``.
+    feed_estimate
+        The law sees the estimator's x̂ (True) or the measured state.
+    absolute
+        The LOE is taken on absolute deflections u₀ + U (``loe_signal: absolute``).
+    reconfiguration
+        ``"off"``, ``"eq58"``, ``"eq58_loe"`` or ``"scaled"`` (efficient MPC only).
+    reconfigure_mask
+        Per model input, whether the reconfiguration acts on it (None: all of them).
+    dither
+        Sinusoids added to the law's command: (input index, amplitude, angular frequency rad/s).
+    delay_samples
+        Samples by which the input given to the estimator lags the applied one.
 
     Attributes
     ----------
@@ -110,30 +75,26 @@ class DiagnosedLaw:
         Wall time of the estimator at each step, ns.
     """
 
-    def __init__(self, law: object, spec: LoopFDDSpec, model: LinearModel, dt_s: float,
-                 input_latency_s: float = 0.0) -> None:
+    def __init__(self, law: object, *, estimator: FaultEstimator | None, u0: np.ndarray,
+                 dt_s: float, feed_estimate: bool = True, absolute: bool = False,
+                 reconfiguration: Reconfiguration = "off",
+                 reconfigure_mask: np.ndarray | None = None,
+                 dither: Sequence[tuple[int, float, float]] = (), delay_samples: int = 0
+                 ) -> None:
         self.law = law
-        self.spec = spec
         self.dt_s = float(dt_s)
-        self.u0 = np.asarray(model.u0, dtype=float)
-        self.m = len(model.inputs)
-        self.estimator = (build_estimator(spec.estimator, model, dt_s)
-                          if spec.estimator is not None else None)
-        self._absolute = (spec.estimator is not None
-                          and spec.estimator.loe_signal is LOESignal.ABSOLUTE)
-        self._feed_estimate = (spec.estimator is not None
-                               and spec.estimator.feed is StateFeed.ESTIMATE)
-        self._dither = [(model.inputs.index(e.input), e.amplitude, 2.0 * math.pi * e.frequency_hz)
-                        for e in spec.excitation]
-        chosen = spec.reconfigure_inputs or tuple(model.inputs)
-        mask = np.array([name in chosen for name in model.inputs])
-        self._reconf_mask = None if mask.all() else mask
-        self._delay = 0
-        if spec.estimator is not None:
-            given = spec.estimator.input_delay_samples
-            self._delay = int(round(input_latency_s / dt_s)) if given is None else given
+        self.u0 = np.asarray(u0, dtype=float)
+        self.m = self.u0.size
+        self.estimator = estimator
+        self.reconfiguration: Reconfiguration = reconfiguration
+        self._absolute = estimator is not None and absolute
+        self._feed_estimate = estimator is not None and feed_estimate
+        self._dither = list(dither)
+        mask = None if reconfigure_mask is None else np.asarray(reconfigure_mask, dtype=bool)
+        self._reconf_mask = None if mask is None or mask.all() else mask
+        self._delay = int(delay_samples) if estimator is not None else 0
         self._past: deque[np.ndarray] = deque(maxlen=self._delay + 1)
-        if spec.reconfiguration != "off" and not isinstance(law, EfficientMPC):
+        if reconfiguration != "off" and not isinstance(law, EfficientMPC):
             raise ValueError("reconfiguration applies to the efficient MPC only")
         #: The MPC itself (``law`` may later be wrapped, e.g. by a QP recorder).
         self.mpc = law
@@ -195,7 +156,7 @@ class DiagnosedLaw:
         Û_f) with ``loe_signal: absolute``, on deviations otherwise; only ``scaled`` needs the
         unconstrained optimum itself (eq. 58 and its f̂ form are a shift independent of it).
         """
-        method = self.spec.reconfiguration
+        method = self.reconfiguration
         est = self.last
         if method == "off" or est is None:
             return None

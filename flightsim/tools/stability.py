@@ -227,9 +227,8 @@ def scenario_stability(path: Path) -> list[LoopStability]:
     FlightsimError
         For an invalid scenario, models that cannot be built, or a scenario without an MPC.
     """
-    from flightsim.runner import build_setups
-    from flightsim.scenario import load_scenario
-    from flightsim.sim.controller import CONTROLLER_TYPES
+    from flightsim.scenario import CONTROLLERS, load_scenario
+    from flightsim.scenario.build import build_setups
 
     scenario = load_scenario(path)
     setups = build_setups(scenario)
@@ -238,9 +237,7 @@ def scenario_stability(path: Path) -> list[LoopStability]:
         raise FlightsimError(f"{path}: {next(iter(setups.values()))}")
     results = []
     for spec in scenario.controllers:
-        builder = CONTROLLER_TYPES.get(spec.type)
-        if builder is None:
-            continue
+        builder = CONTROLLERS[spec.type].build
         for loop_spec in spec.loops:
             model = setup.models[loop_spec.loop]
             mpc = find_mpc(builder(model, loop_spec, spec.dt_s))
@@ -248,7 +245,7 @@ def scenario_stability(path: Path) -> list[LoopStability]:
                 results.append(analyse(mpc, controller=spec.name, loop=loop_spec.loop.value,
                                        model=model.name))
     if not results:
-        kinds = ", ".join(sorted({c.type.value for c in scenario.controllers}))
+        kinds = ", ".join(sorted({c.type for c in scenario.controllers}))
         raise FlightsimError(f"{path}: no MPC controller to analyse (controller types: {kinds})")
     return results
 

@@ -1,4 +1,4 @@
-# expect: controllers[0].type: 'pid': expected one of lqr
+# expect: controllers[0].type: 'pid': expected one of empc, impc, lqr
 # a controller type that does not exist
 name: bad
 duration_s: 6.0

@@ -1,0 +1,289 @@
+"""From a validated scenario to the objects the loop flies: plants, controllers, plans, guidance.
+
+This is the one place where the scenario schema meets the simulation: every kind of component
+is built through its registry (``flightsim.scenario.registry``), and :mod:`flightsim.sim` never
+sees a spec.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.heading import HeadingLoop
+from flightsim.errors import FlightsimError
+from flightsim.plants.base import Plant
+from flightsim.plants.linear import LinearPlant
+from flightsim.plants.linearize import without_integrators
+from flightsim.plants.models import LinearModel
+from flightsim.scenario.controllers._common import LoopSpec
+from flightsim.scenario.fdd import LOESignal, LoopFDDSpec, StateFeed
+from flightsim.scenario.names import LoopName, PlantKind
+from flightsim.scenario.registry import CONTROLLERS, ESTIMATORS, FAULTS, GUIDANCE, SENSORS
+from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec, Scenario
+from flightsim.sim.controller import (
+    Controller,
+    ControlLoop,
+    ControlSetupError,
+    HeadingSetpoint,
+    LoopLaw,
+    loop_limits,
+)
+from flightsim.sim.diagnosed import DiagnosedLaw
+from flightsim.sim.guided import GuidedSetpoints
+from flightsim.sim.limits import F16_LIMITS, ActuatorLimit, LimitSet
+from flightsim.sim.plan import DivergenceLimits, FlightPlan
+
+
+@dataclass(frozen=True)
+class PlantSetup:
+    """What the runs on one plant kind need.
+
+    Attributes
+    ----------
+    kind
+        Plant kind.
+    make
+        Returns the plant at trim with healthy surfaces (a fresh plant or a reset one).
+    models
+        The linear model of each loop the controllers are designed on (SI, about trim).
+    """
+
+    kind: PlantKind
+    make: Callable[[], Plant]
+    models: Mapping[LoopName, LinearModel]
+
+    @property
+    def hardware(self) -> Mapping[str, ActuatorLimit]:
+        """Actuator limits the plant itself enforces (JSBSim's FCS), by surface."""
+        return F16_LIMITS if self.kind is PlantKind.JSBSIM else {}
+
+
+# --- plants -----------------------------------------------------------------------------------
+
+
+def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
+    """Build each plant kind the scenario names; a kind that cannot be built maps to its reason."""
+    dt = scenario.plant_dt_s
+    if scenario.model is not None:
+        return {kind: _model_setup(scenario, kind) for kind in scenario.plants}
+    assert scenario.aircraft is not None
+    try:
+        from flightsim.plants.prepare import prepare_f16
+        from flightsim.plants.trim import TrimCondition
+
+        trim = scenario.aircraft.trim
+        prepared = prepare_f16(TrimCondition(altitude_m=trim.altitude_m,
+                                             airspeed_mps=trim.airspeed_mps), dt)
+    except Exception as exc:  # trim failure, JSBSim error: every run fails with the reason
+        reason = f"preparing the F-16 failed: {exc}"
+        return dict.fromkeys(scenario.plants, reason)
+    models = {LoopName.LONGITUDINAL: prepared.lon, LoopName.LATERAL: prepared.lat}
+    loe = scenario.linear_plant.loe_applies_to
+
+    def jsbsim() -> Plant:
+        prepared.plant.reset()
+        return prepared.plant
+
+    def linear() -> Plant:
+        return LinearPlant.aircraft(prepared.lon, prepared.lat, dt, loe_applies_to=loe)
+
+    makers = {PlantKind.JSBSIM: jsbsim, PlantKind.LINEAR: linear}
+    return {kind: PlantSetup(kind, makers[kind], models) for kind in scenario.plants}
+
+
+def _model_setup(scenario: Scenario, kind: PlantKind) -> PlantSetup | str:
+    from flightsim.plants import library
+
+    assert scenario.model is not None and kind is PlantKind.LINEAR
+    dt = scenario.plant_dt_s
+    loe = scenario.linear_plant.loe_applies_to
+    try:
+        models = {loop: library.to_si(library.load_model(name))
+                  for loop, name in scenario.model.loops}
+    except FlightsimError as exc:
+        return f"loading the model failed: {exc}"
+    if LoopName.LOOP in models:
+        only = models[LoopName.LOOP]
+        return PlantSetup(kind, lambda: LinearPlant.from_model(only, dt, loe_applies_to=loe),
+                          models)
+    lon, lat = models[LoopName.LONGITUDINAL], models[LoopName.LATERAL]
+    alt0 = None
+    if "alt_m" not in lon.states:
+        alt0 = library.trim_altitude_m(dict(scenario.model.loops)[LoopName.LONGITUDINAL])
+    return PlantSetup(kind, lambda: LinearPlant.aircraft(lon, lat, dt, alt0_m=alt0,
+                                                         loe_applies_to=loe), models)
+
+
+# --- controllers ------------------------------------------------------------------------------
+
+
+def loop_model(spec: LoopSpec, models: Mapping[LoopName, LinearModel]) -> LinearModel:
+    """Return the model a loop is designed on (without its pure integrators if so asked)."""
+    model = models[spec.loop]
+    return model if spec.integrator_states else without_integrators(model)
+
+
+def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
+               input_latency_s: float) -> DiagnosedLaw:
+    """Wrap a loop's law with its estimator, reconfiguration and dither."""
+    est = fdd.estimator
+    estimator = None if est is None else ESTIMATORS[est.type].build(est, model, dt_s)
+    delay = 0
+    if est is not None:
+        given = est.input_delay_samples
+        delay = int(round(input_latency_s / dt_s)) if given is None else given
+    chosen = fdd.reconfigure_inputs or tuple(model.inputs)
+    return DiagnosedLaw(
+        law, estimator=estimator, u0=np.asarray(model.u0, dtype=float), dt_s=dt_s,
+        feed_estimate=est is not None and est.feed is StateFeed.ESTIMATE,
+        absolute=est is not None and est.loe_signal is LOESignal.ABSOLUTE,
+        reconfiguration=fdd.reconfiguration,
+        reconfigure_mask=np.array([name in chosen for name in model.inputs]),
+        dither=[(model.inputs.index(e.input), e.amplitude, 2.0 * math.pi * e.frequency_hz)
+                for e in fdd.excitation],
+        delay_samples=delay)
+
+
+def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, LinearModel],
+          signal_names: Sequence[str], input_names: Sequence[str], limits: LimitSet,
+          input_latency_s: float) -> ControlLoop:
+    kind = CONTROLLERS[spec.type]
+    model = loop_model(loop_spec, models)
+    missing = [s for s in model.states if s not in signal_names]
+    missing += [u for u in model.inputs if u not in input_names]
+    if missing:
+        raise ControlSetupError(f"{spec.name}: the {loop_spec.loop.value} model "
+                                f"{model.name!r} names {', '.join(missing)}, which the plant "
+                                "does not have")
+    try:
+        limits_dev = loop_limits(model, limits)
+    except ValueError as exc:
+        raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} limits: {exc}") from exc
+    law: LoopLaw = kind.build(model, loop_spec, spec.dt_s, limits_dev)
+    reports_qp = bool(kind.traits.get("reports_qp", False))
+    diagnosed = None
+    if reports_qp and loop_spec.fdd.active:
+        try:
+            diagnosed = _diagnosed(law, loop_spec.fdd, model, spec.dt_s, input_latency_s)
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} estimator design "
+                                    f"failed: {exc}") from exc
+        law = diagnosed
+    solver = getattr(loop_spec, "solver", None)
+    return ControlLoop(
+        name=loop_spec.loop.value,
+        law=law,
+        diagnosed=diagnosed,
+        cvs=loop_spec.cvs,
+        cv_index=np.array([model.state_index(cv) for cv in loop_spec.cvs], dtype=int),
+        state_index=np.array([list(signal_names).index(s) for s in model.states]),
+        x0=np.asarray(model.x0, dtype=float),
+        wrap=np.array([s.startswith("psi") for s in model.states]),
+        input_index=np.array([list(input_names).index(u) for u in model.inputs]),
+        u0=np.asarray(model.u0, dtype=float),
+        qp=reports_qp,
+        solver=str(solver.value) if solver is not None else "",
+        kind=kind.name,
+    )
+
+
+def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel],
+                     signal_names: Sequence[str], input_names: Sequence[str], limits: LimitSet,
+                     u_trim: np.ndarray, heading: HeadingLoopSpec | None = None,
+                     input_latency_s: float = 0.0) -> Controller:
+    """Build a scenario controller for a plant.
+
+    Parameters
+    ----------
+    spec
+        The controller's settings from the scenario.
+    models
+        The continuous linear model of each loop (SI, about the plant's trim).
+    signal_names, input_names
+        The plant's signal and input names.
+    limits
+        Actuator limits of the plant's inputs (absolute).
+    u_trim
+        The plant's absolute trim inputs.
+    heading
+        The scenario's heading loop, if any (drives the ``phi_rad`` setpoint).
+    input_latency_s
+        The plant's input latency (for the estimators' ``input_delay_samples: auto``).
+
+    Raises
+    ------
+    ControlSetupError
+        When a loop's model names a state or input the plant does not have, or a design fails.
+    """
+    loops = [_loop(spec, loop_spec, models, signal_names, input_names, limits, input_latency_s)
+             for loop_spec in spec.loops]
+    controller = Controller(spec.name, spec.dt_s, loops, limits, u_trim)
+    if heading is not None:
+        cvs = controller.cvs
+        if "phi_rad" not in cvs or "psi_rad" not in signal_names:
+            raise ControlSetupError(f"{spec.name}: the heading loop needs a phi_rad CV and a "
+                                    "psi_rad plant signal")
+        controller.heading = HeadingSetpoint(
+            law=HeadingLoop(k_p=heading.k_p, k_i=heading.k_i, k_d=heading.k_d,
+                            precompensator=heading.precompensator,
+                            phi_max_rad=heading.phi_max_rad, dt_s=spec.dt_s),
+            psi_setpoints=heading.psi_setpoints.schedule,
+            psi_index=list(signal_names).index("psi_rad"), phi_cv=cvs.index("phi_rad"))
+    return controller
+
+
+def run_limits(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec,
+               input_names: Sequence[str]) -> LimitSet:
+    """Return the limits of one run's plant inputs.
+
+    The scenario's (defaults overridden per surface, then by the controller's own ``limits``),
+    narrowed by what the plant itself enforces (JSBSim's actuators), so the controller's clip
+    and its MPC constraints are never wider than the hardware.
+    """
+    by_surface = {lim.surface: lim for lim in scenario.limits_for(spec)}
+    limits = LimitSet.from_limits([by_surface[s] for s in input_names])
+    return limits.intersect(setup.hardware)
+
+
+def setup_run(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec
+              ) -> tuple[Plant, Controller, LimitSet]:
+    """Make the plant and build the controller of one run; return them and the input limits."""
+    plant = setup.make()
+    limits = run_limits(scenario, setup, spec, plant.input_names)
+    controller = build_controller(spec, setup.models, plant.signal_names, plant.input_names,
+                                  limits, plant.trim_inputs(), heading=scenario.heading_loop,
+                                  input_latency_s=plant.input_latency_s)
+    return plant, controller, limits
+
+
+# --- the flight plan and the guidance ---------------------------------------------------------
+
+
+def build_plan(scenario: Scenario, signal_names: Sequence[str]) -> FlightPlan:
+    """Return the flight plan of a scenario's runs on a plant with ``signal_names``."""
+    d = scenario.divergence
+    return FlightPlan(
+        duration_s=scenario.duration_s,
+        setpoints={sp.cv: sp.schedule for sp in scenario.setpoints},
+        faults=tuple(FAULTS.of(f).build(f) for f in scenario.faults),
+        sensors=SENSORS.of(scenario.noise).build(scenario.noise, signal_names, scenario.seed),
+        divergence=DivergenceLimits(min_alt_m=d.min_alt_m,
+                                    max_abs_alpha_rad=d.max_abs_alpha_rad,
+                                    min_airspeed_mps=d.min_airspeed_mps,
+                                    max_airspeed_mps=d.max_airspeed_mps))
+
+
+def build_guidance(scenario: Scenario, plant: Plant, controller: Controller
+                   ) -> GuidedSetpoints | None:
+    """Return the run's guidance (waypoints placed at the plant's start), or None."""
+    if scenario.guidance is None:
+        return None
+    trim = {cv: float(v) for cv, v in zip(controller.cvs, controller.cv_trim, strict=True)}
+    law = GUIDANCE.of(scenario.guidance)
+    guided: GuidedSetpoints = law.build(scenario.guidance, plant.signal_names, plant.signals(),
+                                        trim)
+    return guided

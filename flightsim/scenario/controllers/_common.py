@@ -1,0 +1,149 @@
+"""What the controller types share: the loop-settings base, MPC options, and their parsing."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+import numpy as np
+
+from flightsim.plants.models import LinearModel
+from flightsim.scenario.context import LoopInfo
+from flightsim.scenario.fdd import FDD_KEYS, LoopFDDSpec, dump_loop_fdd, parse_loop_fdd
+from flightsim.scenario.fields import KeyPath, boolean, choice, integer, mapping, names_list, number
+from flightsim.scenario.names import LoopName
+
+#: States an MPC loop drops with ``integrator_states: false`` (pure integrators: h, ψ).
+INTEGRATOR_STATES = ("alt_m", "psi_rad")
+
+
+class QPSolverName(StrEnum):
+    """Dual QP solvers an MPC loop can use (keys of ``controllers.qp.SOLVERS``)."""
+
+    HILDRETH = "hildreth"
+    PQP = "pqp"
+
+
+@dataclass(frozen=True, kw_only=True)
+class LoopSpec:
+    """Settings of one control loop, common to every controller type.
+
+    Attributes
+    ----------
+    loop
+        Which loop these settings are for.
+    cvs
+        Controlled variables (state names of the loop's model; units in the names).
+    integrator_states
+        Keep the loop model's pure integrators (``alt_m``, ``psi_rad``); False designs the
+        law and its estimator on the model without them (thesis §4.2.6 shape).
+    fdd
+        Estimator, reconfiguration and excitation (YAML keys ``estimator``,
+        ``reconfiguration``, ``excitation`` in the loop block); MPC loops only.
+    """
+
+    loop: LoopName
+    cvs: tuple[str, ...]
+    integrator_states: bool = True
+    fdd: LoopFDDSpec = field(default_factory=LoopFDDSpec)
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Options of a dual QP solver; None keeps the solver's default (``controllers/qp``).
+
+    Attributes
+    ----------
+    tol
+        Convergence threshold on the largest change of a multiplier (thesis λ units; Table 5.2:
+        1e-6).
+    max_iter
+        Iteration cap; a QP that reaches it falls back to the nearest admissible input.
+    kkt_tol
+        KKT residual threshold, in the units of the constraint rows (the loop's input units).
+    """
+
+    tol: float | None = None
+    max_iter: int | None = None
+    kkt_tol: float | None = None
+
+    def as_kwargs(self) -> dict[str, float | int]:
+        """Return the options that are set, as solver keyword arguments."""
+        given = {"tol": self.tol, "max_iter": self.max_iter, "kkt_tol": self.kkt_tol}
+        return {k: v for k, v in given.items() if v is not None}
+
+
+@dataclass(frozen=True, kw_only=True)
+class MPCLoopSpec(LoopSpec):
+    """Settings every MPC loop has besides its horizons and weights.
+
+    Attributes
+    ----------
+    constrained
+        Position and rate constraints in the QP; False is the unconstrained law, whose
+        command the actuators still clip.
+    solver
+        Dual QP solver.
+    solver_options
+        Solver options.
+    """
+
+    constrained: bool = True
+    solver: QPSolverName = QPSolverName.HILDRETH
+    solver_options: SolverOptions = field(default_factory=SolverOptions)
+
+
+#: Optional keys of every MPC loop block.
+MPC_OPTIONAL = ("cvs", "constrained", "solver", "solver_options", "integrator_states", *FDD_KEYS)
+
+
+def parse_cvs(m: Mapping[str, Any], at: KeyPath, loop: LoopName, info: LoopInfo
+              ) -> tuple[str, ...]:
+    """Return the loop's CVs (``cvs``, or the model's default CVs)."""
+    if "cvs" not in m:
+        return info.default_cvs
+    return names_list(m["cvs"], at.key("cvs"), info.states, f"{loop.value} state", min_len=1)
+
+
+def _solver_options(value: Any, at: KeyPath) -> SolverOptions:
+    m = mapping(value, at, (), ("tol", "max_iter", "kkt_tol"))
+    return SolverOptions(
+        tol=number(m["tol"], at.key("tol"), gt=0.0) if "tol" in m else None,
+        max_iter=(integer(m["max_iter"], at.key("max_iter"), ge=1, lt=10**7)
+                  if "max_iter" in m else None),
+        kkt_tol=number(m["kkt_tol"], at.key("kkt_tol"), gt=0.0) if "kkt_tol" in m else None,
+    )
+
+
+def parse_mpc_common(m: Mapping[str, Any], at: KeyPath, info: LoopInfo, *, efficient: bool
+                     ) -> dict[str, Any]:
+    """Return the keyword arguments of :class:`MPCLoopSpec` read from an MPC loop block."""
+    keep = boolean(m.get("integrator_states", True), at.key("integrator_states"))
+    states = info.states if keep else tuple(s for s in info.states if s not in INTEGRATOR_STATES)
+    return {
+        "integrator_states": keep,
+        "fdd": parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient),
+        "constrained": boolean(m.get("constrained", True), at.key("constrained")),
+        "solver": choice(m.get("solver", QPSolverName.HILDRETH.value), at.key("solver"),
+                         QPSolverName),
+        "solver_options": _solver_options(m.get("solver_options", {}), at.key("solver_options")),
+    }
+
+
+def dump_mpc_common(spec: MPCLoopSpec) -> dict[str, Any]:
+    """Return the YAML keys of :class:`MPCLoopSpec` (after the type's own weights)."""
+    out: dict[str, Any] = {"constrained": spec.constrained, "solver": spec.solver.value,
+                           "solver_options": spec.solver_options.as_kwargs(),
+                           "integrator_states": spec.integrator_states}
+    out.update(dump_loop_fdd(spec.fdd))
+    return out
+
+
+def cv_selector(model: LinearModel, cvs: Sequence[str]) -> np.ndarray:
+    """Return the (r, n) matrix that picks the CVs (state names) out of the model's state."""
+    sel = np.zeros((len(cvs), model.n_states))
+    for i, cv in enumerate(cvs):
+        sel[i, model.state_index(cv)] = 1.0
+    return sel

@@ -1,0 +1,105 @@
+"""What a flight is asked to do besides being controlled: duration, setpoints, faults, sensors.
+
+Everything here is plain data and small objects, built from a scenario by
+:mod:`flightsim.scenario.build` or by hand (the Python API); the loop (:mod:`flightsim.sim.loop`)
+never sees the scenario schema.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from flightsim.sim.faults import Fault
+from flightsim.sim.sensors import PerfectSensors, Sensors
+
+#: Tolerance when comparing a simulated time with a scheduled time, seconds.
+TIME_EPS_S = 1e-9
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """A setpoint as a deviation from trim: piecewise constant, or piecewise linear.
+
+    Attributes
+    ----------
+    steps
+        ``(t_s, value)`` pairs, time in seconds strictly increasing, value in the CV's unit. The
+        value holds from ``t_s`` until the next step; before the first step it is 0.
+    linear
+        Interpolate linearly between the points instead (held before the first and after the
+        last point).
+    """
+
+    steps: tuple[tuple[float, float], ...] = ()
+    linear: bool = False
+
+    def value_at(self, t_s: float) -> float:
+        """Return the setpoint deviation at time ``t_s``."""
+        if self.linear and self.steps:
+            ts, vs = zip(*self.steps, strict=True)
+            return float(np.interp(t_s, ts, vs))
+        value = 0.0
+        for t_step, v in self.steps:
+            if t_step <= t_s + TIME_EPS_S:
+                value = v
+            else:
+                break
+        return value
+
+    @property
+    def last_change_s(self) -> float:
+        """Time of the last step, seconds (0 when there is none)."""
+        return self.steps[-1][0] if self.steps else 0.0
+
+
+@dataclass(frozen=True)
+class DivergenceLimits:
+    """When a flight is stopped as diverged (besides NaN/Inf in any signal).
+
+    Attributes
+    ----------
+    min_alt_m
+        Altitude floor, metres above sea level.
+    max_abs_alpha_rad
+        Largest |angle of attack|, rad.
+    min_airspeed_mps, max_airspeed_mps
+        Airspeed envelope, m/s.
+    """
+
+    min_alt_m: float = 100.0
+    max_abs_alpha_rad: float = 0.7
+    min_airspeed_mps: float = 60.0
+    max_airspeed_mps: float = 400.0
+
+
+@dataclass(frozen=True)
+class FlightPlan:
+    """The flight besides its controller: how long, which setpoints, faults and sensors.
+
+    Attributes
+    ----------
+    duration_s
+        Simulated time, seconds (a whole number of plant steps).
+    setpoints
+        CV name → schedule (deviation from trim); a CV without one holds 0. Guidance, when
+        given to the loop, overrides the CVs it commands.
+    faults
+        Faults, each applied to the plant at its ``t_s``.
+    sensors
+        What the controller sees of the plant's signals (noise, seeded).
+    divergence
+        When the flight is stopped as diverged.
+    """
+
+    duration_s: float
+    setpoints: Mapping[str, Schedule] = field(default_factory=dict)
+    faults: tuple[Fault, ...] = ()
+    sensors: Sensors = field(default_factory=PerfectSensors)
+    divergence: DivergenceLimits = field(default_factory=DivergenceLimits)
+
+    def setpoint(self, cv: str) -> Schedule:
+        """Return the schedule of ``cv`` (an empty one, i.e. 0, if there is none)."""
+        return self.setpoints.get(cv, Schedule())

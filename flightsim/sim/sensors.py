@@ -1,0 +1,60 @@
+"""What the controller sees of the plant's signals: sensor models, seeded.
+
+A sensor model has ``reset()`` (called at the start of each flight: the same seed gives the same
+draws) and ``measure(signals)`` (called at every controller step with the true signals, returning
+the measured ones). The recorded history keeps the true signals.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+
+class Sensors(Protocol):
+    """A sensor model of the plant's signal vector."""
+
+    def reset(self) -> None:
+        """Start a new flight (re-seed)."""
+        ...
+
+    def measure(self, signals: np.ndarray) -> np.ndarray:
+        """Return the measured signals for the true ``signals``."""
+        ...
+
+
+class PerfectSensors:
+    """The true signals, unchanged."""
+
+    def reset(self) -> None:
+        """Nothing to reset."""
+
+    def measure(self, signals: np.ndarray) -> np.ndarray:
+        """Return ``signals`` as they are."""
+        return signals
+
+
+class WhiteNoise:
+    """White Gaussian noise added to each signal, one draw per signal and controller step.
+
+    Parameters
+    ----------
+    std
+        Standard deviation per signal, in the signal's unit (0 for a noise-free signal).
+    seed
+        Seed of the generator; :meth:`reset` starts it again.
+    """
+
+    def __init__(self, std: np.ndarray, seed: int) -> None:
+        self.std = np.asarray(std, dtype=float)
+        self.seed = int(seed)
+        self.reset()
+
+    def reset(self) -> None:
+        """Re-seed the generator (the same noise sequence again)."""
+        self._rng = np.random.default_rng(self.seed)
+
+    def measure(self, signals: np.ndarray) -> np.ndarray:
+        """Return ``signals`` plus one draw of the noise."""
+        return signals + self.std * self._rng.standard_normal(len(signals))

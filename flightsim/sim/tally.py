@@ -1,0 +1,183 @@
+"""The bookkeeping of one flight: CSV columns and rows, limit counts, MPC diagnostics, timings."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from controllers.mpc import StepInfo
+from flightsim.plants.base import Plant
+from flightsim.sim.controller import Controller
+from flightsim.sim.limits import LIMIT_TOLERANCE
+from flightsim.sim.status import QP_MODE_CODE
+
+
+def estimated_inputs(controller: Controller) -> list[tuple[int, np.ndarray]]:
+    """Return, per loop with an estimator, (loop index, plant indices of its inputs)."""
+    return [(i, loop.input_index) for i, loop in enumerate(controller.loops)
+            if loop.diagnosed is not None and loop.diagnosed.estimator is not None]
+
+
+def history_columns(plant: Plant, controller: Controller, *, guided: bool = False
+                    ) -> tuple[str, ...]:
+    """Return the CSV columns after ``t_s``.
+
+    Signals, setpoints (``sp_psi_rad`` too with a heading loop), the active waypoint
+    (``ref_north_m``, ``ref_east_m``, ``ref_alt_m``) with guidance, inputs, their increments
+    ``du_<input>`` (applied input minus the previous controller step's), positions, true LOE, then
+    ``loe_est_<input>`` and ``loe_held_<input>`` (1 while f̂ is held) of every input a loop
+    estimates, and ``ma_u_<input>``, ``ma_uf_<input>``: the moving averages of U and Û_f the
+    observer bank's ratio is taken from (the TSKF: U and its Û_f, unfiltered); then for each
+    MPC loop ``qp_mode_<loop>`` (0 unconstrained optimum, 1 QP, 2 fallback),
+    ``qp_iter_<loop>`` (dual iterations) and ``unc_<input>`` (the unconstrained optimum,
+    absolute), held like the command between controller steps.
+    """
+    inputs = plant.input_names
+    heading = ("sp_psi_rad",) if controller.heading is not None else ()
+    ref = ("ref_north_m", "ref_east_m", "ref_alt_m") if guided else ()
+    est = [inputs[j] for _, idx in estimated_inputs(controller) for j in idx]
+    qp = [f"qp_{kind}_{loop.name}" for loop in controller.qp_loops
+          for kind in ("mode", "iter")]
+    unc = [f"unc_{inputs[j]}" for loop in controller.qp_loops for j in loop.input_index]
+    return (*plant.signal_names, *(f"sp_{cv}" for cv in controller.cvs), *heading, *ref,
+            *(f"u_{s}" for s in inputs), *(f"du_{s}" for s in inputs),
+            *(f"pos_{s}" for s in inputs), *(f"loe_true_{s}" for s in inputs),
+            *(f"loe_est_{s}" for s in est), *(f"loe_held_{s}" for s in est),
+            *(f"ma_u_{s}" for s in est), *(f"ma_uf_{s}" for s in est), *qp, *unc)
+
+
+@dataclass
+class Tally:
+    """Per-input counts, controller timings and MPC diagnostics of one run.
+
+    ``diagnostics`` is the tail of the CSV row that :func:`history_columns` names after the true
+    LOE: per MPC loop its mode code and iterations, then its unconstrained optimum (absolute).
+    """
+
+    controller: Controller
+    n_inputs: int
+    position: np.ndarray = field(init=False)
+    rate: np.ndarray = field(init=False)
+    clips: np.ndarray = field(init=False)
+    controller_ns: list[int] = field(default_factory=list)
+    infos: dict[str, list[StepInfo]] = field(init=False)
+    diagnostics: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.position = np.zeros(self.n_inputs, dtype=int)
+        self.rate = np.zeros(self.n_inputs, dtype=int)
+        self.clips = np.zeros(self.n_inputs, dtype=int)
+        loops = self.controller.qp_loops
+        self.infos = {loop.name: [] for loop in loops}
+        self._qp_index = [self.controller.loops.index(loop) for loop in loops]
+        self._unc_index = np.array([j for loop in loops for j in loop.input_index], dtype=int)
+        n_unc = self._unc_index.size
+        self._unc_min = np.full(n_unc, np.inf)
+        self._unc_max = np.full(n_unc, -np.inf)
+        self._outside = np.zeros(n_unc, dtype=int)
+        self._rate_max = np.zeros(n_unc)
+        self._over_rate = np.zeros(n_unc, dtype=int)
+        trim = self.controller.u_trim[self._unc_index]
+        self.diagnostics = np.concatenate([np.zeros(2 * len(loops)), trim])
+
+    def control(self, controller: Controller, y_meas: np.ndarray, z_ref: np.ndarray,
+                input_names: tuple[str, ...], t_s: float) -> np.ndarray | str:
+        """Run one controller step; return the applied command, or why it failed."""
+        c0 = time.perf_counter_ns()
+        u_cmd = controller.command(y_meas, z_ref, t_s)
+        if not np.all(np.isfinite(u_cmd)):
+            bad = [s for s, v in zip(input_names, u_cmd, strict=True) if not np.isfinite(v)]
+            return f"controller returned a non-finite input for {', '.join(bad)}"
+        u_prev = controller.u_applied
+        u, clipped = controller.apply(u_cmd)
+        self.controller_ns.append(time.perf_counter_ns() - c0)
+        self.clips += clipped
+        self.rate += controller.limits.rate_violations(u, u_prev, controller.dt_s)
+        self.position += controller.limits.position_violations(u)
+        if self._qp_index:
+            self._diagnose(controller, u_prev)
+        return u
+
+    def _diagnose(self, controller: Controller, u_prev: np.ndarray) -> None:
+        unc = []
+        for slot, i in enumerate(self._qp_index):
+            loop, info = controller.loops[i], controller.infos[i]
+            if info is None:  # an MPC loop always reports; keep the columns aligned anyway
+                unc.append(u_prev[loop.input_index])
+                continue
+            self.infos[loop.name].append(info)
+            self.diagnostics[2 * slot] = QP_MODE_CODE[info.mode]
+            self.diagnostics[2 * slot + 1] = info.iterations
+            unc.append(loop.u0 + info.u_unconstrained)
+        u_unc = np.concatenate(unc)
+        self.diagnostics[2 * len(self._qp_index):] = u_unc
+        lim = controller.limits
+        j = self._unc_index
+        self._unc_min = np.minimum(self._unc_min, u_unc)
+        self._unc_max = np.maximum(self._unc_max, u_unc)
+        self._outside += (u_unc < lim.min[j] - LIMIT_TOLERANCE) | (u_unc > lim.max[j]
+                                                                   + LIMIT_TOLERANCE)
+        rate = np.abs(u_unc - u_prev[j]) / controller.dt_s
+        self._rate_max = np.maximum(self._rate_max, rate)
+        self._over_rate += rate > lim.rate_max_per_s[j] + LIMIT_TOLERANCE / controller.dt_s
+
+    def qp_infos(self) -> dict[str, list[StepInfo]]:
+        """Return each MPC loop's step diagnostics, in step order."""
+        return {loop: list(infos) for loop, infos in self.infos.items()}
+
+    def unconstrained(self, input_names: tuple[str, ...]) -> dict[str, dict[str, float | int]]:
+        """Return the would-be (unconstrained) input statistics per MPC input."""
+        if not self.infos or not any(self.infos.values()):
+            return {}
+        lim = self.controller.limits
+        out: dict[str, dict[str, float | int]] = {}
+        for k, j in enumerate(self._unc_index):
+            excess = max(0.0, float(self._unc_max[k] - lim.max[j]),
+                         float(lim.min[j] - self._unc_min[k]))
+            out[input_names[j]] = {
+                "min": float(self._unc_min[k]), "max": float(self._unc_max[k]),
+                "position_excess": excess, "steps_outside_position": int(self._outside[k]),
+                "rate_demand_max_per_s": float(self._rate_max[k]),
+                "steps_over_rate": int(self._over_rate[k])}
+        return out
+
+
+def fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
+             previous: np.ndarray) -> np.ndarray:
+    """Return [f̂, held flags, averaged U, averaged Û_f] of every estimated input."""
+    loe, held, ma_u, ma_uf = [], [], [], []
+    for i, _ in estimated:
+        diag = controller.loops[i].diagnosed
+        last = diag.last if diag is not None else None
+        if diag is None or last is None:
+            return previous
+        loe.append(last.loe)
+        held.append(last.held.astype(float))
+        averaged = getattr(getattr(diag.estimator, "loe", None), "filtered", None)
+        m = last.loe.size
+        if averaged is not None and np.size(averaged) == 2 * m:
+            ma_u.append(np.asarray(averaged[:m], dtype=float))
+            ma_uf.append(np.asarray(averaged[m:], dtype=float))
+        else:  # no moving average (TSKF): the input and its estimated effective part
+            ma_u.append(np.asarray(diag.last_input, dtype=float))
+            ma_uf.append(np.asarray(last.u_f_hat, dtype=float))
+    return np.concatenate(loe + held + ma_u + ma_uf)
+
+
+def estimator_ns(controller: Controller) -> np.ndarray:
+    """Return the estimators' wall time per controller step (all loops summed), ns."""
+    per_loop = [np.asarray(loop.diagnosed.estimator_ns, dtype=np.int64)
+                for loop in controller.loops
+                if loop.diagnosed is not None and loop.diagnosed.estimator_ns]
+    if not per_loop:
+        return np.zeros(0, dtype=np.int64)
+    n = min(len(a) for a in per_loop)
+    return np.sum([a[:n] for a in per_loop], axis=0)
+
+
+def row(y: np.ndarray, sp: np.ndarray, ref: np.ndarray, u: np.ndarray, du: np.ndarray,
+         plant: Plant, loe: np.ndarray, fdd: np.ndarray, diagnostics: np.ndarray) -> np.ndarray:
+    """Return one CSV row after ``t_s``, in :func:`history_columns` order."""
+    return np.concatenate([y, sp, ref, u, du, plant.surface_positions(), loe, fdd, diagnostics])
