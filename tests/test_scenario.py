@@ -144,7 +144,8 @@ def test_faults_are_sorted_by_time(tmp_path: Path) -> None:
 
 def test_setpoint_schedule_holds_between_steps() -> None:
     s = SetpointSchedule("alt_m", ((1.0, 5.0), (3.0, -2.0)))
-    assert [s.schedule.value_at(t) for t in (0.0, 1.0, 2.9, 3.0, 100.0)] == [0.0, 5.0, 5.0, -2.0, -2.0]
+    values = [s.schedule.value_at(t) for t in (0.0, 1.0, 2.9, 3.0, 100.0)]
+    assert values == [0.0, 5.0, 5.0, -2.0, -2.0]
     assert s.last_change_s == 3.0
 
 

@@ -20,7 +20,8 @@ run). Inside the window, with y₀ the response at the step and y_f its value at
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -70,8 +71,22 @@ class StepMetrics:
     steady_state_error: float
 
     def to_json(self) -> dict[str, Any]:
-        """Return the metrics as a JSON-ready mapping."""
+        """Return the metrics as a JSON-ready mapping, in field order."""
         return asdict(self)
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> StepMetrics:
+        """Read the metrics back from :meth:`to_json`'s mapping.
+
+        Raises
+        ------
+        ValueError
+            When the keys are not exactly the field names.
+        """
+        names = [f.name for f in fields(cls)]
+        if set(entry) != set(names):
+            raise ValueError(f"StepMetrics needs the keys {names}, got {list(entry)}")
+        return cls(**{name: entry[name] for name in names})
 
 
 def step_metrics(t_s: np.ndarray, y: np.ndarray, *, t_step_s: float, setpoint_from: float,

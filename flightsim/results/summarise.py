@@ -2,19 +2,30 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, TypedDict
 
 import numpy as np
 
-from flightsim.results.metrics import schedule_steps, step_metrics
-from flightsim.results.summary import QPStats, RunSummary, Timing, tracking_stats
+from flightsim.results.metrics import StepMetrics, schedule_steps, step_metrics
+from flightsim.results.summary import (
+    ErrorStats,
+    FaultEstimateError,
+    FaultSteps,
+    QPStats,
+    QPSummary,
+    RunSummary,
+    Timing,
+    UnconstrainedInput,
+    ViolationCount,
+    tracking_stats,
+)
 from flightsim.sim.history import TimeHistory
 
 if TYPE_CHECKING:
     from flightsim.scenario import Scenario
     from flightsim.sim.controller import Controller
     from flightsim.sim.limits import LimitSet
-    from flightsim.sim.loop import Flight
+    from flightsim.sim.loop import FlightRecord as Flight
 
 
 def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: Controller,
@@ -30,12 +41,16 @@ def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: 
     if controller.heading is not None:
         tracked.append("psi_rad")
     qp = None
-    if flight.qp:
-        qp = QPStats.merge(list(flight.qp.values())).to_json()
-        qp["by_loop"] = {loop: stats.to_json() for loop, stats in flight.qp.items()}
-    by_surface = {s: {"position": int(p), "rate": int(r)} for s, p, r in
+    if flight.qp:  # per loop its QPStats, or the StepInfo of each of its steps
+        qp = QPSummary.from_loops({loop: s if isinstance(s, QPStats) else QPStats.from_infos(s)
+                                   for loop, s in flight.qp.items()})
+    by_surface = {s: ViolationCount(position=int(p), rate=int(r)) for s, p, r in
                   zip(limits.names, flight.position_violations, flight.rate_violations,
                       strict=True)}
+    unconstrained = None
+    if flight.unconstrained is not None:
+        unconstrained = {s: UnconstrainedInput.from_json(u)
+                         for s, u in flight.unconstrained.items()}
     return RunSummary(
         name=base.name, plant=base.plant, controller=base.controller,
         controller_type=base.controller_type, status=flight.status, reason=flight.reason,
@@ -49,7 +64,7 @@ def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: 
         tracking_error=tracking_stats(h, tracked, settled_from),
         units=h.units,
         qp=qp,
-        unconstrained_input=flight.unconstrained,
+        unconstrained_input=unconstrained,
         step_response=step_responses(scenario, controller, h),
         **_flight_metrics(scenario, h, reference_m),
     )
@@ -72,26 +87,40 @@ def _timing(flight: Flight) -> dict[str, Timing]:
     return out
 
 
+class _FlightMetrics(TypedDict, total=False):
+    """The :class:`RunSummary` fields :func:`_flight_metrics` fills in (when they apply)."""
+
+    path_error_m: ErrorStats
+    altitude_error_m: ErrorStats
+    fault_estimation: dict[str, FaultSteps]
+    fault_estimate_error: FaultEstimateError
+
+
 def _flight_metrics(scenario: Scenario, h: TimeHistory, reference_m: np.ndarray | None
-                    ) -> dict[str, Any]:
+                    ) -> _FlightMetrics:
     """Path and altitude errors (with guidance) and fault-estimation metrics (with estimates)."""
     from controllers.fdd import fault_estimation_summary
     from flightsim.results.flight_metrics import fault_estimate_error, loe_surfaces, path_errors
 
-    out: dict[str, Any] = {}
+    out = _FlightMetrics()
     if reference_m is not None and scenario.guidance is not None and h.t_s.size:
-        out.update(path_errors(h, reference_m, capture_s=scenario.guidance.capture_s))
+        errors = path_errors(h, reference_m, capture_s=scenario.guidance.capture_s)
+        out["path_error_m"] = ErrorStats.from_json(errors["path_error_m"])
+        out["altitude_error_m"] = ErrorStats.from_json(errors["altitude_error_m"])
     surfaces = loe_surfaces(h)
     if surfaces and h.t_s.size:
         truth = np.column_stack([h[f"loe_true_{s}"] for s in surfaces])
         est = np.column_stack([h[f"loe_est_{s}"] for s in surfaces])
-        out["fault_estimation"] = fault_estimation_summary(h.t_s, truth, est, surfaces)
-        out["fault_estimate_error"] = fault_estimate_error(h, settle_s=scenario.outputs.settle_s)
+        out["fault_estimation"] = {  # controllers/ returns plain mappings: typed here
+            s: FaultSteps.from_json(m)
+            for s, m in fault_estimation_summary(h.t_s, truth, est, surfaces).items()}
+        out["fault_estimate_error"] = FaultEstimateError.from_json(
+            fault_estimate_error(h, settle_s=scenario.outputs.settle_s))
     return out
 
 
 def step_responses(scenario: Scenario, controller: Controller, h: TimeHistory
-                   ) -> dict[str, list[dict[str, object]]]:
+                   ) -> dict[str, tuple[StepMetrics, ...]]:
     """Return the step metrics (``results.metrics.step_metrics``) of every setpoint step.
 
     Per CV with a schedule (and ``psi_rad`` with a heading loop): one entry per change of the
@@ -102,14 +131,14 @@ def step_responses(scenario: Scenario, controller: Controller, h: TimeHistory
                  for cv, trim in zip(controller.cvs, controller.cv_trim, strict=True)]
     if controller.heading is not None:
         schedules = [x for x in schedules if x[0] != "phi_rad"]
-        schedules.append(("psi_rad", controller.heading.spec.psi_setpoints.steps,
+        schedules.append(("psi_rad", controller.heading.psi_setpoints.steps,
                           controller.heading.psi_trim_rad))
-    out: dict[str, list[dict[str, object]]] = {}
+    out: dict[str, tuple[StepMetrics, ...]] = {}
     if h.t_s.size < 2:
         return out
     end = float(h.t_s[-1])
     for cv, steps, trim in schedules:
-        entries = []
+        entries: list[StepMetrics] = []
         for t0, t1, before, after in schedule_steps(steps, scenario.duration_s):
             if t0 >= end:
                 break
@@ -121,8 +150,8 @@ def step_responses(scenario: Scenario, controller: Controller, h: TimeHistory
                                  setpoint_from=trim + before, setpoint_to=trim + after)
             except ValueError:
                 continue
-            entries.append(m.to_json())
+            entries.append(m)
         if entries:
-            out[cv] = entries
+            out[cv] = tuple(entries)
     return out
 

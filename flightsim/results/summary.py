@@ -1,19 +1,67 @@
-"""Run summaries: what summary.json holds for each run, and writing it."""
+"""Run summaries: what summary.json holds for each run, and writing it.
+
+One frozen dataclass per record of a run's entry, each with ``to_json`` (the summary.json
+mapping, keys in the order summary.json has them) and ``from_json`` (its inverse), so that a
+summary.json can be read back into :class:`RunSummary` objects.
+"""
 
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
 from controllers.mpc import StepInfo, StepMode
 from flightsim.results.files import write_json
+from flightsim.results.metrics import StepMetrics
 from flightsim.sim.history import TimeHistory
 from flightsim.sim.status import RunStatus
+
+_R = TypeVar("_R")
+_T = TypeVar("_T")
+_U = TypeVar("_U")
+
+
+def _flat_from_json(cls: type[_R], entry: Mapping[str, Any]) -> _R:
+    """Build the flat record ``cls`` from a mapping with exactly its field names as keys."""
+    names = [f.name for f in fields(cls)]  # type: ignore[arg-type]
+    if set(entry) != set(names):
+        raise ValueError(f"{cls.__name__} needs the keys {names}, got {list(entry)}")
+    return cls(**{name: entry[name] for name in names})
+
+
+def _flat_to_json(record: Any) -> dict[str, Any]:
+    """Return a flat record's fields as a mapping, in field order."""
+    return {f.name: getattr(record, f.name) for f in fields(record)}
+
+
+@dataclass(frozen=True)
+class ViolationCount:
+    """Applied inputs of one surface outside its limits, counted per controller step.
+
+    Attributes
+    ----------
+    position
+        Steps with the applied input outside the position limits.
+    rate
+        Steps with the applied input's rate outside the rate limit.
+    """
+
+    position: int
+    rate: int
+
+    def to_json(self) -> dict[str, Any]:
+        """Return ``{"position", "rate"}``."""
+        return _flat_to_json(self)
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> ViolationCount:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        return _flat_from_json(cls, entry)
 
 
 @dataclass(frozen=True)
@@ -49,9 +97,50 @@ class Timing:
         return {"mean": self.mean_us, "median": self.median_us, "p99": self.p99_us,
                 "calls": self.calls}
 
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> Timing:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        return cls(mean_us=entry["mean"], p99_us=entry["p99"], calls=entry["calls"],
+                   median_us=entry["median"])
+
+
+@dataclass(frozen=True)
+class TrackingError:
+    """Statistics of one CV's tracking error ``cv − sp_cv``, in the CV's unit.
+
+    Heading errors (CVs ``psi…``) are wrapped to (−π, π] rad.
+
+    Attributes
+    ----------
+    rms, max_abs
+        RMS and largest magnitude over the whole run (None without samples).
+    settled_from_s
+        Start of the "settled" window, seconds.
+    settled_max_abs, settled_rms
+        Largest magnitude and RMS over the settled window (None if no sample lies in it).
+    final
+        Error at the last sample (None without samples).
+    """
+
+    rms: float | None
+    max_abs: float | None
+    settled_from_s: float
+    settled_max_abs: float | None
+    settled_rms: float | None
+    final: float | None
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the fields as a mapping, in field order."""
+        return _flat_to_json(self)
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> TrackingError:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        return _flat_from_json(cls, entry)
+
 
 def tracking_stats(history: TimeHistory, cvs: Sequence[str], settled_from_s: float
-                   ) -> dict[str, dict[str, float | None]]:
+                   ) -> dict[str, TrackingError]:
     """Return per CV the error ``cv − sp_cv``: RMS and max |error| overall and once settled.
 
     Parameters
@@ -62,25 +151,145 @@ def tracking_stats(history: TimeHistory, cvs: Sequence[str], settled_from_s: flo
         The CVs.
     settled_from_s
         Start of the "settled" window, seconds (its statistics are None if no sample lies in it).
+
+    Returns
+    -------
+    dict
+        :class:`TrackingError` per CV (CV units).
     """
-    out: dict[str, dict[str, float | None]] = {}
+    out: dict[str, TrackingError] = {}
     settled = history.t_s >= settled_from_s - 1e-9
     for cv in cvs:
         err = history[cv] - history[f"sp_{cv}"]
-        if cv.startswith("psi"):  # headings: the error is an angle
+        if cv.startswith("psi"):  # headings: the error is an angle, wrapped to (−π, π]
+            # controllers.heading.wrap_angle is the same formula, but typed for floats only
             err = np.pi - np.mod(np.pi - err, 2.0 * np.pi)
-        stats: dict[str, float | None] = {"rms": None, "max_abs": None, "settled_from_s":
-                                          settled_from_s, "settled_max_abs": None,
-                                          "settled_rms": None, "final": None}
+        rms = max_abs = final = settled_max_abs = settled_rms = None
         if err.size:
-            stats.update(rms=float(np.sqrt(np.mean(err**2))), max_abs=float(np.max(np.abs(err))),
-                         final=float(err[-1]))
+            rms, max_abs = float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(err)))
+            final = float(err[-1])
         if settled.any():
             e = err[settled]
-            stats.update(settled_max_abs=float(np.max(np.abs(e))),
-                         settled_rms=float(np.sqrt(np.mean(e**2))))
-        out[cv] = stats
+            settled_max_abs = float(np.max(np.abs(e)))
+            settled_rms = float(np.sqrt(np.mean(e**2)))
+        out[cv] = TrackingError(rms=rms, max_abs=max_abs, settled_from_s=settled_from_s,
+                                settled_max_abs=settled_max_abs, settled_rms=settled_rms,
+                                final=final)
     return out
+
+
+@dataclass(frozen=True)
+class SolveTime:
+    """Wall time per QP solve, microseconds.
+
+    Attributes
+    ----------
+    mean_us, p99_us
+        Mean and 99th percentile over the solves (None when there were none).
+    """
+
+    mean_us: float | None
+    p99_us: float | None
+
+    def to_json(self) -> dict[str, Any]:
+        """Return ``{"mean", "p99"}`` (microseconds)."""
+        return {"mean": self.mean_us, "p99": self.p99_us}
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> SolveTime:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        return cls(mean_us=entry["mean"], p99_us=entry["p99"])
+
+
+@dataclass(frozen=True)
+class QPLoopSummary:
+    """The summary.json QP block of one MPC loop (:meth:`QPStats.summary`).
+
+    Counts are controller steps; see :class:`QPStats` for solves, unconstrained steps and
+    fallbacks.
+
+    Attributes
+    ----------
+    steps, solves, unconstrained_steps, fallbacks
+        Controller steps; steps with the QP invoked; with the unconstrained optimum; with the
+        fallback input.
+    constraint_use
+        ``solves / steps``, a fraction (None without steps).
+    iterations_mean, iterations_min, iterations_max
+        Dual-solver iterations over the solves (None without solves).
+    solve_time_us
+        Wall time per solve, microseconds.
+    statuses
+        Solves by ``DualStatus`` value.
+    """
+
+    steps: int
+    solves: int
+    unconstrained_steps: int
+    fallbacks: int
+    constraint_use: float | None
+    iterations_mean: float | None
+    iterations_min: int | None
+    iterations_max: int | None
+    solve_time_us: SolveTime
+    statuses: dict[str, int]
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the summary.json mapping (``solve_time_us`` as ``{"mean", "p99"}``)."""
+        out = {f.name: getattr(self, f.name) for f in fields(QPLoopSummary)}
+        out["solve_time_us"] = self.solve_time_us.to_json()
+        out["statuses"] = dict(self.statuses)
+        return out
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> QPLoopSummary:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        return cls(**_qp_fields(entry, by_loop=False))
+
+
+def _qp_fields(entry: Mapping[str, Any], *, by_loop: bool) -> dict[str, Any]:
+    """Return the constructor arguments of a QP block (with or without ``by_loop``)."""
+    names = [f.name for f in fields(QPSummary if by_loop else QPLoopSummary)]
+    if set(entry) != set(names):
+        raise ValueError(f"a QP block needs the keys {names}, got {list(entry)}")
+    out = {name: entry[name] for name in names}
+    out["solve_time_us"] = SolveTime.from_json(entry["solve_time_us"])
+    out["statuses"] = dict(entry["statuses"])
+    return out
+
+
+@dataclass(frozen=True)
+class QPSummary(QPLoopSummary):
+    """The summary.json ``qp`` block: the QP statistics summed over the MPC loops, and per loop.
+
+    Attributes
+    ----------
+    by_loop
+        The same per MPC loop, by loop name.
+    """
+
+    by_loop: dict[str, QPLoopSummary] = field(default_factory=dict)
+
+    @classmethod
+    def from_loops(cls, loops: Mapping[str, QPStats]) -> QPSummary:
+        """Summarise the QP statistics of each MPC loop (at least one) and their sum."""
+        total = QPStats.merge(list(loops.values())).summary()
+        return cls(**{f.name: getattr(total, f.name) for f in fields(total)},
+                   by_loop={loop: stats.summary() for loop, stats in loops.items()})
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the summary.json mapping, ``by_loop`` last."""
+        out = super().to_json()
+        out["by_loop"] = {loop: s.to_json() for loop, s in self.by_loop.items()}
+        return out
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> QPSummary:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        args = _qp_fields(entry, by_loop=True)
+        args["by_loop"] = {loop: QPLoopSummary.from_json(s)
+                           for loop, s in entry["by_loop"].items()}
+        return cls(**args)
 
 
 @dataclass(frozen=True)
@@ -148,22 +357,186 @@ class QPStats:
             solve_times_s=tuple(t for p in parts for t in p.solve_times_s),
             statuses=dict(sorted(statuses.items())))
 
-    def to_json(self) -> dict[str, Any]:
-        """Return the summary.json ``qp`` block (iterations and times over the solves)."""
+    def summary(self) -> QPLoopSummary:
+        """Return the summary.json QP block (iterations and times over the solves)."""
         it = np.array(self.iterations, dtype=float)
         times = Timing.from_ns(np.array(self.solve_times_s) * 1e9)
-        return {
-            "steps": self.steps,
-            "solves": self.solves,
-            "unconstrained_steps": self.unconstrained_steps,
-            "fallbacks": self.fallbacks,
-            "constraint_use": self.solves / self.steps if self.steps else None,
-            "iterations_mean": float(it.mean()) if it.size else None,
-            "iterations_min": int(it.min()) if it.size else None,
-            "iterations_max": int(it.max()) if it.size else None,
-            "solve_time_us": {"mean": times.mean_us, "p99": times.p99_us},
-            "statuses": dict(self.statuses),
-        }
+        return QPLoopSummary(
+            steps=self.steps, solves=self.solves, unconstrained_steps=self.unconstrained_steps,
+            fallbacks=self.fallbacks,
+            constraint_use=self.solves / self.steps if self.steps else None,
+            iterations_mean=float(it.mean()) if it.size else None,
+            iterations_min=int(it.min()) if it.size else None,
+            iterations_max=int(it.max()) if it.size else None,
+            solve_time_us=SolveTime(mean_us=times.mean_us, p99_us=times.p99_us),
+            statuses=dict(self.statuses))
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the summary.json QP block as a mapping (:meth:`summary`)."""
+        return self.summary().to_json()
+
+
+@dataclass(frozen=True)
+class UnconstrainedInput:
+    """The unconstrained optimum ("would-be" input, absolute) of one MPC input over a run.
+
+    Attributes
+    ----------
+    min, max
+        Its smallest and largest value (the input's unit).
+    position_excess
+        Largest distance outside the position limits (the input's unit; 0 when never outside).
+    steps_outside_position
+        Controller steps with it outside the position limits.
+    rate_demand_max_per_s
+        Largest |u_unc − u_prev| / dt_s against the previous applied input (unit per second).
+    steps_over_rate
+        Controller steps with that rate over the rate limit.
+    """
+
+    min: float
+    max: float
+    position_excess: float
+    steps_outside_position: int
+    rate_demand_max_per_s: float
+    steps_over_rate: int
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the fields as a mapping, in field order."""
+        return _flat_to_json(self)
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> UnconstrainedInput:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        return _flat_from_json(cls, entry)
+
+
+@dataclass(frozen=True)
+class ErrorStats:
+    """RMS and largest magnitude of an error after the guidance's capture time, m.
+
+    Attributes
+    ----------
+    rms, max
+        RMS and largest magnitude, m (None when no finite sample lies after the capture).
+    """
+
+    rms: float | None
+    max: float | None
+
+    def to_json(self) -> dict[str, Any]:
+        """Return ``{"rms", "max"}``."""
+        return _flat_to_json(self)
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> ErrorStats:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        return _flat_from_json(cls, entry)
+
+
+@dataclass(frozen=True)
+class FaultStepMetrics:
+    """Fault-estimation metrics of one fault step of one surface (``controllers.fdd.metrics``).
+
+    Attributes
+    ----------
+    t_s
+        Time of the step, seconds.
+    true_loe
+        True LOE after the step (in [−1, 0]).
+    detection_delay_s
+        Seconds from the step until the estimate has moved half the change (None: never).
+    settling_time_s
+        Seconds from the step until the estimate stays within the band (None: never).
+    final_error
+        Mean signed error f̂ − f over the segment's last second (LOE units).
+    """
+
+    t_s: float
+    true_loe: float
+    detection_delay_s: float | None
+    settling_time_s: float | None
+    final_error: float
+
+    def to_json(self) -> dict[str, Any]:
+        """Return the fields as a mapping, in field order."""
+        return _flat_to_json(self)
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> FaultStepMetrics:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        return _flat_from_json(cls, entry)
+
+
+@dataclass(frozen=True)
+class FaultSteps:
+    """Fault-estimation metrics of one surface: per fault step, and the false-alarm flag.
+
+    Attributes
+    ----------
+    steps
+        One entry per change of the true LOE, in time order.
+    false_alarm
+        Whether the estimate went below the threshold while the surface was still healthy.
+    """
+
+    steps: tuple[FaultStepMetrics, ...]
+    false_alarm: bool
+
+    def to_json(self) -> dict[str, Any]:
+        """Return ``{"steps": [...], "false_alarm": bool}``."""
+        return {"steps": [s.to_json() for s in self.steps], "false_alarm": self.false_alarm}
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> FaultSteps:
+        """Read the record back from :meth:`to_json`'s mapping.
+
+        This is also the shape of a surface's entry in
+        ``controllers.fdd.fault_estimation_summary``.
+        """
+        if set(entry) != {"steps", "false_alarm"}:
+            raise ValueError(f"FaultSteps needs the keys steps, false_alarm, got {list(entry)}")
+        return cls(steps=tuple(FaultStepMetrics.from_json(s) for s in entry["steps"]),
+                   false_alarm=entry["false_alarm"])
+
+
+@dataclass(frozen=True)
+class FaultEstimateError:
+    """Largest |f̂ − f| once the estimate has had ``outputs.settle_s`` to settle, LOE units.
+
+    See :func:`flightsim.results.flight_metrics.fault_estimate_error`.
+
+    Attributes
+    ----------
+    max
+        Largest over the faulted surfaces (None when none was faulted or none counts).
+    surfaces
+        Per estimated surface (None where no sample counts).
+    faulted
+        The surfaces that had a fault.
+    """
+
+    max: float | None
+    surfaces: dict[str, float | None]
+    faulted: tuple[str, ...]
+
+    def to_json(self) -> dict[str, Any]:
+        """Return ``{"max", "surfaces", "faulted"}``."""
+        return {"max": self.max, "surfaces": dict(self.surfaces), "faulted": list(self.faulted)}
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> FaultEstimateError:
+        """Read the record back from :meth:`to_json`'s mapping."""
+        if set(entry) != {"max", "surfaces", "faulted"}:
+            raise ValueError(f"FaultEstimateError needs the keys max, surfaces, faulted, "
+                             f"got {list(entry)}")
+        return cls(max=entry["max"], surfaces=dict(entry["surfaces"]),
+                   faulted=tuple(entry["faulted"]))
+
+
+def _optional(read: Callable[[_T], _U], value: _T | None) -> _U | None:
+    """Return ``read(value)``, or None for None."""
+    return None if value is None else read(value)
 
 
 @dataclass(frozen=True)
@@ -188,37 +561,30 @@ class RunSummary:
         Applied inputs outside the actuator position or rate limits, counted per controller step
         and input (a command is applied, and held, once per controller step).
     violations_by_surface
-        The same per input: ``{surface: {"position": n, "rate": n}}``.
+        The same per input.
     input_clips
         Controller steps at which a command was clipped to the limits, per input.
     timing
-        Wall time per step of ``plant`` and ``controller``.
+        Wall time per step of ``plant`` and ``controller`` (and ``estimator``, ``guidance``),
+        microseconds; summary.json's ``timing_us_per_step``.
     tracking_error
         Per CV, see :func:`tracking_stats` (CV units).
     units
         Unit of every CSV column.
     qp
-        QP statistics of the MPC loops (``QPStats.to_json`` plus ``by_loop``); None for
-        controllers without a QP.
+        QP statistics of the MPC loops; None for controllers without a QP.
     unconstrained_input
-        Per input of the MPC loops, the unconstrained optimum ("would-be" input, absolute):
-        ``min``, ``max``, ``position_excess`` (largest distance outside the position limits),
-        ``steps_outside_position``, ``rate_demand_max_per_s`` (largest |u_unc − u_prev| / dt_s
-        against the previous applied input) and ``steps_over_rate``.
+        Per input of the MPC loops, the unconstrained optimum; None without MPC loops.
     step_response
-        Per CV (and ``psi_rad`` with a heading loop), the metrics of each setpoint step
-        (:class:`flightsim.results.metrics.StepMetrics`).
+        Per CV (and ``psi_rad`` with a heading loop), the metrics of each setpoint step.
     path_error_m, altitude_error_m
-        With guidance: ``{"rms", "max"}`` of the distance to the reference polyline and of the
-        altitude error, after the capture (:func:`flightsim.results.flight_metrics.path_errors`), m.
+        With guidance: the distance to the reference polyline and the altitude error, after the
+        capture (:func:`flightsim.results.flight_metrics.path_errors`), m.
     fault_estimation
-        Per estimated surface, the fault-step metrics (``controllers.fdd.metrics``):
-        ``{"steps": [{"t_s", "true_loe", "detection_delay_s", "settling_time_s",
-        "final_error"}], "false_alarm": bool}``.
+        Per estimated surface, the fault-step metrics (``controllers.fdd.metrics``).
     fault_estimate_error
-        ``{"max", "surfaces"}``: the largest |f̂ − f| once ``outputs.settle_s`` has passed
-        after the start and after each fault (:func:`flightsim.results.flight_metrics.
-        fault_estimate_error`).
+        The largest |f̂ − f| once ``outputs.settle_s`` has passed after the start and after each
+        fault (:func:`flightsim.results.flight_metrics.fault_estimate_error`).
     """
 
     name: str
@@ -233,18 +599,18 @@ class RunSummary:
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
     constraint_violations: int = 0
-    violations_by_surface: dict[str, dict[str, int]] | None = None
-    input_clips: dict[str, int] | None = None
-    timing: dict[str, Timing] | None = None
-    tracking_error: dict[str, dict[str, float | None]] | None = None
-    units: dict[str, str] | None = None
-    qp: dict[str, Any] | None = None
-    unconstrained_input: dict[str, dict[str, float | int]] | None = None
-    step_response: dict[str, list[dict[str, Any]]] | None = None
-    path_error_m: dict[str, float | None] | None = None
-    altitude_error_m: dict[str, float | None] | None = None
-    fault_estimation: dict[str, Any] | None = None
-    fault_estimate_error: dict[str, Any] | None = None
+    violations_by_surface: dict[str, ViolationCount] = field(default_factory=dict)
+    input_clips: dict[str, int] = field(default_factory=dict)
+    timing: dict[str, Timing] = field(default_factory=dict)
+    tracking_error: dict[str, TrackingError] = field(default_factory=dict)
+    units: dict[str, str] = field(default_factory=dict)
+    qp: QPSummary | None = None
+    unconstrained_input: dict[str, UnconstrainedInput] | None = None
+    step_response: dict[str, tuple[StepMetrics, ...]] = field(default_factory=dict)
+    path_error_m: ErrorStats | None = None
+    altitude_error_m: ErrorStats | None = None
+    fault_estimation: dict[str, FaultSteps] | None = None
+    fault_estimate_error: FaultEstimateError | None = None
 
     @property
     def real_time_factor(self) -> float | None:
@@ -253,7 +619,6 @@ class RunSummary:
 
     def to_json(self) -> dict[str, Any]:
         """Return the summary.json entry."""
-        timing = self.timing or {}
         return {
             "name": self.name,
             "plant": self.plant,
@@ -268,19 +633,59 @@ class RunSummary:
             "wall_time_s": self.wall_time_s,
             "real_time_factor": self.real_time_factor,
             "constraint_violations": self.constraint_violations,
-            "violations_by_surface": self.violations_by_surface or {},
-            "input_clips": self.input_clips or {},
-            "timing_us_per_step": {part: t.to_json() for part, t in timing.items()},
-            "tracking_error": self.tracking_error or {},
-            "step_response": self.step_response or {},
-            "qp": self.qp,
-            "unconstrained_input": self.unconstrained_input,
-            "path_error_m": self.path_error_m,
-            "altitude_error_m": self.altitude_error_m,
-            "fault_estimation": self.fault_estimation,
-            "fault_estimate_error": self.fault_estimate_error,
-            "units": self.units or {},
+            "violations_by_surface": {s: v.to_json()
+                                      for s, v in self.violations_by_surface.items()},
+            "input_clips": dict(self.input_clips),
+            "timing_us_per_step": {part: t.to_json() for part, t in self.timing.items()},
+            "tracking_error": {cv: e.to_json() for cv, e in self.tracking_error.items()},
+            "step_response": {cv: [m.to_json() for m in steps]
+                              for cv, steps in self.step_response.items()},
+            "qp": _optional(QPSummary.to_json, self.qp),
+            "unconstrained_input": _optional(
+                lambda d: {s: u.to_json() for s, u in d.items()}, self.unconstrained_input),
+            "path_error_m": _optional(ErrorStats.to_json, self.path_error_m),
+            "altitude_error_m": _optional(ErrorStats.to_json, self.altitude_error_m),
+            "fault_estimation": _optional(
+                lambda d: {s: f.to_json() for s, f in d.items()}, self.fault_estimation),
+            "fault_estimate_error": _optional(FaultEstimateError.to_json,
+                                              self.fault_estimate_error),
+            "units": dict(self.units),
         }
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> RunSummary:
+        """Read a run back from its summary.json entry (:meth:`to_json`'s mapping).
+
+        ``real_time_factor`` is not read: it follows from ``sim_time_s`` and ``wall_time_s``.
+        """
+        return cls(
+            name=entry["name"], plant=entry["plant"], controller=entry["controller"],
+            controller_type=entry["controller_type"], status=RunStatus(entry["status"]),
+            reason=entry["reason"], event_time_s=entry["event_time_s"],
+            timeseries=entry["timeseries"], plot=entry["plot"],
+            sim_time_s=entry["sim_time_s"], wall_time_s=entry["wall_time_s"],
+            constraint_violations=entry["constraint_violations"],
+            violations_by_surface={s: ViolationCount.from_json(v)
+                                   for s, v in entry["violations_by_surface"].items()},
+            input_clips=dict(entry["input_clips"]),
+            timing={part: Timing.from_json(t) for part, t in entry["timing_us_per_step"].items()},
+            tracking_error={cv: TrackingError.from_json(e)
+                            for cv, e in entry["tracking_error"].items()},
+            units=dict(entry["units"]),
+            qp=_optional(QPSummary.from_json, entry["qp"]),
+            unconstrained_input=_optional(
+                lambda d: {s: UnconstrainedInput.from_json(u) for s, u in d.items()},
+                entry["unconstrained_input"]),
+            step_response={cv: tuple(StepMetrics.from_json(m) for m in steps)
+                           for cv, steps in entry["step_response"].items()},
+            path_error_m=_optional(ErrorStats.from_json, entry["path_error_m"]),
+            altitude_error_m=_optional(ErrorStats.from_json, entry["altitude_error_m"]),
+            fault_estimation=_optional(
+                lambda d: {s: FaultSteps.from_json(f) for s, f in d.items()},
+                entry["fault_estimation"]),
+            fault_estimate_error=_optional(FaultEstimateError.from_json,
+                                           entry["fault_estimate_error"]),
+        )
 
 
 def write_summary(path: Path, scenario: str, runs: Sequence[RunSummary], *, finished: bool,
