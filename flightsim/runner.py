@@ -274,7 +274,7 @@ def _draw(tasks: list[FigureTask], pool: Any) -> list[str]:
     names = pool.map(draw, tasks) if pool is not None else [draw(t) for t in tasks]
     for (_, args, _), name in zip(tasks, names, strict=True):
         if name is None:
-            print(f"warning: figure {Path(args[1]).name} failed", file=sys.stderr)
+            print(f"warning: figure {Path(args[-1]).name} failed", file=sys.stderr)
     return [n for n in names if n is not None]
 
 

@@ -1,13 +1,16 @@
 """Plots of guided flights: path, ground track, altitude, CVs, inputs, LOE, overlays.
 
-Each function writes one PNG and returns its path. They read time histories by column name
-(:class:`flightsim.results.flight_metrics.HistoryLike`; ``t_s`` is the time axis) and draw what the
-history has: a panel whose columns are absent is left out, and a figure with nothing to draw
-says so in its middle instead of failing. Axes carry units; references and setpoints are black
-dashed lines; limits red dashed lines. Drawn with matplotlib's object API on an Agg canvas (no
-pyplot, no global state) and written atomically. Series longer than :data:`MAX_POINTS` are
-thinned for drawing, keeping each bucket's minimum and maximum (:func:`thin`), so a 195 s run
-sampled at 120 Hz draws in a fraction of the time and no peak is lost.
+Each ``*_figure`` function returns one :class:`matplotlib.figure.Figure` and writes nothing;
+each ``plot_*`` function draws the same figure and writes it as a PNG
+(:func:`flightsim.plots.save.save_figure`), returning its path. They read time histories by
+column name (:class:`flightsim.results.flight_metrics.HistoryLike`; ``t_s`` is the time axis)
+and draw what the history has: a panel whose columns are absent is left out, and a figure with
+nothing to draw says so in its middle instead of failing. Axes carry units; references and
+setpoints are black dashed lines; limits red dashed lines. Drawn with matplotlib's object API on
+an Agg canvas (no pyplot, no global state); files are written atomically. Series longer than
+:data:`MAX_POINTS` are thinned for drawing, keeping each bucket's minimum and maximum
+(:func:`thin`), so a 195 s run sampled at 120 Hz draws in a fraction of the time and no peak is
+lost.
 
 Functions taking ``histories`` accept one history or a mapping ``{label: history}`` (several
 aircraft on one plot: linear and JSBSim, EMPC and IMPC).
@@ -15,7 +18,6 @@ aircraft on one plot: linear and JSBSim, EMPC and IMPC).
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -28,7 +30,7 @@ from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
 from flightsim.plants.base import signal_unit
-from flightsim.results.files import atomic_write_bytes
+from flightsim.plots.save import DPI, save_figure
 from flightsim.results.flight_metrics import (
     POSITION_COLUMNS,
     HistoryLike,
@@ -40,6 +42,15 @@ from flightsim.sim.history import UNIT_TEXT, input_unit
 from flightsim.sim.limits import ActuatorLimit, LimitSet, default_limit
 
 __all__ = [
+    "DPI",
+    "altitude_figure",
+    "cvs_figure",
+    "filtered_inputs_figure",
+    "ground_track_figure",
+    "inputs_figure",
+    "loe_figure",
+    "overlay_figure",
+    "path_3d_figure",
     "plot_altitude",
     "plot_cvs",
     "plot_filtered_inputs",
@@ -52,9 +63,7 @@ __all__ = [
 
 Histories = HistoryLike | Mapping[str, HistoryLike]
 
-#: Resolution of the PNGs, dots per inch.
-DPI = 90
-#: Derived signals :func:`plot_overlay` computes from the position and the reference.
+#: Derived signals :func:`overlay_figure` computes from the position and the reference.
 DERIVED_SIGNALS = ("path_error_m", "altitude_error_m")
 #: Most samples drawn per line; longer series are thinned keeping their envelope (:func:`thin`).
 MAX_POINTS = 3000
@@ -97,14 +106,10 @@ def _figure(rows: int, cols: int, *, width: float = 11.0, row_height: float = 2.
     return fig, axes
 
 
-def _save(fig: Figure, path: Path, title: str | None) -> Path:
+def _titled(fig: Figure, title: str | None) -> Figure:
     if title:
         fig.suptitle(title)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
-    path = Path(path)
-    atomic_write_bytes(path, buf.getvalue())
-    return path
+    return fig
 
 
 def _note(ax: Axes, text: str) -> None:
@@ -179,9 +184,9 @@ def _has_position(h: HistoryLike) -> bool:
 # --- where the aircraft went ------------------------------------------------------------------
 
 
-def plot_path_3d(histories: Histories, path: Path, *,
-                 reference_points_m: ArrayLike | None = None, title: str | None = None) -> Path:
-    """Write the 3-D flight path(s) with the reference polyline.
+def path_3d_figure(histories: Histories, *, reference_points_m: ArrayLike | None = None,
+                   title: str | None = None) -> Figure:
+    """Draw the 3-D flight path(s) with the reference polyline.
 
     East, north and altitude in m. The horizontal axes share one scale. The vertical axis spans
     the altitudes flown (at least 1/50 of the horizontal extent) in a box 0.4 times as tall as
@@ -192,8 +197,6 @@ def plot_path_3d(histories: Histories, path: Path, *,
     ----------
     histories
         One history or ``{label: history}`` with ``north_m``, ``east_m``, ``alt_m``.
-    path
-        PNG to write.
     reference_points_m
         Reference polyline N×3 (north_m, east_m, alt_m), drawn dashed with its vertices.
     title
@@ -201,8 +204,8 @@ def plot_path_3d(histories: Histories, path: Path, *,
 
     Returns
     -------
-    pathlib.Path
-        ``path``.
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
     runs = {k: h for k, h in _labelled(histories).items() if _has_position(h)}
     ref = _reference(reference_points_m)
@@ -222,7 +225,7 @@ def plot_path_3d(histories: Histories, path: Path, *,
         clouds.append(ref[:, [1, 0, 2]])
     if not clouds:
         _note(ax, "no position columns (north_m, east_m, alt_m)")
-        return _save(fig, path, title)
+        return _titled(fig, title)
     every = np.vstack(clouds)
     every = every[np.all(np.isfinite(every), axis=1)]
     lo, hi = every.min(axis=0), every.max(axis=0)
@@ -239,13 +242,13 @@ def plot_path_3d(histories: Histories, path: Path, *,
     ax.set_ylabel("north [m]")
     ax.set_zlabel(f"alt [m] (vertical ×{exaggeration:.3g})")
     ax.legend(loc="upper left", fontsize="small")
-    return _save(fig, path, title)
+    return _titled(fig, title)
 
 
-def plot_ground_track(histories: Histories, path: Path, *,
-                      reference_points_m: ArrayLike | None = None,
-                      title: str | None = None) -> Path:
-    """Write the ground track(s), north against east on one scale, with the reference.
+def ground_track_figure(histories: Histories, *,
+                        reference_points_m: ArrayLike | None = None,
+                        title: str | None = None) -> Figure:
+    """Draw the ground track(s), north against east on one scale, with the reference.
 
     The reference polyline is dashed; its vertices (the waypoints) are marked when there are at
     most 60 of them, and its first and last always; each aircraft's start is a dot. When a
@@ -256,8 +259,6 @@ def plot_ground_track(histories: Histories, path: Path, *,
     ----------
     histories
         One history or ``{label: history}`` with ``north_m``, ``east_m``.
-    path
-        PNG to write.
     reference_points_m
         Reference polyline N×3 (north_m, east_m, alt_m).
     title
@@ -265,8 +266,8 @@ def plot_ground_track(histories: Histories, path: Path, *,
 
     Returns
     -------
-    pathlib.Path
-        ``path``.
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
     ref = _reference(reference_points_m)
     fig = Figure(figsize=(8.0, 7.5), layout="constrained")
@@ -295,19 +296,19 @@ def plot_ground_track(histories: Histories, path: Path, *,
         drawn = True
     if not drawn:
         _note(ax, "no position columns (north_m, east_m)")
-        return _save(fig, path, title)
+        return _titled(fig, title)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
-    return _save(fig, path, title)
+    return _titled(fig, title)
 
 
-def plot_altitude(histories: Histories, path: Path, *,
-                  reference_points_m: ArrayLike | None = None,
-                  title: str | None = None) -> Path:
-    """Write altitude against time with the reference altitude.
+def altitude_figure(histories: Histories, *,
+                    reference_points_m: ArrayLike | None = None,
+                    title: str | None = None) -> Figure:
+    """Draw altitude against time with the reference altitude.
 
     The reference altitude is that of the nearest point of the reference polyline (black dashed,
     the altitude the altitude error is measured from; see
@@ -318,8 +319,6 @@ def plot_altitude(histories: Histories, path: Path, *,
     ----------
     histories
         One history or ``{label: history}`` with ``t_s`` and ``alt_m``.
-    path
-        PNG to write.
     reference_points_m
         Reference polyline N×3 (north_m, east_m, alt_m).
     title
@@ -327,8 +326,8 @@ def plot_altitude(histories: Histories, path: Path, *,
 
     Returns
     -------
-    pathlib.Path
-        ``path``.
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
     ref = _reference(reference_points_m)
     runs = {k: h for k, h in _labelled(histories).items() if "alt_m" in h}
@@ -337,7 +336,7 @@ def plot_altitude(histories: Histories, path: Path, *,
     ax = axes[0, 0]
     if not runs:
         _note(ax, "no alt_m column")
-        return _save(fig, path, title)
+        return _titled(fig, title)
     for i, (label, h) in enumerate(runs.items()):
         line = _trace(ax, h.t_s, h["alt_m"], label=label, linewidth=1.3)
         suffix = f" ({label})" if len(runs) > 1 else ""
@@ -357,7 +356,7 @@ def plot_altitude(histories: Histories, path: Path, *,
         axes[1, 0].set_ylabel("altitude error [m]")
         axes[1, 0].legend(loc="best", fontsize="small")
     _finish_time_axes(axes, axes.size)
-    return _save(fig, path, title)
+    return _titled(fig, title)
 
 
 # --- what the loop did ------------------------------------------------------------------------
@@ -369,17 +368,15 @@ def setpoint_cvs(history: HistoryLike) -> list[str]:
             if n.startswith("sp_") and n.removeprefix("sp_") in history]
 
 
-def plot_cvs(history: HistoryLike, path: Path, *, cvs: Sequence[str] | None = None,
-             cv_limits: Mapping[str, tuple[float, float]] | None = None,
-             title: str | None = None) -> Path:
-    """Write each CV against its setpoint, one panel per CV.
+def cvs_figure(history: HistoryLike, *, cvs: Sequence[str] | None = None,
+               cv_limits: Mapping[str, tuple[float, float]] | None = None,
+               title: str | None = None) -> Figure:
+    """Draw each CV against its setpoint, one panel per CV.
 
     Parameters
     ----------
     history
         Time history with ``<cv>`` and ``sp_<cv>`` columns.
-    path
-        PNG to write.
     cvs
         CVs to draw (default: every column with a ``sp_`` twin); those absent are skipped.
     cv_limits
@@ -390,8 +387,8 @@ def plot_cvs(history: HistoryLike, path: Path, *, cvs: Sequence[str] | None = No
 
     Returns
     -------
-    pathlib.Path
-        ``path``.
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
     names = [c for c in (setpoint_cvs(history) if cvs is None else cvs) if c in history]
     cols = 2 if len(names) > 1 else 1
@@ -399,7 +396,7 @@ def plot_cvs(history: HistoryLike, path: Path, *, cvs: Sequence[str] | None = No
     fig, axes = _figure(rows, cols)
     if not names:
         _note(axes[0, 0], "no CV columns")
-        return _save(fig, path, title)
+        return _titled(fig, title)
     limits = cv_limits or {}
     for ax, cv in zip(axes.ravel(), names, strict=False):
         _trace(ax, history.t_s, history[cv], label=cv, linewidth=1.3)
@@ -412,7 +409,7 @@ def plot_cvs(history: HistoryLike, path: Path, *, cvs: Sequence[str] | None = No
         ax.set_ylabel(axis_label(cv))
         ax.legend(loc="best", fontsize="small")
     _finish_time_axes(axes, len(names))
-    return _save(fig, path, title)
+    return _titled(fig, title)
 
 
 def _limit_of(surface: str, limits: LimitSet | Mapping[str, ActuatorLimit] | None
@@ -428,10 +425,10 @@ def _limit_of(surface: str, limits: LimitSet | Mapping[str, ActuatorLimit] | Non
     return default_limit(surface)
 
 
-def plot_inputs(history: HistoryLike, path: Path, *, dt_s: float | Mapping[str, float],
-                limits: LimitSet | Mapping[str, ActuatorLimit] | None = None,
-                title: str | None = None) -> Path:
-    """Write the inputs against their position limits and the increments against rate · dT.
+def inputs_figure(history: HistoryLike, *, dt_s: float | Mapping[str, float] | None = None,
+                  limits: LimitSet | Mapping[str, ActuatorLimit] | None = None,
+                  title: str | None = None) -> Figure:
+    """Draw the inputs against their position limits and the increments against rate · dT.
 
     One row per surface with a ``u_<surface>`` column: left, the applied input (and the surface
     position ``pos_<surface>`` when recorded) between the position limits; right, the increment
@@ -442,11 +439,10 @@ def plot_inputs(history: HistoryLike, path: Path, *, dt_s: float | Mapping[str, 
     history
         Time history with ``u_<surface>`` (absolute, physical units) and optionally
         ``pos_<surface>``, ``du_<surface>``.
-    path
-        PNG to write.
     dt_s
         Controller step dT, s: one for all surfaces or ``{surface: dT}`` (the longitudinal and
-        lateral loops may differ).
+        lateral loops may differ). Without it (or for a surface the mapping lacks) the
+        increments are drawn without their ±rate·dT lines.
     limits
         Actuator limits (default: the F-16's, :data:`flightsim.sim.limits.F16_LIMITS`); a surface
         without one is drawn without limit lines.
@@ -455,8 +451,8 @@ def plot_inputs(history: HistoryLike, path: Path, *, dt_s: float | Mapping[str, 
 
     Returns
     -------
-    pathlib.Path
-        ``path``.
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
     surfaces = [n.removeprefix("u_") for n in history.names if n.startswith("u_")]
     increments = any(f"du_{s}" in history for s in surfaces)
@@ -465,7 +461,7 @@ def plot_inputs(history: HistoryLike, path: Path, *, dt_s: float | Mapping[str, 
                         row_height=2.2)
     if not surfaces:
         _note(axes[0, 0], "no input columns (u_<surface>)")
-        return _save(fig, path, title)
+        return _titled(fig, title)
     for row, s in enumerate(surfaces):
         lim = _limit_of(s, limits)
         ax = axes[row, 0]
@@ -494,7 +490,7 @@ def plot_inputs(history: HistoryLike, path: Path, *, dt_s: float | Mapping[str, 
         ax.set_ylabel(axis_label(f"du_{s}"))
         ax.legend(loc="best", fontsize="x-small")
     _finish_time_axes(axes, axes.size)
-    return _save(fig, path, title)
+    return _titled(fig, title)
 
 
 def _shade_runs(ax: Axes, t: NDArray[np.float64], flag: NDArray[np.float64], label: str) -> None:
@@ -513,9 +509,9 @@ def _surface_grid(n: int) -> tuple[Figure, NDArray[Any]]:
     return _figure(max(1, math.ceil(n / cols)), cols)
 
 
-def plot_loe(history: HistoryLike, path: Path, *, band: float = 0.1,
-             title: str | None = None) -> Path:
-    """Write the estimated LOE f̂ against the truth per surface, held segments shaded.
+def loe_figure(history: HistoryLike, *, band: float = 0.1,
+               title: str | None = None) -> Figure:
+    """Draw the estimated LOE f̂ against the truth per surface, held segments shaded.
 
     One panel per surface with ``loe_est_<surface>`` (or, without estimates, with
     ``loe_true_<surface>``): the truth in black, the estimate, a dotted band ±``band`` about the
@@ -526,8 +522,6 @@ def plot_loe(history: HistoryLike, path: Path, *, band: float = 0.1,
     ----------
     history
         Time history with the LOE columns.
-    path
-        PNG to write.
     band
         Half-width of the tolerance band about the truth (LOE units).
     title
@@ -535,15 +529,15 @@ def plot_loe(history: HistoryLike, path: Path, *, band: float = 0.1,
 
     Returns
     -------
-    pathlib.Path
-        ``path``.
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
     surfaces = loe_surfaces(history) or [n.removeprefix("loe_true_") for n in history.names
                                          if n.startswith("loe_true_")]
     fig, axes = _surface_grid(len(surfaces))
     if not surfaces:
         _note(axes[0, 0], "no LOE columns (loe_true_<surface>, loe_est_<surface>)")
-        return _save(fig, path, title)
+        return _titled(fig, title)
     t = np.asarray(history.t_s, dtype=float)
     for ax, s in zip(axes.ravel(), surfaces, strict=False):
         if f"loe_held_{s}" in history:
@@ -562,11 +556,11 @@ def plot_loe(history: HistoryLike, path: Path, *, band: float = 0.1,
         ax.set_ylabel(f"LOE {s} [-]")
         ax.legend(loc="lower left", fontsize="x-small")
     _finish_time_axes(axes, len(surfaces))
-    return _save(fig, path, title)
+    return _titled(fig, title)
 
 
-def plot_filtered_inputs(history: HistoryLike, path: Path, *, title: str | None = None) -> Path:
-    """Write the moving-average-filtered inputs the LOE ratio is taken from (thesis Fig. 5.20).
+def filtered_inputs_figure(history: HistoryLike, *, title: str | None = None) -> Figure:
+    """Draw the moving-average-filtered inputs the LOE ratio is taken from (thesis Fig. 5.20).
 
     One panel per estimated surface: ``ma_u_<surface>`` (the averaged command U) and
     ``ma_uf_<surface>`` (the averaged effective-input estimate Û_f), in the input's unit (as
@@ -576,21 +570,19 @@ def plot_filtered_inputs(history: HistoryLike, path: Path, *, title: str | None 
     ----------
     history
         Time history with the ``ma_u_`` / ``ma_uf_`` columns.
-    path
-        PNG to write.
     title
         Figure title.
 
     Returns
     -------
-    pathlib.Path
-        ``path``.
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
     surfaces = [n.removeprefix("ma_u_") for n in history.names if n.startswith("ma_u_")]
     fig, axes = _surface_grid(len(surfaces))
     if not surfaces:
         _note(axes[0, 0], "no moving-average columns (ma_u_<surface>, ma_uf_<surface>)")
-        return _save(fig, path, title)
+        return _titled(fig, title)
     t = np.asarray(history.t_s, dtype=float)
     for ax, s in zip(axes.ravel(), surfaces, strict=False):
         _trace(ax, t, history[f"ma_u_{s}"], color="k", linewidth=1.2, label="averaged U")
@@ -604,16 +596,16 @@ def plot_filtered_inputs(history: HistoryLike, path: Path, *, title: str | None 
         ax.set_ylabel(axis_label(f"u_{s}"))
         ax.legend(loc="best", fontsize="x-small")
     _finish_time_axes(axes, len(surfaces))
-    return _save(fig, path, title)
+    return _titled(fig, title)
 
 
 # --- side by side -----------------------------------------------------------------------------
 
 
-def plot_overlay(histories: Mapping[str, HistoryLike], signals: Sequence[str], path: Path, *,
-                 reference_points_m: ArrayLike | None = None,
-                 title: str | None = None) -> Path:
-    """Write several runs' signals on shared panels (linear vs JSBSim, EMPC vs IMPC).
+def overlay_figure(histories: Mapping[str, HistoryLike], signals: Sequence[str], *,
+                   reference_points_m: ArrayLike | None = None,
+                   title: str | None = None) -> Figure:
+    """Draw several runs' signals on shared panels (linear vs JSBSim, EMPC vs IMPC).
 
     One panel per signal, one line per run. Besides history columns, ``signals`` may name
     ``path_error_m`` and ``altitude_error_m``, computed against ``reference_points_m``. A signal
@@ -625,8 +617,6 @@ def plot_overlay(histories: Mapping[str, HistoryLike], signals: Sequence[str], p
         ``{label: history}``.
     signals
         Column names to draw, in panel order.
-    path
-        PNG to write.
     reference_points_m
         Reference polyline N×3, for the derived path and altitude errors.
     title
@@ -634,8 +624,8 @@ def plot_overlay(histories: Mapping[str, HistoryLike], signals: Sequence[str], p
 
     Returns
     -------
-    pathlib.Path
-        ``path``.
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
     ref = _reference(reference_points_m)
     derived: dict[str, dict[str, NDArray[np.float64]]] = {}
@@ -657,7 +647,7 @@ def plot_overlay(histories: Mapping[str, HistoryLike], signals: Sequence[str], p
     fig, axes = _figure(rows, cols)
     if not panels:
         _note(axes[0, 0], "none of the signals is in the histories")
-        return _save(fig, path, title)
+        return _titled(fig, title)
     for ax, name in zip(axes.ravel(), panels, strict=False):
         for label, h in histories.items():
             y = series(label, name)
@@ -666,4 +656,203 @@ def plot_overlay(histories: Mapping[str, HistoryLike], signals: Sequence[str], p
         ax.set_ylabel(axis_label(name))
         ax.legend(loc="best", fontsize="small")
     _finish_time_axes(axes, len(panels))
-    return _save(fig, path, title)
+    return _titled(fig, title)
+
+
+# --- written to PNG files ---------------------------------------------------------------------
+
+
+def plot_path_3d(histories: Histories, path: Path, *,
+                 reference_points_m: ArrayLike | None = None, title: str | None = None) -> Path:
+    """Write :func:`path_3d_figure` to the PNG ``path``; return ``path``.
+
+    Parameters
+    ----------
+    histories
+        One history or ``{label: history}`` with ``north_m``, ``east_m``, ``alt_m``.
+    path
+        PNG to write.
+    reference_points_m
+        Reference polyline N×3 (north_m, east_m, alt_m).
+    title
+        Figure title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    return save_figure(path_3d_figure(histories, reference_points_m=reference_points_m,
+                                      title=title), path)
+
+
+def plot_ground_track(histories: Histories, path: Path, *,
+                      reference_points_m: ArrayLike | None = None,
+                      title: str | None = None) -> Path:
+    """Write :func:`ground_track_figure` to the PNG ``path``; return ``path``.
+
+    Parameters
+    ----------
+    histories
+        One history or ``{label: history}`` with ``north_m``, ``east_m``.
+    path
+        PNG to write.
+    reference_points_m
+        Reference polyline N×3 (north_m, east_m, alt_m).
+    title
+        Figure title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    return save_figure(ground_track_figure(histories, reference_points_m=reference_points_m,
+                                           title=title), path)
+
+
+def plot_altitude(histories: Histories, path: Path, *,
+                  reference_points_m: ArrayLike | None = None,
+                  title: str | None = None) -> Path:
+    """Write :func:`altitude_figure` to the PNG ``path``; return ``path``.
+
+    Parameters
+    ----------
+    histories
+        One history or ``{label: history}`` with ``t_s`` and ``alt_m``.
+    path
+        PNG to write.
+    reference_points_m
+        Reference polyline N×3 (north_m, east_m, alt_m).
+    title
+        Figure title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    return save_figure(altitude_figure(histories, reference_points_m=reference_points_m,
+                                       title=title), path)
+
+
+def plot_cvs(history: HistoryLike, path: Path, *, cvs: Sequence[str] | None = None,
+             cv_limits: Mapping[str, tuple[float, float]] | None = None,
+             title: str | None = None) -> Path:
+    """Write :func:`cvs_figure` to the PNG ``path``; return ``path``.
+
+    Parameters
+    ----------
+    history
+        Time history with ``<cv>`` and ``sp_<cv>`` columns.
+    path
+        PNG to write.
+    cvs
+        CVs to draw (default: every column with a ``sp_`` twin).
+    cv_limits
+        Optional ``{cv: (low, high)}`` drawn as red dashed lines.
+    title
+        Figure title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    return save_figure(cvs_figure(history, cvs=cvs, cv_limits=cv_limits, title=title), path)
+
+
+def plot_inputs(history: HistoryLike, path: Path, *, dt_s: float | Mapping[str, float],
+                limits: LimitSet | Mapping[str, ActuatorLimit] | None = None,
+                title: str | None = None) -> Path:
+    """Write :func:`inputs_figure` to the PNG ``path``; return ``path``.
+
+    Parameters
+    ----------
+    history
+        Time history with ``u_<surface>`` and optionally ``pos_<surface>``, ``du_<surface>``.
+    path
+        PNG to write.
+    dt_s
+        Controller step dT, s: one for all surfaces or ``{surface: dT}``.
+    limits
+        Actuator limits (default: the F-16's).
+    title
+        Figure title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    return save_figure(inputs_figure(history, dt_s=dt_s, limits=limits, title=title), path)
+
+
+def plot_loe(history: HistoryLike, path: Path, *, band: float = 0.1,
+             title: str | None = None) -> Path:
+    """Write :func:`loe_figure` to the PNG ``path``; return ``path``.
+
+    Parameters
+    ----------
+    history
+        Time history with the LOE columns.
+    path
+        PNG to write.
+    band
+        Half-width of the tolerance band about the truth (LOE units).
+    title
+        Figure title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    return save_figure(loe_figure(history, band=band, title=title), path)
+
+
+def plot_filtered_inputs(history: HistoryLike, path: Path, *, title: str | None = None) -> Path:
+    """Write :func:`filtered_inputs_figure` to the PNG ``path``; return ``path``.
+
+    Parameters
+    ----------
+    history
+        Time history with the ``ma_u_`` / ``ma_uf_`` columns.
+    path
+        PNG to write.
+    title
+        Figure title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    return save_figure(filtered_inputs_figure(history, title=title), path)
+
+
+def plot_overlay(histories: Mapping[str, HistoryLike], signals: Sequence[str], path: Path, *,
+                 reference_points_m: ArrayLike | None = None,
+                 title: str | None = None) -> Path:
+    """Write :func:`overlay_figure` to the PNG ``path``; return ``path``.
+
+    Parameters
+    ----------
+    histories
+        ``{label: history}``.
+    signals
+        Column names to draw, in panel order.
+    path
+        PNG to write.
+    reference_points_m
+        Reference polyline N×3, for the derived path and altitude errors.
+    title
+        Figure title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    return save_figure(overlay_figure(histories, signals, reference_points_m=reference_points_m,
+                                      title=title), path)

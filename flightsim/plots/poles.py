@@ -3,12 +3,13 @@
 One row per loop model and sampling time: on the left the whole unit circle, on the right a zoom
 on the poles near z = 1 (at dT = 0.01 s most poles sit within a few hundredths of it). Open-loop
 poles are black crosses, each controller's closed-loop poles hollow circles of its own colour.
-Drawn like :mod:`flightsim.plots.run`: matplotlib's object API on an Agg canvas, written atomically.
+Drawn like :mod:`flightsim.plots.run`: matplotlib's object API on an Agg canvas.
+:func:`poles_figure` returns the figure; :func:`plot_poles` writes it atomically (PNG at
+:data:`DPI`).
 """
 
 from __future__ import annotations
 
-import io
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -17,13 +18,17 @@ from matplotlib import rcParams
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from flightsim.results.files import atomic_write_bytes
+from flightsim.plots.save import save_figure
 from flightsim.tools.stability import LoopStability, Pole, loop_label
 
 ZOOM_RADIUS = 0.3
 """Poles within this distance of z = 1 define the zoomed panel."""
 MIN_HALF_WIDTH = 0.005
 """Smallest half-width of the zoomed panel."""
+DPI = 110
+"""Resolution of the written pole plots, dots per inch."""
+
+__all__ = ["DPI", "MIN_HALF_WIDTH", "ZOOM_RADIUS", "plot_poles", "poles_figure"]
 
 
 def _xy(poles: Sequence[Pole]) -> tuple[np.ndarray, np.ndarray]:
@@ -41,22 +46,20 @@ def _zoom_box(groups: Sequence[LoopStability]) -> tuple[float, float, float, flo
     return cx - half, cx + half, cy - half, cy + half
 
 
-def plot_poles(results: Sequence[LoopStability], path: Path, title: str = "") -> Path:
-    """Write the pole plot of ``results`` to ``path`` (PNG) and return the path.
+def poles_figure(results: Sequence[LoopStability], title: str = "") -> Figure:
+    """Draw the pole plot of ``results``: one row per loop model and sampling time.
 
     Parameters
     ----------
     results : sequence of LoopStability
         From :func:`flightsim.tools.stability.scenario_stability`.
-    path : Path
-        Output file.
     title : str
-        Figure title.
+        Figure title (none when empty).
 
     Returns
     -------
-    Path
-        ``path``.
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
     keys = list(dict.fromkeys((r.loop, r.model, r.dT_s) for r in results))
     fig = Figure(figsize=(12, 5.6 * len(keys)))
@@ -96,8 +99,24 @@ def plot_poles(results: Sequence[LoopStability], path: Path, title: str = "") ->
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_bytes(path, buffer.getvalue())
-    return path
+    return fig
+
+
+def plot_poles(results: Sequence[LoopStability], path: Path, title: str = "") -> Path:
+    """Write :func:`poles_figure` of ``results`` to ``path`` (PNG, :data:`DPI`); return the path.
+
+    Parameters
+    ----------
+    results : sequence of LoopStability
+        From :func:`flightsim.tools.stability.scenario_stability`.
+    path : Path
+        Output file (missing folders are created).
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    return save_figure(poles_figure(results, title), path, dpi=DPI)

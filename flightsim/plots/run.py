@@ -4,27 +4,40 @@ With a heading loop the heading is drawn against its reference too; for MPC loop
 panels also show the unconstrained optimum (``unc_<input>``, the "would-be" input) when it
 leaves the position limits.
 
-Drawn with matplotlib's object API on an Agg canvas (no pyplot, no global backend switch, no
-display needed) and written atomically like every other output.
+:func:`run_figure` returns the figure (a :class:`matplotlib.figure.Figure`, nothing written); it
+takes plain data: the history, the tracked CV names and the input limits. :func:`plot_run`
+writes it as a PNG. Drawn with matplotlib's object API on an Agg canvas (no pyplot, no global
+backend switch, no display needed) and written atomically like every other output.
 """
 
 from __future__ import annotations
 
-import io
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Protocol
 
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from flightsim.results.files import atomic_write_bytes
-from flightsim.sim.controller import Controller
+from flightsim.plots.save import save_figure
 from flightsim.sim.history import TimeHistory
-from flightsim.sim.limits import LimitSet
+from flightsim.sim.limits import ActuatorLimit, LimitSet, default_limit
+
+__all__ = ["EXTRA_STATES", "MAX_EXTRA_STATES", "HasCVs", "plot_run", "run_figure"]
 
 #: States shown under the CVs and inputs when the plant has them (and they are not CVs).
 EXTRA_STATES = ("alt_m", "airspeed_mps", "alpha_rad", "q_radps", "phi_rad", "beta_rad")
 MAX_EXTRA_STATES = 4
+
+
+class HasCVs(Protocol):
+    """Anything naming its CVs (a :class:`flightsim.sim.controller.Controller`)."""
+
+    @property
+    def cvs(self) -> Sequence[str]:
+        """The CVs, in order."""
+        ...
 
 
 def _label(name: str, unit: str) -> str:
@@ -58,28 +71,57 @@ def _input_panel(ax: Axes, h: TimeHistory, surface: str, unit: str, limits: Limi
               title_fontsize="x-small")
 
 
-def plot_run(history: TimeHistory, controller: Controller, limits: LimitSet, path: Path, *,
-             title: str) -> None:
-    """Write a PNG of one run.
+def _limit_set(history: TimeHistory,
+               limits: LimitSet | Mapping[str, ActuatorLimit] | None) -> LimitSet:
+    """Return ``limits`` as a LimitSet (a mapping or None: the history's inputs that have one)."""
+    if isinstance(limits, LimitSet):
+        return limits
+    found = []
+    for name in history.names:
+        if name.startswith("u_"):
+            surface = name.removeprefix("u_")
+            lim = default_limit(surface) if limits is None else limits.get(surface)
+            if lim is not None:
+                found.append(ActuatorLimit(surface, lim.min, lim.max, lim.rate_max_per_s))
+    return LimitSet.from_limits(found)
+
+
+def run_figure(history: TimeHistory, cvs: Sequence[str],
+               limits: LimitSet | Mapping[str, ActuatorLimit] | None = None, *,
+               title: str | None = None) -> Figure:
+    """Draw one run: CVs against setpoints, inputs against their limits, a few states.
+
+    Panels, two per row: each CV in ``cvs`` against ``sp_<cv>`` (and ``psi_rad`` against
+    ``sp_psi_rad`` when the history has the heading loop's setpoint), each limited input
+    ``u_<surface>`` (with ``pos_<surface>`` and the unconstrained optimum ``unc_<surface>``
+    when recorded), then up to :data:`MAX_EXTRA_STATES` of :data:`EXTRA_STATES`.
 
     Parameters
     ----------
     history
-        The run's time history (CSV columns).
-    controller
-        The run's controller (its CVs are plotted against their setpoints).
+        The run's time history (CSV columns); needs ``<cv>`` and ``sp_<cv>`` for every CV and
+        ``u_<surface>`` for every surface of ``limits``.
+    cvs
+        The tracked CV names (the controller's ``cvs``), in panel order.
     limits
-        Actuator limits drawn on the input panels.
-    path
-        PNG file to write.
+        Actuator limits drawn on the input panels: a LimitSet (its surfaces, in its order), a
+        mapping ``{surface: ActuatorLimit}``, or None for the F-16's
+        (:data:`flightsim.sim.limits.F16_LIMITS`); with a mapping or None, the history's
+        ``u_<surface>`` columns that have a limit are drawn.
     title
         Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
     """
+    limit_set = _limit_set(history, limits)
     units = history.units
-    tracked = [*controller.cvs, *(["psi_rad"] if "sp_psi_rad" in history else [])]
+    tracked = list(dict.fromkeys([*cvs, *(["psi_rad"] if "sp_psi_rad" in history else [])]))
     extra = [s for s in EXTRA_STATES if s in history and s not in tracked]
     extra = extra[:MAX_EXTRA_STATES]
-    panels = len(tracked) + len(limits.names) + len(extra)
+    panels = len(tracked) + len(limit_set.names) + len(extra)
     cols = 2
     rows = max(1, (panels + cols - 1) // cols)
     fig = Figure(figsize=(12, 2.4 * rows + 0.8), layout="constrained")
@@ -89,8 +131,8 @@ def plot_run(history: TimeHistory, controller: Controller, limits: LimitSet, pat
     for cv in tracked:
         _cv_panel(axes[i], history, cv, units[cv])
         i += 1
-    for surface in limits.names:
-        _input_panel(axes[i], history, surface, units[f"u_{surface}"], limits)
+    for surface in limit_set.names:
+        _input_panel(axes[i], history, surface, units[f"u_{surface}"], limit_set)
         i += 1
     for name in extra:
         axes[i].plot(history.t_s, history[name])
@@ -104,7 +146,34 @@ def plot_run(history: TimeHistory, controller: Controller, limits: LimitSet, pat
         if k + cols >= i:
             axes[k].set_xlabel("time [s]")
             axes[k].xaxis.set_tick_params(labelbottom=True)
-    fig.suptitle(title)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    atomic_write_bytes(path, buf.getvalue())
+    if title is not None:
+        fig.suptitle(title)
+    return fig
+
+
+def plot_run(history: TimeHistory, controller: HasCVs | Sequence[str],
+             limits: LimitSet | Mapping[str, ActuatorLimit] | None, path: Path, *,
+             title: str) -> None:
+    """Write :func:`run_figure` of one run to the PNG ``path``.
+
+    Parameters
+    ----------
+    history
+        The run's time history (CSV columns).
+    controller
+        The run's controller (anything with ``cvs``: its CVs are plotted against their
+        setpoints), or the CV names themselves.
+    limits
+        Actuator limits drawn on the input panels (see :func:`run_figure`).
+    path
+        PNG file to write.
+    title
+        Figure title.
+    """
+    if isinstance(controller, str):
+        cvs: Sequence[str] = [controller]
+    elif isinstance(controller, Sequence):
+        cvs = controller
+    else:
+        cvs = controller.cvs
+    save_figure(run_figure(history, cvs, limits, title=title), path)
