@@ -48,12 +48,13 @@ def worker_pool(jobs: int) -> Iterator[Pool]:
 def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: bool) -> Any:
     """Worker task: fly run (``plant``, ``controllers[controller]``), write its CSV and figures.
 
-    Returns what :func:`flightsim.runner.fly_and_write` returns.
+    Returns what :func:`flightsim.onerun.fly_or_fail` returns.
     """
     from dataclasses import replace
 
-    from flightsim.runner import build_setups, fly_or_fail
+    from flightsim.onerun import fly_or_fail
     from flightsim.scenario import PlantKind
+    from flightsim.scenario.build import build_setups
 
     kind = PlantKind(plant)
     key = (scenario.name, plant)

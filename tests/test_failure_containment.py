@@ -19,7 +19,10 @@ import yaml
 
 from flightsim import runner
 from flightsim.errors import TrimError
+from flightsim.output import EXIT_RUN_FAILED
 from flightsim.results.csv import read_history_csv
+from flightsim.scenario import PlantKind
+from flightsim.scenario.build import PlantSetup
 
 LON = {"cvs": ["airspeed_mps", "theta_rad"], "horizons_s": [3.5, 3.5], "Q": [150.0, 150.0],
        "R": [1.0, 0.1], "integrator_states": False}
@@ -51,20 +54,20 @@ def test_each_failure_is_contained_and_named(tmp_path: Path,
 
     def build_setups(scenario: Any) -> Any:
         setups = real(scenario)
-        jsb = setups[runner.PlantKind.JSBSIM]
+        jsb = setups[PlantKind.JSBSIM]
 
         def untrimmable() -> Any:
             raise TrimError("cannot trim straight-and-level flight at 3048 m and 152.4 m/s: "
                             "udot_mps2 = -1.75 remains with throttle at its limit")
 
-        setups[runner.PlantKind.JSBSIM] = runner.PlantSetup(jsb.kind, untrimmable, jsb.models)
+        setups[PlantKind.JSBSIM] = PlantSetup(jsb.kind, untrimmable, jsb.models)
         return setups
 
     monkeypatch.setattr(runner, "build_setups", build_setups)
     path = tmp_path / "failures.yaml"
     path.write_text(yaml.safe_dump(DOC))
     status = runner.run_scenario_file(path, tmp_path / "runs", plots=False)
-    assert status == runner.EXIT_RUN_FAILED
+    assert status == EXIT_RUN_FAILED
     folder = tmp_path / "runs" / "failures"
     runs = {r["name"]: r for r in json.loads((folder / "summary.json").read_text())["runs"]}
     for name in ("jsbsim-ok", "jsbsim-capped", "jsbsim-descend"):
@@ -106,7 +109,7 @@ def test_a_non_finite_estimate_fails_the_run_before_the_plant_sees_it(
     monkeypatch.setattr(ObserverBankEstimator, "step", step)
     path = tmp_path / "nan.yaml"
     path.write_text(yaml.safe_dump(doc))
-    assert runner.run_scenario_file(path, tmp_path, plots=False) == runner.EXIT_RUN_FAILED
+    assert runner.run_scenario_file(path, tmp_path, plots=False) == EXIT_RUN_FAILED
     runs = json.loads((tmp_path / "nan_estimate" / "summary.json").read_text())["runs"]
     first = runs[0]
     assert first["status"] == "failed" and "non-finite estimate" in first["reason"]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-import flightsim.runner
+import flightsim.onerun
 from controllers.mpc import ActuatorLimits, EfficientMPC
 from flightsim import cli
 from flightsim.plants.library import load_model, to_si
@@ -139,7 +139,7 @@ def _records(path: Path, duration_s: float | None = None, tmp: Path | None = Non
                              for k, v in data["setpoints"].items()}
         path = tmp / path.name
         path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return flightsim.runner.record_qps(path)
+    return flightsim.onerun.record_qps(path)
 
 
 def _report(records: dict, runs: tuple[str, ...] | None = None) -> QPCheckReport:
@@ -204,7 +204,7 @@ def fake_recorder(monkeypatch, generated_qps):
                 runs.setdefault(qp.run, []).append(qp)
         return runs
 
-    monkeypatch.setattr(flightsim.runner, "record_qps", record_qps, raising=False)
+    monkeypatch.setattr(flightsim.onerun, "record_qps", record_qps)
 
 
 def test_qp_check_json_shape(fake_recorder, capsys):

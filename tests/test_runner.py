@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import dataclasses
 import json
 import math
 import sys
@@ -22,7 +23,7 @@ from flightsim.plants.models import LinearModel
 from flightsim.resources import scenarios_dir
 from flightsim.results.csv import history_csv_text, read_history_csv, write_history_csv
 from flightsim.runner import run_scenario_file
-from flightsim.scenario import ControllerType, LoopName, load_scenario
+from flightsim.scenario import CONTROLLERS, LoopName, load_scenario
 from flightsim.sim import controller as control
 from flightsim.sim.controller import ControlLoop
 from flightsim.sim.history import TimeHistory
@@ -169,8 +170,9 @@ def test_non_finite_command_never_reaches_the_plant(tmp_path: Path,
         def reset(self) -> None:
             pass
 
-    monkeypatch.setitem(control.CONTROLLER_TYPES, ControllerType.LQR,
-                        lambda model, spec, dt_s, limits=None: NaNLaw())
+    lqr = CONTROLLERS["lqr"]
+    monkeypatch.setitem(CONTROLLERS._kinds, "lqr", dataclasses.replace(
+        lqr, build=lambda model, spec, dt_s, limits=None: NaNLaw()))
     status, folder = run(tmp_path, MODEL_DOC)
     assert status == 1
     r = summary(folder)["runs"][0]
@@ -183,11 +185,11 @@ def test_non_finite_command_never_reaches_the_plant(tmp_path: Path,
 
 def test_interrupt_leaves_a_valid_summary(tmp_path: Path,
                                           monkeypatch: pytest.MonkeyPatch) -> None:
-    from flightsim import runner
+    from flightsim import onerun
 
     doc = copy.deepcopy(MODEL_DOC)
     doc["controllers"].append({**doc["controllers"][0], "name": "second"})
-    real_fly = runner.fly
+    real_fly = onerun.fly
     calls = []
 
     def fly(*args: Any) -> Any:
@@ -196,7 +198,7 @@ def test_interrupt_leaves_a_valid_summary(tmp_path: Path,
             raise KeyboardInterrupt
         return real_fly(*args)
 
-    monkeypatch.setattr(runner, "fly", fly)
+    monkeypatch.setattr(onerun, "fly", fly)
     with pytest.raises(KeyboardInterrupt):
         run(tmp_path, doc)
     folder = tmp_path / "runs" / "m"
@@ -462,7 +464,7 @@ def test_mpc_runs_write_qp_diagnostics(tmp_path: Path) -> None:
 def test_record_qps_returns_what_the_controllers_solved(tmp_path: Path,
                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     from controllers.qp import DualStatus
-    from flightsim.runner import record_qps
+    from flightsim.onerun import record_qps
     from flightsim.sim.qprecord import RecordedQP
 
     path = tmp_path / "mpc.yaml"
@@ -504,15 +506,17 @@ def test_record_qps_returns_what_the_controllers_solved(tmp_path: Path,
 
 
 def test_recording_does_not_change_the_flight(tmp_path: Path) -> None:
-    from flightsim.runner import build_setups, fly, setup_run
+    from flightsim.scenario.build import build_plan, build_setups, setup_run
+    from flightsim.sim.loop import fly
 
     s = load_scenario(run(tmp_path, MPC_DOC)[1] / "scenario.resolved.yaml")
     setup = build_setups(s)[s.plants[0]]
     assert not isinstance(setup, str)
-    plain = fly(s, *setup_run(s, setup, s.controllers[0])[:2])
+    plant, controller, _ = setup_run(s, setup, s.controllers[0])
+    plain = fly(plant, controller, build_plan(s, plant.signal_names))
     plant, controller, _ = setup_run(s, setup, s.controllers[0])
     recorder = controller.record_qps("linear-empc")
-    recorded = fly(s, plant, controller)
+    recorded = fly(plant, controller, build_plan(s, plant.signal_names))
     assert len(recorder.records) > 0
     assert_allclose(recorded.history.data, plain.history.data, rtol=0, atol=0)
 

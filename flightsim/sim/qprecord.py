@@ -1,4 +1,4 @@
-"""Recording the QPs an MPC actually solved, for ``qp-check`` (:func:`flightsim.runner.record_qps`).
+"""Recording the QPs an MPC actually solved, for ``qp-check`` (:func:`flightsim.onerun.record_qps`).
 
 Recording is off in normal runs: nothing here is on the hot path until :func:`install` wraps a
 controller's QP object, and then only for that controller. The wrapper sits between the MPC and

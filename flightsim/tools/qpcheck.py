@@ -590,7 +590,7 @@ def fly_efficient_mpc(mpc: Any, setpoints: Sequence[npt.ArrayLike], *, u0: npt.A
 
 
 def check_scenario(path: Path) -> QPCheckReport:
-    """Fly a scenario recording every QP (``flightsim.runner.record_qps``) and check them all.
+    """Fly a scenario recording every QP (``flightsim.onerun.record_qps``) and check them all.
 
     The runner's progress lines go to stderr, so that stdout holds only the report.
 
@@ -599,14 +599,10 @@ def check_scenario(path: Path) -> QPCheckReport:
     FlightsimError
         For an invalid scenario (exit status 2), or when no QP was recorded.
     """
-    import flightsim.runner
+    from flightsim.onerun import record_qps
     from flightsim.scenario import load_scenario
 
     load_scenario(path)  # a bad file is reported as such before anything is flown
-    record_qps = getattr(flightsim.runner, "record_qps", None)
-    if record_qps is None:
-        raise FlightsimError("qp-check needs flightsim.runner.record_qps, which this checkout "
-                             "does not have yet")
     with contextlib.redirect_stdout(sys.stderr):
         recorded = record_qps(path)
     records = [qp for run in recorded.values() for qp in run]

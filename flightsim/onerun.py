@@ -1,0 +1,220 @@
+"""One run of a scenario: build it, fly it, and (for the command line) write its files.
+
+:func:`fly_run` flies one plant × controller of a scenario in memory (what
+:func:`flightsim.simulate` returns); :func:`fly_and_write` also writes the run's CSV and figures
+into a run folder (what ``python -m flightsim run`` does for each run, in this process or in a
+worker).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from flightsim.ids import RunId
+from flightsim.progress import ProgressBar
+from flightsim.results.csv import write_history_csv
+from flightsim.results.summarise import summarise
+from flightsim.results.summary import RunSummary
+from flightsim.scenario import ControllerSpec, PlantKind, Scenario, load_scenario
+from flightsim.scenario.build import (
+    PlantSetup,
+    build_guidance,
+    build_plan,
+    build_setups,
+    setup_run,
+)
+from flightsim.sim.controller import Controller
+from flightsim.sim.history import TimeHistory
+from flightsim.sim.limits import LimitSet
+from flightsim.sim.loop import FlightRecord, Progress, fly
+from flightsim.sim.qprecord import RecordedQP
+from flightsim.sim.status import RunStatus
+
+
+@dataclass
+class FlownRun:
+    """One run flown in memory.
+
+    Attributes
+    ----------
+    run
+        Which run.
+    summary
+        Its summary entry: pending after a flight (see :func:`summary_of`), failed when it
+        could not be set up.
+    record
+        The flight (None when the run could not be set up).
+    controller
+        The controller it flew (None when it could not be set up).
+    limits
+        The actuator limits of its plant inputs (None when it could not be set up).
+    reference_m
+        The reference waypoints (N, 3) of its guidance, or None.
+    """
+
+    run: RunId
+    summary: RunSummary
+    record: FlightRecord | None = None
+    controller: Controller | None = None
+    limits: LimitSet | None = None
+    reference_m: np.ndarray | None = None
+
+
+def pending(run: RunId, spec: ControllerSpec) -> RunSummary:
+    """Return the summary entry of a run not flown yet."""
+    return RunSummary(name=run.name, plant=run.plant, controller=run.controller,
+                      controller_type=spec.type, status=RunStatus.PENDING)
+
+
+def failed(run: RunSummary, reason: str) -> RunSummary:
+    """Return ``run``'s entry marked failed at t = 0 with ``reason``."""
+    return RunSummary(name=run.name, plant=run.plant, controller=run.controller,
+                      controller_type=run.controller_type, status=RunStatus.FAILED,
+                      reason=reason, event_time_s=0.0)
+
+
+def fly_run(scenario: Scenario, setup: PlantSetup | str, spec: ControllerSpec, kind: PlantKind,
+            *, progress: Progress | None = None) -> FlownRun:
+    """Fly one run in memory; a run that cannot be set up comes back failed with the reason.
+
+    ``setup`` is what :func:`flightsim.scenario.build.build_setups` gave for ``kind``: the
+    setup, or why it failed.
+    """
+    run = RunId(kind.value, spec.name)
+    base = pending(run, spec)
+    if isinstance(setup, str):
+        return FlownRun(run, failed(base, setup))
+    try:
+        plant, controller, limits = setup_run(scenario, setup, spec)
+        guided = build_guidance(scenario, plant, controller)
+    except Exception as exc:  # a plant that will not build, a design that fails
+        return FlownRun(run, failed(base, f"setting up the run failed: {exc}"))
+    record = fly(plant, controller, build_plan(scenario, plant.signal_names), guided, progress)
+    reference = guided.law.waypoints_m if guided is not None else None
+    return FlownRun(run, base, record, controller, limits, reference)
+
+
+def summary_of(scenario: Scenario, flown: FlownRun, csv_name: str | None = None,
+               plot_name: str | None = None) -> RunSummary:
+    """Return the summary entry of a flown run (its files named when they were written)."""
+    if flown.record is None or flown.controller is None or flown.limits is None:
+        return flown.summary
+    return summarise(scenario, flown.summary, flown.record, flown.controller, flown.limits,
+                     csv_name, plot_name, flown.reference_m)
+
+
+def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
+                spec: ControllerSpec, folder: Path, *, plots: bool, progress: bool = True
+                ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
+    """Fly one run and write its CSV and figures into ``folder``.
+
+    Returns
+    -------
+    tuple
+        The run's summary entry, its time history (only the columns the scenario-level results
+        need; None when it could not be set up) and its reference waypoints (None without
+        guidance).
+    """
+    name = RunId(kind.value, spec.name).name
+    with ProgressBar(scenario.duration_s, name, enabled=None if progress else False) as bar:
+        flown = fly_run(scenario, setup, spec, kind, progress=bar.update)
+        bar.close(flown.summary.status.value)
+    record, controller, limits = flown.record, flown.controller, flown.limits
+    if record is None or controller is None or limits is None:
+        return flown.summary, None, None
+    csv_name = f"{name}.csv"
+    write_history_csv(record.history, folder / csv_name)
+    plot_name = _run_figures(scenario, folder, name, record, controller, limits) if plots \
+        else None
+    summary = summary_of(scenario, flown, csv_name, plot_name)
+    return summary, record.history.select(_kept_columns(scenario)), flown.reference_m
+
+
+def _kept_columns(scenario: Scenario) -> list[str]:
+    """Columns the scenario-level results need (comparison, path and overlay figures).
+
+    The rest of a run's history is in its CSV; keeping only these keeps every process's memory
+    (and what a worker sends back) small.
+    """
+    from flightsim.results.flight_metrics import COMPARED_EXTRAS, OVERLAY_SIGNALS, POSITION_COLUMNS
+
+    cvs = [cv for spec in scenario.controllers for cv in spec.cvs]
+    return [*POSITION_COLUMNS, *COMPARED_EXTRAS, *OVERLAY_SIGNALS, *cvs,
+            *(f"sp_{cv}" for cv in cvs), "ref_north_m", "ref_east_m", "ref_alt_m"]
+
+
+def _run_figures(scenario: Scenario, folder: Path, name: str, flight: FlightRecord,
+                 controller: Controller, limits: LimitSet) -> str | None:
+    """Draw one run's own figures; return the main one's file name (None if none was drawn)."""
+    from flightsim.plots.scenario import run_figure_tasks
+
+    names = []
+    if scenario.guidance is None:
+        from flightsim.plots.run import plot_run
+
+        try:
+            plot_run(flight.history, controller, limits, folder / f"{name}.png",
+                     title=f"{scenario.name}: {name} ({flight.status.value})")
+            names.append(f"{name}.png")
+        except Exception as exc:  # a plot must not lose a run's results
+            print(f"warning: {name}: plot failed: {exc}", file=sys.stderr)
+    names += draw_all(run_figure_tasks(scenario, folder, name, flight.history))
+    return names[0] if names else None
+
+
+def draw_all(tasks: list[Any], pool: Any = None) -> list[str]:
+    """Draw figure tasks (in ``pool`` when given); warn about the ones that failed."""
+    from flightsim.parallel import draw
+
+    names = pool.map(draw, tasks) if pool is not None else [draw(t) for t in tasks]
+    for (_, args, _), name in zip(tasks, names, strict=True):
+        if name is None:
+            print(f"warning: figure {Path(args[-1]).name} failed", file=sys.stderr)
+    return [n for n in names if n is not None]
+
+
+def record_qps(path: Path) -> dict[str, list[RecordedQP]]:
+    """Fly every run of a scenario file and return the QPs its controllers solved.
+
+    Nothing is written (no output folder, no plots). Runs whose controllers solve no QP (LQR, an
+    unconstrained MPC, or a run that could not be set up) map to an empty list.
+
+    Parameters
+    ----------
+    path
+        Scenario YAML file.
+
+    Returns
+    -------
+    dict
+        Run name (``<plant>-<controller>``) → every QP the MPC loops actually invoked, in solve
+        order (not the steps where the unconstrained optimum met the constraints).
+
+    Raises
+    ------
+    ScenarioError
+        When the scenario is invalid.
+    """
+    scenario = load_scenario(path)
+    setups = build_setups(scenario)
+    out: dict[str, list[RecordedQP]] = {}
+    for kind in scenario.plants:
+        for spec in scenario.controllers:
+            name = RunId(kind.value, spec.name).name
+            setup = setups[kind]
+            out[name] = []
+            if isinstance(setup, str):
+                continue
+            try:
+                plant, controller, _ = setup_run(scenario, setup, spec)
+            except Exception:  # the same runs fail in ``run``; nothing to record
+                continue
+            recorder = controller.record_qps(name)
+            fly(plant, controller, build_plan(scenario, plant.signal_names))
+            out[name] = recorder.records
+    return out
