@@ -1,3 +1,63 @@
-"""flightsim: MPC with actuator fault diagnosis on JSBSim's F-16 and on its linear models."""
+"""flightsim: MPC with actuator fault diagnosis on JSBSim's F-16 and on its linear models.
 
-__version__ = "0.1.0"
+The public API (``docs/api.md``)::
+
+    import flightsim
+    scenario = flightsim.load_scenario("scenarios/helix_faults.yaml")   # or a dict, or
+    scenario = flightsim.Scenario.build(name=..., duration_s=..., ...)  # keyword arguments
+    flight = flightsim.simulate(scenario, plant="linear", controller="empc")  # writes nothing
+    flight["alt_m"], flight.to_pandas(), flight.summary.path_error_m, flight.plot("cvs")
+    runs = flightsim.run(scenario, out="runs", jobs=2)                  # what the CLI does
+
+The names are imported on first use, so that ``import flightsim`` (and ``flightsim --version``)
+stays quick.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+__version__ = "0.2.0"
+
+#: Public name -> the module that defines it.
+_EXPORTS = {
+    "Flight": "flightsim.api",
+    "RunSet": "flightsim.api",
+    "simulate": "flightsim.api",
+    "run": "flightsim.api",
+    "Scenario": "flightsim.scenario",
+    "load_scenario": "flightsim.scenario",
+    "RunId": "flightsim.ids",
+    "RunSummary": "flightsim.results.summary",
+    "RunStatus": "flightsim.sim.status",
+    "TimeHistory": "flightsim.sim.history",
+    "FlightsimError": "flightsim.errors",
+    "ScenarioError": "flightsim.errors",
+}
+
+__all__ = ["Flight", "FlightsimError", "RunId", "RunSet", "RunStatus", "RunSummary", "Scenario",
+           "ScenarioError", "TimeHistory", "__version__", "load_scenario", "run", "simulate"]
+
+if TYPE_CHECKING:
+    from flightsim.api import Flight, RunSet, run, simulate
+    from flightsim.errors import FlightsimError, ScenarioError
+    from flightsim.ids import RunId
+    from flightsim.results.summary import RunSummary
+    from flightsim.scenario import Scenario, load_scenario
+    from flightsim.sim.history import TimeHistory
+    from flightsim.sim.status import RunStatus
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name on first use."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'flightsim' has no attribute {name!r}")
+    value = getattr(import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -28,7 +28,7 @@ def _condition(args: argparse.Namespace) -> Any:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from flightsim.runner import run_scenario_file
+    from flightsim.api import run_scenario_file
 
     return run_scenario_file(Path(args.file), Path(args.out), plots=not args.no_plots,
                              force=args.force, jobs=args.jobs)

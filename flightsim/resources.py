@@ -1,32 +1,51 @@
-"""Where the project's data folders are, found relative to the installed project.
+"""Where the shipped data are: the aircraft folders, the scenarios, and the user cache.
 
-The packages are installed in editable mode (``pip install -e .``), so the project root is the
-folder that holds the ``flightsim`` package. ``FLIGHTSIM_ROOT`` overrides it, and
-``FLIGHTSIM_CACHE`` overrides the cache folder (default ``~/.cache/flightsim``).
+The top-level ``aircraft/`` and ``scenarios/`` folders are installed as the data packages
+``flightsim._aircraft`` and ``flightsim._scenarios`` (pyproject.toml maps them), so
+``importlib.resources`` finds them in a wheel and in an editable checkout alike.
+``FLIGHTSIM_ROOT`` points both at another folder holding ``aircraft/`` and ``scenarios/``;
+``FLIGHTSIM_CACHE`` overrides the cache folder (default ``$XDG_CACHE_HOME/flightsim``, i.e.
+``~/.cache/flightsim``).
 """
 
 from __future__ import annotations
 
 import os
+from importlib.resources import files
 from pathlib import Path
+
+from flightsim.errors import FlightsimError
+
+
+def _package_dir(package: str) -> Path:
+    """Return the folder of an installed data package as a real path."""
+    found = files(package)
+    if not isinstance(found, Path):  # a zipped install: the data are not files on disk
+        raise FlightsimError(f"flightsim's data package {package} is not a folder on disk "
+                             f"({found}); install flightsim unzipped")
+    return found
 
 
 def project_root() -> Path:
-    """Return the project root (the folder holding ``aircraft/`` and ``scenarios/``)."""
-    env = os.environ.get("FLIGHTSIM_ROOT")
-    if env:
-        return Path(env).resolve()
+    """Return the folder holding the ``flightsim`` package (the source tree when editable)."""
     return Path(__file__).resolve().parent.parent
 
 
 def aircraft_dir() -> Path:
-    """Return the project's ``aircraft/`` folder."""
-    return project_root() / "aircraft"
+    """Return the folder of aircraft folders (``aircraft/``)."""
+    env = os.environ.get("FLIGHTSIM_ROOT")
+    return Path(env).resolve() / "aircraft" if env else _package_dir("flightsim._aircraft")
 
 
 def scenarios_dir() -> Path:
-    """Return the project's ``scenarios/`` folder."""
-    return project_root() / "scenarios"
+    """Return the folder of the shipped scenarios (``scenarios/``)."""
+    env = os.environ.get("FLIGHTSIM_ROOT")
+    return Path(env).resolve() / "scenarios" if env else _package_dir("flightsim._scenarios")
+
+
+def shipped_scenarios() -> list[Path]:
+    """Return the shipped scenario files, sorted by name."""
+    return sorted(scenarios_dir().glob("*.yaml"))
 
 
 def cache_dir() -> Path:

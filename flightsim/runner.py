@@ -17,7 +17,6 @@ solved (for ``qp-check``).
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -25,22 +24,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from flightsim import __version__
-from flightsim.errors import ScenarioError
 from flightsim.ids import RunId
 from flightsim.onerun import draw_all, fly_or_fail, pending
 from flightsim.output import (
-    EXIT_BAD_INPUT,
     REFERENCE_NAME,
     RESOLVED_NAME,
     SUMMARY_NAME,
-    OutputFolderError,
-    exit_status,
-    prepare_output_folder,
 )
 from flightsim.results.files import atomic_write_text
 from flightsim.results.summary import RunSummary, write_summary
 from flightsim.results.table import format_run_table
-from flightsim.scenario import ControllerSpec, PlantKind, Scenario, dump_resolved, load_scenario
+from flightsim.scenario import ControllerSpec, PlantKind, Scenario, dump_resolved
 from flightsim.scenario.build import build_setups
 from flightsim.sim.history import TimeHistory
 from flightsim.sim.status import RunStatus
@@ -48,46 +42,7 @@ from flightsim.sim.status import RunStatus
 if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
     from flightsim.plots.scenario import FigureTask
 
-__all__ = ["run_scenario", "run_scenario_file"]
-
-
-def run_scenario_file(path: Path, out_dir: Path, plots: bool, force: bool = False,
-                      jobs: int | None = 1) -> int:
-    """Load a scenario, fly all its runs into ``out_dir/<name>/`` and return the exit status.
-
-    Parameters
-    ----------
-    path
-        Scenario YAML file.
-    out_dir
-        Parent of the scenario's output folder.
-    plots
-        Write a PNG per run (also needs ``outputs.plots`` in the scenario).
-    force
-        Replace an existing output folder (without it, an existing folder is refused).
-    jobs
-        Processes for the runs and figures (1: all in this one; None: one per core, at most
-        one per run).
-
-    Returns
-    -------
-    int
-        0 when every run completed, 1 when any diverged or failed, 2 for bad input (an invalid
-        scenario or an unusable output folder; nothing is written).
-    """
-    try:
-        scenario = load_scenario(path)
-        folder = prepare_output_folder(Path(out_dir) / scenario.name, force=force)
-    except (ScenarioError, OutputFolderError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    if jobs is None:
-        from flightsim.parallel import default_jobs
-
-        jobs = default_jobs(len(scenario.run_names))
-    runs = run_scenario(scenario, folder, plots=plots and scenario.outputs.plots, jobs=jobs)
-    print(f"wrote {folder / SUMMARY_NAME}")
-    return exit_status(runs)
+__all__ = ["run_scenario"]
 
 
 def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1

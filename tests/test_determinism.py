@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 import yaml
 
-from flightsim.runner import run_scenario_file
+from flightsim.api import run_scenario_file
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("flightsim", "controllers", "guidance")

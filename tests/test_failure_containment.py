@@ -18,6 +18,7 @@ import pytest
 import yaml
 
 from flightsim import runner
+from flightsim.api import run_scenario_file
 from flightsim.errors import TrimError
 from flightsim.output import EXIT_RUN_FAILED
 from flightsim.results.csv import read_history_csv
@@ -66,7 +67,7 @@ def test_each_failure_is_contained_and_named(tmp_path: Path,
     monkeypatch.setattr(runner, "build_setups", build_setups)
     path = tmp_path / "failures.yaml"
     path.write_text(yaml.safe_dump(DOC))
-    status = runner.run_scenario_file(path, tmp_path / "runs", plots=False)
+    status = run_scenario_file(path, tmp_path / "runs", plots=False)
     assert status == EXIT_RUN_FAILED
     folder = tmp_path / "runs" / "failures"
     runs = {r["name"]: r for r in json.loads((folder / "summary.json").read_text())["runs"]}
@@ -109,7 +110,7 @@ def test_a_non_finite_estimate_fails_the_run_before_the_plant_sees_it(
     monkeypatch.setattr(ObserverBankEstimator, "step", step)
     path = tmp_path / "nan.yaml"
     path.write_text(yaml.safe_dump(doc))
-    assert runner.run_scenario_file(path, tmp_path, plots=False) == EXIT_RUN_FAILED
+    assert run_scenario_file(path, tmp_path, plots=False) == EXIT_RUN_FAILED
     runs = json.loads((tmp_path / "nan_estimate" / "summary.json").read_text())["runs"]
     first = runs[0]
     assert first["status"] == "failed" and "non-finite estimate" in first["reason"]

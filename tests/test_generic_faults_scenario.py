@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 import yaml
 
+from flightsim.api import run_scenario_file
 from flightsim.results.csv import read_history_csv
-from flightsim.runner import run_scenario_file
 from flightsim.sim.history import TimeHistory
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "thesis_generic_faults.yaml"

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 import yaml
 
+from flightsim.api import run_scenario_file
 from flightsim.results.csv import read_history_csv
-from flightsim.runner import run_scenario_file
 
 ROOT = Path(__file__).resolve().parents[1]
 MAIN = ROOT / "scenarios" / "helix_faults.yaml"

@@ -17,11 +17,11 @@ import pytest
 import yaml
 from numpy.testing import assert_allclose
 
+from flightsim.api import run_scenario_file
 from flightsim.plants import library
 from flightsim.resources import scenarios_dir
 from flightsim.results.csv import read_history_csv
 from flightsim.results.metrics import schedule_steps, step_metrics
-from flightsim.runner import run_scenario_file
 from flightsim.scenario import load_scenario
 from flightsim.sim.history import TimeHistory
 

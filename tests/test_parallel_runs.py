@@ -7,7 +7,7 @@ from pathlib import Path
 
 import yaml
 
-from flightsim.runner import run_scenario_file
+from flightsim.api import run_scenario_file
 
 DOC = {
     "name": "par",

@@ -17,12 +17,12 @@ import pytest
 import yaml
 from numpy.testing import assert_allclose
 
+from flightsim.api import run_scenario_file
 from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
 from flightsim.plants.linear import LinearPlant
 from flightsim.plants.models import LinearModel
 from flightsim.resources import scenarios_dir
 from flightsim.results.csv import history_csv_text, read_history_csv, write_history_csv
-from flightsim.runner import run_scenario_file
 from flightsim.scenario import CONTROLLERS, LoopName, load_scenario
 from flightsim.sim import controller as control
 from flightsim.sim.controller import ControlLoop

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
+from flightsim.api import run_scenario_file
 from flightsim.resources import scenarios_dir
 from flightsim.results.metrics import StepMetrics
 from flightsim.results.summary import (
@@ -30,7 +31,6 @@ from flightsim.results.summary import (
     tracking_stats,
 )
 from flightsim.results.table import format_run_table
-from flightsim.runner import run_scenario_file
 from flightsim.sim.history import TimeHistory
 from flightsim.sim.status import RunStatus
 

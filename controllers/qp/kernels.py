@@ -31,6 +31,7 @@ this module on first use (:func:`controllers.qp._common.kernels`), so that impor
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from typing import Any
 
@@ -67,10 +68,29 @@ HEURISTICS = (
 compiled in as constants, so that a cached kernel never runs with stale values)."""
 
 
+def _cache_dir() -> str:
+    """Return the numba cache folder: ``$FLIGHTSIM_CACHE/numba`` or ``~/.cache/flightsim/numba``.
+
+    Outside the source tree (an installed package may not be writable, and a checkout should
+    not collect compiled files); a ``NUMBA_CACHE_DIR`` set by the user wins.
+    """
+    base = os.environ.get("FLIGHTSIM_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "flightsim")
+    return os.path.join(base, "numba")
+
+
 def _jit(func: Callable[..., Any]) -> Any:
     if numba is None:  # pragma: no cover
         return func
-    return numba.njit(cache=True)(func)
+    # numba fixes a function's cache folder when it is decorated, from config.CACHE_DIR; set it
+    # for these kernels only, so that other numba users in the process keep their own.
+    config: Any = numba.config
+    saved = config.CACHE_DIR
+    config.CACHE_DIR = saved or _cache_dir()
+    try:
+        return numba.njit(cache=True)(func)
+    finally:
+        config.CACHE_DIR = saved
 
 
 # --- shared pieces (compiled into the kernels that call them) ---------------------------------

@@ -65,13 +65,15 @@ AIRSPEED_RANGE_MPS = (60.0, 400.0)
 
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load and validate a scenario file.
+def load_scenario(path: str | Path | Mapping[str, Any], *, label: str = "<dict>") -> Scenario:
+    """Load and validate a scenario file, or a scenario given as a mapping.
 
     Parameters
     ----------
     path
-        The YAML file.
+        The YAML file, or the document itself (a mapping of the file's keys).
+    label
+        What error messages call a mapping (in place of a file name).
 
     Returns
     -------
@@ -83,8 +85,29 @@ def load_scenario(path: str | Path) -> Scenario:
     ScenarioError
         With one line naming the file, the key path and what was expected.
     """
+    if isinstance(path, Mapping):
+        return parse_scenario(_plain(path), KeyPath(label))
     path = Path(path)
     return parse_scenario(read_yaml(path), KeyPath(str(path)), source=path)
+
+
+def _plain(value: Any) -> Any:
+    """Return a document built in Python as the YAML reader would give it (lists, dicts).
+
+    Tuples become lists and numpy scalars Python numbers, so a scenario written in code is
+    checked exactly as the same scenario in a file.
+    """
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    item = getattr(value, "item", None)  # a numpy scalar
+    if callable(item) and not isinstance(value, str | bytes):
+        try:
+            return item()
+        except (TypeError, ValueError):
+            return value
+    return value
 
 
 def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenario:

@@ -299,6 +299,31 @@ class Scenario:
     outputs: OutputSpec = field(default_factory=OutputSpec)
     source: Path | None = field(default=None, compare=False)
 
+    @classmethod
+    def build(cls, **keys: Any) -> Scenario:
+        """Build and validate a scenario from its YAML keys given as keyword arguments.
+
+        Components are dicts and lists as in a file, e.g.
+        ``Scenario.build(name="step", duration_s=30, plants=["linear"], aircraft={},
+        controllers=[{...}])``; errors are the file's one-line key-path messages, naming
+        ``Scenario.build`` in place of a file.
+        """
+        from flightsim.scenario.loader import load_scenario
+
+        return load_scenario(keys, label="Scenario.build")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return the scenario as its YAML keys, every default filled in."""
+        from flightsim.scenario.resolve import scenario_to_dict
+
+        return scenario_to_dict(self)
+
+    def replace(self, **keys: Any) -> Scenario:
+        """Return a validated copy with top-level keys replaced (``duration_s=60``, ...)."""
+        from flightsim.scenario.loader import load_scenario
+
+        return load_scenario({**self.to_dict(), **keys}, label=f"{self.name}.replace")
+
     def setpoint(self, cv: str) -> SetpointSchedule:
         """Return the schedule of ``cv`` (an empty one, i.e. 0, if the scenario gives none)."""
         for schedule in self.setpoints:

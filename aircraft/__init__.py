@@ -1,0 +1,1 @@
+"""The aircraft folders, installed as the data package ``flightsim._aircraft``."""

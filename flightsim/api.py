@@ -1,0 +1,357 @@
+"""The Python API: fly a scenario in memory (:func:`simulate`) or as the CLI does (:func:`run`).
+
+:func:`simulate` returns a :class:`Flight` (the time history by signal name, the run's summary
+as typed fields, figures) and writes nothing; :func:`run` flies every plant × controller of a
+scenario into an output folder and returns a :class:`RunSet`. Both take a :class:`Scenario`, a
+mapping of the YAML keys, or a path. ``docs/api.md`` walks through them.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from flightsim.errors import FlightsimError
+from flightsim.ids import RunId
+from flightsim.onerun import fly_run, summary_of
+from flightsim.output import (
+    EXIT_BAD_INPUT,
+    RESOLVED_NAME,
+    SUMMARY_NAME,
+    exit_status,
+    prepare_output_folder,
+)
+from flightsim.parallel import default_jobs
+from flightsim.results.csv import read_history_csv, write_history_csv
+from flightsim.results.summary import RunSummary
+from flightsim.runner import run_scenario
+from flightsim.scenario import PlantKind, Scenario, load_scenario
+from flightsim.scenario.build import build_setups
+from flightsim.sim.history import TimeHistory
+from flightsim.sim.status import RunStatus
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+#: What the API accepts as a scenario.
+ScenarioLike = Scenario | Mapping[str, Any] | str | Path
+
+
+def as_scenario(scenario: ScenarioLike) -> Scenario:
+    """Return ``scenario`` validated: a Scenario as it is, a mapping or a file loaded."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    return load_scenario(scenario)
+
+
+@dataclass(frozen=True)
+class Flight:
+    """One flown run: its time history by signal name, its summary, its figures.
+
+    Modelled on python-control's ``TimeResponseData``: ``flight["alt_m"]`` is a signal,
+    ``flight.t_s`` the time, ``flight.units`` the unit of each column, ``flight.success`` and
+    ``flight.message`` how it ended.
+
+    Attributes
+    ----------
+    run
+        Which run (plant, controller).
+    history
+        The time history, the same columns as the run's CSV.
+    summary
+        The run's metrics as typed fields (what summary.json holds for it).
+    reference_m
+        The guidance's reference waypoints (N, 3: north_m, east_m, alt_m), or None.
+    cvs
+        The controller's CVs (and ``psi_rad`` with a heading loop), for the figures.
+    limits
+        The actuator limits of the plant's inputs, for the figures (None if not set up).
+    dt_s
+        The controller's sampling time, seconds.
+    """
+
+    run: RunId
+    history: TimeHistory
+    summary: RunSummary
+    reference_m: np.ndarray | None = None
+    cvs: tuple[str, ...] = ()
+    limits: Any = None
+    dt_s: float | None = None
+
+    @property
+    def status(self) -> RunStatus:
+        """How the flight ended (completed, diverged, failed)."""
+        return self.summary.status
+
+    @property
+    def success(self) -> bool:
+        """Whether the flight flew its whole duration."""
+        return self.summary.status is RunStatus.COMPLETED
+
+    @property
+    def message(self) -> str:
+        """Why it stopped early (empty when it completed)."""
+        return self.summary.reason or ""
+
+    @property
+    def t_s(self) -> np.ndarray:
+        """Sample times, seconds."""
+        return self.history.t_s
+
+    @property
+    def signals(self) -> tuple[str, ...]:
+        """The signal names (the CSV's columns after ``t_s``), units in the names."""
+        return self.history.names
+
+    @property
+    def units(self) -> dict[str, str]:
+        """Unit of every column."""
+        return self.history.units
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Return the samples of signal ``name`` (``"t_s"`` gives the time)."""
+        return self.history[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.history
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Return the time history as a DataFrame: the CSV's columns, units in ``df.attrs``."""
+        import pandas as pd
+
+        table = np.column_stack([self.history.t_s, self.history.data])
+        frame = pd.DataFrame(table, columns=list(self.history.columns))
+        frame.attrs["units"] = self.units
+        frame.attrs["run"] = self.run.name
+        return frame
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the time history as the command line's CSV (atomically); return the path."""
+        target = Path(path)
+        write_history_csv(self.history, target)
+        return target
+
+    def plot(self, kind: str = "run", **options: Any) -> Figure:
+        """Return a figure of this flight (``flightsim.plots.KINDS`` lists the kinds).
+
+        ``run`` (default) draws the CVs against their setpoints and the inputs against their
+        limits; ``cvs``, ``inputs``, ``loe``, ``filtered-inputs``, ``path``, ``ground-track``
+        and ``altitude`` as in the run folder's figures. Options override the defaults taken
+        from the flight (``cvs``, ``limits``, ``dt_s``, ``reference_points_m``, ``title``).
+        """
+        from flightsim.plots import figure
+
+        defaults: dict[str, Any] = {"title": f"{self.run.name} ({self.status.value})"}
+        if kind in ("run", "overview"):
+            defaults.update(cvs=list(self.cvs), limits=self.limits)
+        elif kind == "inputs":
+            defaults.update(dt_s=self.dt_s, limits=self.limits)
+        elif kind in ("path", "ground-track", "altitude") and self.reference_m is not None:
+            defaults["reference_points_m"] = self.reference_m
+        return figure(kind, self.history, **{**defaults, **options})
+
+
+def _pick(scenario: Scenario, plant: str | PlantKind | None, controller: str | None
+          ) -> tuple[PlantKind, Any]:
+    """Return the plant kind and controller spec a :func:`simulate` call names."""
+    kinds = [p.value for p in scenario.plants]
+    name = kinds[0] if plant is None else str(PlantKind(plant).value if isinstance(
+        plant, PlantKind) else plant)
+    if name not in kinds:
+        raise FlightsimError(f"{scenario.name}: plant {name!r} is not one of the scenario's "
+                             f"plants ({', '.join(kinds)})")
+    names = [c.name for c in scenario.controllers]
+    chosen = names[0] if controller is None else controller
+    if chosen not in names:
+        raise FlightsimError(f"{scenario.name}: controller {chosen!r} is not one of the "
+                             f"scenario's controllers ({', '.join(names)})")
+    return PlantKind(name), scenario.controllers[names.index(chosen)]
+
+
+def simulate(scenario: ScenarioLike, plant: str | PlantKind | None = None,
+             controller: str | None = None) -> Flight:
+    """Fly one run of a scenario in memory and return it; nothing is written.
+
+    Parameters
+    ----------
+    scenario
+        A :class:`Scenario`, a mapping of the YAML keys, or a scenario file.
+    plant
+        ``"jsbsim"`` or ``"linear"``; default the scenario's first plant.
+    controller
+        A controller name of the scenario; default its first controller.
+
+    Returns
+    -------
+    Flight
+        The flight; ``flight.success`` is False (with ``flight.message``) when it diverged,
+        failed or could not be set up, as in a run folder's summary.
+
+    Raises
+    ------
+    FlightsimError
+        For an invalid scenario (:class:`~flightsim.errors.ScenarioError`) or a plant or
+        controller the scenario does not have.
+    """
+    sc = as_scenario(scenario)
+    kind, spec = _pick(sc, plant, controller)
+    setup = build_setups(_only(sc, kind))[kind]
+    flown = fly_run(sc, setup, spec, kind)
+    summary = summary_of(sc, flown)
+    history = (flown.record.history if flown.record is not None
+               else TimeHistory(np.zeros(0), (), np.zeros((0, 0))))
+    cvs = tuple(spec.cvs) + (("psi_rad",) if sc.heading_loop is not None else ())
+    return Flight(run=flown.run, history=history, summary=summary,
+                  reference_m=flown.reference_m, cvs=cvs, limits=flown.limits, dt_s=spec.dt_s)
+
+
+def _only(scenario: Scenario, kind: PlantKind) -> Scenario:
+    """Return the scenario with only the plant ``kind`` (builds only what the run needs)."""
+    from dataclasses import replace
+
+    return replace(scenario, plants=(kind,))
+
+
+@dataclass(frozen=True)
+class RunSet:
+    """The runs of a scenario flown into an output folder (what ``flightsim run`` leaves).
+
+    Attributes
+    ----------
+    folder
+        The scenario's output folder (``<out>/<name>/``).
+    runs
+        Every run's summary, plant by plant, in summary.json's order.
+    scenario
+        The resolved scenario.
+    """
+
+    folder: Path
+    runs: tuple[RunSummary, ...]
+    scenario: Scenario
+
+    @property
+    def exit_status(self) -> int:
+        """0 when every run completed, 1 otherwise (the command line's exit status)."""
+        return exit_status(self.runs)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The runs' names."""
+        return tuple(r.name for r in self.runs)
+
+    def __len__(self) -> int:
+        return len(self.runs)
+
+    def __iter__(self) -> Iterator[RunSummary]:
+        return iter(self.runs)
+
+    def __getitem__(self, key: str | RunId) -> RunSummary:
+        """Return a run's summary by name (``"jsbsim-empc"``) or :class:`RunId`."""
+        name = key.name if isinstance(key, RunId) else key
+        for r in self.runs:
+            if r.name == name:
+                return r
+        raise KeyError(f"no run {name!r}; runs are {', '.join(self.names)}")
+
+    def history(self, key: str | RunId) -> TimeHistory:
+        """Return a run's time history, read from its CSV."""
+        run = self[key]
+        if run.timeseries is None:
+            raise FlightsimError(f"run {run.name!r} has no time history ({run.status.value}: "
+                                 f"{run.reason})")
+        return read_history_csv(self.folder / run.timeseries)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Return one row per run: identity, status and the headline metrics."""
+        import pandas as pd
+
+        rows = []
+        for r in self.runs:
+            rows.append({
+                "run": r.name, "plant": r.plant, "controller": r.controller,
+                "status": r.status.value, "reason": r.reason, "event_time_s": r.event_time_s,
+                "path_rms_m": r.path_error_m.rms if r.path_error_m else None,
+                "path_max_m": r.path_error_m.max if r.path_error_m else None,
+                "altitude_max_m": r.altitude_error_m.max if r.altitude_error_m else None,
+                "fault_estimate_error": (r.fault_estimate_error.max
+                                         if r.fault_estimate_error else None),
+                "qp_solves": r.qp.solves if r.qp else None,
+                "qp_fallbacks": r.qp.fallbacks if r.qp else None,
+                "constraint_violations": r.constraint_violations,
+                "real_time_factor": r.real_time_factor,
+            })
+        return pd.DataFrame(rows)
+
+    @classmethod
+    def load(cls, folder: str | Path) -> RunSet:
+        """Read a run folder back (its summary.json and resolved scenario)."""
+        path = Path(folder)
+        try:
+            doc = json.loads((path / SUMMARY_NAME).read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as exc:
+            raise FlightsimError(f"{path}: not a readable run folder ({exc})") from None
+        runs = tuple(RunSummary.from_json(r) for r in doc["runs"])
+        return cls(folder=path, runs=runs, scenario=load_scenario(path / RESOLVED_NAME))
+
+
+def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 1,
+        plots: bool = True, force: bool = False) -> RunSet:
+    """Fly every plant × controller of a scenario into ``out/<name>/``, as the command line does.
+
+    Parameters
+    ----------
+    scenario
+        A :class:`Scenario`, a mapping of the YAML keys, or a scenario file.
+    out
+        Parent of the scenario's output folder.
+    jobs
+        Processes for the runs and figures (1: this one; None: one per core, at most one per
+        run).
+    plots
+        Draw the figures (also needs ``outputs.plots`` in the scenario).
+    force
+        Replace an existing run folder of the same name.
+
+    Returns
+    -------
+    RunSet
+        The runs' summaries and the folder.
+
+    Raises
+    ------
+    FlightsimError
+        For an invalid scenario or an output folder that cannot be used (nothing is written).
+    """
+    sc = as_scenario(scenario)
+    folder = prepare_output_folder(Path(out) / sc.name, force=force)
+    workers = default_jobs(len(sc.run_names)) if jobs is None else jobs
+    runs = run_scenario(sc, folder, plots=plots and sc.outputs.plots, jobs=workers)
+    return RunSet(folder=folder, runs=tuple(runs), scenario=sc)
+
+
+def run_scenario_file(path: str | Path, out_dir: str | Path, plots: bool, force: bool = False,
+                      jobs: int | None = 1) -> int:
+    """Fly a scenario file as ``flightsim run`` does and return the exit status.
+
+    0 when every run completed, 1 when any diverged or failed, 2 for bad input (an invalid
+    scenario or an unusable output folder: one line on stderr, nothing written).
+    """
+    try:
+        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force)
+    except FlightsimError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(f"wrote {runs.folder / SUMMARY_NAME}")
+    return runs.exit_status
+
+
+__all__: Sequence[str] = ("Flight", "RunSet", "ScenarioLike", "as_scenario", "run",
+                          "run_scenario_file", "simulate")
