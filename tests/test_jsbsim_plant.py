@@ -5,6 +5,7 @@ import math
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,11 +13,11 @@ from numpy.testing import assert_allclose
 
 from flightsim.errors import PropertyError, TrimError
 from flightsim.plants import compose
-from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.base import AIRCRAFT_SIGNALS, F16, F16_SURFACES
 from flightsim.plants.jsbsim import JSBSimPlant
 from flightsim.plants.prepare import prepare_f16, trim_f16
 from flightsim.plants.trim import TrimCondition
-from flightsim.resources import aircraft_dir, project_root
+from flightsim.resources import project_root
 from flightsim.sim.limits import F16_LIMITS
 from flightsim.tools.fgcheck import compare_with_fglinearization
 
@@ -46,7 +47,10 @@ def test_composed_model_is_cached_outside_the_tree_and_reused(prepared):
 
 
 def test_fcs_limits_match_the_limits_table():
-    fcs = ET.parse(aircraft_dir() / "f16" / "fcs.xml").getroot()
+    import jsbsim
+
+    folder = compose.composed_aircraft_dir(Path(jsbsim.get_default_root_dir()))
+    fcs = ET.parse(folder / compose.MODEL_NAME / f"{compose.MODEL_NAME}.xml").find("flight_control")
     for surface in F16_SURFACES:
         unit = "norm" if surface == "throttle" else "rad"
         act = fcs.find(f".//actuator[@name='fcs/actuator/{surface}-{unit}']")
@@ -55,6 +59,29 @@ def test_fcs_limits_match_the_limits_table():
         assert float(act.findtext("rate_limit")) == pytest.approx(limit.rate_max_per_s)
         assert float(act.findtext("clipto/min")) == pytest.approx(limit.min)
         assert float(act.findtext("clipto/max")) == pytest.approx(limit.max)
+        data = F16.surface(surface)
+        assert (data.min, data.max, data.rate_max_per_s) == (limit.min, limit.max,
+                                                            limit.rate_max_per_s)
+
+
+@pytest.mark.parametrize("surface", F16_SURFACES)
+def test_each_actuator_is_rate_limited_and_clipped_at_its_limits(prepared, surface):
+    plant, k = prepared.plant, F16_SURFACES.index(surface)
+    data = F16.surface(surface)
+    u0 = prepared.trim.inputs.copy()
+    for target, bound in ((data.max + 1.0, data.max), (data.min - 1.0, data.min)):
+        plant.reset()
+        u = u0.copy()
+        u[k] = target
+        plant.step(u)
+        step = abs(plant.surface_positions()[k] - u0[k])
+        assert step == pytest.approx(data.rate_max_per_s * plant.dt_s, rel=1e-9)
+        steps = int(abs(bound - u0[k]) / (data.rate_max_per_s * plant.dt_s)) + 2
+        for _ in range(steps):
+            plant.step(u)
+        assert plant.surface_positions()[k] == bound
+        assert plant.get_property(data.output) == bound  # healthy: effectiveness 1
+    plant.reset()
 
 
 def test_missing_property_is_refused(prepared):

@@ -2,8 +2,9 @@
 
 A plant is stepped at its own ``dt_s`` with absolute inputs in physical units (rad; throttle
 0..1) ordered as ``input_names``. Its state is a vector of named signals (SI, radians), ordered as
-``signal_names``. Aircraft plants share :data:`AIRCRAFT_SIGNALS`; a linear plant on a thesis
-model uses that model's own state names.
+``signal_names``. Aircraft plants share :data:`AIRCRAFT_SIGNALS` (from the aircraft's data,
+:mod:`flightsim.plants.aircraft`); a linear plant on a thesis model uses that model's own state
+names.
 """
 
 from __future__ import annotations
@@ -12,25 +13,17 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from flightsim.plants.aircraft import AircraftData, load_aircraft
+
+#: The F-16's data (aircraft/f16/aircraft.yaml).
+F16: AircraftData = load_aircraft("f16")
+
 #: Rigid-body signals of an aircraft plant, in this order (SI, radians). Positions are metres
-#: from the start point (north, east) and altitude above sea level.
-AIRCRAFT_SIGNALS: tuple[str, ...] = (
-    "airspeed_mps",
-    "alpha_rad",
-    "beta_rad",
-    "p_radps",
-    "q_radps",
-    "r_radps",
-    "phi_rad",
-    "theta_rad",
-    "psi_rad",
-    "north_m",
-    "east_m",
-    "alt_m",
-)
+#: from the start point (north, east) and altitude above sea level. From the F-16's data.
+AIRCRAFT_SIGNALS: tuple[str, ...] = F16.signals
 
 #: Surfaces of the F-16 plants, in input order. Throttle is 0..1, the others radians.
-F16_SURFACES: tuple[str, ...] = ("throttle", "elevator", "aileron", "rudder")
+F16_SURFACES: tuple[str, ...] = F16.surface_names
 
 
 def signal_unit(name: str) -> str:

@@ -1,7 +1,7 @@
 """The JSBSim plant: the one module of flightsim that imports jsbsim.
 
-It loads the project's F-16 (:mod:`flightsim.plants.compose`) or, for benchmarks, the stock
-F-16, and
+It loads the project's F-16 (:mod:`flightsim.plants.compose`; another aircraft given as its
+:class:`~flightsim.plants.aircraft.AircraftData`) or, for benchmarks, the stock F-16, and
 offers the :class:`flightsim.plants.base.Plant` interface in SI units and radians. For trim and
 linearisation it also evaluates the state derivatives at an arbitrary state and input without
 advancing time (:meth:`JSBSimPlant.derivatives`), and wraps JSBSim's own ``FGLinearization`` as
@@ -21,16 +21,15 @@ import numpy as np
 
 from flightsim.errors import FlightsimError, PropertyError
 from flightsim.plants import properties as props
-from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
-from flightsim.plants.compose import MODEL_NAME, composed_aircraft_dir
+from flightsim.plants.aircraft import AircraftData
+from flightsim.plants.base import F16
+from flightsim.plants.compose import composed_aircraft_dir, model_name
 from flightsim.units import M_TO_FT
 
 #: Start point of every flight (geodetic latitude and longitude, rad). The exact place does not
 #: matter for the dynamics; the terrain is at sea level.
 START_LAT_RAD = math.radians(45.0)
 START_LON_RAD = math.radians(-73.0)
-
-_PSI = AIRCRAFT_SIGNALS.index("psi_rad")
 
 
 @dataclass(frozen=True)
@@ -61,22 +60,23 @@ class FlightState:
     r_radps: float = 0.0
 
 
-def _new_fdm(dt_s: float, stock: bool) -> Any:
-    """Create an FGFDMExec with the F-16 loaded at ``dt_s`` (dt is set before loading)."""
+def _new_fdm(dt_s: float, stock: bool, aircraft: AircraftData) -> Any:
+    """Create an FGFDMExec with ``aircraft`` loaded at ``dt_s`` (dt is set before loading)."""
     root = Path(jsbsim.get_default_root_dir())
     os.environ.setdefault("JSBSIM_DEBUG", "0")  # no start-up banner on stdout
     fdm = jsbsim.FGFDMExec(str(root))
     fdm.set_debug_level(0)
     fdm.set_dt(dt_s)  # FCS components cache dt when the model loads
     if stock:
-        ok = fdm.load_model("f16")
+        ok = fdm.load_model(aircraft.airframe)
     else:
-        fdm.set_aircraft_path(str(composed_aircraft_dir(root)))
+        fdm.set_aircraft_path(str(composed_aircraft_dir(root, aircraft)))
         fdm.set_engine_path(str(root / "engine"))
         fdm.set_systems_path(str(root / "systems"))
-        ok = fdm.load_model(MODEL_NAME)
+        ok = fdm.load_model(model_name(aircraft))
     if not ok:
-        raise FlightsimError(f"jsbsim could not load the {'stock' if stock else 'flightsim'} F-16")
+        raise FlightsimError(f"jsbsim could not load the {'stock' if stock else 'flightsim'} "
+                             f"{aircraft.name}")
     fdm.disable_output()
     return fdm
 
@@ -91,39 +91,46 @@ class JSBSimPlant:
     stock
         Load JSBSim's stock F-16 with its fly-by-wire instead (benchmarks only: it has no
         surface commands or effectiveness properties, so only :meth:`run_steps` works).
+    aircraft
+        The aircraft's data (:func:`flightsim.plants.aircraft.load_aircraft`); default the F-16.
     """
 
     name = "jsbsim"
-    input_names: tuple[str, ...] = F16_SURFACES
-    signal_names: tuple[str, ...] = AIRCRAFT_SIGNALS
 
-    def __init__(self, dt_s: float = 0.01, *, stock: bool = False) -> None:
+    def __init__(self, dt_s: float = 0.01, *, stock: bool = False,
+                 aircraft: AircraftData | None = None) -> None:
         if not (math.isfinite(dt_s) and dt_s > 0.0):
             raise FlightsimError(f"plant dt_s must be a positive number of seconds, got {dt_s}")
+        self.aircraft = F16 if aircraft is None else aircraft
+        self.input_names: tuple[str, ...] = self.aircraft.surface_names
+        self.signal_names: tuple[str, ...] = self.aircraft.signals
         self.dt_s = float(dt_s)
         self.stock = stock
-        self._fdm = _new_fdm(self.dt_s, stock)
+        self._fdm = _new_fdm(self.dt_s, stock, self.aircraft)
         self._time0_s = 0.0
         self._initial: tuple[FlightState, np.ndarray] | None = None
-        self._initial_effectiveness = dict.fromkeys(F16_SURFACES, 1.0)
-        self._u_trim = np.zeros(len(F16_SURFACES))
+        self._initial_effectiveness = dict.fromkeys(self.input_names, 1.0)
+        self._u_trim = np.zeros(len(self.input_names))
+        self._effectiveness = {s.name: props.effectiveness(s) for s in self.aircraft.surfaces}
         if not stock:
             self._check_catalogue()
             self._fdm[props.FUEL_FREEZE.name] = 1.0  # constant mass, like the linear model
             self._fdm[props.GEAR_CMD.name] = 0.0
-        self._state_nodes = [self._node(p.name) for p in props.STATE]
-        self._state_scale = np.array([p.to_si for p in props.STATE])
-        self._cmd_nodes = [self._node(props.COMMAND[s].name) for s in F16_SURFACES] if not stock \
-            else []
-        self._actuator_nodes = [self._node(props.ACTUATOR[s].name) for s in F16_SURFACES] \
-            if not stock else []
+        state = props.signal_properties(self.aircraft)
+        self._state_nodes = [self._node(p.name) for p in state]
+        self._state_scale = np.array([p.to_si for p in state])
+        self._psi = self.signal_names.index("psi_rad") if "psi_rad" in self.signal_names else None
+        surfaces = self.aircraft.surfaces if not stock else ()
+        self._cmd_nodes = [self._node(props.command(s).name) for s in surfaces]
+        self._actuator_nodes = [self._node(props.actuator(s).name) for s in surfaces]
 
     # --- property access --------------------------------------------------------------------
     def _check_catalogue(self) -> None:
         manager = self._fdm.get_property_manager()
-        missing = [p.name for p in props.ALL if not manager.hasNode(p.name)]
+        missing = [p.name for p in props.catalogue(self.aircraft) if not manager.hasNode(p.name)]
         if missing:
-            raise PropertyError(f"the loaded F-16 lacks the properties {', '.join(missing)}")
+            raise PropertyError(f"the loaded {self.aircraft.name} lacks the properties "
+                                f"{', '.join(missing)}")
 
     def _node(self, name: str) -> Any:
         node = self._fdm.get_property_manager().get_node(name, False)
@@ -211,7 +218,7 @@ class JSBSimPlant:
         self._initial = (s, np.array(u, dtype=float))
         self._u_trim = np.array(u, dtype=float)
         if not self.stock:
-            self._initial_effectiveness = {k: self.get_effectiveness(k) for k in F16_SURFACES}
+            self._initial_effectiveness = {k: self.get_effectiveness(k) for k in self.input_names}
         self.reset()
 
     def reset(self) -> None:
@@ -250,8 +257,9 @@ class JSBSimPlant:
     def step(self, u: np.ndarray) -> None:
         """Advance one ``dt_s`` with absolute commands ``u`` (throttle 0..1, surfaces rad)."""
         u = np.asarray(u, dtype=float)
-        if u.shape != (len(F16_SURFACES),) or not np.all(np.isfinite(u)):
-            raise ValueError(f"plant input must be 4 finite values {F16_SURFACES}, got {u}")
+        if u.shape != (len(self.input_names),) or not np.all(np.isfinite(u)):
+            raise ValueError(f"plant input must be {len(self.input_names)} finite values "
+                             f"{self.input_names}, got {u}")
         self._write_commands(u)
         if not self._fdm.run():
             raise FlightsimError(f"jsbsim stopped at t = {self.time_s:.2f} s")
@@ -263,10 +271,11 @@ class JSBSimPlant:
             run()
 
     def signals(self) -> np.ndarray:
-        """Return the state in ``AIRCRAFT_SIGNALS`` order (SI, radians)."""
+        """Return the state in ``signal_names`` order (SI, radians)."""
         out = np.array([node.get_double_value() for node in self._state_nodes])
         out *= self._state_scale
-        out[_PSI] = math.remainder(out[_PSI], 2.0 * math.pi)  # JSBSim reports 0..2π
+        if self._psi is not None:
+            out[self._psi] = math.remainder(out[self._psi], 2.0 * math.pi)  # JSBSim: 0..2π
         return out
 
     def surface_positions(self) -> np.ndarray:
@@ -279,17 +288,19 @@ class JSBSimPlant:
 
     def set_effectiveness(self, surface: str, value: float) -> None:
         """Set ``fcs/effectiveness/<surface>`` (1.0 healthy; a LOE f is 1 + f)."""
-        if surface not in props.EFFECTIVENESS:
-            raise KeyError(f"unknown surface {surface!r}; surfaces are {', '.join(F16_SURFACES)}")
+        if surface not in self._effectiveness:
+            raise KeyError(f"unknown surface {surface!r}; surfaces are "
+                           f"{', '.join(self.input_names)}")
         if not (math.isfinite(value) and 0.0 <= value <= 1.0):
             raise ValueError(f"effectiveness of {surface} must be in [0, 1], got {value}")
-        self._fdm[props.EFFECTIVENESS[surface].name] = float(value)
+        self._fdm[self._effectiveness[surface].name] = float(value)
 
     def get_effectiveness(self, surface: str) -> float:
         """Return ``fcs/effectiveness/<surface>``."""
-        if surface not in props.EFFECTIVENESS:
-            raise KeyError(f"unknown surface {surface!r}; surfaces are {', '.join(F16_SURFACES)}")
-        return float(self._fdm[props.EFFECTIVENESS[surface].name])
+        if surface not in self._effectiveness:
+            raise KeyError(f"unknown surface {surface!r}; surfaces are "
+                           f"{', '.join(self.input_names)}")
+        return float(self._fdm[self._effectiveness[surface].name])
 
     # --- JSBSim's own linearisation (independent reference) ---------------------------------
     def fg_linearization(self) -> dict[str, Any]:

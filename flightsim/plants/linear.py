@@ -28,14 +28,15 @@ from typing import Literal
 import numpy as np
 import scipy.linalg
 
-from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
+from flightsim.plants.base import AIRCRAFT_SIGNALS, F16, F16_SURFACES
 from flightsim.plants.models import DiscreteModel, LinearModel
 
-#: States an aircraft plant needs from its longitudinal and lateral models (SI, radians).
-LON_STATES: tuple[str, ...] = ("airspeed_mps", "alpha_rad", "theta_rad", "q_radps")
-LAT_STATES: tuple[str, ...] = ("beta_rad", "phi_rad", "p_radps", "r_radps")
-LON_INPUTS: tuple[str, ...] = ("throttle", "elevator")
-LAT_INPUTS: tuple[str, ...] = ("aileron", "rudder")
+#: States an aircraft plant needs from its longitudinal and lateral models (SI, radians): the
+#: F-16's loop states without their pure integrators (``alt_m``, ``psi_rad`` are optional).
+LON_STATES: tuple[str, ...] = F16.loop("longitudinal").core_states
+LAT_STATES: tuple[str, ...] = F16.loop("lateral").core_states
+LON_INPUTS: tuple[str, ...] = F16.loop("longitudinal").inputs
+LAT_INPUTS: tuple[str, ...] = F16.loop("lateral").inputs
 
 NoiseStd = float | Sequence[float] | np.ndarray | None
 #: What a loss of effectiveness scales: the input's deviation from trim, or its absolute value.

@@ -5,7 +5,8 @@ the input the absolute surface positions ``u = [δt δe δa δr]``; the Jacobian
 JSBSim evaluating the derivatives at perturbed states without advancing time. The full model is
 split into the decoupled longitudinal ``[V_T α θ q h]`` / ``[δt δe]`` and lateral
 ``[β φ p r ψ]`` / ``[δa δr]`` models (thesis §4.1.3–4.1.4, §4.2.6), and the size of the
-neglected coupling blocks is reported.
+neglected coupling blocks is reported. The state is the aircraft's signals without positions, the
+loops and each input's difference step are the aircraft's data (``aircraft/<name>/aircraft.yaml``).
 """
 
 from __future__ import annotations
@@ -16,24 +17,32 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from flightsim.plants.base import F16_SURFACES
+from flightsim.plants.aircraft import AircraftData
+from flightsim.plants.base import F16
 from flightsim.plants.models import LinearModel
 from flightsim.plants.trim import TrimResult
 
-#: Full-model state names, in Jacobian order.
-FULL_STATES: tuple[str, ...] = ("airspeed_mps", "alpha_rad", "beta_rad", "p_radps", "q_radps",
-                                "r_radps", "phi_rad", "theta_rad", "psi_rad", "alt_m")
-LON_STATES: tuple[str, ...] = ("airspeed_mps", "alpha_rad", "theta_rad", "q_radps", "alt_m")
-LAT_STATES: tuple[str, ...] = ("beta_rad", "phi_rad", "p_radps", "r_radps", "psi_rad")
-LON_INPUTS: tuple[str, ...] = ("throttle", "elevator")
-LAT_INPUTS: tuple[str, ...] = ("aileron", "rudder")
-LON_CVS: tuple[str, ...] = ("airspeed_mps", "theta_rad")
-LAT_CVS: tuple[str, ...] = ("beta_rad", "phi_rad")
+#: Central-difference step per rigid-body state (SI, radians). Small enough to stay inside one
+#: interval of the aerodynamic tables, large enough for double precision.
+STATE_STEP: dict[str, float] = {
+    "airspeed_mps": 0.05, "alpha_rad": 1e-4, "beta_rad": 1e-4, "p_radps": 1e-4, "q_radps": 1e-4,
+    "r_radps": 1e-4, "phi_rad": 1e-4, "theta_rad": 1e-4, "psi_rad": 1e-4, "alt_m": 1.0,
+}
 
-#: Central-difference steps per state and input (SI, radians; throttle 0..1). Small enough to
-#: stay inside one interval of the aerodynamic tables, large enough for double precision.
-STATE_STEPS = np.array([0.05, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1.0])
-INPUT_STEPS = np.array([1e-3, 1e-4, 1e-4, 1e-4])
+_LON, _LAT = F16.loop("longitudinal"), F16.loop("lateral")
+#: The F-16's full-model state names, in Jacobian order (its signals without positions).
+FULL_STATES: tuple[str, ...] = F16.state_names
+LON_STATES: tuple[str, ...] = _LON.states
+LAT_STATES: tuple[str, ...] = _LAT.states
+LON_INPUTS: tuple[str, ...] = _LON.inputs
+LAT_INPUTS: tuple[str, ...] = _LAT.inputs
+LON_CVS: tuple[str, ...] = _LON.cvs
+LAT_CVS: tuple[str, ...] = _LAT.cvs
+
+#: The F-16's central-difference steps per state (:data:`FULL_STATES` order) and per input (its
+#: surfaces' ``linearisation_step``; throttle 0..1, surfaces rad).
+STATE_STEPS = np.array([STATE_STEP[s] for s in FULL_STATES])
+INPUT_STEPS = np.array([s.linearisation_step for s in F16.surfaces])
 
 
 class _Evaluator(Protocol):
@@ -65,50 +74,66 @@ class Linearization:
     coupling: dict[str, float]
 
 
-def _rates(d: dict[str, float]) -> np.ndarray:
-    """Map JSBSim's derivatives to the time derivative of :data:`FULL_STATES`."""
+def _rates(d: dict[str, float], states: tuple[str, ...]) -> np.ndarray:
+    """Map JSBSim's derivatives to the time derivative of ``states`` (of :data:`STATE_STEP`)."""
     u, v, w = d["u_mps"], d["v_mps"], d["w_mps"]
     ud, vd, wd = d["udot_mps2"], d["vdot_mps2"], d["wdot_mps2"]
     vt = math.sqrt(u * u + v * v + w * w)
     vt_dot = (u * ud + v * vd + w * wd) / vt
     alpha_dot = (u * wd - w * ud) / (u * u + w * w)
     beta_dot = (vd * vt - v * vt_dot) / (vt * math.sqrt(u * u + w * w))
-    return np.array([vt_dot, alpha_dot, beta_dot, d["pdot_radps2"], d["qdot_radps2"],
-                     d["rdot_radps2"], d["phidot_radps"], d["thetadot_radps"],
-                     d["psidot_radps"], d["hdot_mps"]])
+    rates = {"airspeed_mps": vt_dot, "alpha_rad": alpha_dot, "beta_rad": beta_dot,
+             "p_radps": d["pdot_radps2"], "q_radps": d["qdot_radps2"], "r_radps": d["rdot_radps2"],
+             "phi_rad": d["phidot_radps"], "theta_rad": d["thetadot_radps"],
+             "psi_rad": d["psidot_radps"], "alt_m": d["hdot_mps"]}
+    return np.array([rates[s] for s in states])
 
 
-def _state(x: np.ndarray) -> Any:
+#: FlightState field of each state name (the others are named alike).
+_FIELD = {"alt_m": "altitude_m"}
+
+
+def _state(x: np.ndarray, states: tuple[str, ...]) -> Any:
     from flightsim.plants.jsbsim import FlightState  # the adapter is the jsbsim importer
 
-    return FlightState(airspeed_mps=x[0], alpha_rad=x[1], beta_rad=x[2], p_radps=x[3],
-                       q_radps=x[4], r_radps=x[5], phi_rad=x[6], theta_rad=x[7], psi_rad=x[8],
-                       altitude_m=x[9])
+    return FlightState(**{_FIELD.get(s, s): float(v) for s, v in zip(states, x, strict=True)})
 
 
-def trim_state_vector(trim: TrimResult) -> np.ndarray:
-    """Return the trim point as a :data:`FULL_STATES` vector."""
+def trim_state_vector(trim: TrimResult, states: tuple[str, ...] = FULL_STATES) -> np.ndarray:
+    """Return the trim point as a vector of ``states`` (default :data:`FULL_STATES`)."""
     c = trim.condition
-    return np.array([c.airspeed_mps, trim.alpha_rad, trim.beta_rad, 0.0, 0.0, 0.0,
-                     trim.phi_rad, trim.theta_rad, c.heading_rad, c.altitude_m])
+    values = {"airspeed_mps": c.airspeed_mps, "alpha_rad": trim.alpha_rad,
+              "beta_rad": trim.beta_rad, "p_radps": 0.0, "q_radps": 0.0, "r_radps": 0.0,
+              "phi_rad": trim.phi_rad, "theta_rad": trim.theta_rad, "psi_rad": c.heading_rad,
+              "alt_m": c.altitude_m}
+    return np.array([values[s] for s in states])
 
 
-def jacobians(plant: _Evaluator, x0: np.ndarray, u0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Return ``(A, B)``: central-difference Jacobians of the state rates at ``(x0, u0)``."""
+def jacobians(plant: _Evaluator, x0: np.ndarray, u0: np.ndarray,
+              aircraft: AircraftData | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``(A, B)``: central-difference Jacobians of the state rates at ``(x0, u0)``.
+
+    ``x0`` is ordered as the aircraft's ``state_names`` and ``u0`` as its surfaces (default the
+    F-16: :data:`FULL_STATES`, :data:`flightsim.plants.base.F16_SURFACES`).
+    """
+    aircraft = F16 if aircraft is None else aircraft
+    states = aircraft.state_names
+    state_steps = np.array([STATE_STEP[s] for s in states])
+    input_steps = np.array([s.linearisation_step for s in aircraft.surfaces])
     n, m = x0.size, u0.size
     A, B = np.zeros((n, n)), np.zeros((n, m))
     for j in range(n):
         dx = np.zeros(n)
-        dx[j] = STATE_STEPS[j]
-        plus = _rates(plant.derivatives(_state(x0 + dx), u0))
-        minus = _rates(plant.derivatives(_state(x0 - dx), u0))
-        A[:, j] = (plus - minus) / (2.0 * STATE_STEPS[j])
+        dx[j] = state_steps[j]
+        plus = _rates(plant.derivatives(_state(x0 + dx, states), u0), states)
+        minus = _rates(plant.derivatives(_state(x0 - dx, states), u0), states)
+        A[:, j] = (plus - minus) / (2.0 * state_steps[j])
     for k in range(m):
         du = np.zeros(m)
-        du[k] = INPUT_STEPS[k]
-        plus = _rates(plant.derivatives(_state(x0), u0 + du))
-        minus = _rates(plant.derivatives(_state(x0), u0 - du))
-        B[:, k] = (plus - minus) / (2.0 * INPUT_STEPS[k])
+        du[k] = input_steps[k]
+        plus = _rates(plant.derivatives(_state(x0, states), u0 + du), states)
+        minus = _rates(plant.derivatives(_state(x0, states), u0 - du), states)
+        B[:, k] = (plus - minus) / (2.0 * input_steps[k])
     return A, B
 
 
@@ -125,11 +150,12 @@ def _submodel(full: LinearModel, name: str, states: tuple[str, ...], inputs: tup
                        x0=full.x0[si], u0=full.u0[ui], description=description)
 
 
-def _coupling(full: LinearModel) -> dict[str, float]:
-    lon = [full.states.index(s) for s in LON_STATES]
-    lat = [full.states.index(s) for s in LAT_STATES]
-    ulon = [full.inputs.index(u) for u in LON_INPUTS]
-    ulat = [full.inputs.index(u) for u in LAT_INPUTS]
+def _coupling(full: LinearModel, aircraft: AircraftData) -> dict[str, float]:
+    lon_loop, lat_loop = aircraft.loop("longitudinal"), aircraft.loop("lateral")
+    lon = [full.states.index(s) for s in lon_loop.states]
+    lat = [full.states.index(s) for s in lat_loop.states]
+    ulon = [full.inputs.index(u) for u in lon_loop.inputs]
+    ulat = [full.inputs.index(u) for u in lat_loop.inputs]
 
     def rel(block: np.ndarray, kept: np.ndarray) -> float:
         return float(np.max(np.abs(block)) / max(np.max(np.abs(kept)), 1e-300))
@@ -144,39 +170,45 @@ def _coupling(full: LinearModel) -> dict[str, float]:
 
 
 def linearize(plant: _Evaluator, trim: TrimResult) -> Linearization:
-    """Linearise ``plant`` about ``trim`` and decouple it.
+    """Linearise ``plant`` about ``trim`` and decouple it into the aircraft's loops.
 
     Parameters
     ----------
     plant
         An evaluator of state derivatives (the JSBSim plant).
     trim
-        The trim point (from :func:`flightsim.plants.trim.trim` on the same plant).
+        The trim point (from :func:`flightsim.plants.trim.trim` on the same plant); its
+        ``aircraft`` gives the states, inputs and loops.
 
     Returns
     -------
     Linearization
         Full, longitudinal and lateral models with the coupling sizes.
     """
-    x0 = trim_state_vector(trim)
-    A, B = jacobians(plant, x0, trim.inputs)
+    aircraft = trim.aircraft
+    states = aircraft.state_names
+    x0 = trim_state_vector(trim, states)
+    A, B = jacobians(plant, x0, trim.inputs, aircraft)
     c = trim.condition
-    where = f"JSBSim F-16 (flightsim FCS) trimmed at {c.describe()}"
-    full = LinearModel(name="jsbsim_f16_full", A=A, B=B, C=np.eye(A.shape[0]),
-                       H=np.eye(A.shape[0]), states=FULL_STATES, inputs=F16_SURFACES,
-                       outputs=FULL_STATES, cvs=FULL_STATES, x0=x0, u0=trim.inputs.copy(),
+    key = f"jsbsim_{aircraft.key}"
+    where = f"JSBSim {aircraft.name} (flightsim FCS) trimmed at {c.describe()}"
+    full = LinearModel(name=f"{key}_full", A=A, B=B, C=np.eye(A.shape[0]),
+                       H=np.eye(A.shape[0]), states=states, inputs=aircraft.surface_names,
+                       outputs=states, cvs=states, x0=x0, u0=trim.inputs.copy(),
                        description=where)
-    lon = _submodel(full, "jsbsim_f16_longitudinal", LON_STATES, LON_INPUTS, LON_CVS,
-                    f"longitudinal part of the {where}")
-    lat = _submodel(full, "jsbsim_f16_lateral", LAT_STATES, LAT_INPUTS, LAT_CVS,
-                    f"lateral part of the {where}")
+    lon, lat = (_submodel(full, f"{key}_{loop.name}", loop.states, loop.inputs, loop.cvs,
+                          f"{loop.name} part of the {where}")
+                for loop in (aircraft.loop("longitudinal"), aircraft.loop("lateral")))
     return Linearization(trim=trim, full=full, longitudinal=lon, lateral=lat,
-                         coupling=_coupling(full))
+                         coupling=_coupling(full, aircraft))
 
 
 def without_integrators(model: LinearModel) -> LinearModel:
-    """Drop the pure-integrator states ``alt_m`` / ``psi_rad`` (the thesis's §4.2.6 shape)."""
-    keep = [i for i, s in enumerate(model.states) if s not in ("alt_m", "psi_rad")]
+    """Drop the pure-integrator states ``alt_m`` / ``psi_rad`` (the thesis's §4.2.6 shape).
+
+    The integrators are the F-16's loops' ``integrators`` (aircraft data).
+    """
+    keep = [i for i, s in enumerate(model.states) if s not in F16.integrators]
     states = tuple(model.states[i] for i in keep)
     cvs = tuple(cv for cv in model.cvs if cv in states)
     H = np.zeros((len(cvs), len(keep)))

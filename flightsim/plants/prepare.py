@@ -6,12 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flightsim.plants.base import F16_SURFACES
+from flightsim.plants.aircraft import AircraftData
+from flightsim.plants.base import F16
 from flightsim.plants.jsbsim import JSBSimPlant
 from flightsim.plants.linearize import Linearization, linearize
 from flightsim.plants.models import LinearModel
 from flightsim.plants.trim import TrimCondition, TrimResult, flight_state, trim
-from flightsim.sim.limits import F16_LIMITS
 
 
 @dataclass(frozen=True)
@@ -43,28 +43,30 @@ class PreparedAircraft:
         return self.linearization.lateral
 
 
-def position_limits() -> dict[str, tuple[float, float]]:
-    """Return the absolute position range per F-16 surface (the trim bounds)."""
-    return {s: (F16_LIMITS[s].min, F16_LIMITS[s].max) for s in F16_SURFACES}
+def position_limits(aircraft: AircraftData | None = None) -> dict[str, tuple[float, float]]:
+    """Return the absolute position range per surface (the trim bounds; default the F-16's)."""
+    aircraft = F16 if aircraft is None else aircraft
+    return {s.name: (s.min, s.max) for s in aircraft.surfaces}
 
 
 def trim_f16(plant: JSBSimPlant, condition: TrimCondition) -> TrimResult:
-    """Trim ``plant`` at ``condition`` and make the trim point its reset point."""
-    result = trim(plant, condition, position_limits())
+    """Trim ``plant`` (the aircraft it flies) at ``condition``; make that its reset point."""
+    result = trim(plant, condition, position_limits(plant.aircraft), plant.aircraft)
     plant.initialize(flight_state(condition, result.alpha_rad, result.phi_rad),
                      np.array(result.inputs))
     return result
 
 
-def prepare_f16(condition: TrimCondition, dt_s: float = 0.01) -> PreparedAircraft:
-    """Load, trim and linearise the F-16 at ``condition``; the plant is left at trim.
+def prepare_f16(condition: TrimCondition, dt_s: float = 0.01,
+                aircraft: AircraftData | None = None) -> PreparedAircraft:
+    """Load, trim and linearise the F-16 (or ``aircraft``) at ``condition``; left at trim.
 
     Raises
     ------
     flightsim.errors.TrimError
         When the condition cannot be trimmed.
     """
-    plant = JSBSimPlant(dt_s)
+    plant = JSBSimPlant(dt_s, aircraft=aircraft)
     result = trim_f16(plant, condition)
     lin = linearize(plant, result)
     plant.reset()

@@ -10,7 +10,8 @@ accelerations u̇, v̇, ẇ, ṗ, q̇, ṙ evaluated by JSBSim without advancing
 least-squares solve keeps every unknown inside its physical range (α inside the aerodynamic
 tables, surfaces inside their position limits, throttle 0..1); a condition whose residual
 cannot be driven to the tolerance inside those bounds is untrimmable and raises
-:class:`flightsim.errors.TrimError` naming it.
+:class:`flightsim.errors.TrimError` naming it. The bounds of α and φ, the initial guess, the
+unknowns' scales and the envelope are the aircraft's data (``aircraft/<name>/aircraft.yaml``).
 """
 
 from __future__ import annotations
@@ -23,19 +24,20 @@ import numpy as np
 import scipy.optimize
 
 from flightsim.errors import TrimError
-from flightsim.plants.base import F16_SURFACES
+from flightsim.plants.aircraft import AircraftData, SurfaceData
+from flightsim.plants.base import F16
 
 #: Residual tolerances the trim must meet: linear (m/s²) and angular (rad/s²) accelerations.
 LINEAR_TOL_MPS2 = 1e-6
 ANGULAR_TOL_RADPS2 = 1e-7
 
-#: Aerodynamic-table range of α (the F-16 data run from −10° to 45°) and a sideslip bound.
-ALPHA_RANGE_RAD = (math.radians(-10.0), math.radians(45.0))
-PHI_RANGE_RAD = (math.radians(-10.0), math.radians(10.0))
+#: The F-16's aerodynamic-table range of α (−10° to 45°) and its bank bound (±10°), rad.
+ALPHA_RANGE_RAD: tuple[float, float] = F16.trim_unknown("alpha_rad").range
+PHI_RANGE_RAD: tuple[float, float] = F16.trim_unknown("phi_rad").range
 
-#: Envelope checked before trimming: altitude (m) and true airspeed (m/s).
-ALTITUDE_RANGE_M = (0.0, 15000.0)
-AIRSPEED_RANGE_MPS = (60.0, 400.0)
+#: The F-16's envelope checked before trimming: altitude (m) and true airspeed (m/s).
+ALTITUDE_RANGE_M: tuple[float, float] = F16.envelope.altitude_m
+AIRSPEED_RANGE_MPS: tuple[float, float] = F16.envelope.airspeed_mps
 
 _RESIDUAL_NAMES = ("udot_mps2", "vdot_mps2", "wdot_mps2", "pdot_radps2", "qdot_radps2",
                    "rdot_radps2")
@@ -83,12 +85,13 @@ class TrimResult:
     alpha_rad, theta_rad, beta_rad, phi_rad
         Trim angle of attack, pitch (level flight path), sideslip (0) and roll (≈ 0), rad.
     inputs
-        Absolute trim inputs in :data:`flightsim.plants.base.F16_SURFACES` order (throttle 0..1,
-        surfaces rad).
+        Absolute trim inputs in ``input_names`` order (throttle 0..1, surfaces rad).
     residuals
         Body-axis accelerations left at the trim point (m/s², rad/s²), keyed ``udot_mps2`` …
     iterations
         Residual evaluations the solver used.
+    aircraft
+        The aircraft trimmed (default the F-16); its surfaces order ``inputs``.
     """
 
     condition: TrimCondition
@@ -99,10 +102,16 @@ class TrimResult:
     inputs: np.ndarray
     residuals: dict[str, float] = field(default_factory=dict)
     iterations: int = 0
+    aircraft: AircraftData = field(default=F16, repr=False)
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        """Return the surfaces in ``inputs`` order."""
+        return self.aircraft.surface_names
 
     def input(self, surface: str) -> float:
         """Return the trim value of one input by surface name."""
-        return float(self.inputs[F16_SURFACES.index(surface)])
+        return float(self.inputs[self.input_names.index(surface)])
 
     def to_json(self) -> dict[str, Any]:
         """Return the trim point as a JSON-ready dict (the ``trim --json`` output)."""
@@ -114,13 +123,15 @@ class TrimResult:
             "theta_rad": self.theta_rad,
             "beta_rad": self.beta_rad,
             "phi_rad": self.phi_rad,
-            "throttle": self.input("throttle"),
-            "elevator_rad": self.input("elevator"),
-            "aileron_rad": self.input("aileron"),
-            "rudder_rad": self.input("rudder"),
+            **{_json_key(s): self.input(s.name) for s in self.aircraft.surfaces},
             "residuals": dict(self.residuals),
             "iterations": self.iterations,
         }
+
+
+def _json_key(surface: SurfaceData) -> str:
+    """Return the ``trim --json`` key of a surface: ``throttle`` (normalised), ``elevator_rad``."""
+    return surface.name if surface.unit == "norm" else f"{surface.name}_{surface.unit}"
 
 
 def level_theta_rad(alpha_rad: float, phi_rad: float) -> float:
@@ -138,22 +149,26 @@ def flight_state(condition: TrimCondition, alpha_rad: float, phi_rad: float) -> 
                        psi_rad=condition.heading_rad)
 
 
-def _check_envelope(condition: TrimCondition) -> None:
-    for value, (lo, hi), what in ((condition.altitude_m, ALTITUDE_RANGE_M, "altitude_m"),
-                                  (condition.airspeed_mps, AIRSPEED_RANGE_MPS, "airspeed_mps")):
+def _check_envelope(condition: TrimCondition, aircraft: AircraftData) -> None:
+    env = aircraft.envelope
+    for value, (lo, hi), what in ((condition.altitude_m, env.altitude_m, "altitude_m"),
+                                  (condition.airspeed_mps, env.airspeed_mps, "airspeed_mps")):
         if not (math.isfinite(value) and lo <= value <= hi):
             raise TrimError(f"cannot trim at {condition.describe()}: {what} = {value:g} is "
                             f"outside the envelope [{lo:g}, {hi:g}]")
 
 
-def _bounds(limits: dict[str, tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
-    lo = [ALPHA_RANGE_RAD[0], PHI_RANGE_RAD[0]] + [limits[s][0] for s in F16_SURFACES]
-    hi = [ALPHA_RANGE_RAD[1], PHI_RANGE_RAD[1]] + [limits[s][1] for s in F16_SURFACES]
+def _bounds(limits: dict[str, tuple[float, float]],
+            aircraft: AircraftData) -> tuple[np.ndarray, np.ndarray]:
+    names = aircraft.surface_names
+    lo = [t.min for t in aircraft.trim] + [limits[s][0] for s in names]
+    hi = [t.max for t in aircraft.trim] + [limits[s][1] for s in names]
     return np.array(lo), np.array(hi)
 
 
 def trim(plant: _Evaluator, condition: TrimCondition,
-         limits: dict[str, tuple[float, float]]) -> TrimResult:
+         limits: dict[str, tuple[float, float]],
+         aircraft: AircraftData | None = None) -> TrimResult:
     """Trim ``plant`` for straight-and-level flight at ``condition``.
 
     Parameters
@@ -164,6 +179,9 @@ def trim(plant: _Evaluator, condition: TrimCondition,
         Altitude, airspeed and heading.
     limits
         Absolute position range per surface (throttle 0..1, surfaces rad).
+    aircraft
+        The aircraft's data (envelope, bounds of α and φ, initial guess, scales); default the
+        F-16.
 
     Returns
     -------
@@ -175,32 +193,35 @@ def trim(plant: _Evaluator, condition: TrimCondition,
     TrimError
         Outside the envelope, or when no trim meets the tolerances inside the bounds.
     """
-    _check_envelope(condition)
+    aircraft = F16 if aircraft is None else aircraft
+    _check_envelope(condition, aircraft)
     scale = np.array([1.0, 1.0, 1.0, 10.0, 10.0, 10.0])  # rad/s² weigh 10× m/s²
 
     def residual(z: np.ndarray) -> np.ndarray:
         d = plant.derivatives(flight_state(condition, z[0], z[1]), z[2:])
         return np.array([d[n] for n in _RESIDUAL_NAMES]) * scale
 
-    lo, hi = _bounds(limits)
-    z0 = np.clip(np.array([0.05, 0.0, 0.5, -0.02, 0.0, 0.0]), lo, hi)
+    lo, hi = _bounds(limits, aircraft)
+    guess = [t.guess for t in aircraft.trim] + [s.trim_guess for s in aircraft.surfaces]
+    x_scale = [t.scale for t in aircraft.trim] + [s.trim_scale for s in aircraft.surfaces]
+    z0 = np.clip(np.array(guess), lo, hi)
     sol = scipy.optimize.least_squares(residual, z0, bounds=(lo, hi), method="trf",
-                                       x_scale=np.array([0.1, 0.1, 0.5, 0.1, 0.1, 0.1]),
+                                       x_scale=np.array(x_scale),
                                        xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=400)
     res = residual(sol.x) / scale
     residuals = dict(zip(_RESIDUAL_NAMES, (float(r) for r in res), strict=True))
     if not (np.all(np.abs(res[:3]) < LINEAR_TOL_MPS2) and np.all(np.abs(res[3:])
                                                                   < ANGULAR_TOL_RADPS2)):
-        raise TrimError(_failure_message(condition, sol.x, res, lo, hi))
+        raise TrimError(_failure_message(condition, sol.x, res, lo, hi, aircraft))
     alpha, phi = float(sol.x[0]), float(sol.x[1])
     return TrimResult(condition=condition, alpha_rad=alpha, theta_rad=level_theta_rad(alpha, phi),
                       beta_rad=0.0, phi_rad=phi, inputs=np.array(sol.x[2:]),
-                      residuals=residuals, iterations=int(sol.nfev))
+                      residuals=residuals, iterations=int(sol.nfev), aircraft=aircraft)
 
 
 def _failure_message(condition: TrimCondition, z: np.ndarray, res: np.ndarray,
-                     lo: np.ndarray, hi: np.ndarray) -> str:
-    names = ("alpha", "phi") + F16_SURFACES
+                     lo: np.ndarray, hi: np.ndarray, aircraft: AircraftData) -> str:
+    names = tuple(t.name.removesuffix("_rad") for t in aircraft.trim) + aircraft.surface_names
     at_bound = [n for n, v, a, b in zip(names, z, lo, hi, strict=True)
                 if min(v - a, b - v) < 1e-6 * max(1.0, b - a)]
     worst = int(np.argmax(np.abs(res) / np.array([LINEAR_TOL_MPS2] * 3 + [ANGULAR_TOL_RADPS2] * 3)))

@@ -1,10 +1,10 @@
 """Cross-check of the project's linearisation against jsbsim's own ``FGLinearization``.
 
 ``FGLinearization`` works in JSBSim's units (ft, ft/s) and in normalised pilot commands through
-the FCS. The project's FCS (``aircraft/f16/fcs.xml``) adds each normalised command times the
-surface's full deflection to its physical command, so a ``DeCmd`` column divided by 0.4363 rad is
-a per-radian elevator column. Latitude and longitude rows and columns are dropped (the project's
-model carries no geodetic position).
+the FCS. The project's FCS (generated from ``aircraft/f16/aircraft.yaml``) adds each normalised
+pilot command times the surface's ``full_deflection`` to its physical command, so a ``DeCmd``
+column divided by 0.4363 rad is a per-radian elevator column. Latitude and longitude rows and
+columns are dropped (the project's model carries no geodetic position).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from flightsim.plants.base import F16_SURFACES
+from flightsim.plants.base import F16, F16_SURFACES
 from flightsim.plants.linearize import FULL_STATES, LAT_INPUTS, LAT_STATES, LON_INPUTS, LON_STATES
 from flightsim.units import FT_TO_M
 
@@ -26,11 +26,18 @@ FG_STATES: dict[str, tuple[str, float]] = {
     "Alt": ("alt_m", FT_TO_M),
 }
 
-#: FGLinearization input -> (surface, physical deflection per unit of normalised command), as
-#: written in aircraft/f16/fcs.xml.
+#: FGLinearization's inputs (JSBSim's FGStateSpace), in its order, and the pilot command
+#: property each perturbs.
+FG_PILOT_COMMANDS: dict[str, str] = {
+    "ThtlCmd": "fcs/throttle-cmd-norm", "DaCmd": "fcs/aileron-cmd-norm",
+    "DeCmd": "fcs/elevator-cmd-norm", "DrCmd": "fcs/rudder-cmd-norm",
+}
+
+#: FGLinearization input -> (surface, physical deflection per unit of normalised command), from
+#: the F-16's surfaces (``pilot_command``, ``full_deflection``).
 FG_INPUTS: dict[str, tuple[str, float]] = {
-    "ThtlCmd": ("throttle", 1.0), "DaCmd": ("aileron", 0.3752), "DeCmd": ("elevator", 0.4363),
-    "DrCmd": ("rudder", 0.4363),
+    fg: (s.name, s.full_deflection)
+    for fg, pilot in FG_PILOT_COMMANDS.items() for s in F16.surfaces if s.pilot_command == pilot
 }
 
 #: Entries smaller than this fraction of the largest entry in their matrix are compared in
