@@ -27,17 +27,62 @@ def _condition(args: argparse.Namespace) -> Any:
     return TrimCondition(altitude_m=args.altitude_m, airspeed_mps=args.airspeed_mps)
 
 
+def _scenario_path(text: str) -> Path:
+    """Return a scenario file: a path, or the name of a shipped scenario (``helix_faults``).
+
+    A file of that name in the current folder always wins; a bare name (no folder, no
+    ``.yaml``) that is not a file names a shipped scenario (``flightsim scenarios`` lists them).
+    """
+    path = Path(text)
+    if path.exists() or path.parent != Path(".") or path.suffix:
+        return path
+    from flightsim.resources import shipped_scenarios
+
+    for shipped in shipped_scenarios():
+        if shipped.stem == text:
+            return shipped
+    return path
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from flightsim.api import run_scenario_file
 
-    return run_scenario_file(Path(args.file), Path(args.out), plots=not args.no_plots,
-                             force=args.force, jobs=args.jobs)
+    return run_scenario_file(_scenario_path(args.file), Path(args.out),
+                             plots=not args.no_plots, force=args.force, jobs=args.jobs)
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    import shutil
+
+    from flightsim.resources import shipped_scenarios
+    from flightsim.scenario.fields import read_yaml
+
+    files = shipped_scenarios()
+    if args.copy is None:
+        for f in files:
+            doc = read_yaml(f)
+            text = str(doc.get("description", "")).strip().split("\n")[0] if isinstance(
+                doc, dict) else ""
+            print(f"{f.stem:<28} {text[:70]}")
+        print(f"\n{len(files)} shipped scenarios in {files[0].parent if files else '-'}; "
+              "run one with: flightsim run <name>")
+        return 0
+    target = Path(args.copy)
+    clashes = [f.name for f in files if (target / f.name).exists()]
+    if clashes and not args.force:
+        raise FlightsimError(f"{target}: {', '.join(clashes)} already exist; pass --force to "
+                             "overwrite them")
+    target.mkdir(parents=True, exist_ok=True)
+    for f in files:
+        shutil.copyfile(f, target / f.name)
+    print(f"copied {len(files)} scenarios to {target}")
+    return 0
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     from flightsim.scenario import load_scenario
 
-    scenario = load_scenario(Path(args.file))
+    scenario = load_scenario(_scenario_path(args.file))
     print(f"{args.file}: valid scenario {scenario.name!r}, {len(scenario.run_names)} run(s): "
           f"{', '.join(scenario.run_names)}; {scenario.duration_s:g} s")
     return 0
@@ -166,11 +211,14 @@ def _positive_int(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every subcommand."""
-    parser = argparse.ArgumentParser(prog="python -m flightsim", description=__doc__)
+    from flightsim import __version__
+
+    parser = argparse.ArgumentParser(prog="flightsim", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"flightsim {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     run = sub.add_parser("run", help="fly every plant x controller of a scenario file")
-    run.add_argument("file", help="scenario YAML")
+    run.add_argument("file", help="scenario YAML, or the name of a shipped scenario")
     run.add_argument("--out", default="runs", help="output folder (default ./runs)")
     run.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     run.add_argument("--force", action="store_true", help="replace an existing output folder")
@@ -178,6 +226,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="worker processes for the runs and figures (default: one per core, "
                           "at most one per run; 1 flies in this process with a progress bar)")
     run.set_defaults(func=_cmd_run)
+
+    scen = sub.add_parser("scenarios", help="list the shipped scenarios, or copy them")
+    scen.add_argument("--copy", metavar="DIR", help="copy the shipped scenario files into DIR")
+    scen.add_argument("--force", action="store_true", help="overwrite files of the same name")
+    scen.set_defaults(func=_cmd_scenarios)
 
     val = sub.add_parser("validate", help="check a scenario file without flying it")
     val.add_argument("file", help="scenario YAML")
