@@ -167,10 +167,17 @@ def _run_figures(scenario: Scenario, folder: Path, name: str, flight: FlightReco
     return names[0] if names else None
 
 
+def draw(task: tuple[Any, tuple[Any, ...], dict[str, Any]]) -> str | None:
+    """Draw one figure task; return its file name, or None when it failed (a worker task too)."""
+    fn, args, kwargs = task
+    try:
+        return Path(fn(*args, **kwargs)).name
+    except Exception:  # a figure must not lose the results; the caller reports the gap
+        return None
+
+
 def draw_all(tasks: list[Any], pool: Any = None) -> list[str]:
     """Draw figure tasks (in ``pool`` when given); warn about the ones that failed."""
-    from flightsim.parallel import draw
-
     names = pool.map(draw, tasks) if pool is not None else [draw(t) for t in tasks]
     for (_, args, _), name in zip(tasks, names, strict=True):
         if name is None:

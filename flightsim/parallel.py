@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import multiprocessing
 import signal
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from multiprocessing.pool import Pool
 from pathlib import Path
@@ -62,15 +62,6 @@ def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: boo
         _SETUPS[key] = build_setups(replace(scenario, plants=(kind,)))[kind]
     return fly_or_fail(scenario, _SETUPS[key], kind, scenario.controllers[controller], folder,
                        plots=plots, progress=False)
-
-
-def draw(task: tuple[Callable[..., Any], tuple[Any, ...], dict[str, Any]]) -> str | None:
-    """Worker task: draw one figure; return its file name, or None when it failed."""
-    fn, args, kwargs = task
-    try:
-        return Path(fn(*args, **kwargs)).name
-    except Exception:  # a figure must not lose the results; the parent reports the gap
-        return None
 
 
 def remove_temporaries(folder: Path) -> None:

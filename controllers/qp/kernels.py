@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from controllers.qp import _common
+from controllers.qp import settings
 
 try:
     import numba
@@ -57,15 +57,16 @@ numba compiles module globals in as constants, and its cache tracks this file on
 _TINY = float(np.finfo(np.float64).tiny)
 
 HEURISTICS = (
-    _common.FIRST_CHECK,
-    _common.GROWTH,
-    _common.RAY_W_TOL,
-    _common.RAY_Z_TOL,
-    _common.CAP_W_TOL,
-    _common.BLOWUP,
+    settings.FIRST_CHECK,
+    settings.GROWTH,
+    settings.RAY_W_TOL,
+    settings.RAY_Z_TOL,
+    settings.CAP_W_TOL,
+    settings.BLOWUP,
 )
-"""The infeasibility settings of ``_common``, passed to every kernel as its last arguments (not
-compiled in as constants, so that a cached kernel never runs with stale values)."""
+"""The infeasibility settings (:mod:`controllers.qp.settings`), passed to every kernel as its
+last arguments (not compiled in as constants, so that a cached kernel never runs with stale
+values)."""
 
 
 def _cache_dir() -> str:

@@ -14,7 +14,7 @@ from flightsim.scenario.controllers._common import (
     QPSolverName,
     SolverOptions,
 )
-from flightsim.scenario.loader import load_scenario, parse_scenario
+from flightsim.scenario.document import Scenario, load_scenario, parse_scenario
 from flightsim.scenario.names import LoopName, PlantKind
 from flightsim.scenario.registry import CONTROLLERS, ESTIMATORS, FAULTS, GUIDANCE, SENSORS, Kind
 from flightsim.scenario.resolve import dump_resolved, scenario_to_dict
@@ -26,7 +26,6 @@ from flightsim.scenario.schema import (
     HeadingLoopSpec,
     ModelSpec,
     OutputSpec,
-    Scenario,
     SetpointSchedule,
     TrimSpec,
 )

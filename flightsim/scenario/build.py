@@ -20,10 +20,11 @@ from flightsim.plants.linear import LinearPlant
 from flightsim.plants.linearize import without_integrators
 from flightsim.plants.models import LinearModel
 from flightsim.scenario.controllers._common import LoopSpec
+from flightsim.scenario.document import Scenario
 from flightsim.scenario.fdd import LOESignal, LoopFDDSpec, StateFeed
 from flightsim.scenario.names import LoopName, PlantKind
 from flightsim.scenario.registry import CONTROLLERS, ESTIMATORS, FAULTS, GUIDANCE, SENSORS
-from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec, Scenario
+from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec
 from flightsim.sim.controller import (
     Controller,
     ControlLoop,

@@ -8,7 +8,6 @@ valid), then controllers, then everything that refers to CVs, surfaces and signa
 from __future__ import annotations
 
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 from flightsim.errors import FlightsimError, ScenarioError
@@ -29,7 +28,6 @@ from flightsim.scenario.fields import (
     mapping,
     number,
     one_of,
-    read_yaml,
     safe_name,
     sequence,
     string,
@@ -45,7 +43,6 @@ from flightsim.scenario.schema import (
     LinearPlantSpec,
     ModelSpec,
     OutputSpec,
-    Scenario,
     SetpointSchedule,
     TrimSpec,
 )
@@ -65,53 +62,12 @@ AIRSPEED_RANGE_MPS = (60.0, 400.0)
 
 
 
-def load_scenario(path: str | Path | Mapping[str, Any], *, label: str = "<dict>") -> Scenario:
-    """Load and validate a scenario file, or a scenario given as a mapping.
+def parse_fields(doc: Any, at: KeyPath) -> dict[str, Any]:
+    """Validate a scenario document; return the :class:`Scenario` fields it gives.
 
-    Parameters
-    ----------
-    path
-        The YAML file, or the document itself (a mapping of the file's keys).
-    label
-        What error messages call a mapping (in place of a file name).
-
-    Returns
-    -------
-    Scenario
-        The validated scenario, every default filled in.
-
-    Raises
-    ------
-    ScenarioError
-        With one line naming the file, the key path and what was expected.
+    ``doc`` is the parsed YAML (or a mapping built in Python); ``at`` names where it came
+    from in error messages. The Scenario itself is made by :mod:`flightsim.scenario.document`.
     """
-    if isinstance(path, Mapping):
-        return parse_scenario(_plain(path), KeyPath(label))
-    path = Path(path)
-    return parse_scenario(read_yaml(path), KeyPath(str(path)), source=path)
-
-
-def _plain(value: Any) -> Any:
-    """Return a document built in Python as the YAML reader would give it (lists, dicts).
-
-    Tuples become lists and numpy scalars Python numbers, so a scenario written in code is
-    checked exactly as the same scenario in a file.
-    """
-    if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    item = getattr(value, "item", None)  # a numpy scalar
-    if callable(item) and not isinstance(value, str | bytes):
-        try:
-            return item()
-        except (TypeError, ValueError):
-            return value
-    return value
-
-
-def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenario:
-    """Validate an already-parsed YAML document (see :func:`load_scenario`)."""
     m = mapping(doc, at, _REQUIRED, _OPTIONAL)
     name = safe_name(m["name"], at.key("name"))
     description = string(m.get("description", ""), at.key("description"))
@@ -140,7 +96,7 @@ def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenari
     guidance = None
     if "guidance" in m:
         guidance = _guidance(m, at, context, controllers, setpoints, plant_dt_s, duration_s)
-    return Scenario(
+    return dict(
         name=name,
         description=description,
         duration_s=duration_s,
@@ -159,7 +115,6 @@ def parse_scenario(doc: Any, at: KeyPath, source: Path | None = None) -> Scenari
         divergence=_divergence(m.get("divergence", {}), at.key("divergence")),
         linear_plant=_linear_plant(m.get("linear_plant", {}), at.key("linear_plant")),
         outputs=_outputs(m.get("outputs", {}), at.key("outputs")),
-        source=source,
     )
 
 
@@ -488,5 +443,4 @@ def _outputs(value: Any, at: KeyPath) -> OutputSpec:
     )
 
 
-__all__ = ["HEADING_PHI_CV", "HEADING_PSI_SIGNAL", "ScenarioError",
-           "load_scenario", "parse_scenario"]
+__all__ = ["HEADING_PHI_CV", "HEADING_PSI_SIGNAL", "ScenarioError", "parse_fields"]

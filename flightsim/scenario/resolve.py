@@ -6,14 +6,17 @@ equal :class:`Scenario` (a test checks the round trip).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
 from flightsim.scenario.names import LoopName
 from flightsim.scenario.registry import CONTROLLERS, FAULTS, GUIDANCE, SENSORS
-from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec, Scenario
+from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec
 from flightsim.sim.limits import ActuatorLimit
+
+if TYPE_CHECKING:
+    from flightsim.scenario.document import Scenario
 
 
 def _heading(h: HeadingLoopSpec) -> dict[str, Any]:

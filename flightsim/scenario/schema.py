@@ -8,13 +8,10 @@ are the field names.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any, Literal, Protocol
+from typing import Literal, Protocol
 
-from flightsim.ids import RunId
 from flightsim.scenario.controllers._common import LoopSpec
-from flightsim.scenario.names import LoopName, PlantKind
-from flightsim.scenario.sensors.white import WhiteNoiseSpec
+from flightsim.scenario.names import LoopName
 from flightsim.sim.limits import ActuatorLimit
 from flightsim.sim.plan import Schedule
 
@@ -228,120 +225,3 @@ class OutputSpec:
 
     plots: bool = True
     settle_s: float = 20.0
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A validated scenario: every plant × controller combination is one run.
-
-    Attributes
-    ----------
-    name
-        Scenario name; the output folder is ``<out>/<name>/``.
-    description
-        Free text.
-    duration_s
-        Simulated time per run, seconds.
-    seed
-        Seed of every random draw (sensor noise); each run draws from its own generator seeded
-        with it, so all runs see the same noise sequence.
-    plant_dt_s
-        Plant integration step, seconds.
-    plants
-        Plants to fly.
-    aircraft
-        The aircraft (exactly one of ``aircraft`` and ``model`` is set).
-    model
-        Thesis library model(s), linear plant only.
-    controllers
-        Controllers to fly.
-    setpoints
-        Setpoint schedules; CVs without one hold 0 (trim).
-    heading_loop
-        The heading loop that generates the ``phi_rad`` setpoint, or None.
-    guidance
-        The guidance law's spec (``flightsim.scenario.guidance``) that generates the setpoints
-        of the CVs it commands, or None.
-    faults
-        Fault specs (``flightsim.scenario.faults``), in time order.
-    noise
-        The sensor model's spec (``flightsim.scenario.sensors``).
-    limits
-        Actuator limits of every plant input, in input order (defaults from
-        :mod:`flightsim.sim.limits`, overridden per surface).
-    divergence
-        Divergence thresholds.
-    linear_plant
-        Options of the linear plant.
-    outputs
-        Output options.
-    source
-        The file it was loaded from (not part of the scenario's value).
-    """
-
-    name: str
-    duration_s: float
-    plants: tuple[PlantKind, ...]
-    controllers: tuple[ControllerSpec, ...]
-    description: str = ""
-    seed: int = 0
-    plant_dt_s: float = 0.01
-    aircraft: AircraftSpec | None = None
-    model: ModelSpec | None = None
-    setpoints: tuple[SetpointSchedule, ...] = ()
-    heading_loop: HeadingLoopSpec | None = None
-    guidance: Any = None
-    faults: tuple[FaultSpec, ...] = ()
-    noise: Any = field(default_factory=WhiteNoiseSpec)
-    limits: tuple[ActuatorLimit, ...] = ()
-    divergence: DivergenceSpec = field(default_factory=DivergenceSpec)
-    linear_plant: LinearPlantSpec = field(default_factory=LinearPlantSpec)
-    outputs: OutputSpec = field(default_factory=OutputSpec)
-    source: Path | None = field(default=None, compare=False)
-
-    @classmethod
-    def build(cls, **keys: Any) -> Scenario:
-        """Build and validate a scenario from its YAML keys given as keyword arguments.
-
-        Components are dicts and lists as in a file, e.g.
-        ``Scenario.build(name="step", duration_s=30, plants=["linear"], aircraft={},
-        controllers=[{...}])``; errors are the file's one-line key-path messages, naming
-        ``Scenario.build`` in place of a file.
-        """
-        from flightsim.scenario.loader import load_scenario
-
-        return load_scenario(keys, label="Scenario.build")
-
-    def to_dict(self) -> dict[str, Any]:
-        """Return the scenario as its YAML keys, every default filled in."""
-        from flightsim.scenario.resolve import scenario_to_dict
-
-        return scenario_to_dict(self)
-
-    def replace(self, **keys: Any) -> Scenario:
-        """Return a validated copy with top-level keys replaced (``duration_s=60``, ...)."""
-        from flightsim.scenario.loader import load_scenario
-
-        return load_scenario({**self.to_dict(), **keys}, label=f"{self.name}.replace")
-
-    def setpoint(self, cv: str) -> SetpointSchedule:
-        """Return the schedule of ``cv`` (an empty one, i.e. 0, if the scenario gives none)."""
-        for schedule in self.setpoints:
-            if schedule.cv == cv:
-                return schedule
-        return SetpointSchedule(cv, ())
-
-    def limits_for(self, controller: ControllerSpec) -> tuple[ActuatorLimit, ...]:
-        """Return the limits of every plant input for ``controller``'s runs (its overrides)."""
-        overrides = {lim.surface: lim for lim in controller.limits}
-        return tuple(overrides.get(lim.surface, lim) for lim in self.limits)
-
-    @property
-    def run_ids(self) -> tuple[RunId, ...]:
-        """All runs, plant by plant."""
-        return tuple(RunId(p.value, c.name) for p in self.plants for c in self.controllers)
-
-    @property
-    def run_names(self) -> tuple[str, ...]:
-        """Names of all runs, ``<plant>-<controller>``, plant by plant."""
-        return tuple(run.name for run in self.run_ids)
