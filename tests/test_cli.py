@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from flightsim import cli
 from flightsim.resources import scenarios_dir
 
-SUBCOMMANDS = ("run", "trim", "linearize", "qp-check", "stability", "validate")
+SUBCOMMANDS = ("run", "scenarios", "trim", "linearize", "qp-check", "stability", "validate")
 LQR_ONLY = scenarios_dir() / "lqr_linear_thesis.yaml"
 
 
@@ -81,3 +82,39 @@ def test_validate_accepts_a_shipped_scenario_and_refuses_a_broken_one(tmp_path):
     assert proc.returncode == 2
     assert "setpiont" in proc.stderr and "Traceback" not in proc.stderr
     assert not list(tmp_path.glob("runs*"))
+
+
+def test_version_prints_the_package_version(capsys: pytest.CaptureFixture[str]) -> None:
+    import flightsim
+
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out.strip() == f"flightsim {flightsim.__version__}"
+
+
+def test_scenarios_lists_and_copies_the_shipped_files(tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    shipped = sorted(p.name for p in scenarios_dir().glob("*.yaml"))
+    assert cli.main(["scenarios"]) == 0
+    listed = [line.split()[0] for line in capsys.readouterr().out.splitlines()[:len(shipped)]]
+    assert sorted(f"{name}.yaml" for name in listed) == shipped
+    assert cli.main(["scenarios", "--copy", str(tmp_path / "mine")]) == 0
+    assert sorted(p.name for p in (tmp_path / "mine").iterdir()) == shipped
+    (tmp_path / "mine" / "helix.yaml").write_text("# my edits\n")
+    capsys.readouterr()
+    assert cli.main(["scenarios", "--copy", str(tmp_path / "mine")]) == 2  # never overwritten
+    assert "already exist" in capsys.readouterr().err
+    assert (tmp_path / "mine" / "helix.yaml").read_text() == "# my edits\n"
+
+
+def test_a_bare_name_is_a_shipped_scenario_unless_a_file_has_it(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["validate", "lqr_linear_thesis"]) == 0
+    assert "valid scenario 'lqr_linear_thesis'" in capsys.readouterr().out
+    (tmp_path / "lqr_linear_thesis").write_text("name: [")  # a local file of that name wins
+    assert cli.main(["validate", "lqr_linear_thesis"]) == 2
+    assert "YAML error" in capsys.readouterr().err
+    assert cli.main(["validate", "no_such_scenario"]) == 2
