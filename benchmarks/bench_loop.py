@@ -24,8 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from flightsim import runner
 from flightsim.scenario import PlantKind, load_scenario
+from flightsim.scenario.build import build_guidance, build_plan, build_setups, setup_run
+from flightsim.sim.loop import fly
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "scenarios" / "helix_faults.yaml"
@@ -56,16 +57,16 @@ def _median_us(ns: np.ndarray) -> float:
 def loop_costs(path: Path) -> list[dict[str, object]]:
     """Fly every run of the scenario in this process; return per-run median costs, µs."""
     scenario = load_scenario(path)
-    setups = runner.build_setups(scenario)
+    setups = build_setups(scenario)
     rows = []
     for kind in scenario.plants:
         setup = setups[kind]
         if isinstance(setup, str):
             raise SystemExit(f"{kind.value}: {setup}")
         for spec in scenario.controllers:
-            plant, controller, _ = runner.setup_run(scenario, setup, spec)
-            guided = runner.guidance_for(scenario, plant, controller)
-            flight = runner.fly(scenario, plant, controller, guided)
+            plant, controller, _ = setup_run(scenario, setup, spec)
+            guided = build_guidance(scenario, plant, controller)
+            flight = fly(plant, controller, build_plan(scenario, plant.signal_names), guided)
             est = flight.estimator_ns
             law = flight.controller_ns - est if est.size == flight.controller_ns.size \
                 else flight.controller_ns

@@ -1,7 +1,7 @@
 """QP solve times on the thesis §5.1.1 QPs, every solver side by side, and the MPC step.
 
 Run: ``python benchmarks/bench_qp.py [--passes N] [--no-compile-time]``. The QPs are those recorded
-from ``scenarios/thesis_f16_longitudinal.yaml`` (``flightsim.runner.record_qps``); while that
+from ``scenarios/thesis_f16_longitudinal.yaml`` (``flightsim.onerun.record_qps``); while that
 file or the recorder is absent, the same controller (Tables 5.1–5.2: dT 0.01 s, N_p 1.5/2.0 s,
 Q diag(1, 49), R diag(20, 50), the Table 5.1 limits about the Table 5.2 trim) is flown on its own
 linear model with h and v steps, and the output says so.
@@ -48,6 +48,7 @@ from controllers.qp.reference import OSQPSession
 from controllers.qp.types import DualResult, DualStatus
 from flightsim.plants.library import load_model, to_si
 from flightsim.resources import scenarios_dir
+from flightsim.sim.qprecord import RecordedQP
 from flightsim.tools.qpcheck import REFERENCE_SETTINGS, fly_efficient_mpc, solver_output_silenced
 
 SCENARIO = scenarios_dir() / "thesis_f16_longitudinal.yaml"
@@ -85,12 +86,11 @@ def setpoints(n_steps: int, dT: float = 0.01) -> list[np.ndarray]:
     return out
 
 
-def load_qps() -> tuple[list[Any], str]:
+def load_qps() -> tuple[list[RecordedQP], str]:
     """Return the scenario's recorded QPs (or generated ones) and where they come from."""
-    import flightsim.runner
+    from flightsim.onerun import record_qps
 
-    record_qps = getattr(flightsim.runner, "record_qps", None)
-    if SCENARIO.is_file() and record_qps is not None:
+    if SCENARIO.is_file():
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
             runs = record_qps(SCENARIO)
         return [qp for run in runs.values() for qp in run], f"recorded from {SCENARIO.name}"
@@ -99,7 +99,7 @@ def load_qps() -> tuple[list[Any], str]:
     return qps, "GENERATED (scenario or record_qps absent): §5.1.1 controller on its linear model"
 
 
-def is_active(qp: Any) -> bool:
+def is_active(qp: RecordedQP) -> bool:
     """Whether the unconstrained minimiser violates the constraints."""
     U = np.linalg.solve(qp.H, -np.asarray(qp.f))
     return bool(np.any(np.asarray(qp.M) @ U > np.asarray(qp.gamma)))
@@ -108,11 +108,12 @@ def is_active(qp: Any) -> bool:
 # --- timing -----------------------------------------------------------------------------------
 
 
-Solver = Callable[[Any], float]
+Solver = Callable[[RecordedQP], float]
 """Solves one QP record and returns the µs of the solver call alone (no bookkeeping)."""
 
 
-def _time_sequence(qps: Sequence[Any], make: Callable[[], Solver], passes: int) -> list[float]:
+def _time_sequence(qps: Sequence[RecordedQP], make: Callable[[], Solver], passes: int
+                   ) -> list[float]:
     """Per-call times in µs of a solver over the QPs, ``passes`` times (fresh state each pass)."""
     times = []
     for _ in range(passes):
@@ -127,7 +128,7 @@ def _dual_maker(solve_dual: Callable[..., Any], warm: bool, merge: bool = True
         duals: dict[tuple[str, str], DualQP] = {}
         lams: dict[tuple[str, str], Any] = {}
 
-        def solve(qp: Any) -> float:
+        def solve(qp: RecordedQP) -> float:
             key = (qp.run, qp.loop)
             if key not in duals:
                 duals[key] = DualQP(qp.H, qp.M, merge_parallel=merge)
@@ -145,7 +146,7 @@ def _dual_maker(solve_dual: Callable[..., Any], warm: bool, merge: bool = True
 def _session_maker() -> Solver:
     sessions: dict[tuple[str, str], OSQPSession] = {}
 
-    def solve(qp: Any) -> float:
+    def solve(qp: RecordedQP) -> float:
         key = (qp.run, qp.loop)
         if key not in sessions:
             sessions[key] = OSQPSession(qp.H, qp.M)
@@ -159,14 +160,14 @@ def _session_maker() -> Solver:
 class _QPSolversCall:
     """A fresh qpsolvers solve per QP; matrices converted beforehand (sparse for OSQP)."""
 
-    def __init__(self, backend: str, qps: Sequence[Any]) -> None:
+    def __init__(self, backend: str, qps: Sequence[RecordedQP]) -> None:
         self.backend = backend
         self.settings = dict(REFERENCE_SETTINGS) if backend == "osqp" else {}
         convert: Callable[[Any], Any] = scipy.sparse.csc_matrix if backend == "osqp" else np.asarray
         self.matrices = {id(qp): (convert(qp.H), convert(qp.M)) for qp in qps}
 
     def __call__(self) -> Solver:
-        def solve(qp: Any) -> float:
+        def solve(qp: RecordedQP) -> float:
             (P, G), f, gamma = self.matrices[id(qp)], qp.f, qp.gamma
             start = time.perf_counter_ns()
             qpsolvers.solve_qp(P, f, G, gamma, solver=self.backend, **self.settings)
@@ -182,7 +183,7 @@ HILDRETH_WARM = "hildreth warm (DualQP, kernel)"
 OSQP_SESSION = "osqp persistent session"
 
 
-def solver_table(qps: Sequence[Any], passes: int) -> list[tuple[str, int, float, float]]:
+def solver_table(qps: Sequence[RecordedQP], passes: int) -> list[tuple[str, int, float, float]]:
     """Rows (solver, calls, median µs, p99 µs); the first row is Hildreth warm."""
     makers: dict[str, Callable[[], Solver]] = {
         HILDRETH_WARM: _dual_maker(hildreth.solve_dual, warm=True),
@@ -210,7 +211,7 @@ def solver_table(qps: Sequence[Any], passes: int) -> list[tuple[str, int, float,
     return [(name, len(t), *_stats(t)) for name, t in times.items()]
 
 
-def kernel_agreement(qps: Sequence[Any]) -> tuple[float, float, int]:
+def kernel_agreement(qps: Sequence[RecordedQP]) -> tuple[float, float, int]:
     """Max |ΔU|, max |Δλ| and iteration-count mismatches, kernel against numpy reference."""
     du = dlam = 0.0
     mismatches = 0
@@ -272,7 +273,7 @@ def _best_us(call: Callable[[], object], number: int = 5000) -> float:
     return min(timeit.repeat(call, number=number, repeat=5)) / number * 1e6
 
 
-def breakdown(qps: Sequence[Any]) -> list[tuple[str, float]]:
+def breakdown(qps: Sequence[RecordedQP]) -> list[tuple[str, float]]:
     """Best µs of the parts of one warm DualQP.solve + Hildreth call (QP of median cost)."""
     qp = qps[len(qps) // 2]
     dual = DualQP(qp.H, qp.M)

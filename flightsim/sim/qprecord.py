@@ -11,6 +11,10 @@ Conventions are the thesis's (Appendix A): min Uᵀ H U + 2 fᵀ U subject to M 
 multipliers of that form (λ = 2 z against qpsolvers' z for P = H, q = f). For the efficient MPC
 U is the input (deviation from the loop model's trim); for the integral-action MPC it is the
 stacked moves ΔU over N_c.
+
+:class:`RecordedQP` is the project's one QP record: ``flightsim.tools.qpcheck`` re-solves lists of
+them, and its ``fly_efficient_mpc`` (QPs of an MPC flown on its own model, for tests and
+benchmarks) returns them too.
 """
 
 from __future__ import annotations
@@ -48,18 +52,24 @@ class RecordedQP:
         Previous applied input of the loop, as a deviation from the loop model's trim, (m,).
     U
         The minimiser the controller's dual QP returned (before the MPC's projection onto the
-        box), shape (k,); meaningful when ``status`` is ``CONVERGED``.
+        box), shape (k,); meaningful when ``status`` is ``CONVERGED``. Records made by
+        :func:`flightsim.tools.qpcheck.fly_efficient_mpc` hold the input the MPC step returned
+        instead (after the projection; the same vector to the solver's tolerance when the QP
+        converged).
     status
         The solver's ``controllers.qp.DualStatus`` (``CONVERGED``, ``ITERATION_CAP`` or
-        ``INFEASIBLE_SUSPECTED``; ``.name`` and ``.value`` give it as text).
+        ``INFEASIBLE_SUSPECTED``; ``.name`` and ``.value`` give it as text), or None when the
+        step solved no QP (``controllers.mpc.StepInfo.status``; only in records of
+        ``fly_efficient_mpc``).
     iterations
         Dual iterations the solver used.
     lam
-        Final multipliers λ (thesis convention), shape (c,), or None if not available.
+        Final multipliers λ (thesis convention), shape (c,), or None (the default) if not
+        available.
     solver
-        The controller's solver (``hildreth`` or ``pqp``).
+        The controller's solver (``hildreth`` or ``pqp``; empty when not known).
     controller_type
-        ``empc`` (U is the input) or ``impc`` (U is the stacked moves ΔU).
+        ``empc`` (U is the input) or ``impc`` (U is the stacked moves ΔU); empty when not known.
     solve_time_s
         Wall time of the solve in the run, seconds.
     """
@@ -73,9 +83,9 @@ class RecordedQP:
     gamma: np.ndarray
     u_prev: np.ndarray
     U: np.ndarray
-    status: DualStatus
+    status: DualStatus | None
     iterations: int
-    lam: np.ndarray | None
+    lam: np.ndarray | None = None
     solver: str = ""
     controller_type: str = ""
     solve_time_s: float = 0.0

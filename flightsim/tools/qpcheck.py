@@ -40,7 +40,7 @@ import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -51,6 +51,7 @@ from controllers.qp import DualQP, hildreth, pqp
 from controllers.qp.reference import OSQP_SETTINGS, OSQPSession
 from controllers.qp.types import DualResult, DualStatus, FloatArray
 from flightsim.errors import FlightsimError
+from flightsim.sim.qprecord import RecordedQP
 
 REFERENCE = "osqp"
 """Name of the reference solver."""
@@ -70,43 +71,6 @@ REFERENCE_SETTINGS: dict[str, Any] = {**OSQP_SETTINGS, "adaptive_rho_interval": 
 every 25 iterations. With osqp 1.1's default (every 50), 21 of 6000 §5.1.1 QPs stalled at the
 200 000-iteration cap with a primal residual of 5e-3 (measured; ``adaptive_rho=False``,
 ``alpha=1`` or ``scaling=0`` also cure it); with 25 all 6000 solved, in 40 iterations on average."""
-
-
-class QPRecord(Protocol):
-    """One QP a controller solved (``flightsim.sim.qprecord.RecordedQP`` has these fields).
-
-    Attributes
-    ----------
-    run, loop : str
-        Run name and loop name; warm starts and OSQP sessions are kept per (run, loop).
-    t_s : float
-        Simulated time of the step, seconds.
-    H, f, M, gamma : numpy.ndarray
-        The QP  min Uᵀ H U + 2 fᵀ U  s.t.  M U ≤ γ.
-    U : numpy.ndarray
-        The solution the controller used.
-    """
-
-    @property
-    def run(self) -> str: ...  # noqa: D102
-    @property
-    def loop(self) -> str: ...  # noqa: D102
-    @property
-    def t_s(self) -> float: ...  # noqa: D102
-    @property
-    def H(self) -> npt.NDArray[np.float64]: ...  # noqa: D102
-    @property
-    def f(self) -> npt.NDArray[np.float64]: ...  # noqa: D102
-    @property
-    def M(self) -> npt.NDArray[np.float64]: ...  # noqa: D102
-    @property
-    def gamma(self) -> npt.NDArray[np.float64]: ...  # noqa: D102
-    @property
-    def U(self) -> npt.NDArray[np.float64]: ...  # noqa: D102
-    @property
-    def status(self) -> Any: ...  # noqa: D102
-    @property
-    def iterations(self) -> int: ...  # noqa: D102
 
 
 @dataclass(frozen=True)
@@ -166,7 +130,7 @@ class _DualSolver:
         self._merge = merge_parallel
         self._state: dict[tuple[str, str], tuple[DualQP, FloatArray | None]] = {}
 
-    def __call__(self, qp: QPRecord) -> Solve:
+    def __call__(self, qp: RecordedQP) -> Solve:
         key = (qp.run, qp.loop)
         dual, lam_prev = self._state.get(key, (None, None))
         if dual is None or not (np.array_equal(dual.H, qp.H) and np.array_equal(dual.M, qp.M)):
@@ -186,7 +150,7 @@ class _SessionSolver:
     def __init__(self) -> None:
         self._state: dict[tuple[str, str], tuple[FloatArray, FloatArray, OSQPSession]] = {}
 
-    def __call__(self, qp: QPRecord) -> Solve:
+    def __call__(self, qp: RecordedQP) -> Solve:
         key = (qp.run, qp.loop)
         entry = self._state.get(key)
         if entry is None or not (np.array_equal(entry[0], qp.H) and np.array_equal(entry[1], qp.M)):
@@ -203,7 +167,7 @@ class _QPSolversSolver:
     def __init__(self, backend: str) -> None:
         self._backend = backend
 
-    def __call__(self, qp: QPRecord) -> Solve:
+    def __call__(self, qp: RecordedQP) -> Solve:
         H = np.asarray(qp.H, dtype=np.float64)
         f = np.asarray(qp.f, dtype=np.float64)
         settings: dict[str, Any] = {}
@@ -230,18 +194,17 @@ class _QPSolversSolver:
         return Solve(np.asarray(sol.x, dtype=np.float64), True, False, iterations, elapsed)
 
 
-def _recorded(qp: QPRecord) -> Solve:
-    status = getattr(qp.status, "value", qp.status)
-    return Solve(np.asarray(qp.U, dtype=np.float64), status == DualStatus.CONVERGED.value,
-                 status == DualStatus.INFEASIBLE_SUSPECTED.value, int(qp.iterations), float("nan"))
+def _recorded(qp: RecordedQP) -> Solve:
+    return Solve(np.asarray(qp.U, dtype=np.float64), qp.status is DualStatus.CONVERGED,
+                 qp.status is DualStatus.INFEASIBLE_SUSPECTED, int(qp.iterations), float("nan"))
 
 
-def available_solvers() -> dict[str, Callable[[QPRecord], Solve]]:
+def available_solvers() -> dict[str, Callable[[RecordedQP], Solve]]:
     """Return fresh solver objects by name (the optional backends only when installed).
 
     Each call returns new objects: warm starts and OSQP sessions start afresh.
     """
-    solvers: dict[str, Callable[[QPRecord], Solve]] = {
+    solvers: dict[str, Callable[[RecordedQP], Solve]] = {
         "hildreth": _DualSolver(hildreth.solve_dual),
         "pqp": _DualSolver(pqp.solve_dual),
         "hildreth_unmerged": _DualSolver(hildreth.solve_dual, merge_parallel=False),
@@ -382,13 +345,13 @@ def _reference_status(solve: Solve) -> str:
     return "primal infeasible" if solve.infeasible else "failed"
 
 
-def check_qps(records: Iterable[QPRecord], solvers: Sequence[str] | None = None
+def check_qps(records: Iterable[RecordedQP], solvers: Sequence[str] | None = None
               ) -> QPCheckReport:
     """Re-solve every record with every available solver and compare with the reference.
 
     Parameters
     ----------
-    records : iterable of QPRecord
+    records : iterable of RecordedQP
         The QPs in the order the controllers solved them.
     solvers : sequence of str, optional
         Names to run (the reference always runs); all available ones by default.
@@ -408,7 +371,7 @@ def check_qps(records: Iterable[QPRecord], solvers: Sequence[str] | None = None
         skipped = {n: why for n, why in skipped.items() if n in solvers}
     names = list(available)
     results: dict[str, list[Solve]] = {n: [] for n in names}
-    kept: list[QPRecord] = []
+    kept: list[RecordedQP] = []
     status: list[str] = []
     active: list[bool] = []
     runs: dict[str, int] = {}
@@ -446,7 +409,7 @@ def check_qps(records: Iterable[QPRecord], solvers: Sequence[str] | None = None
     )
 
 
-def _stats(name: str, qps: Sequence[QPRecord], sols: Sequence[Solve], ref: Sequence[Solve],
+def _stats(name: str, qps: Sequence[RecordedQP], sols: Sequence[Solve], ref: Sequence[Solve],
            feasible: npt.NDArray[np.bool_], active: npt.NDArray[np.bool_]) -> SolverStats:
     du, gap, viol = [], [], []
     for qp, sol, r, ok in zip(qps, sols, ref, feasible, strict=True):
@@ -516,43 +479,8 @@ def format_report(report: QPCheckReport, source: str = "") -> str:
     return "\n".join(lines)
 
 
-@dataclass(frozen=True)
-class LinearQP:
-    """A QP recorded by :func:`fly_efficient_mpc` (the fields of :class:`QPRecord`).
-
-    Attributes
-    ----------
-    run, loop : str
-        Labels.
-    t_s : float
-        Time of the step, seconds.
-    H, f, M, gamma : FloatArray
-        The QP.
-    u_prev : FloatArray
-        Previous input (the rate limits' centre).
-    U : FloatArray
-        The input the controller returned.
-    status : DualStatus or None
-        The controller's QP status.
-    iterations : int
-        The controller's dual iterations.
-    """
-
-    run: str
-    loop: str
-    t_s: float
-    H: FloatArray
-    f: FloatArray
-    M: FloatArray
-    gamma: FloatArray
-    u_prev: FloatArray
-    U: FloatArray
-    status: DualStatus | None
-    iterations: int
-
-
 def fly_efficient_mpc(mpc: Any, setpoints: Sequence[npt.ArrayLike], *, u0: npt.ArrayLike,
-                      run: str = "linear", loop: str = "loop") -> list[LinearQP]:
+                      run: str = "linear", loop: str = "loop") -> list[RecordedQP]:
     """Fly a constrained :class:`controllers.mpc.EfficientMPC` on its own discrete model.
 
     The plant is x ← A x + B u with the controller's (A, B), from x = 0 and u = ``u0``; every
@@ -568,12 +496,15 @@ def fly_efficient_mpc(mpc: Any, setpoints: Sequence[npt.ArrayLike], *, u0: npt.A
     u0 : array_like
         Input before the first step.
     run, loop : str
-        Labels of the records.
+        Labels of the records (warm starts and OSQP sessions are kept per (run, loop)).
 
     Returns
     -------
-    list of LinearQP
-        One per step.
+    list of RecordedQP
+        One per step, at ``t_s`` = step × dT: U is the input the step returned (after the MPC's
+        projection onto the box), ``u_prev`` the input before it, ``status``, ``iterations`` and
+        ``solve_time_s`` the step's ``StepInfo``; ``controller_type`` is ``empc``, ``lam`` None
+        and ``solver`` empty (the MPC does not expose them).
     """
     x = np.zeros(mpc.A.shape[0])
     u = np.asarray(u0, dtype=np.float64)
@@ -582,8 +513,10 @@ def fly_efficient_mpc(mpc: Any, setpoints: Sequence[npt.ArrayLike], *, u0: npt.A
         f, _ = mpc.qp_terms(x, sp)
         gamma = mpc.constraints.gamma(u)
         u_new, info = mpc.step(x, sp, u)
-        records.append(LinearQP(run, loop, k * mpc.dT, mpc.H_qp, f, mpc.constraints.M, gamma,
-                                u, u_new, info.status, info.iterations))
+        records.append(RecordedQP(
+            run=run, loop=loop, t_s=k * mpc.dT, H=mpc.H_qp, f=f, M=mpc.constraints.M,
+            gamma=gamma, u_prev=u, U=u_new, status=info.status, iterations=info.iterations,
+            controller_type="empc", solve_time_s=float(info.solve_time_s)))
         x = mpc.A @ x + mpc.B @ u_new
         u = u_new
     return records
