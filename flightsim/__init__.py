@@ -49,8 +49,14 @@ if TYPE_CHECKING:
     from flightsim.sim.status import RunStatus
 
 
+#: Subpackages reachable as attributes after ``import flightsim`` (``flightsim.plots``).
+_SUBPACKAGES = ("plants", "plots", "results", "scenario", "sim", "tools")
+
+
 def __getattr__(name: str) -> Any:
-    """Import a public name on first use."""
+    """Import a public name (or a subpackage) on first use."""
+    if name in _SUBPACKAGES:
+        return import_module(f"flightsim.{name}")
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'flightsim' has no attribute {name!r}")

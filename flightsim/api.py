@@ -8,6 +8,8 @@ mapping of the YAML keys, or a path. ``docs/api.md`` walks through them.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import sys
 from collections.abc import Iterator, Mapping, Sequence
@@ -45,7 +47,11 @@ ScenarioLike = Scenario | Mapping[str, Any] | str | Path
 
 
 def as_scenario(scenario: ScenarioLike) -> Scenario:
-    """Return ``scenario`` validated: a Scenario as it is, a mapping or a file loaded."""
+    """Return ``scenario`` validated: a Scenario as it is, a mapping or a file loaded.
+
+    A string or path may also be a shipped scenario's name (``"helix_faults"``), as on the
+    command line.
+    """
     if isinstance(scenario, Scenario):
         return scenario
     return load_scenario(scenario)
@@ -303,7 +309,7 @@ class RunSet:
 
 
 def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 1,
-        plots: bool = True, force: bool = False) -> RunSet:
+        plots: bool = True, force: bool = False, quiet: bool = False) -> RunSet:
     """Fly every plant × controller of a scenario into ``out/<name>/``, as the command line does.
 
     Parameters
@@ -319,6 +325,8 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
         Draw the figures (also needs ``outputs.plots`` in the scenario).
     force
         Replace an existing run folder of the same name.
+    quiet
+        Print nothing (the command line prints a line per run and the table of runs).
 
     Returns
     -------
@@ -333,7 +341,8 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     sc = as_scenario(scenario)
     folder = prepare_output_folder(Path(out) / sc.name, force=force)
     workers = default_jobs(len(sc.run_names)) if jobs is None else jobs
-    runs = run_scenario(sc, folder, plots=plots and sc.outputs.plots, jobs=workers)
+    with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
+        runs = run_scenario(sc, folder, plots=plots and sc.outputs.plots, jobs=workers)
     return RunSet(folder=folder, runs=tuple(runs), scenario=sc)
 
 

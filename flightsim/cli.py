@@ -28,20 +28,9 @@ def _condition(args: argparse.Namespace) -> Any:
 
 
 def _scenario_path(text: str) -> Path:
-    """Return a scenario file: a path, or the name of a shipped scenario (``helix_faults``).
+    from flightsim.resources import scenario_file
 
-    A file of that name in the current folder always wins; a bare name (no folder, no
-    ``.yaml``) that is not a file names a shipped scenario (``flightsim scenarios`` lists them).
-    """
-    path = Path(text)
-    if path.exists() or path.parent != Path(".") or path.suffix:
-        return path
-    from flightsim.resources import shipped_scenarios
-
-    for shipped in shipped_scenarios():
-        if shipped.stem == text:
-            return shipped
-    return path
+    return scenario_file(text)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:

@@ -36,8 +36,8 @@ def prepare_output_folder(folder: Path, *, force: bool) -> Path:
     """
     if folder.exists() or folder.is_symlink():
         if not force:
-            raise OutputFolderError(f"output folder {folder} already exists; pass --force to "
-                                    "replace it, or choose another --out")
+            raise OutputFolderError(f"output folder {folder} already exists; pass --force "
+                                    "(force=True) to replace it, or choose another --out")
         if not folder.is_dir() or folder.is_symlink():
             raise OutputFolderError(f"{folder} exists and is not a folder; not replacing it")
         is_run = (folder / SUMMARY_NAME).exists() or (folder / RESOLVED_NAME).exists()

@@ -48,6 +48,21 @@ def shipped_scenarios() -> list[Path]:
     return sorted(scenarios_dir().glob("*.yaml"))
 
 
+def scenario_file(text: str | Path) -> Path:
+    """Return a scenario file: a path, or the name of a shipped scenario (``helix_faults``).
+
+    An existing file always wins; a bare name (no folder, no suffix) that is not a file names a
+    shipped scenario (``flightsim scenarios`` lists them). Anything else is returned as given.
+    """
+    path = Path(text)
+    if path.exists() or path.parent != Path(".") or path.suffix:
+        return path
+    for shipped in shipped_scenarios():
+        if shipped.stem == path.name:
+            return shipped
+    return path
+
+
 def cache_dir() -> Path:
     """Return (and create) the cache folder for composed models, outside the source tree."""
     env = os.environ.get("FLIGHTSIM_CACHE")

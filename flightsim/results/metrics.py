@@ -129,7 +129,7 @@ def step_metrics(t_s: np.ndarray, y: np.ndarray, *, t_step_s: float, setpoint_fr
     y0, yf = float(yw[0]), float(yw[-1])
     sign = np.sign(step)
     k = int(np.argmax(sign * yw))
-    overshoot = 100.0 * max(0.0, float(np.max(sign * (yw - setpoint_to)))) / abs(step)
+    overshoot = 100.0 * max(0.0, float(np.max(sign * (yw - setpoint_to)))) / float(abs(step))
     change = yf - y0
     over_final: float | None = None
     settling: float | None = None

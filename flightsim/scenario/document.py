@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from flightsim.ids import RunId
+from flightsim.resources import scenario_file
 from flightsim.scenario.fields import KeyPath, read_yaml
 from flightsim.scenario.loader import parse_fields
 from flightsim.scenario.names import PlantKind
@@ -117,8 +118,14 @@ class Scenario:
         return scenario_to_dict(self)
 
     def replace(self, **keys: Any) -> Scenario:
-        """Return a validated copy with top-level keys replaced (``duration_s=60``, ...)."""
-        return load_scenario({**self.to_dict(), **keys}, label=f"{self.name}.replace")
+        """Return a validated copy with top-level keys replaced (``duration_s=60``, ...).
+
+        A key given as None is dropped (its default applies: ``guidance=None`` flies without
+        guidance).
+        """
+        doc = {**self.to_dict(), **keys}
+        return load_scenario({k: v for k, v in doc.items() if v is not None},
+                             label=f"{self.name}.replace")
 
     def setpoint(self, cv: str) -> SetpointSchedule:
         """Return the schedule of ``cv`` (an empty one, i.e. 0, if the scenario gives none)."""
@@ -149,7 +156,8 @@ def load_scenario(path: str | Path | Mapping[str, Any], *, label: str = "<dict>"
     Parameters
     ----------
     path
-        The YAML file, or the document itself (a mapping of the file's keys).
+        The YAML file (or a shipped scenario's name, ``"helix_faults"``), or the document
+        itself (a mapping of the file's keys).
     label
         What error messages call a mapping (in place of a file name).
 
@@ -165,7 +173,7 @@ def load_scenario(path: str | Path | Mapping[str, Any], *, label: str = "<dict>"
     """
     if isinstance(path, Mapping):
         return parse_scenario(_plain(path), KeyPath(label))
-    path = Path(path)
+    path = scenario_file(path)
     return parse_scenario(read_yaml(path), KeyPath(str(path)), source=path)
 
 
