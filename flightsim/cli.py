@@ -79,9 +79,9 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 def _cmd_trim(args: argparse.Namespace) -> int:
     from flightsim.plants.jsbsim import JSBSimPlant
-    from flightsim.plants.prepare import trim_f16
+    from flightsim.plants.prepare import trim_aircraft
 
-    result = trim_f16(JSBSimPlant(), _condition(args))
+    result = trim_aircraft(JSBSimPlant(), _condition(args))
     data = result.to_json()
     if args.json:
         print(json.dumps(data, indent=2))
@@ -106,11 +106,11 @@ def _model_json(model: Any, modes: list[dict[str, object]]) -> dict[str, Any]:
 
 
 def _cmd_linearize(args: argparse.Namespace) -> int:
-    from flightsim.plants.prepare import prepare_f16
+    from flightsim.plants.prepare import prepare_aircraft
     from flightsim.tools.fgcheck import compare_with_fglinearization
     from flightsim.tools.modes import lateral_modes, longitudinal_modes
 
-    prepared = prepare_f16(_condition(args))
+    prepared = prepare_aircraft(_condition(args))
     lin = prepared.linearization
     data: dict[str, Any] = {
         "trim": prepared.trim.to_json(),

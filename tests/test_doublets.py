@@ -22,7 +22,7 @@ import pytest
 
 from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
 from flightsim.plants.linear import LinearPlant
-from flightsim.plants.prepare import prepare_f16, trim_f16
+from flightsim.plants.prepare import prepare_aircraft, trim_aircraft
 from flightsim.plants.trim import TrimCondition
 
 DT_S = 0.01
@@ -34,7 +34,7 @@ LAT_SIGNALS = ("p_radps", "phi_rad", "beta_rad", "r_radps", "psi_rad")
 
 @pytest.fixture(scope="module")
 def prepared():
-    return prepare_f16(TrimCondition(), dt_s=DT_S)
+    return prepare_aircraft(TrimCondition(), dt_s=DT_S)
 
 
 def doublet(u_trim: np.ndarray, surface: str, amplitude: float) -> np.ndarray:
@@ -137,11 +137,11 @@ def test_half_elevator_effectiveness_halves_the_jsbsim_response():
     elevator doubles so that the deflection the aerodynamics sees, and hence the flight
     condition, is the same) and by subtracting the same damaged flight without the doublet.
     """
-    healthy_plant = prepare_f16(TrimCondition(), dt_s=DT_S)
+    healthy_plant = prepare_aircraft(TrimCondition(), dt_s=DT_S)
     healthy = _peak_q_response(healthy_plant.plant, healthy_plant.trim.inputs)
     plant = healthy_plant.plant
     plant.set_effectiveness("elevator", 0.5)
-    damaged_trim = trim_f16(plant, TrimCondition())
+    damaged_trim = trim_aircraft(plant, TrimCondition())
     assert damaged_trim.input("elevator") == pytest.approx(
         2.0 * healthy_plant.trim.input("elevator"), rel=1e-3)
     damaged = _peak_q_response(plant, damaged_trim.inputs)

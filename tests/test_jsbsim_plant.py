@@ -15,7 +15,7 @@ from flightsim.errors import PropertyError, TrimError
 from flightsim.plants import compose
 from flightsim.plants.base import AIRCRAFT_SIGNALS, F16, F16_SURFACES
 from flightsim.plants.jsbsim import JSBSimPlant
-from flightsim.plants.prepare import prepare_f16, trim_f16
+from flightsim.plants.prepare import prepare_aircraft, trim_aircraft
 from flightsim.plants.trim import TrimCondition
 from flightsim.resources import project_root
 from flightsim.sim.limits import F16_LIMITS
@@ -26,7 +26,7 @@ SIG = {name: i for i, name in enumerate(AIRCRAFT_SIGNALS)}
 
 @pytest.fixture(scope="module")
 def prepared():
-    return prepare_f16(TrimCondition(), dt_s=0.01)
+    return prepare_aircraft(TrimCondition(), dt_s=0.01)
 
 
 def test_composed_model_is_cached_outside_the_tree_and_reused(prepared):
@@ -118,14 +118,14 @@ def test_trim_holds_open_loop_for_ten_seconds(prepared):
 
 def test_second_condition_trims():
     plant = JSBSimPlant()
-    t = trim_f16(plant, TrimCondition(altitude_m=6096.0, airspeed_mps=180.0))
+    t = trim_aircraft(plant, TrimCondition(altitude_m=6096.0, airspeed_mps=180.0))
     assert max(abs(v) for v in t.residuals.values()) < 1e-6
     assert math.radians(2.0) < t.alpha_rad < math.radians(6.0)
 
 
 def test_untrimmable_condition_raises_naming_it():
     with pytest.raises(TrimError, match="12192 m and 91.4 m/s"):
-        trim_f16(JSBSimPlant(), TrimCondition(altitude_m=12192.0, airspeed_mps=91.4))
+        trim_aircraft(JSBSimPlant(), TrimCondition(altitude_m=12192.0, airspeed_mps=91.4))
 
 
 def _cli(*args):

@@ -304,7 +304,7 @@ def _model(name: str, A: list, B: list, states: tuple, inputs: tuple, cvs: tuple
 
 
 def synthetic_setup() -> types.ModuleType:
-    """A stand-in for plants.prepare: prepare_f16 returning linear plants for both kinds."""
+    """A stand-in for plants.prepare: prepare_aircraft returning linear plants for both kinds."""
     lon = _model("synthetic_lon", _LON_A, _LON_B,
                  ("airspeed_mps", "alpha_rad", "theta_rad", "q_radps", "alt_m"),
                  ("throttle", "elevator"), ("airspeed_mps", "theta_rad"),
@@ -315,12 +315,12 @@ def synthetic_setup() -> types.ModuleType:
                  [0.00066, 0.0, 0.0, 0.0, 0.0], [0.00082, 0.00338])
     module = types.ModuleType("flightsim.plants.prepare")
 
-    def prepare_f16(condition: Any, dt_s: float) -> Any:
+    def prepare_aircraft(condition: Any, dt_s: float, aircraft: Any = None) -> Any:
         plant = LinearPlant.aircraft(lon, lat, dt_s)
         plant.name = "jsbsim"
         return types.SimpleNamespace(plant=plant, trim=None, lon=lon, lat=lat)
 
-    module.prepare_f16 = prepare_f16  # type: ignore[attr-defined]
+    module.prepare_aircraft = prepare_aircraft  # type: ignore[attr-defined]
     return module
 
 
@@ -360,10 +360,10 @@ def test_trim_failure_fails_every_run(tmp_path: Path, monkeypatch: pytest.Monkey
 
     module = types.ModuleType("flightsim.plants.prepare")
 
-    def prepare_f16(condition: Any, dt_s: float) -> Any:
+    def prepare_aircraft(condition: Any, dt_s: float, aircraft: Any = None) -> Any:
         raise TrimError("cannot trim at 12192 m and 91.4 m/s")
 
-    module.prepare_f16 = prepare_f16  # type: ignore[attr-defined]
+    module.prepare_aircraft = prepare_aircraft  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "flightsim.plants.prepare", module)
     status, folder = run(tmp_path, ALTITUDE)
     assert status == 1

@@ -149,12 +149,16 @@ def test_setpoint_schedule_holds_between_steps() -> None:
     assert s.last_change_s == 3.0
 
 
-def test_envelope_matches_the_trim_solver() -> None:
-    from flightsim.plants import trim
-    from flightsim.scenario import loader
+def test_the_trim_envelope_is_the_aircraft_data(tmp_path: Path) -> None:
+    # The loader reads the envelope from aircraft/f16/aircraft.yaml, as the trim solver does.
+    from flightsim.plants.base import F16
 
-    assert loader.ALTITUDE_RANGE_M == trim.ALTITUDE_RANGE_M
-    assert loader.AIRSPEED_RANGE_MPS == trim.AIRSPEED_RANGE_MPS
+    hi = F16.envelope.altitude_m[1]
+    doc = {**AIRCRAFT_DOC, "aircraft": {"trim": {"altitude_m": hi}}}
+    assert load_scenario(write(tmp_path, doc)).aircraft.trim.altitude_m == hi
+    doc["aircraft"]["trim"]["altitude_m"] = hi + 1.0
+    with pytest.raises(ScenarioError, match=f"must be <= {hi:g} m"):
+        load_scenario(write(tmp_path, doc))
 
 
 # --- validation: every case names the file and the key path ------------------------------------

@@ -28,7 +28,8 @@ from typing import Literal
 import numpy as np
 import scipy.linalg
 
-from flightsim.plants.base import AIRCRAFT_SIGNALS, F16, F16_SURFACES
+from flightsim.plants.aircraft import AircraftData
+from flightsim.plants.base import F16
 from flightsim.plants.models import DiscreteModel, LinearModel
 
 #: States an aircraft plant needs from its longitudinal and lateral models (SI, radians): the
@@ -132,6 +133,7 @@ class LinearPlant:
         seed: int = 0,
         loe_applies_to: LoeMode = "deviation",
         kinematics: AircraftKinematics | None = None,
+        aircraft: AircraftData | None = None,
     ) -> None:
         if loe_applies_to not in ("deviation", "absolute"):
             raise ValueError(f"loe_applies_to must be 'deviation' or 'absolute', "
@@ -141,8 +143,9 @@ class LinearPlant:
         self.model = model
         self.discrete: DiscreteModel = model.discretize(dt_s)
         self.dt_s = float(dt_s)
-        self.input_names: tuple[str, ...] = F16_SURFACES if kinematics else model.inputs
-        self.signal_names: tuple[str, ...] = AIRCRAFT_SIGNALS if kinematics else model.states
+        craft = aircraft if aircraft is not None else F16
+        self.input_names: tuple[str, ...] = craft.surface_names if kinematics else model.inputs
+        self.signal_names: tuple[str, ...] = craft.signals if kinematics else model.states
         self._kinematics = kinematics
         # The plant's inputs are input_names; _input_map[j] is the model input fed by input j.
         self._input_map = np.array([model.input_index(name) for name in self.input_names])
@@ -165,7 +168,8 @@ class LinearPlant:
     def aircraft(cls, lon: LinearModel, lat: LinearModel, dt_s: float, *,
                  alt0_m: float | None = None, psi0_rad: float = 0.0,
                  process_noise_std: NoiseStd = None, measurement_noise_std: NoiseStd = None,
-                 seed: int = 0, loe_applies_to: LoeMode = "deviation") -> LinearPlant:
+                 seed: int = 0, loe_applies_to: LoeMode = "deviation",
+                 aircraft: AircraftData | None = None) -> LinearPlant:
         """Return an aircraft plant flying a longitudinal and a lateral model side by side.
 
         Parameters
@@ -184,6 +188,8 @@ class LinearPlant:
             Initial heading in radians when ``lat`` has no ``psi_rad`` state.
         process_noise_std, measurement_noise_std, seed, loe_applies_to
             As for :class:`LinearPlant`; the combined state is ``lon.states + lat.states``.
+        aircraft
+            The aircraft whose surfaces and signals the plant has (default the F-16's).
         """
         _check_names(lon, LON_STATES, LON_INPUTS, "longitudinal")
         _check_names(lat, LAT_STATES, LAT_INPUTS, "lateral")
@@ -216,7 +222,7 @@ class LinearPlant:
         )
         return cls(model, dt_s, process_noise_std=process_noise_std,
                    measurement_noise_std=measurement_noise_std, seed=seed,
-                   loe_applies_to=loe_applies_to, kinematics=kinematics)
+                   loe_applies_to=loe_applies_to, kinematics=kinematics, aircraft=aircraft)
 
     @property
     def input_latency_s(self) -> float:

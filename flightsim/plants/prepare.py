@@ -49,7 +49,7 @@ def position_limits(aircraft: AircraftData | None = None) -> dict[str, tuple[flo
     return {s.name: (s.min, s.max) for s in aircraft.surfaces}
 
 
-def trim_f16(plant: JSBSimPlant, condition: TrimCondition) -> TrimResult:
+def trim_aircraft(plant: JSBSimPlant, condition: TrimCondition) -> TrimResult:
     """Trim ``plant`` (the aircraft it flies) at ``condition``; make that its reset point."""
     result = trim(plant, condition, position_limits(plant.aircraft), plant.aircraft)
     plant.initialize(flight_state(condition, result.alpha_rad, result.phi_rad),
@@ -57,7 +57,7 @@ def trim_f16(plant: JSBSimPlant, condition: TrimCondition) -> TrimResult:
     return result
 
 
-def prepare_f16(condition: TrimCondition, dt_s: float = 0.01,
+def prepare_aircraft(condition: TrimCondition, dt_s: float = 0.01,
                 aircraft: AircraftData | None = None) -> PreparedAircraft:
     """Load, trim and linearise the F-16 (or ``aircraft``) at ``condition``; left at trim.
 
@@ -67,7 +67,7 @@ def prepare_f16(condition: TrimCondition, dt_s: float = 0.01,
         When the condition cannot be trimmed.
     """
     plant = JSBSimPlant(dt_s, aircraft=aircraft)
-    result = trim_f16(plant, condition)
+    result = trim_aircraft(plant, condition)
     lin = linearize(plant, result)
     plant.reset()
     return PreparedAircraft(plant=plant, trim=result, linearization=lin)

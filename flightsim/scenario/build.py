@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from controllers.heading import HeadingLoop
 from flightsim.errors import FlightsimError
+from flightsim.plants.aircraft import load_aircraft
 from flightsim.plants.base import Plant
 from flightsim.plants.linear import LinearPlant
 from flightsim.plants.linearize import without_integrators
@@ -35,7 +36,7 @@ from flightsim.sim.controller import (
 )
 from flightsim.sim.diagnosed import DiagnosedLaw
 from flightsim.sim.guided import GuidedSetpoints
-from flightsim.sim.limits import F16_LIMITS, ActuatorLimit, LimitSet
+from flightsim.sim.limits import ActuatorLimit, LimitSet, aircraft_limits
 from flightsim.sim.plan import DivergenceLimits, FlightPlan
 
 
@@ -51,16 +52,14 @@ class PlantSetup:
         Returns the plant at trim with healthy surfaces (a fresh plant or a reset one).
     models
         The linear model of each loop the controllers are designed on (SI, about trim).
+    hardware
+        Actuator limits the plant itself enforces (the aircraft's FCS on JSBSim), by surface.
     """
 
     kind: PlantKind
     make: Callable[[], Plant]
     models: Mapping[LoopName, LinearModel]
-
-    @property
-    def hardware(self) -> Mapping[str, ActuatorLimit]:
-        """Actuator limits the plant itself enforces (JSBSim's FCS), by surface."""
-        return F16_LIMITS if self.kind is PlantKind.JSBSIM else {}
+    hardware: Mapping[str, ActuatorLimit] = field(default_factory=dict)
 
 
 # --- plants -----------------------------------------------------------------------------------
@@ -73,14 +72,16 @@ def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
         return {kind: _model_setup(scenario, kind) for kind in scenario.plants}
     assert scenario.aircraft is not None
     try:
-        from flightsim.plants.prepare import prepare_f16
+        from flightsim.plants.prepare import prepare_aircraft
         from flightsim.plants.trim import TrimCondition
 
+        data = load_aircraft(scenario.aircraft.type)
         trim = scenario.aircraft.trim
-        prepared = prepare_f16(TrimCondition(altitude_m=trim.altitude_m,
-                                             airspeed_mps=trim.airspeed_mps), dt)
+        prepared = prepare_aircraft(TrimCondition(altitude_m=trim.altitude_m,
+                                                  airspeed_mps=trim.airspeed_mps), dt,
+                                    aircraft=data)
     except Exception as exc:  # trim failure, JSBSim error: every run fails with the reason
-        reason = f"preparing the F-16 failed: {exc}"
+        reason = f"preparing the {scenario.aircraft.type} failed: {exc}"
         return dict.fromkeys(scenario.plants, reason)
     models = {LoopName.LONGITUDINAL: prepared.lon, LoopName.LATERAL: prepared.lat}
     loe = scenario.linear_plant.loe_applies_to
@@ -90,10 +91,13 @@ def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
         return prepared.plant
 
     def linear() -> Plant:
-        return LinearPlant.aircraft(prepared.lon, prepared.lat, dt, loe_applies_to=loe)
+        return LinearPlant.aircraft(prepared.lon, prepared.lat, dt, loe_applies_to=loe,
+                                    aircraft=data)
 
     makers = {PlantKind.JSBSIM: jsbsim, PlantKind.LINEAR: linear}
-    return {kind: PlantSetup(kind, makers[kind], models) for kind in scenario.plants}
+    hardware = {PlantKind.JSBSIM: aircraft_limits(data), PlantKind.LINEAR: {}}
+    return {kind: PlantSetup(kind, makers[kind], models, hardware[kind])
+            for kind in scenario.plants}
 
 
 def _model_setup(scenario: Scenario, kind: PlantKind) -> PlantSetup | str:

@@ -1,17 +1,20 @@
 """What a scenario is checked against: the plant's signals and inputs and each loop's model names.
 
-For the aircraft these are fixed by the project (the JSBSim F-16's signals and surfaces, and the
+For an aircraft these come from its data folder (the JSBSim F-16's signals and surfaces, and the
 decoupled longitudinal and lateral models of :mod:`flightsim.plants.prepare`); for a library
 model they come from the model itself, converted to SI.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
+from flightsim.plants.aircraft import AircraftData
 from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
 from flightsim.plants.models import LinearModel
 from flightsim.scenario.names import LoopName
+from flightsim.sim.limits import ActuatorLimit, aircraft_limits
 
 
 @dataclass(frozen=True)
@@ -43,29 +46,23 @@ class PlantContext:
         Plant input (surface) names, in input order.
     loops
         The loops a controller must configure, with their models' names.
+    default_limits
+        Actuator limits by input when the scenario gives none (an aircraft's own); None: the
+        F-16's for inputs named after its surfaces (``elevator_rad``), else required.
     """
 
     signals: tuple[str, ...]
     inputs: tuple[str, ...]
     loops: dict[LoopName, LoopInfo]
+    default_limits: Mapping[str, ActuatorLimit] | None = None
 
 
-#: The aircraft's decoupled loops (thesis §4.1.3–4.1.4 with h and ψ added).
-AIRCRAFT_LOOPS: dict[LoopName, LoopInfo] = {
-    LoopName.LONGITUDINAL: LoopInfo(
-        states=("airspeed_mps", "alpha_rad", "theta_rad", "q_radps", "alt_m"),
-        inputs=("throttle", "elevator"),
-        default_cvs=("airspeed_mps", "theta_rad"),
-    ),
-    LoopName.LATERAL: LoopInfo(
-        states=("beta_rad", "phi_rad", "p_radps", "r_radps", "psi_rad"),
-        inputs=("aileron", "rudder"),
-        default_cvs=("beta_rad", "phi_rad"),
-    ),
-}
-
-AIRCRAFT_CONTEXT = PlantContext(signals=AIRCRAFT_SIGNALS, inputs=F16_SURFACES,
-                                loops=AIRCRAFT_LOOPS)
+def aircraft_context(aircraft: AircraftData) -> PlantContext:
+    """Return what a scenario flying ``aircraft`` may name: its signals, surfaces and loops."""
+    loops = {LoopName(loop.name): LoopInfo(states=loop.states, inputs=loop.inputs,
+                                           default_cvs=loop.cvs) for loop in aircraft.loops}
+    return PlantContext(signals=aircraft.signals, inputs=aircraft.surface_names, loops=loops,
+                        default_limits=aircraft_limits(aircraft))
 
 
 def model_context(model: LinearModel) -> PlantContext:

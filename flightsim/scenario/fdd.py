@@ -213,7 +213,7 @@ def _delay(value: Any, at: KeyPath) -> int | None:
 def literal(value: Any, at: KeyPath, options: tuple[str, ...]) -> str:
     """Check a string that must be one of ``options``."""
     if not isinstance(value, str) or value not in options:
-        raise at.error(one_of(str(value), options))
+        raise at.error(f"{value!r}: {one_of(str(value), options)}")
     return value
 
 

@@ -176,6 +176,11 @@ def _kind(value: Any) -> str:
             list: "a list", dict: "a mapping"}.get(type(value), type(value).__name__)
 
 
+def _found(value: Any) -> str:
+    """Return what was found, for messages: ``a string 'x'``, ``nothing (null)``."""
+    return _kind(value) if value is None else f"{_kind(value)} {value!r}"
+
+
 def mapping(value: Any, at: KeyPath, required: Sequence[str] = (),
             optional: Sequence[str] = ()) -> Mapping[str, Any]:
     """Check a mapping: no unknown keys (with a "did you mean"), all required keys present."""
@@ -198,8 +203,7 @@ def number(value: Any, at: KeyPath, *, ge: float | None = None, gt: float | None
            le: float | None = None, lt: float | None = None, unit: str = "") -> float:
     """Check a finite real number within the given bounds; return it as float."""
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise at.error(f"expected a number{f' in {unit}' if unit else ''}, got {_kind(value)} "
-                       f"{value!r}")
+        raise at.error(f"expected a number{f' in {unit}' if unit else ''}, got {_found(value)}")
     try:
         x = float(value)
     except OverflowError:  # an integer beyond the float range
@@ -222,7 +226,7 @@ def number(value: Any, at: KeyPath, *, ge: float | None = None, gt: float | None
 def integer(value: Any, at: KeyPath, *, ge: int | None = None, lt: int | None = None) -> int:
     """Check an integer (not a boolean) within bounds."""
     if isinstance(value, bool) or not isinstance(value, int):
-        raise at.error(f"expected an integer, got {_kind(value)} {value!r}")
+        raise at.error(f"expected an integer, got {_found(value)}")
     if ge is not None and value < ge:
         raise at.error(f"must be >= {ge}, got {value}")
     if lt is not None and value >= lt:
@@ -233,14 +237,14 @@ def integer(value: Any, at: KeyPath, *, ge: int | None = None, lt: int | None = 
 def boolean(value: Any, at: KeyPath) -> bool:
     """Check a boolean (``true``/``false``)."""
     if not isinstance(value, bool):
-        raise at.error(f"expected true or false, got {_kind(value)} {value!r}")
+        raise at.error(f"expected true or false, got {_found(value)}")
     return value
 
 
 def string(value: Any, at: KeyPath) -> str:
     """Check a string."""
     if not isinstance(value, str):
-        raise at.error(f"expected a string, got {_kind(value)} {value!r}")
+        raise at.error(f"expected a string, got {_found(value)}")
     return value
 
 

@@ -11,12 +11,13 @@ from collections.abc import Mapping
 from typing import Any
 
 from flightsim.errors import FlightsimError, ScenarioError
+from flightsim.plants.aircraft import AircraftData, available_aircraft, load_aircraft
 from flightsim.plants.base import AIRCRAFT_SIGNALS
 from flightsim.plants.linear import LAT_INPUTS, LON_INPUTS
 from flightsim.plants.models import LinearModel
 from flightsim.scenario.context import (
-    AIRCRAFT_CONTEXT,
     PlantContext,
+    aircraft_context,
     aircraft_model_context,
     model_context,
 )
@@ -56,9 +57,6 @@ _OPTIONAL = ("description", "seed", "plant_dt_s", "aircraft", "model", "setpoint
 #: Most plant steps a run may take (duration_s / plant_dt_s): the recorder holds every one.
 MAX_PLANT_STEPS = 10**7
 
-#: Envelope a trim condition must lie in (the same as flightsim.plants.trim's; a test checks it).
-ALTITUDE_RANGE_M = (0.0, 15000.0)
-AIRSPEED_RANGE_MPS = (60.0, 400.0)
 
 
 
@@ -133,7 +131,8 @@ def _vehicle(m: Mapping[str, Any], at: KeyPath, plants: tuple[PlantKind, ...]
         raise at.error("give exactly one of 'aircraft' (JSBSim F-16, both plants) and 'model' "
                        "(thesis library models, linear plant only)")
     if "aircraft" in m:
-        return _aircraft(m["aircraft"], at.key("aircraft")), None, AIRCRAFT_CONTEXT
+        craft, data = _aircraft(m["aircraft"], at.key("aircraft"))
+        return craft, None, aircraft_context(data)
     where = at.key("model")
     if PlantKind.JSBSIM in plants:
         raise at.key("plants").index(plants.index(PlantKind.JSBSIM)).error(
@@ -184,28 +183,28 @@ def _check_aircraft_model(model: LinearModel, inputs: tuple[str, ...], at: KeyPa
                        f"needs {', '.join(inputs)}")
 
 
-def _aircraft_names() -> tuple[str, ...]:
-    """Return the aircraft the JSBSim plant can fly (folders of ``aircraft/``)."""
-    return ("f16",)
-
-
-def _aircraft(value: Any, at: KeyPath) -> AircraftSpec:
+def _aircraft(value: Any, at: KeyPath) -> tuple[AircraftSpec, AircraftData]:
+    """Read the ``aircraft`` block; its ``type`` is a folder of ``aircraft/``."""
     m = mapping(value, at, (), ("type", "trim"))
-    names = _aircraft_names()
+    names = tuple(available_aircraft())
     kind = m.get("type", "f16")
     if not isinstance(kind, str) or kind not in names:
         raise at.key("type").error(f"{kind!r}: {one_of(str(kind), names)}")
+    try:
+        data = load_aircraft(kind)
+    except FlightsimError as exc:
+        raise at.key("type").error(f"cannot load aircraft {kind!r}: {exc}") from None
     t_at = at.key("trim")
     t = mapping(m.get("trim", {}), t_at, (), ("altitude_m", "airspeed_mps"))
-    lo_h, hi_h = ALTITUDE_RANGE_M
-    lo_v, hi_v = AIRSPEED_RANGE_MPS
+    lo_h, hi_h = data.envelope.altitude_m
+    lo_v, hi_v = data.envelope.airspeed_mps
     trim = TrimSpec(
         altitude_m=number(t.get("altitude_m", TrimSpec.altitude_m), t_at.key("altitude_m"),
                           ge=lo_h, le=hi_h, unit="m"),
         airspeed_mps=number(t.get("airspeed_mps", TrimSpec.airspeed_mps),
                             t_at.key("airspeed_mps"), ge=lo_v, le=hi_v, unit="m/s"),
     )
-    return AircraftSpec(type=kind, trim=trim)
+    return AircraftSpec(type=kind, trim=trim), data
 
 
 def _controllers(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: float,
@@ -384,13 +383,14 @@ def _noise(value: Any, at: KeyPath, context: PlantContext) -> Any:
 
 def _limits(value: Any, at: KeyPath, context: PlantContext,
             defaults: Mapping[str, ActuatorLimit] | None = None) -> tuple[ActuatorLimit, ...]:
-    """Limits of every plant input: ``defaults`` (the F-16's by default) overridden per key."""
+    """Limits of every plant input: ``defaults`` (the plant's own) overridden per key."""
     m = mapping(value, at, (), context.inputs)
+    own = context.default_limits if defaults is None else defaults
     out = []
     for surface in context.inputs:
         where = at.key(surface)
         given = mapping(m.get(surface, {}), where, (), ("min", "max", "rate_max_per_s"))
-        base = default_limit(surface) if defaults is None else defaults[surface]
+        base = default_limit(surface) if own is None else own.get(surface)
         keys = ("min", "max", "rate_max_per_s")
         if base is None and any(k not in given for k in keys):
             raise where.error(f"input {surface!r} has no default limits; "

@@ -1,10 +1,9 @@
-"""Actuator position and rate limits: the one place they are written down.
+"""Actuator position and rate limits of a plant's inputs, and how the loop applies them.
 
-The values are thesis Table 5.11 with the ERRATA corrections: the aileron and rudder rows print
-δt and δe in their inequalities (a copy error), and the throttle row (−0.2 … 0.8, "approximate",
-a deviation from trim) becomes the JSBSim throttle's absolute range 0 … 1. Rate limits are per
-second; a controller running at dT may move a surface by at most ``rate_max_per_s * dT`` per step
-(Tables 5.10 and 5.12 list those per-step values).
+An aircraft's limits are data (``aircraft/<name>/aircraft.yaml``; the F-16's are thesis Table
+5.11 with the ERRATA corrections); a scenario may narrow them per surface. Rate limits are per
+second; a controller running at dT may move a surface by at most ``rate_max_per_s * dT`` per
+step (Tables 5.10 and 5.12 list those per-step values).
 """
 
 from __future__ import annotations
@@ -13,6 +12,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from flightsim.plants.aircraft import AircraftData
+from flightsim.plants.base import F16
 
 #: Slack allowed when checking that an applied input respects a limit (physical units).
 LIMIT_TOLERANCE = 1e-9
@@ -45,13 +47,14 @@ class ActuatorLimit:
                              f"got {self.rate_max_per_s}")
 
 
-#: The F-16's actuators (thesis Table 5.11 with ERRATA), keyed by surface name.
-F16_LIMITS: Mapping[str, ActuatorLimit] = {
-    "throttle": ActuatorLimit("throttle", 0.0, 1.0, 0.8),
-    "elevator": ActuatorLimit("elevator", -0.4363, 0.4363, 1.04),
-    "aileron": ActuatorLimit("aileron", -0.3752, 0.3752, 1.38),
-    "rudder": ActuatorLimit("rudder", -0.4363, 0.4363, 2.08),
-}
+def aircraft_limits(aircraft: AircraftData) -> dict[str, ActuatorLimit]:
+    """Return an aircraft's actuator limits by surface (its ``aircraft.yaml``)."""
+    return {s.name: ActuatorLimit(s.name, s.min, s.max, s.rate_max_per_s)
+            for s in aircraft.surfaces}
+
+
+#: The F-16's actuators (thesis Table 5.11 with ERRATA; aircraft/f16/aircraft.yaml).
+F16_LIMITS: Mapping[str, ActuatorLimit] = aircraft_limits(F16)
 
 
 def surface_of(input_name: str) -> str:
