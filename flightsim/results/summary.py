@@ -26,21 +26,24 @@ _T = TypeVar("_T")
 _U = TypeVar("_U")
 
 
-def _flat_from_json(cls: type[_R], entry: Mapping[str, Any]) -> _R:
-    """Build the flat record ``cls`` from a mapping with exactly its field names as keys."""
-    names = [f.name for f in fields(cls)]  # type: ignore[arg-type]
-    if set(entry) != set(names):
-        raise ValueError(f"{cls.__name__} needs the keys {names}, got {list(entry)}")
-    return cls(**{name: entry[name] for name in names})
+class FlatRecord:
+    """A frozen record whose summary.json block is its fields, by name, in field order."""
 
+    def to_json(self) -> dict[str, Any]:
+        """Return the fields as a mapping, in field order."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}  # type: ignore[arg-type]
 
-def _flat_to_json(record: Any) -> dict[str, Any]:
-    """Return a flat record's fields as a mapping, in field order."""
-    return {f.name: getattr(record, f.name) for f in fields(record)}
+    @classmethod
+    def from_json(cls: type[_R], entry: Mapping[str, Any]) -> _R:
+        """Read the record back from :meth:`to_json`'s mapping (exactly its keys)."""
+        names = [f.name for f in fields(cls)]  # type: ignore[arg-type]
+        if set(entry) != set(names):
+            raise ValueError(f"{cls.__name__} needs the keys {names}, got {list(entry)}")
+        return cls(**{name: entry[name] for name in names})
 
 
 @dataclass(frozen=True)
-class ViolationCount:
+class ViolationCount(FlatRecord):
     """Applied inputs of one surface outside its limits, counted per controller step.
 
     Attributes
@@ -54,14 +57,6 @@ class ViolationCount:
     position: int
     rate: int
 
-    def to_json(self) -> dict[str, Any]:
-        """Return ``{"position", "rate"}``."""
-        return _flat_to_json(self)
-
-    @classmethod
-    def from_json(cls, entry: Mapping[str, Any]) -> ViolationCount:
-        """Read the record back from :meth:`to_json`'s mapping."""
-        return _flat_from_json(cls, entry)
 
 
 @dataclass(frozen=True)
@@ -105,7 +100,7 @@ class Timing:
 
 
 @dataclass(frozen=True)
-class TrackingError:
+class TrackingError(FlatRecord):
     """Statistics of one CV's tracking error ``cv − sp_cv``, in the CV's unit.
 
     Heading errors (CVs ``psi…``) are wrapped to (−π, π] rad.
@@ -129,14 +124,6 @@ class TrackingError:
     settled_rms: float | None
     final: float | None
 
-    def to_json(self) -> dict[str, Any]:
-        """Return the fields as a mapping, in field order."""
-        return _flat_to_json(self)
-
-    @classmethod
-    def from_json(cls, entry: Mapping[str, Any]) -> TrackingError:
-        """Read the record back from :meth:`to_json`'s mapping."""
-        return _flat_from_json(cls, entry)
 
 
 def tracking_stats(history: TimeHistory, cvs: Sequence[str], settled_from_s: float
@@ -377,7 +364,7 @@ class QPStats:
 
 
 @dataclass(frozen=True)
-class UnconstrainedInput:
+class UnconstrainedInput(FlatRecord):
     """The unconstrained optimum ("would-be" input, absolute) of one MPC input over a run.
 
     Attributes
@@ -401,18 +388,10 @@ class UnconstrainedInput:
     rate_demand_max_per_s: float
     steps_over_rate: int
 
-    def to_json(self) -> dict[str, Any]:
-        """Return the fields as a mapping, in field order."""
-        return _flat_to_json(self)
-
-    @classmethod
-    def from_json(cls, entry: Mapping[str, Any]) -> UnconstrainedInput:
-        """Read the record back from :meth:`to_json`'s mapping."""
-        return _flat_from_json(cls, entry)
 
 
 @dataclass(frozen=True)
-class ErrorStats:
+class ErrorStats(FlatRecord):
     """RMS and largest magnitude of an error after the guidance's capture time, m.
 
     Attributes
@@ -424,18 +403,10 @@ class ErrorStats:
     rms: float | None
     max: float | None
 
-    def to_json(self) -> dict[str, Any]:
-        """Return ``{"rms", "max"}``."""
-        return _flat_to_json(self)
-
-    @classmethod
-    def from_json(cls, entry: Mapping[str, Any]) -> ErrorStats:
-        """Read the record back from :meth:`to_json`'s mapping."""
-        return _flat_from_json(cls, entry)
 
 
 @dataclass(frozen=True)
-class FaultStepMetrics:
+class FaultStepMetrics(FlatRecord):
     """Fault-estimation metrics of one fault step of one surface (``controllers.fdd.metrics``).
 
     Attributes
@@ -458,14 +429,6 @@ class FaultStepMetrics:
     settling_time_s: float | None
     final_error: float
 
-    def to_json(self) -> dict[str, Any]:
-        """Return the fields as a mapping, in field order."""
-        return _flat_to_json(self)
-
-    @classmethod
-    def from_json(cls, entry: Mapping[str, Any]) -> FaultStepMetrics:
-        """Read the record back from :meth:`to_json`'s mapping."""
-        return _flat_from_json(cls, entry)
 
 
 @dataclass(frozen=True)

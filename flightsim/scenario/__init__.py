@@ -21,7 +21,6 @@ from flightsim.scenario.resolve import dump_resolved, scenario_to_dict
 from flightsim.scenario.schema import (
     AircraftSpec,
     ControllerSpec,
-    DivergenceSpec,
     FaultSpec,
     HeadingLoopSpec,
     ModelSpec,
@@ -38,7 +37,6 @@ __all__ = [
     "SENSORS",
     "AircraftSpec",
     "ControllerSpec",
-    "DivergenceSpec",
     "FaultSpec",
     "HeadingLoopSpec",
     "Kind",

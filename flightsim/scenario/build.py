@@ -37,7 +37,7 @@ from flightsim.sim.controller import (
 from flightsim.sim.diagnosed import DiagnosedLaw
 from flightsim.sim.guided import GuidedSetpoints
 from flightsim.sim.limits import ActuatorLimit, LimitSet, aircraft_limits
-from flightsim.sim.plan import DivergenceLimits, FlightPlan
+from flightsim.sim.plan import FlightPlan
 
 
 @dataclass(frozen=True)
@@ -270,16 +270,12 @@ def setup_run(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec
 
 def build_plan(scenario: Scenario, signal_names: Sequence[str]) -> FlightPlan:
     """Return the flight plan of a scenario's runs on a plant with ``signal_names``."""
-    d = scenario.divergence
     return FlightPlan(
         duration_s=scenario.duration_s,
         setpoints={sp.cv: sp.schedule for sp in scenario.setpoints},
         faults=tuple(FAULTS.of(f).build(f) for f in scenario.faults),
         sensors=SENSORS.of(scenario.noise).build(scenario.noise, signal_names, scenario.seed),
-        divergence=DivergenceLimits(min_alt_m=d.min_alt_m,
-                                    max_abs_alpha_rad=d.max_abs_alpha_rad,
-                                    min_airspeed_mps=d.min_airspeed_mps,
-                                    max_airspeed_mps=d.max_airspeed_mps))
+        divergence=scenario.divergence)
 
 
 def build_guidance(scenario: Scenario, plant: Plant, controller: Controller

@@ -21,7 +21,6 @@ from flightsim.scenario.resolve import scenario_to_dict
 from flightsim.scenario.schema import (
     AircraftSpec,
     ControllerSpec,
-    DivergenceSpec,
     FaultSpec,
     HeadingLoopSpec,
     LinearPlantSpec,
@@ -31,6 +30,7 @@ from flightsim.scenario.schema import (
 )
 from flightsim.scenario.sensors.white import WhiteNoiseSpec
 from flightsim.sim.limits import ActuatorLimit
+from flightsim.sim.plan import DivergenceLimits
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ class Scenario:
     faults: tuple[FaultSpec, ...] = ()
     noise: Any = field(default_factory=WhiteNoiseSpec)
     limits: tuple[ActuatorLimit, ...] = ()
-    divergence: DivergenceSpec = field(default_factory=DivergenceSpec)
+    divergence: DivergenceLimits = field(default_factory=DivergenceLimits)
     linear_plant: LinearPlantSpec = field(default_factory=LinearPlantSpec)
     outputs: OutputSpec = field(default_factory=OutputSpec)
     source: Path | None = field(default=None, compare=False)

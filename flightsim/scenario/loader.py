@@ -38,7 +38,6 @@ from flightsim.scenario.registry import CONTROLLERS, FAULTS, GUIDANCE, SENSORS, 
 from flightsim.scenario.schema import (
     AircraftSpec,
     ControllerSpec,
-    DivergenceSpec,
     FaultSpec,
     HeadingLoopSpec,
     LinearPlantSpec,
@@ -48,6 +47,7 @@ from flightsim.scenario.schema import (
     TrimSpec,
 )
 from flightsim.sim.limits import LIMIT_TOLERANCE, ActuatorLimit, default_limit
+from flightsim.sim.plan import DivergenceLimits
 
 _REQUIRED = ("name", "duration_s", "plants", "controllers")
 _OPTIONAL = ("description", "seed", "plant_dt_s", "aircraft", "model", "setpoints",
@@ -405,11 +405,11 @@ def _limits(value: Any, at: KeyPath, context: PlantContext,
     return tuple(out)
 
 
-def _divergence(value: Any, at: KeyPath) -> DivergenceSpec:
-    d = DivergenceSpec()
+def _divergence(value: Any, at: KeyPath) -> DivergenceLimits:
+    d = DivergenceLimits()
     m = mapping(value, at, (), ("min_alt_m", "max_abs_alpha_rad", "min_airspeed_mps",
                                 "max_airspeed_mps"))
-    spec = DivergenceSpec(
+    spec = DivergenceLimits(
         min_alt_m=number(m.get("min_alt_m", d.min_alt_m), at.key("min_alt_m"), unit="m"),
         max_abs_alpha_rad=number(m.get("max_abs_alpha_rad", d.max_abs_alpha_rad),
                                  at.key("max_abs_alpha_rad"), gt=0.0, unit="rad"),

@@ -177,26 +177,6 @@ class HeadingLoopSpec:
 
 
 @dataclass(frozen=True)
-class DivergenceSpec:
-    """When a run is stopped as diverged (besides NaN/Inf in any signal).
-
-    Attributes
-    ----------
-    min_alt_m
-        Altitude floor, metres above sea level.
-    max_abs_alpha_rad
-        Largest |angle of attack|, rad.
-    min_airspeed_mps, max_airspeed_mps
-        Airspeed envelope, m/s.
-    """
-
-    min_alt_m: float = 100.0
-    max_abs_alpha_rad: float = 0.7
-    min_airspeed_mps: float = 60.0
-    max_airspeed_mps: float = 400.0
-
-
-@dataclass(frozen=True)
 class LinearPlantSpec:
     """Options of the linear plant.
 

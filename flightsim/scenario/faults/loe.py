@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from flightsim.scenario.fields import KeyPath, name_in, number
@@ -11,45 +10,26 @@ from flightsim.scenario.registry import FAULTS, Kind
 from flightsim.sim.faults import LossOfEffectiveness
 
 
-@dataclass(frozen=True)
-class LOEFaultSpec:
-    """A step loss of effectiveness.
-
-    Attributes
-    ----------
-    t_s
-        Injection time, seconds.
-    surface
-        Surface (plant input) name.
-    loe
-        Loss of effectiveness f, −1 ≤ f ≤ 0 (dimensionless; −0.5 halves the surface's effect).
-    """
-
-    t_s: float
-    surface: str
-    loe: float
-
-
 def parse(m: Mapping[str, Any], at: KeyPath, inputs: Sequence[str], duration_s: float
-          ) -> LOEFaultSpec:
+          ) -> LossOfEffectiveness:
     """Read a ``loe`` fault block."""
-    return LOEFaultSpec(
+    return LossOfEffectiveness(
         t_s=number(m["t_s"], at.key("t_s"), ge=0.0, le=duration_s, unit="s"),
         surface=name_in(m["surface"], at.key("surface"), inputs, "plant surface"),
         loe=number(m["loe"], at.key("loe"), ge=-1.0, le=0.0),
     )
 
 
-def dump(spec: LOEFaultSpec) -> dict[str, Any]:
+def dump(spec: LossOfEffectiveness) -> dict[str, Any]:
     """Return the fault block's own keys."""
     return {"t_s": spec.t_s, "surface": spec.surface, "loe": spec.loe}
 
 
-def build(spec: LOEFaultSpec) -> LossOfEffectiveness:
-    """Return the fault the loop applies."""
-    return LossOfEffectiveness(t_s=spec.t_s, surface=spec.surface, loe=spec.loe)
+def build(spec: LossOfEffectiveness) -> LossOfEffectiveness:
+    """Return the fault the loop applies: the spec is the fault itself (a frozen dataclass)."""
+    return spec
 
 
-FAULTS.register(Kind(name="loe", spec=LOEFaultSpec, parse=parse, dump=dump, build=build,
+FAULTS.register(Kind(name="loe", spec=LossOfEffectiveness, parse=parse, dump=dump, build=build,
                      traits={"keys": ("t_s", "surface", "loe"),
                              "required": ("t_s", "surface", "loe")}))
