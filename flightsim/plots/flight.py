@@ -664,24 +664,7 @@ def overlay_figure(histories: Mapping[str, HistoryLike], signals: Sequence[str],
 
 def plot_path_3d(histories: Histories, path: Path, *,
                  reference_points_m: ArrayLike | None = None, title: str | None = None) -> Path:
-    """Write :func:`path_3d_figure` to the PNG ``path``; return ``path``.
-
-    Parameters
-    ----------
-    histories
-        One history or ``{label: history}`` with ``north_m``, ``east_m``, ``alt_m``.
-    path
-        PNG to write.
-    reference_points_m
-        Reference polyline N×3 (north_m, east_m, alt_m).
-    title
-        Figure title.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
+    """Write :func:`path_3d_figure` (same arguments) to the PNG ``path``; return ``path``."""
     return save_figure(path_3d_figure(histories, reference_points_m=reference_points_m,
                                       title=title), path)
 
@@ -689,24 +672,7 @@ def plot_path_3d(histories: Histories, path: Path, *,
 def plot_ground_track(histories: Histories, path: Path, *,
                       reference_points_m: ArrayLike | None = None,
                       title: str | None = None) -> Path:
-    """Write :func:`ground_track_figure` to the PNG ``path``; return ``path``.
-
-    Parameters
-    ----------
-    histories
-        One history or ``{label: history}`` with ``north_m``, ``east_m``.
-    path
-        PNG to write.
-    reference_points_m
-        Reference polyline N×3 (north_m, east_m, alt_m).
-    title
-        Figure title.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
+    """Write :func:`ground_track_figure` (same arguments) to the PNG ``path``; return ``path``."""
     return save_figure(ground_track_figure(histories, reference_points_m=reference_points_m,
                                            title=title), path)
 
@@ -714,24 +680,7 @@ def plot_ground_track(histories: Histories, path: Path, *,
 def plot_altitude(histories: Histories, path: Path, *,
                   reference_points_m: ArrayLike | None = None,
                   title: str | None = None) -> Path:
-    """Write :func:`altitude_figure` to the PNG ``path``; return ``path``.
-
-    Parameters
-    ----------
-    histories
-        One history or ``{label: history}`` with ``t_s`` and ``alt_m``.
-    path
-        PNG to write.
-    reference_points_m
-        Reference polyline N×3 (north_m, east_m, alt_m).
-    title
-        Figure title.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
+    """Write :func:`altitude_figure` (same arguments) to the PNG ``path``; return ``path``."""
     return save_figure(altitude_figure(histories, reference_points_m=reference_points_m,
                                        title=title), path)
 
@@ -739,120 +688,31 @@ def plot_altitude(histories: Histories, path: Path, *,
 def plot_cvs(history: HistoryLike, path: Path, *, cvs: Sequence[str] | None = None,
              cv_limits: Mapping[str, tuple[float, float]] | None = None,
              title: str | None = None) -> Path:
-    """Write :func:`cvs_figure` to the PNG ``path``; return ``path``.
-
-    Parameters
-    ----------
-    history
-        Time history with ``<cv>`` and ``sp_<cv>`` columns.
-    path
-        PNG to write.
-    cvs
-        CVs to draw (default: every column with a ``sp_`` twin).
-    cv_limits
-        Optional ``{cv: (low, high)}`` drawn as red dashed lines.
-    title
-        Figure title.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
+    """Write :func:`cvs_figure` (same arguments) to the PNG ``path``; return ``path``."""
     return save_figure(cvs_figure(history, cvs=cvs, cv_limits=cv_limits, title=title), path)
 
 
 def plot_inputs(history: HistoryLike, path: Path, *, dt_s: float | Mapping[str, float],
                 limits: LimitSet | Mapping[str, ActuatorLimit] | None = None,
                 title: str | None = None) -> Path:
-    """Write :func:`inputs_figure` to the PNG ``path``; return ``path``.
-
-    Parameters
-    ----------
-    history
-        Time history with ``u_<surface>`` and optionally ``pos_<surface>``, ``du_<surface>``.
-    path
-        PNG to write.
-    dt_s
-        Controller step dT, s: one for all surfaces or ``{surface: dT}``.
-    limits
-        Actuator limits (default: the F-16's).
-    title
-        Figure title.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
+    """Write :func:`inputs_figure` (same arguments) to the PNG ``path``; return ``path``."""
     return save_figure(inputs_figure(history, dt_s=dt_s, limits=limits, title=title), path)
 
 
 def plot_loe(history: HistoryLike, path: Path, *, band: float = 0.1,
              title: str | None = None) -> Path:
-    """Write :func:`loe_figure` to the PNG ``path``; return ``path``.
-
-    Parameters
-    ----------
-    history
-        Time history with the LOE columns.
-    path
-        PNG to write.
-    band
-        Half-width of the tolerance band about the truth (LOE units).
-    title
-        Figure title.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
+    """Write :func:`loe_figure` (same arguments) to the PNG ``path``; return ``path``."""
     return save_figure(loe_figure(history, band=band, title=title), path)
 
 
 def plot_filtered_inputs(history: HistoryLike, path: Path, *, title: str | None = None) -> Path:
-    """Write :func:`filtered_inputs_figure` to the PNG ``path``; return ``path``.
-
-    Parameters
-    ----------
-    history
-        Time history with the ``ma_u_`` / ``ma_uf_`` columns.
-    path
-        PNG to write.
-    title
-        Figure title.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
+    """Write :func:`filtered_inputs_figure` (same arguments) to ``path``; return ``path``."""
     return save_figure(filtered_inputs_figure(history, title=title), path)
 
 
 def plot_overlay(histories: Mapping[str, HistoryLike], signals: Sequence[str], path: Path, *,
                  reference_points_m: ArrayLike | None = None,
                  title: str | None = None) -> Path:
-    """Write :func:`overlay_figure` to the PNG ``path``; return ``path``.
-
-    Parameters
-    ----------
-    histories
-        ``{label: history}``.
-    signals
-        Column names to draw, in panel order.
-    path
-        PNG to write.
-    reference_points_m
-        Reference polyline N×3, for the derived path and altitude errors.
-    title
-        Figure title.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
+    """Write :func:`overlay_figure` (same arguments) to the PNG ``path``; return ``path``."""
     return save_figure(overlay_figure(histories, signals, reference_points_m=reference_points_m,
                                       title=title), path)
