@@ -26,14 +26,11 @@ from __future__ import annotations
 
 import math
 
+from controllers.angles import wrap_angle
+
 #: The thesis's values (§5.1.2): precompensator N and the largest roll setpoint, rad.
 THESIS_PRECOMPENSATOR = 7.5
 THESIS_PHI_MAX_RAD = 0.3
-
-
-def wrap_angle(angle_rad: float) -> float:
-    """Return ``angle_rad`` wrapped to (−π, π] (``%`` with a positive base is in [0, 2π))."""
-    return math.pi - (math.pi - angle_rad) % (2.0 * math.pi)
 
 
 class HeadingLoop:

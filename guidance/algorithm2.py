@@ -77,6 +77,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from controllers.angles import wrap_angle as wrap_angle_rad
+
 __all__ = [
     "Algorithm2Guidance",
     "GuidanceCommand",
@@ -87,25 +89,6 @@ __all__ = [
 
 
 _TWO_PI = 2.0 * math.pi
-
-
-def wrap_angle_rad(angle_rad: float) -> float:
-    """Return ``angle_rad`` wrapped to (−π, π].
-
-    Parameters
-    ----------
-    angle_rad
-        Any angle, rad.
-
-    Returns
-    -------
-    float
-        The equivalent angle in (−π, π], rad.
-    """
-    # Python's float % takes the divisor's sign, so the remainder is in [0, 2π]; 2π (by rounding)
-    # would give −π, which is outside the half-open interval.
-    wrapped = math.pi - (math.pi - angle_rad) % _TWO_PI
-    return math.pi if wrapped <= -math.pi else wrapped
 
 
 @dataclass(frozen=True)

@@ -275,7 +275,9 @@ class JSBSimPlant:
         out = np.array([node.get_double_value() for node in self._state_nodes])
         out *= self._state_scale
         if self._psi is not None:
-            out[self._psi] = math.remainder(out[self._psi], 2.0 * math.pi)  # JSBSim: 0..2π
+            # JSBSim reports ψ in 0..2π; the exact IEEE remainder keeps the adapter's bits (the
+            # loop's wrap, controllers.angles.wrap_angle, differs from it by rounding only)
+            out[self._psi] = math.remainder(out[self._psi], 2.0 * math.pi)
         return out
 
     def surface_positions(self) -> np.ndarray:

@@ -46,6 +46,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from controllers.angles import wrap_angle
 from flightsim.results.csv import CSV_FORMAT
 from flightsim.results.files import atomic_write_text
 from guidance.trajectories import polyline_distance
@@ -325,7 +326,7 @@ def compare_runs(linear_history: HistoryLike, jsbsim_history: HistoryLike,
         jsb = _sample(jsbsim_history, name, how_jsb)
         diff = lin - jsb
         if _is_heading(name):
-            diff = np.angle(np.exp(1j * diff))
+            diff = wrap_angle(diff)
         largest, i = _largest(t, diff)
         out["signals"][name] = {
             "max_abs": largest,

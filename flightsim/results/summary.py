@@ -15,6 +15,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from controllers.angles import wrap_angle
 from controllers.mpc import StepInfo, StepMode
 from flightsim.results.files import write_json
 from flightsim.results.metrics import StepMetrics
@@ -149,8 +150,7 @@ def tracking_stats(history: TimeHistory, cvs: Sequence[str], settled_from_s: flo
     for cv in cvs:
         err = history[cv] - history[f"sp_{cv}"]
         if cv.startswith("psi"):  # headings: the error is an angle, wrapped to (−π, π]
-            # controllers.heading.wrap_angle is the same formula, but typed for floats only
-            err = np.pi - np.mod(np.pi - err, 2.0 * np.pi)
+            err = wrap_angle(err)
         rms = max_abs = final = settled_max_abs = settled_rms = None
         if err.size:
             rms, max_abs = float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(err)))

@@ -22,7 +22,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from controllers.heading import HeadingLoop, wrap_angle
+from controllers.angles import wrap_angle
+from controllers.heading import HeadingLoop
 from controllers.mpc import ActuatorLimits, StepInfo
 from flightsim.errors import FlightsimError
 from flightsim.plants.models import LinearModel
@@ -155,7 +156,7 @@ class ControlLoop:
         """Return the model-state deviation from the plant signals (headings wrapped)."""
         dx = signals[self.state_index] - self.x0
         if self.wrap.any():
-            dx[self.wrap] = np.pi - np.mod(np.pi - dx[self.wrap], 2.0 * np.pi)
+            dx[self.wrap] = wrap_angle(dx[self.wrap])
         return dx
 
     def command(self, signals: np.ndarray, z_ref_dev: np.ndarray, u_applied: np.ndarray
