@@ -155,7 +155,7 @@ def _print_linearization(data: dict[str, Any]) -> None:
 def _cmd_qp_check(args: argparse.Namespace) -> int:
     from flightsim.tools.qpcheck import check_scenario, format_report
 
-    report = check_scenario(Path(args.file))
+    report = check_scenario(_scenario_path(args.file))
     if args.json:
         print(json.dumps(report.to_json(), indent=2))
     else:
@@ -166,7 +166,7 @@ def _cmd_qp_check(args: argparse.Namespace) -> int:
 def _cmd_stability(args: argparse.Namespace) -> int:
     from flightsim.tools.stability import format_stability, scenario_stability
 
-    results = scenario_stability(Path(args.file))
+    results = scenario_stability(_scenario_path(args.file))
     if args.plot:
         from flightsim.plots.poles import plot_poles
 
@@ -222,7 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
     scen.set_defaults(func=_cmd_scenarios)
 
     val = sub.add_parser("validate", help="check a scenario file without flying it")
-    val.add_argument("file", help="scenario YAML")
+    val.add_argument("file", help="scenario YAML, or the name of a shipped scenario")
     val.set_defaults(func=_cmd_validate)
 
     trim = sub.add_parser("trim", help="trim the JSBSim F-16 for straight-and-level flight")
@@ -238,13 +238,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     qp = sub.add_parser("qp-check", help="fly a scenario, re-solve every MPC QP with every solver "
                         "and compare with OSQP")
-    qp.add_argument("file", help="scenario YAML")
+    qp.add_argument("file", help="scenario YAML, or the name of a shipped scenario")
     qp.add_argument("--json", action="store_true", help="print JSON")
     qp.set_defaults(func=_cmd_qp_check)
 
     stab = sub.add_parser("stability", help="open- and closed-loop poles of a scenario's MPC "
                           "loops (thesis section 2.7)")
-    stab.add_argument("file", help="scenario YAML")
+    stab.add_argument("file", help="scenario YAML, or the name of a shipped scenario")
     stab.add_argument("--json", action="store_true", help="print JSON")
     stab.add_argument("--plot", metavar="PNG", help="also write a z-plane pole plot")
     stab.set_defaults(func=_cmd_stability)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -287,3 +288,35 @@ def test_cache_key_includes_the_generated_fcs(tmp_path: Path,
     slower = dataclasses.replace(f16, surfaces=f16.surfaces[:3] + (rudder,))
     assert compose.composed_aircraft_dir(root, f16) != compose.composed_aircraft_dir(root, slower)
     assert compose.composed_aircraft_dir(root, f16) == compose.composed_aircraft_dir(root)
+
+
+def test_a_second_aircraft_is_a_data_folder_on_both_plants(tmp_path: Path,
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    # A copy of the F-16 whose elevator is called "stabilator" and moves at most 0.8 rad/s:
+    # only a data folder, flown through the scenario, the build step and both plants.
+    import flightsim
+
+    monkeypatch.setenv("FLIGHTSIM_CACHE", str(tmp_path / "cache"))
+    data = _f16_mapping()
+    data["name"] = "f16s"
+    data["surfaces"][1].update(name="stabilator", rate_max_per_s=0.8)
+    for loop in data["loops"].values():
+        loop["inputs"] = ["stabilator" if u == "elevator" else u for u in loop["inputs"]]
+    _write(tmp_path / "aircraft", "f16s", data)
+    monkeypatch.setenv("FLIGHTSIM_ROOT", str(tmp_path))
+    lqr = {"Q": [0.01, 1.0, 1.0, 0.1, 0.01], "R": [1.0, 10.0]}
+    scenario = flightsim.Scenario.build(
+        name="second", duration_s=4.0, plants=["linear", "jsbsim"],
+        aircraft={"type": "f16s"}, setpoints={"alt_m": [[1.0, 5.0]]},
+        controllers=[{"name": "lqr", "type": "lqr", "dt_s": 0.05,
+                      "longitudinal": {**lqr, "cvs": ["airspeed_mps", "alt_m"]},
+                      "lateral": {"Q": [1.0, 1.0, 0.1, 0.1, 0.01], "R": [1.0, 1.0]}}])
+    assert [lim.surface for lim in scenario.limits][1] == "stabilator"
+    assert scenario.limits[1].rate_max_per_s == 0.8
+    for plant in ("linear", "jsbsim"):
+        flight = flightsim.simulate(scenario, plant=plant)
+        assert flight.success, flight.message
+        assert "u_stabilator" in flight and "u_elevator" not in flight
+        assert flight.limits.rate_max_per_s[1] == 0.8  # its own rate limit, not the F-16's 1.04
+        assert np.abs(flight["du_stabilator"]).max() <= 0.8 * 0.05 + 1e-9
+        assert flight.summary.constraint_violations == 0

@@ -191,8 +191,9 @@ class LinearPlant:
         aircraft
             The aircraft whose surfaces and signals the plant has (default the F-16's).
         """
-        _check_names(lon, LON_STATES, LON_INPUTS, "longitudinal")
-        _check_names(lat, LAT_STATES, LAT_INPUTS, "lateral")
+        craft = aircraft if aircraft is not None else F16
+        for model, loop in ((lon, "longitudinal"), (lat, "lateral")):
+            _check_names(model, craft.loop(loop).core_states, craft.loop(loop).inputs, loop)
         states = lon.states + lat.states
         if "alt_m" in states:
             if alt0_m is not None:
