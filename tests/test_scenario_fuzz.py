@@ -151,10 +151,10 @@ def mutations(draw: st.DrawFn) -> Mutation:
 
 def test_mutated_scenarios_exit_2_and_nothing_else(tmp_path: Path,
                                                   monkeypatch: pytest.MonkeyPatch) -> None:
-    from flightsim import runner
+    from flightsim import api
 
     accepted: list[str] = []  # a valid document reaches run_scenario, which here flies nothing
-    monkeypatch.setattr(runner, "run_scenario", lambda scenario, folder, plots, jobs=1:
+    monkeypatch.setattr(api, "run_scenario", lambda scenario, folder, plots, jobs=1:
                         accepted.append(scenario.name) or [])
     refused: set[str] = set()
     still_valid: Counter[str] = Counter()
