@@ -30,7 +30,7 @@ from flightsim.scenario.build import (
 )
 from flightsim.sim.controller import Controller
 from flightsim.sim.history import TimeHistory
-from flightsim.sim.limits import LimitSet
+from flightsim.sim.limits import ActuatorLimits
 from flightsim.sim.loop import FlightRecord, Progress, fly
 from flightsim.sim.qprecord import RecordedQP
 from flightsim.sim.status import RunStatus
@@ -61,7 +61,7 @@ class FlownRun:
     summary: RunSummary
     record: FlightRecord | None = None
     controller: Controller | None = None
-    limits: LimitSet | None = None
+    limits: ActuatorLimits | None = None
     reference_m: np.ndarray | None = None
 
 
@@ -149,7 +149,7 @@ def _kept_columns(scenario: Scenario) -> list[str]:
 
 
 def _run_figures(scenario: Scenario, folder: Path, name: str, flight: FlightRecord,
-                 controller: Controller, limits: LimitSet) -> str | None:
+                 controller: Controller, limits: ActuatorLimits) -> str | None:
     """Draw one run's own figures; return the main one's file name (None if none was drawn)."""
     from flightsim.plots.scenario import run_figure_tasks
 

@@ -311,8 +311,8 @@ def test_a_second_aircraft_is_a_data_folder_on_both_plants(tmp_path: Path,
         controllers=[{"name": "lqr", "type": "lqr", "dt_s": 0.05,
                       "longitudinal": {**lqr, "cvs": ["airspeed_mps", "alt_m"]},
                       "lateral": {"Q": [1.0, 1.0, 0.1, 0.1, 0.01], "R": [1.0, 1.0]}}])
-    assert [lim.surface for lim in scenario.limits][1] == "stabilator"
-    assert scenario.limits[1].rate_max_per_s == 0.8
+    assert scenario.limits.names[1] == "stabilator"
+    assert scenario.limits.rate_max_per_s[1] == 0.8
     for plant in ("linear", "jsbsim"):
         flight = flightsim.simulate(scenario, plant=plant)
         assert flight.success, flight.message

@@ -174,4 +174,4 @@ def test_a_rate_limit_just_able_to_move_loads(tmp_path: Path) -> None:
     # The smallest rate the one-step check accepts: a move of 2e-9 per 0.05 s step.
     path = tmp_path / "slow.yaml"
     path.write_text(GOOD + "limits:\n  elevator: {rate_max_per_s: 4.0e-8}\n", encoding="utf-8")
-    assert load_scenario(path).limits[1].rate_max_per_s == 4.0e-8
+    assert load_scenario(path).limits.rate_max_per_s[1] == 4.0e-8

@@ -19,7 +19,7 @@ from flightsim.plots.poles import plot_poles, poles_figure
 from flightsim.plots.run import plot_run, run_figure
 from flightsim.plots.scenario import figure_tasks, run_figure_tasks, run_tasks, scenario_tasks
 from flightsim.sim.history import TimeHistory
-from flightsim.sim.limits import F16_LIMITS, LimitSet
+from flightsim.sim.limits import F16_LIMITS
 from flightsim.sim.status import RunStatus
 from flightsim.tools.stability import LoopStability, Pole
 
@@ -126,7 +126,7 @@ def test_unknown_kind_lists_the_kinds():
     ("filtered-inputs", {}, "ma_u_<surface>"),
     ("cvs", {"cvs": ["theta_rad", "alt_m"]}, "alt_m"),
     ("run", {"cvs": ["theta_rad", "q_radps"]}, "q_radps, sp_q_radps"),
-    ("run", {"limits": LimitSet.from_limits([F16_LIMITS["elevator"], F16_LIMITS["rudder"]])},
+    ("run", {"limits": F16_LIMITS.select(["elevator", "rudder"])},
      "u_rudder"),
 ])
 def test_a_missing_column_is_named(kind, options, missing):
@@ -178,7 +178,7 @@ def test_png_is_90_dpi_and_the_wrappers_write_the_same_picture(tmp_path):
 
 def test_plot_run_takes_a_controller_or_names(tmp_path):
     h = synthetic_flight()
-    limits = LimitSet.from_limits([F16_LIMITS[s] for s in SURFACES])
+    limits = F16_LIMITS.select(list(SURFACES))
     controller = SimpleNamespace(cvs=("airspeed_mps", "theta_rad"))
     assert plot_run(h, controller, limits, tmp_path / "a.png", title="t") is None
     plot_run(h, ["airspeed_mps", "theta_rad"], limits, tmp_path / "b.png", title="t")
@@ -186,7 +186,7 @@ def test_plot_run_takes_a_controller_or_names(tmp_path):
     pictures = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
     assert pictures["a.png"] == pictures["b.png"] == pictures["c.png"]
     assert pictures["a.png"].startswith(MAGIC[".png"])
-    fig = run_figure(h, ["theta_rad"], {"elevator": F16_LIMITS["elevator"]})
+    fig = run_figure(h, ["theta_rad"], F16_LIMITS.select(["elevator"]))
     assert len(visible_axes(fig)) == 1 + 1 + 4  # theta, elevator, alt/airspeed/alpha/q
 
 
@@ -205,7 +205,7 @@ def _scenario() -> SimpleNamespace:
     controllers = (SimpleNamespace(name="empc", type="empc", dt_s=0.01),
                    SimpleNamespace(name="impc", type="impc", dt_s=0.05))
     return SimpleNamespace(name="s", guidance=object(), controllers=controllers,
-                           plants=("jsbsim", "linear"), limits=tuple(F16_LIMITS.values()))
+                           plants=("jsbsim", "linear"), limits=F16_LIMITS)
 
 
 def test_scenario_tasks_take_plain_data(tmp_path):

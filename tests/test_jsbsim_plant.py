@@ -55,13 +55,13 @@ def test_fcs_limits_match_the_limits_table():
         unit = "norm" if surface == "throttle" else "rad"
         act = fcs.find(f".//actuator[@name='fcs/actuator/{surface}-{unit}']")
         assert act is not None, surface
-        limit = F16_LIMITS[surface]
-        assert float(act.findtext("rate_limit")) == pytest.approx(limit.rate_max_per_s)
-        assert float(act.findtext("clipto/min")) == pytest.approx(limit.min)
-        assert float(act.findtext("clipto/max")) == pytest.approx(limit.max)
+        limit = F16_LIMITS.select([surface])
+        lo, hi, rate = limit.position_min[0], limit.position_max[0], limit.rate_max_per_s[0]
+        assert float(act.findtext("rate_limit")) == pytest.approx(rate)
+        assert float(act.findtext("clipto/min")) == pytest.approx(lo)
+        assert float(act.findtext("clipto/max")) == pytest.approx(hi)
         data = F16.surface(surface)
-        assert (data.min, data.max, data.rate_max_per_s) == (limit.min, limit.max,
-                                                            limit.rate_max_per_s)
+        assert (data.min, data.max, data.rate_max_per_s) == (lo, hi, rate)
 
 
 @pytest.mark.parametrize("surface", F16_SURFACES)

@@ -220,3 +220,20 @@ def test_nearest_admissible_is_the_clipped_box(u, u_prev):
         np.testing.assert_array_equal(out, np.clip(u, lo, hi))
     else:
         np.testing.assert_array_equal(out[lo <= hi], np.clip(u, lo, hi)[lo <= hi])
+
+
+def test_limits_clip_count_and_compare_as_the_loop_needs() -> None:
+    lim = ActuatorLimits.symmetric(("throttle", "elevator"), [0.0, -0.4363], [1.0, 0.4363],
+                                   [0.8, 1.04])
+    # position wins over rate when u_prev lies outside the range
+    u = lim.clip([2.0, -1.0], [1.2, 0.0], 0.1)
+    np.testing.assert_allclose(u, [1.0, -0.104])
+    assert lim.position_violations([1.0 + 2e-9, 0.0], tol=1e-9).tolist() == [True, False]
+    assert lim.rate_violations([0.5 + 0.08, -0.104 - 1e-6], [0.5, 0.0], 0.1,
+                               tol=1e-9).tolist() == [False, True]
+    assert lim == ActuatorLimits.symmetric(("throttle", "elevator"), [0.0, -0.4363],
+                                           [1.0, 0.4363], [0.8, 1.04])
+    assert lim != lim.select(["elevator", "throttle"])
+    slow = lim.updated(ActuatorLimits.symmetric(("elevator",), [-0.2], [0.2], [0.5]))
+    np.testing.assert_allclose(slow.rate_max_per_s, [0.8, 0.5])
+    np.testing.assert_allclose(slow.shifted([0.5, -0.02]).position_min, [-0.5, -0.18])

@@ -82,12 +82,14 @@ def test_every_applied_input_respects_position_and_rate_limits(
         h = read_history_csv(folder / run["timeseries"])
         assert np.all(np.isfinite(h.data)), run["name"]
         every = round(spec.dt_s / s.plant_dt_s)
-        for lim, u0 in zip(s.limits_for(spec), model.u0, strict=True):
-            u = h[f"u_{lim.surface}"]
-            assert u.min() >= lim.min - TOL and u.max() <= lim.max + TOL, (run["name"], lim)
+        lims = s.limits_for(spec)
+        for j, (surface, u0) in enumerate(zip(lims.names, model.u0, strict=True)):
+            u = h[f"u_{surface}"]
+            assert u.min() >= lims.position_min[j] - TOL, (run["name"], surface)
+            assert u.max() <= lims.position_max[j] + TOL, (run["name"], surface)
             moves = np.diff(np.concatenate([[u0], u[::every]]))  # from trim, step by step
-            assert np.max(np.abs(moves)) <= lim.rate_max_per_s * spec.dt_s + TOL, (
-                run["name"], lim.surface, np.max(np.abs(moves)))
+            assert np.max(np.abs(moves)) <= lims.rate_max_per_s[j] * spec.dt_s + TOL, (
+                run["name"], surface, np.max(np.abs(moves)))
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)

@@ -27,7 +27,7 @@ from flightsim.scenario import CONTROLLERS, LoopName, load_scenario
 from flightsim.sim import controller as control
 from flightsim.sim.controller import ControlLoop
 from flightsim.sim.history import TimeHistory
-from flightsim.sim.limits import F16_LIMITS, LimitSet
+from flightsim.sim.limits import F16_LIMITS
 
 THESIS = scenarios_dir() / "lqr_linear_thesis.yaml"
 ALTITUDE = scenarios_dir() / "lqr_altitude_step.yaml"
@@ -249,7 +249,7 @@ def test_commands_are_clipped_to_rate_and_position_limits(tmp_path: Path) -> Non
 
 
 def test_limit_set_clip() -> None:
-    lim = LimitSet.from_limits([F16_LIMITS["throttle"], F16_LIMITS["elevator"]])
+    lim = F16_LIMITS.select(["throttle", "elevator"])
     u = lim.clip(np.array([2.0, -1.0]), np.array([0.5, 0.0]), 0.1)
     assert_allclose(u, [0.5 + 0.08, -0.104])
     u = lim.clip(np.array([2.0, -1.0]), np.array([0.99, -0.43]), 0.1)
@@ -407,7 +407,7 @@ MPC_DOC: dict[str, Any] = {
 def test_loop_limits_are_deviations_from_the_models_trim() -> None:
     from flightsim.plants import library
     model = library.to_si(library.load_model("f16_longitudinal"))  # u0 = (0.06, -0.039)
-    lim = LimitSet.from_limits([F16_LIMITS["throttle"], F16_LIMITS["elevator"]])
+    lim = F16_LIMITS.select(["throttle", "elevator"])
     dev = control.loop_limits(model, lim)
     assert dev.names == ("throttle", "elevator")
     assert_allclose(dev.position_min, [-0.06, -0.4363 + 0.039])
@@ -417,18 +417,20 @@ def test_loop_limits_are_deviations_from_the_models_trim() -> None:
 
 
 def test_limit_set_select_and_intersect() -> None:
-    from flightsim.sim.limits import ActuatorLimit
+    from flightsim.sim.limits import ActuatorLimits
 
-    wide = LimitSet.from_limits([ActuatorLimit("throttle", -1.0, 2.0, 9.0),
-                                 ActuatorLimit("elevator", -0.1, 0.1, 0.5),
-                                 ActuatorLimit("canard", -1.0, 1.0, 1.0)])
+    wide = ActuatorLimits.symmetric(("throttle", "elevator", "canard"), [-1.0, -0.1, -1.0],
+                                    [2.0, 0.1, 1.0], [9.0, 0.5, 1.0])
     hw = wide.intersect(F16_LIMITS)
-    assert_allclose(hw.min, [0.0, -0.1, -1.0])
-    assert_allclose(hw.max, [1.0, 0.1, 1.0])
+    assert_allclose(hw.position_min, [0.0, -0.1, -1.0])
+    assert_allclose(hw.position_max, [1.0, 0.1, 1.0])
     assert_allclose(hw.rate_max_per_s, [0.8, 0.5, 1.0])
+    assert_allclose(hw.rate_min_per_s, [-0.8, -0.5, -1.0])
     assert hw.select(["canard", "throttle"]).names == ("canard", "throttle")
     with pytest.raises(ValueError, match="do not overlap"):
-        LimitSet.from_limits([ActuatorLimit("throttle", 2.0, 3.0, 1.0)]).intersect(F16_LIMITS)
+        ActuatorLimits.symmetric(("throttle",), [2.0], [3.0], [1.0]).intersect(F16_LIMITS)
+    assert wide.updated(F16_LIMITS.select(["elevator"])).select(["elevator"]) == \
+        F16_LIMITS.select(["elevator"])
 
 
 def test_mpc_runs_write_qp_diagnostics(tmp_path: Path) -> None:

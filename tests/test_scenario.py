@@ -93,8 +93,8 @@ def test_defaults_are_filled(tmp_path: Path) -> None:
     assert s.plants == (PlantKind.LINEAR,)
     assert s.outputs.plots is True and s.outputs.settle_s == 20.0
     assert s.divergence.min_alt_m == 100.0 and s.divergence.max_abs_alpha_rad == 0.7
-    assert [lim.surface for lim in s.limits] == ["throttle", "elevator", "aileron", "rudder"]
-    assert s.limits[1] == F16_LIMITS["elevator"]
+    assert s.limits.names == ("throttle", "elevator", "aileron", "rudder")
+    assert s.limits == F16_LIMITS
     c = s.controllers[0]
     assert c.type == "lqr"
     lat = c.loops[1]
@@ -113,7 +113,7 @@ def test_round_trip_of_a_full_document(tmp_path: Path) -> None:
                limits={"throttle": {"max": 0.9}}, divergence={"min_alt_m": 50.0},
                outputs={"plots": False, "settle_s": 5.0})
     s = load_scenario(write(tmp_path, doc))
-    assert s.limits[0].max == 0.9 and s.limits[0].rate_max_per_s == 0.8
+    assert s.limits.position_max[0] == 0.9 and s.limits.rate_max_per_s[0] == 0.8
     assert s.noise.measurement_std == (("alt_m", 0.5),)
     assert load_scenario(write(tmp_path, dump_resolved(s), "r.yaml")) == s
 
@@ -408,12 +408,15 @@ def test_mpc_settings_load_with_defaults(tmp_path: Path) -> None:
     assert impc.cvs == ("h_m", "v_mps")  # the model's CVs
     assert (impc.n_p, impc.n_c, impc.constrained) == (20, 3, False)
     assert impc.solver is QPSolverName.HILDRETH and impc.solver_options == SolverOptions()
-    assert s.controllers[0].limits == ()
-    (override,) = s.controllers[1].limits
-    assert (override.surface, override.rate_max_per_s) == ("elevator", 0.5)
-    assert override.min == F16_LIMITS["elevator"].min  # the rest from the scenario's limits
-    by = {lim.surface: lim for lim in s.limits_for(s.controllers[1])}
-    assert by["elevator"].rate_max_per_s == 0.5 and by["throttle"] == s.limits[0]
+    assert s.controllers[0].limits is None
+    override = s.controllers[1].limits
+    assert override is not None and override.names == ("elevator",)
+    assert override.rate_max_per_s[0] == 0.5
+    # the rest from the scenario's limits
+    assert override.position_min[0] == F16_LIMITS.select(["elevator"]).position_min[0]
+    mine = s.limits_for(s.controllers[1])
+    assert mine.select(["elevator"]).rate_max_per_s[0] == 0.5
+    assert mine.select(["throttle"]) == s.limits.select(["throttle"])
     assert load_scenario(write(tmp_path, dump_resolved(s), "r.yaml")) == s
 
 
@@ -523,7 +526,8 @@ def test_thesis_scenarios_are_shipped() -> None:
         "empc", "empc-pqp", "empc-unconstrained", "empc-np0.5", "empc-np1", "empc-np2",
         "empc-np3.5"]
     afti = load_scenario(scenarios_dir() / "thesis_afti_coupled.yaml")
-    soft = {lim.surface: lim.rate_max_per_s for lim in afti.limits_for(afti.controllers[1])}
+    tail = afti.limits_for(afti.controllers[1])
+    soft = dict(zip(tail.names, tail.rate_max_per_s, strict=True))
     assert soft["elevator_right"] == soft["elevator_left"] == pytest.approx(20 * 1.0472)
     assert soft["flaperon_right"] == 0.9076
 

@@ -68,6 +68,96 @@ class ActuatorLimits:
         """Number of inputs."""
         return len(self.names)
 
+    @classmethod
+    def symmetric(cls, names: Sequence[str], position_min: npt.ArrayLike,
+                  position_max: npt.ArrayLike, rate_max_per_s: npt.ArrayLike) -> ActuatorLimits:
+        """Build limits whose rate bounds are ±``rate_max_per_s`` (validated)."""
+        rate = np.asarray(rate_max_per_s, dtype=np.float64)
+        return cls.from_values(names, position_min, position_max, -rate, rate)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ActuatorLimits):
+            return NotImplemented
+        return self.names == other.names and all(
+            np.array_equal(a, b) for a, b in zip(self._arrays(), other._arrays(), strict=True))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def _arrays(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        return self.position_min, self.position_max, self.rate_min_per_s, self.rate_max_per_s
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.names
+
+    def select(self, names: Sequence[str]) -> ActuatorLimits:
+        """Return the limits of ``names`` (each one of :attr:`names`), in that order."""
+        idx = [self.names.index(n) for n in names]
+        return ActuatorLimits(tuple(names), *(a[idx].copy() for a in self._arrays()))
+
+    def updated(self, other: ActuatorLimits) -> ActuatorLimits:
+        """Return these limits with ``other``'s rows replacing those of the same names."""
+        arrays = [a.copy() for a in self._arrays()]
+        for j, name in enumerate(other.names):
+            i = self.names.index(name)
+            for mine, theirs in zip(arrays, other._arrays(), strict=True):
+                mine[i] = theirs[j]
+        return ActuatorLimits(self.names, *arrays)
+
+    def intersect(self, other: ActuatorLimits) -> ActuatorLimits:
+        """Return these limits narrowed by ``other`` for the inputs both name.
+
+        Raises
+        ------
+        ValueError
+            Naming the input whose position ranges do not overlap.
+        """
+        lo, hi, r_lo, r_hi = (a.copy() for a in self._arrays())
+        for j, name in enumerate(other.names):
+            if name not in self.names:
+                continue
+            i = self.names.index(name)
+            lo[i], hi[i] = max(lo[i], other.position_min[j]), min(hi[i], other.position_max[j])
+            r_lo[i], r_hi[i] = max(r_lo[i], other.rate_min_per_s[j]), min(r_hi[i],
+                                                                         other.rate_max_per_s[j])
+            if not lo[i] < hi[i]:
+                raise ValueError(f"{name}: limits {self.position_min[i]:g}.."
+                                 f"{self.position_max[i]:g} do not overlap the actuator's "
+                                 f"{other.position_min[j]:g}..{other.position_max[j]:g}")
+        return ActuatorLimits(self.names, lo, hi, r_lo, r_hi)
+
+    def shifted(self, offset: npt.ArrayLike) -> ActuatorLimits:
+        """Return the limits in a frame moved by ``offset`` (positions minus it; e.g. the trim)."""
+        u0 = np.asarray(offset, dtype=np.float64)
+        return ActuatorLimits.from_values(self.names, self.position_min - u0,
+                                          self.position_max - u0, self.rate_min_per_s,
+                                          self.rate_max_per_s)
+
+    def clip(self, u_cmd: npt.ArrayLike, u_prev: npt.ArrayLike, dT: float) -> FloatArray:
+        """Clip a command to the position limits and to one step's rate from ``u_prev``.
+
+        When the two disagree (``u_prev`` outside the position range) the position limit wins.
+        """
+        prev = np.asarray(u_prev, dtype=np.float64)
+        lo = np.maximum(self.position_min, prev + self.rate_min_per_s * dT)
+        hi = np.minimum(self.position_max, prev + self.rate_max_per_s * dT)
+        lo = np.minimum(lo, self.position_max)
+        hi = np.maximum(hi, self.position_min)
+        return np.clip(np.asarray(u_cmd, dtype=np.float64), lo, hi)
+
+    def position_violations(self, u: npt.ArrayLike, tol: float = 0.0) -> npt.NDArray[np.bool_]:
+        """Return per input whether ``u`` lies outside its position limits by more than ``tol``."""
+        x = np.asarray(u, dtype=np.float64)
+        return (x < self.position_min - tol) | (x > self.position_max + tol)
+
+    def rate_violations(self, u: npt.ArrayLike, u_prev: npt.ArrayLike, dT: float,
+                        tol: float = 0.0) -> npt.NDArray[np.bool_]:
+        """Return per input whether the move from ``u_prev`` to ``u`` exceeds one step's rate."""
+        move = np.asarray(u, dtype=np.float64) - np.asarray(u_prev, dtype=np.float64)
+        return (move > self.rate_max_per_s * dT + tol) | (move < self.rate_min_per_s * dT - tol)
+
     def validate(self) -> None:
         """Check the limits.
 

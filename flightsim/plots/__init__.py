@@ -17,7 +17,7 @@ Kinds of :func:`figure` and the columns each needs (besides ``t_s``):
 ``"run"`` (alias ``"overview"``)
     :func:`~flightsim.plots.run.run_figure`: each CV against its setpoint, each input against
     its limits, a few states. Needs ``<cv>`` and ``sp_<cv>`` for each CV (option ``cvs``;
-    default: every column with an ``sp_`` twin) and, with a ``LimitSet`` given as ``limits``,
+    default: every column with an ``sp_`` twin) and, with ``ActuatorLimits`` given as ``limits``,
     ``u_<surface>`` for each of its surfaces; without options, at least one CV pair or input.
     The history must be a :class:`~flightsim.sim.history.TimeHistory` (units from its names).
 ``"cvs"``
@@ -122,14 +122,14 @@ def required_columns(kind: str, history: HistoryLike, **options: Any) -> list[st
 
 
 def _run_missing(history: HistoryLike, cvs: Sequence[str] | None, limits: Any) -> list[str]:
-    from flightsim.sim.limits import LimitSet
+    from flightsim.sim.limits import ActuatorLimits
 
     missing: list[str] = []
     if cvs is not None:
         missing += [c for cv in cvs for c in (cv, f"sp_{cv}") if c not in history]
-    if isinstance(limits, LimitSet):
+    if isinstance(limits, ActuatorLimits):
         missing += [f"u_{s}" for s in limits.names if f"u_{s}" not in history]
-    if cvs is None and not isinstance(limits, LimitSet) and not _cv_pairs(history) \
+    if cvs is None and not isinstance(limits, ActuatorLimits) and not _cv_pairs(history) \
             and not _with_prefix(history, "u_"):
         missing.append("<cv> with sp_<cv>, or u_<surface>")
     return missing

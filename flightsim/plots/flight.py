@@ -39,7 +39,7 @@ from flightsim.results.flight_metrics import (
     path_error_series,
 )
 from flightsim.sim.history import UNIT_TEXT, input_unit
-from flightsim.sim.limits import ActuatorLimit, LimitSet, default_limit
+from flightsim.sim.limits import F16_LIMITS, ActuatorLimits
 
 __all__ = [
     "DPI",
@@ -412,21 +412,19 @@ def cvs_figure(history: HistoryLike, *, cvs: Sequence[str] | None = None,
     return _titled(fig, title)
 
 
-def _limit_of(surface: str, limits: LimitSet | Mapping[str, ActuatorLimit] | None
-              ) -> ActuatorLimit | None:
-    if isinstance(limits, LimitSet):
-        if surface not in limits.names:
-            return None
-        j = limits.names.index(surface)
-        return ActuatorLimit(surface, float(limits.min[j]), float(limits.max[j]),
-                             float(limits.rate_max_per_s[j]))
-    if limits is not None:
-        return limits.get(surface)
-    return default_limit(surface)
+def _limit_of(surface: str, limits: ActuatorLimits | None
+              ) -> tuple[float, float, float] | None:
+    """Return (min, max, rate_max_per_s) of ``surface`` (None: the F-16's), or None if none."""
+    table = F16_LIMITS if limits is None else limits
+    if surface not in table:
+        return None
+    j = table.names.index(surface)
+    return (float(table.position_min[j]), float(table.position_max[j]),
+            float(table.rate_max_per_s[j]))
 
 
 def inputs_figure(history: HistoryLike, *, dt_s: float | Mapping[str, float] | None = None,
-                  limits: LimitSet | Mapping[str, ActuatorLimit] | None = None,
+                  limits: ActuatorLimits | None = None,
                   title: str | None = None) -> Figure:
     """Draw the inputs against their position limits and the increments against rate · dT.
 
@@ -470,8 +468,8 @@ def inputs_figure(history: HistoryLike, *, dt_s: float | Mapping[str, float] | N
             _trace(ax, history.t_s, history[f"pos_{s}"], ":", linewidth=1.0,
                    label="surface position")
         if lim is not None:
-            ax.axhline(lim.min, label=f"limits {lim.min:g} .. {lim.max:g}", **_LIMIT)
-            ax.axhline(lim.max, **_LIMIT)
+            ax.axhline(lim[0], label=f"limits {lim[0]:g} .. {lim[1]:g}", **_LIMIT)
+            ax.axhline(lim[1], **_LIMIT)
         ax.set_ylabel(axis_label(f"u_{s}"))
         ax.legend(loc="best", fontsize="x-small")
         if not increments:
@@ -483,9 +481,9 @@ def inputs_figure(history: HistoryLike, *, dt_s: float | Mapping[str, float] | N
         _trace(ax, history.t_s, history[f"du_{s}"], label="increment per step", linewidth=1.0)
         dt = dt_s.get(s) if isinstance(dt_s, Mapping) else dt_s
         if lim is not None and dt is not None:
-            step = lim.rate_max_per_s * dt
+            step = lim[2] * dt
             ax.axhline(step, **_LIMIT,
-                       label=f"rate·dT = ±{step:.3g} ({lim.rate_max_per_s:g}/s · {dt:g} s)")
+                       label=f"rate·dT = ±{step:.3g} ({lim[2]:g}/s · {dt:g} s)")
             ax.axhline(-step, **_LIMIT)
         ax.set_ylabel(axis_label(f"du_{s}"))
         ax.legend(loc="best", fontsize="x-small")
@@ -693,7 +691,7 @@ def plot_cvs(history: HistoryLike, path: Path, *, cvs: Sequence[str] | None = No
 
 
 def plot_inputs(history: HistoryLike, path: Path, *, dt_s: float | Mapping[str, float],
-                limits: LimitSet | Mapping[str, ActuatorLimit] | None = None,
+                limits: ActuatorLimits | None = None,
                 title: str | None = None) -> Path:
     """Write :func:`inputs_figure` (same arguments) to the PNG ``path``; return ``path``."""
     return save_figure(inputs_figure(history, dt_s=dt_s, limits=limits, title=title), path)

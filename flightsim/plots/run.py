@@ -12,7 +12,7 @@ backend switch, no display needed) and written atomically like every other outpu
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol
 
@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 from flightsim.plots.save import save_figure
 from flightsim.sim.history import TimeHistory
-from flightsim.sim.limits import ActuatorLimit, LimitSet, default_limit
+from flightsim.sim.limits import F16_LIMITS, ActuatorLimits
 
 __all__ = ["EXTRA_STATES", "MAX_EXTRA_STATES", "HasCVs", "plot_run", "run_figure"]
 
@@ -51,43 +51,36 @@ def _cv_panel(ax: Axes, h: TimeHistory, cv: str, unit: str) -> None:
     ax.legend(loc="best", fontsize="small")
 
 
-def _input_panel(ax: Axes, h: TimeHistory, surface: str, unit: str, limits: LimitSet) -> None:
+def _input_panel(ax: Axes, h: TimeHistory, surface: str, unit: str,
+                 limits: ActuatorLimits) -> None:
     j = limits.names.index(surface)
+    lo, hi = float(limits.position_min[j]), float(limits.position_max[j])
     unc = f"unc_{surface}"
-    outside = h.t_s.size and unc in h and (h[unc].max() > limits.max[j]
-                                           or h[unc].min() < limits.min[j])
+    outside = h.t_s.size and unc in h and (h[unc].max() > hi or h[unc].min() < lo)
     if outside:
         ax.plot(h.t_s, h[unc], "--", color="0.6", linewidth=0.8, label="unconstrained optimum")
-        ax.set_ylim(limits.min[j] - 0.25 * (limits.max[j] - limits.min[j]),
-                    limits.max[j] + 0.25 * (limits.max[j] - limits.min[j]))
+        ax.set_ylim(lo - 0.25 * (hi - lo), hi + 0.25 * (hi - lo))
     ax.plot(h.t_s, h[f"u_{surface}"], label=f"u_{surface} (applied)")
     if f"pos_{surface}" in h:
         ax.plot(h.t_s, h[f"pos_{surface}"], ":", label="surface position", linewidth=1)
-    for value in (limits.min[j], limits.max[j]):
+    for value in (lo, hi):
         ax.axhline(value, color="r", linestyle="--", linewidth=0.8)
     ax.set_ylabel(_label(f"u_{surface}", unit))
-    ax.legend(loc="best", fontsize="small", title=f"limits {limits.min[j]:g} .. "
-              f"{limits.max[j]:g}, rate {limits.rate_max_per_s[j]:g}/s",
+    ax.legend(loc="best", fontsize="small", title=f"limits {lo:g} .. "
+              f"{hi:g}, rate {limits.rate_max_per_s[j]:g}/s",
               title_fontsize="x-small")
 
 
-def _limit_set(history: TimeHistory,
-               limits: LimitSet | Mapping[str, ActuatorLimit] | None) -> LimitSet:
-    """Return ``limits`` as a LimitSet (a mapping or None: the history's inputs that have one)."""
-    if isinstance(limits, LimitSet):
+def _limit_set(history: TimeHistory, limits: ActuatorLimits | None) -> ActuatorLimits:
+    """Return ``limits``, or (None) the F-16's of the history's inputs that have one."""
+    if limits is not None:
         return limits
-    found = []
-    for name in history.names:
-        if name.startswith("u_"):
-            surface = name.removeprefix("u_")
-            lim = default_limit(surface) if limits is None else limits.get(surface)
-            if lim is not None:
-                found.append(ActuatorLimit(surface, lim.min, lim.max, lim.rate_max_per_s))
-    return LimitSet.from_limits(found)
+    return F16_LIMITS.select([n.removeprefix("u_") for n in history.names
+                              if n.startswith("u_") and n.removeprefix("u_") in F16_LIMITS])
 
 
 def run_figure(history: TimeHistory, cvs: Sequence[str],
-               limits: LimitSet | Mapping[str, ActuatorLimit] | None = None, *,
+               limits: ActuatorLimits | None = None, *,
                title: str | None = None) -> Figure:
     """Draw one run: CVs against setpoints, inputs against their limits, a few states.
 
@@ -104,10 +97,9 @@ def run_figure(history: TimeHistory, cvs: Sequence[str],
     cvs
         The tracked CV names (the controller's ``cvs``), in panel order.
     limits
-        Actuator limits drawn on the input panels: a LimitSet (its surfaces, in its order), a
-        mapping ``{surface: ActuatorLimit}``, or None for the F-16's
-        (:data:`flightsim.sim.limits.F16_LIMITS`); with a mapping or None, the history's
-        ``u_<surface>`` columns that have a limit are drawn.
+        Actuator limits drawn on the input panels (their surfaces, in their order), or None
+        for the F-16's (:data:`flightsim.sim.limits.F16_LIMITS`) of the history's
+        ``u_<surface>`` columns.
     title
         Figure title.
 
@@ -152,7 +144,7 @@ def run_figure(history: TimeHistory, cvs: Sequence[str],
 
 
 def plot_run(history: TimeHistory, controller: HasCVs | Sequence[str],
-             limits: LimitSet | Mapping[str, ActuatorLimit] | None, path: Path, *,
+             limits: ActuatorLimits | None, path: Path, *,
              title: str) -> None:
     """Write :func:`run_figure` of one run to the PNG ``path``.
 

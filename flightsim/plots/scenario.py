@@ -26,7 +26,7 @@ from flightsim.plots import flight as fp
 from flightsim.results.flight_metrics import OVERLAY_SIGNALS, loe_surfaces
 from flightsim.results.summary import RunSummary
 from flightsim.sim.history import TimeHistory
-from flightsim.sim.limits import ActuatorLimit
+from flightsim.sim.limits import ActuatorLimits
 from flightsim.sim.status import RunStatus
 
 __all__ = ["PATH_SAMPLE_S", "FigureTask", "ScenarioLike", "figure_tasks", "run_figure_tasks",
@@ -82,7 +82,7 @@ class ScenarioLike(Protocol):
         ...
 
     @property
-    def limits(self) -> Sequence[ActuatorLimit]:
+    def limits(self) -> ActuatorLimits:
         """The scenario's actuator limits (drawn on the input figures)."""
         ...
 
@@ -93,7 +93,7 @@ FigureTask = tuple[Callable[..., Path], tuple[Any, ...], dict[str, Any]]
 
 def run_tasks(folder: Path, run: str, h: TimeHistory, *, guided: bool,
               dt_s: float | Mapping[str, float] | None = None,
-              limits: Mapping[str, ActuatorLimit] | None = None) -> list[FigureTask]:
+              limits: ActuatorLimits | None = None) -> list[FigureTask]:
     """Return one run's own figures from plain data.
 
     Parameters
@@ -109,7 +109,7 @@ def run_tasks(folder: Path, run: str, h: TimeHistory, *, guided: bool,
     dt_s
         Controller step of the run, s (the increments' rate lines of the inputs figure).
     limits
-        ``{surface: ActuatorLimit}`` drawn on the inputs figure (None: the F-16's).
+        Actuator limits drawn on the inputs figure (None: the F-16's).
 
     Returns
     -------
@@ -247,8 +247,8 @@ def _every(h: TimeHistory, spacing_s: float) -> TimeHistory:
     return TimeHistory(t_s=h.t_s[keep], names=h.names, data=h.data[keep])
 
 
-def _limits(scenario: ScenarioLike) -> dict[str, ActuatorLimit]:
-    return {lim.surface: lim for lim in scenario.limits}
+def _limits(scenario: ScenarioLike) -> ActuatorLimits:
+    return scenario.limits
 
 
 def _overlays(folder: Path, done: Mapping[str, TimeHistory], reference_m: np.ndarray | None,

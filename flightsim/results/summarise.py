@@ -24,12 +24,12 @@ from flightsim.sim.history import TimeHistory
 if TYPE_CHECKING:
     from flightsim.scenario import Scenario
     from flightsim.sim.controller import Controller
-    from flightsim.sim.limits import LimitSet
+    from flightsim.sim.limits import ActuatorLimits
     from flightsim.sim.loop import FlightRecord as Flight  # noqa: F401
 
 
 def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: Controller,
-              limits: LimitSet, csv_name: str | None, plot_name: str | None,
+              limits: ActuatorLimits, csv_name: str | None, plot_name: str | None,
               reference_m: np.ndarray | None = None) -> RunSummary:
     """Turn a :class:`Flight` into the run's summary entry (``reference_m``: the waypoints)."""
     h = flight.history

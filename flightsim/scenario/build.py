@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -36,7 +36,7 @@ from flightsim.sim.controller import (
 )
 from flightsim.sim.diagnosed import DiagnosedLaw
 from flightsim.sim.guided import GuidedSetpoints
-from flightsim.sim.limits import ActuatorLimit, LimitSet, aircraft_limits
+from flightsim.sim.limits import ActuatorLimits, aircraft_limits
 from flightsim.sim.plan import FlightPlan
 
 
@@ -59,7 +59,7 @@ class PlantSetup:
     kind: PlantKind
     make: Callable[[], Plant]
     models: Mapping[LoopName, LinearModel]
-    hardware: Mapping[str, ActuatorLimit] = field(default_factory=dict)
+    hardware: ActuatorLimits | None = None
 
 
 # --- plants -----------------------------------------------------------------------------------
@@ -95,7 +95,7 @@ def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
                                     aircraft=data)
 
     makers = {PlantKind.JSBSIM: jsbsim, PlantKind.LINEAR: linear}
-    hardware = {PlantKind.JSBSIM: aircraft_limits(data), PlantKind.LINEAR: {}}
+    hardware = {PlantKind.JSBSIM: aircraft_limits(data), PlantKind.LINEAR: None}
     return {kind: PlantSetup(kind, makers[kind], models, hardware[kind])
             for kind in scenario.plants}
 
@@ -154,7 +154,7 @@ def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
 
 
 def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, LinearModel],
-          signal_names: Sequence[str], input_names: Sequence[str], limits: LimitSet,
+          signal_names: Sequence[str], input_names: Sequence[str], limits: ActuatorLimits,
           input_latency_s: float) -> ControlLoop:
     kind = CONTROLLERS[spec.type]
     model = loop_model(loop_spec, models)
@@ -197,8 +197,9 @@ def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, L
 
 
 def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel],
-                     signal_names: Sequence[str], input_names: Sequence[str], limits: LimitSet,
-                     u_trim: np.ndarray, heading: HeadingLoopSpec | None = None,
+                     signal_names: Sequence[str], input_names: Sequence[str],
+                     limits: ActuatorLimits, u_trim: np.ndarray,
+                     heading: HeadingLoopSpec | None = None,
                      input_latency_s: float = 0.0) -> Controller:
     """Build a scenario controller for a plant.
 
@@ -242,20 +243,19 @@ def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel
 
 
 def run_limits(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec,
-               input_names: Sequence[str]) -> LimitSet:
+               input_names: Sequence[str]) -> ActuatorLimits:
     """Return the limits of one run's plant inputs.
 
     The scenario's (defaults overridden per surface, then by the controller's own ``limits``),
     narrowed by what the plant itself enforces (JSBSim's actuators), so the controller's clip
     and its MPC constraints are never wider than the hardware.
     """
-    by_surface = {lim.surface: lim for lim in scenario.limits_for(spec)}
-    limits = LimitSet.from_limits([by_surface[s] for s in input_names])
-    return limits.intersect(setup.hardware)
+    limits = scenario.limits_for(spec).select(input_names)
+    return limits if setup.hardware is None else limits.intersect(setup.hardware)
 
 
 def setup_run(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec
-              ) -> tuple[Plant, Controller, LimitSet]:
+              ) -> tuple[Plant, Controller, ActuatorLimits]:
     """Make the plant and build the controller of one run; return them and the input limits."""
     plant = setup.make()
     limits = run_limits(scenario, setup, spec, plant.input_names)

@@ -7,14 +7,13 @@ model they come from the model itself, converted to SI.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 from flightsim.plants.aircraft import AircraftData
 from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
 from flightsim.plants.models import LinearModel
 from flightsim.scenario.names import LoopName
-from flightsim.sim.limits import ActuatorLimit, aircraft_limits
+from flightsim.sim.limits import ActuatorLimits, aircraft_limits
 
 
 @dataclass(frozen=True)
@@ -54,7 +53,7 @@ class PlantContext:
     signals: tuple[str, ...]
     inputs: tuple[str, ...]
     loops: dict[LoopName, LoopInfo]
-    default_limits: Mapping[str, ActuatorLimit] | None = None
+    default_limits: ActuatorLimits | None = None
 
 
 def aircraft_context(aircraft: AircraftData) -> PlantContext:

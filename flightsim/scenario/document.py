@@ -29,7 +29,7 @@ from flightsim.scenario.schema import (
     SetpointSchedule,
 )
 from flightsim.scenario.sensors.white import WhiteNoiseSpec
-from flightsim.sim.limits import ActuatorLimit
+from flightsim.sim.limits import ActuatorLimits
 from flightsim.sim.plan import DivergenceLimits
 
 
@@ -96,7 +96,7 @@ class Scenario:
     guidance: Any = None
     faults: tuple[FaultSpec, ...] = ()
     noise: Any = field(default_factory=WhiteNoiseSpec)
-    limits: tuple[ActuatorLimit, ...] = ()
+    limits: ActuatorLimits = field(default_factory=lambda: ActuatorLimits.symmetric((), [], [], []))
     divergence: DivergenceLimits = field(default_factory=DivergenceLimits)
     linear_plant: LinearPlantSpec = field(default_factory=LinearPlantSpec)
     outputs: OutputSpec = field(default_factory=OutputSpec)
@@ -134,10 +134,10 @@ class Scenario:
                 return schedule
         return SetpointSchedule(cv, ())
 
-    def limits_for(self, controller: ControllerSpec) -> tuple[ActuatorLimit, ...]:
+    def limits_for(self, controller: ControllerSpec) -> ActuatorLimits:
         """Return the limits of every plant input for ``controller``'s runs (its overrides)."""
-        overrides = {lim.surface: lim for lim in controller.limits}
-        return tuple(overrides.get(lim.surface, lim) for lim in self.limits)
+        return self.limits if controller.limits is None else self.limits.updated(
+            controller.limits)
 
     @property
     def run_ids(self) -> tuple[RunId, ...]:

@@ -46,7 +46,7 @@ from flightsim.scenario.schema import (
     SetpointSchedule,
     TrimSpec,
 )
-from flightsim.sim.limits import LIMIT_TOLERANCE, ActuatorLimit, default_limit
+from flightsim.sim.limits import LIMIT_TOLERANCE, ActuatorLimits, default_limits
 from flightsim.sim.plan import DivergenceLimits
 
 _REQUIRED = ("name", "duration_s", "plants", "controllers")
@@ -208,8 +208,7 @@ def _aircraft(value: Any, at: KeyPath) -> tuple[AircraftSpec, AircraftData]:
 
 
 def _controllers(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: float,
-                 duration_s: float, limits: tuple[ActuatorLimit, ...]
-                 ) -> tuple[ControllerSpec, ...]:
+                 duration_s: float, limits: ActuatorLimits) -> tuple[ControllerSpec, ...]:
     items = sequence(value, at, min_len=1)
     out: list[ControllerSpec] = []
     for i, item in enumerate(items):
@@ -221,7 +220,7 @@ def _controllers(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: flo
 
 
 def _controller(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: float,
-                duration_s: float, limits: tuple[ActuatorLimit, ...]) -> ControllerSpec:
+                duration_s: float, limits: ActuatorLimits) -> ControllerSpec:
     loop_keys = tuple(loop.value for loop in context.loops)
     m = mapping(value, at, ("name", "type", "dt_s", *loop_keys), ("limits",))
     name = safe_name(m["name"], at.key("name"))
@@ -234,31 +233,33 @@ def _controller(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: floa
     parser = CONTROLLERS[kind].parse
     loops = tuple(parser(m[loop.value], at.key(loop.value), loop, info)
                   for loop, info in context.loops.items())
-    overrides: tuple[ActuatorLimit, ...] = ()
+    overrides: ActuatorLimits | None = None
     if "limits" in m:
-        base = {lim.surface: lim for lim in limits}
         given = mapping(m["limits"], at.key("limits"), (), context.inputs)
-        overrides = tuple(lim for lim in _limits(given, at.key("limits"), context, base)
-                          if lim.surface in given)
+        overrides = _limits(given, at.key("limits"), context, limits).select(
+            [s for s in context.inputs if s in given])
     _check_rates(limits, overrides, dt_s, at)
     return ControllerSpec(name=name, type=kind, dt_s=dt_s, loops=loops, limits=overrides)
 
 
-def _check_rates(limits: tuple[ActuatorLimit, ...], overrides: tuple[ActuatorLimit, ...],
-                 dt_s: float, at: KeyPath) -> None:
+def _check_rates(limits: ActuatorLimits, overrides: ActuatorLimits | None, dt_s: float,
+                 at: KeyPath) -> None:
     """Refuse a rate limit that cannot move its surface in one controller step.
 
     A move of at most ``LIMIT_TOLERANCE`` per step is what the clip and the violation counts
     treat as round-off, so such a surface could not be told from a frozen one.
     """
-    own = {lim.surface for lim in overrides}
-    for lim in (*overrides, *(lim for lim in limits if lim.surface not in own)):
-        if lim.rate_max_per_s * dt_s <= LIMIT_TOLERANCE:
-            where = (at.key("limits") if lim.surface in own else KeyPath(at.file).key("limits"))
-            raise where.key(lim.surface).key("rate_max_per_s").error(
-                f"{lim.rate_max_per_s:g} per s moves the surface by at most "
-                f"{lim.rate_max_per_s * dt_s:.3g} per step of {at.key('dt_s').path} = "
-                f"{dt_s:g} s; it must exceed {LIMIT_TOLERANCE:g}")
+    own = () if overrides is None else overrides.names
+    rows = [(s, r, True) for s, r in zip(own, () if overrides is None
+                                         else overrides.rate_max_per_s, strict=True)]
+    rows += [(s, r, False) for s, r in zip(limits.names, limits.rate_max_per_s, strict=True)
+             if s not in own]
+    for surface, rate, overridden in rows:
+        if rate * dt_s <= LIMIT_TOLERANCE:
+            where = at.key("limits") if overridden else KeyPath(at.file).key("limits")
+            raise where.key(surface).key("rate_max_per_s").error(
+                f"{rate:g} per s moves the surface by at most {rate * dt_s:.3g} per step of "
+                f"{at.key('dt_s').path} = {dt_s:g} s; it must exceed {LIMIT_TOLERANCE:g}")
 
 
 def _kind_name(value: Any, at: KeyPath, registry: Registry) -> str:
@@ -382,27 +383,31 @@ def _noise(value: Any, at: KeyPath, context: PlantContext) -> Any:
 
 
 def _limits(value: Any, at: KeyPath, context: PlantContext,
-            defaults: Mapping[str, ActuatorLimit] | None = None) -> tuple[ActuatorLimit, ...]:
+            defaults: ActuatorLimits | None = None) -> ActuatorLimits:
     """Limits of every plant input: ``defaults`` (the plant's own) overridden per key."""
     m = mapping(value, at, (), context.inputs)
     own = context.default_limits if defaults is None else defaults
-    out = []
+    base = default_limits(context.inputs) if own is None else own
+    keys = ("min", "max", "rate_max_per_s")
+    rows = []
     for surface in context.inputs:
         where = at.key(surface)
-        given = mapping(m.get(surface, {}), where, (), ("min", "max", "rate_max_per_s"))
-        base = default_limit(surface) if own is None else own.get(surface)
-        keys = ("min", "max", "rate_max_per_s")
-        if base is None and any(k not in given for k in keys):
+        given = mapping(m.get(surface, {}), where, (), keys)
+        if surface not in base and any(k not in given for k in keys):
             raise where.error(f"input {surface!r} has no default limits; "
                               "give min, max and rate_max_per_s")
-        default = ({} if base is None else
-                   {"min": base.min, "max": base.max, "rate_max_per_s": base.rate_max_per_s})
+        default = {}
+        if surface in base:
+            i = base.names.index(surface)
+            default = {"min": float(base.position_min[i]), "max": float(base.position_max[i]),
+                       "rate_max_per_s": float(base.rate_max_per_s[i])}
         lo, hi, rate = (number(given[k], where.key(k), gt=0.0 if k == "rate_max_per_s" else None)
                         if k in given else default[k] for k in keys)
         if not lo < hi:
             raise where.error(f"min must be < max, got min {lo:g}, max {hi:g}")
-        out.append(ActuatorLimit(surface, lo, hi, rate))
-    return tuple(out)
+        rows.append((lo, hi, rate))
+    lo_, hi_, rate_ = (list(col) for col in zip(*rows, strict=True)) if rows else ([], [], [])
+    return ActuatorLimits.symmetric(context.inputs, lo_, hi_, rate_)
 
 
 def _divergence(value: Any, at: KeyPath) -> DivergenceLimits:

@@ -13,7 +13,7 @@ import yaml
 from flightsim.scenario.names import LoopName
 from flightsim.scenario.registry import CONTROLLERS, FAULTS, GUIDANCE, SENSORS
 from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec
-from flightsim.sim.limits import ActuatorLimit
+from flightsim.sim.limits import ActuatorLimits
 
 if TYPE_CHECKING:
     from flightsim.scenario.document import Scenario
@@ -30,14 +30,15 @@ def _controller(c: ControllerSpec) -> dict[str, Any]:
     kind = CONTROLLERS[c.type]
     for loop in c.loops:
         out[loop.loop.value] = kind.dump(loop)
-    if c.limits:
+    if c.limits is not None:
         out["limits"] = _limits(c.limits)
     return out
 
 
-def _limits(limits: tuple[ActuatorLimit, ...]) -> dict[str, Any]:
-    return {lim.surface: {"min": lim.min, "max": lim.max, "rate_max_per_s": lim.rate_max_per_s}
-            for lim in limits}
+def _limits(limits: ActuatorLimits) -> dict[str, Any]:
+    return {name: {"min": float(limits.position_min[i]), "max": float(limits.position_max[i]),
+                   "rate_max_per_s": float(limits.rate_max_per_s[i])}
+            for i, name in enumerate(limits.names)}
 
 
 def _kinded(name: str, block: dict[str, Any]) -> dict[str, Any]:

@@ -12,7 +12,7 @@ from typing import Literal, Protocol
 
 from flightsim.scenario.controllers._common import LoopSpec
 from flightsim.scenario.names import LoopName
-from flightsim.sim.limits import ActuatorLimit
+from flightsim.sim.limits import ActuatorLimits
 from flightsim.sim.plan import Schedule
 
 
@@ -99,14 +99,14 @@ class ControllerSpec:
         Loop settings: ``longitudinal`` and ``lateral`` for the aircraft, ``loop`` for a model.
     limits
         Actuator limits that replace the scenario's for this controller's runs (its actuator
-        clip and its MPC constraints), complete per surface named; empty for none.
+        clip and its MPC constraints), complete per surface named; None for none.
     """
 
     name: str
     type: str
     dt_s: float
     loops: tuple[LoopSpec, ...]
-    limits: tuple[ActuatorLimit, ...] = ()
+    limits: ActuatorLimits | None = None
 
     @property
     def cvs(self) -> tuple[str, ...]:

@@ -28,7 +28,7 @@ from controllers.mpc import ActuatorLimits, StepInfo
 from flightsim.errors import FlightsimError
 from flightsim.plants.models import LinearModel
 from flightsim.sim.diagnosed import DiagnosedLaw
-from flightsim.sim.limits import LIMIT_TOLERANCE, LimitSet
+from flightsim.sim.limits import LIMIT_TOLERANCE
 from flightsim.sim.plan import Schedule
 from flightsim.sim.qprecord import QPRecorder, RecordingLaw
 
@@ -79,16 +79,13 @@ class FeedbackLaw:
         self.inner.reset()
 
 
-def loop_limits(model: LinearModel, limits: LimitSet) -> ActuatorLimits:
+def loop_limits(model: LinearModel, limits: ActuatorLimits) -> ActuatorLimits:
     """Return a loop's actuator limits as deviations from its model's trim inputs ``u0``.
 
     Positions: [min − u0, max − u0] of the plant's absolute limits (already narrowed by the
     scenario's ``limits`` and, on JSBSim, by the actuators); rates: ±rate_max_per_s.
     """
-    lim = limits.select(model.inputs)
-    u0 = np.asarray(model.u0, dtype=float)
-    return ActuatorLimits.from_values(model.inputs, lim.min - u0, lim.max - u0,
-                                      -lim.rate_max_per_s, lim.rate_max_per_s)
+    return limits.select(model.inputs).shifted(np.asarray(model.u0, dtype=float))
 
 
 def cv_selector(model: LinearModel, cvs: Sequence[str]) -> np.ndarray:
@@ -238,7 +235,7 @@ class Controller:
         Diagnostics of the last step, one entry per loop (None for laws without a QP).
     """
 
-    def __init__(self, name: str, dt_s: float, loops: Sequence[ControlLoop], limits: LimitSet,
+    def __init__(self, name: str, dt_s: float, loops: Sequence[ControlLoop], limits: ActuatorLimits,
                  u_trim: np.ndarray, heading: HeadingSetpoint | None = None) -> None:
         self.name = name
         self.dt_s = dt_s

@@ -94,8 +94,9 @@ class Tally:
         u, clipped = controller.apply(u_cmd)
         self.controller_ns.append(time.perf_counter_ns() - c0)
         self.clips += clipped
-        self.rate += controller.limits.rate_violations(u, u_prev, controller.dt_s)
-        self.position += controller.limits.position_violations(u)
+        self.rate += controller.limits.rate_violations(u, u_prev, controller.dt_s,
+                                                       LIMIT_TOLERANCE)
+        self.position += controller.limits.position_violations(u, LIMIT_TOLERANCE)
         if self._qp_index:
             self._diagnose(controller, u_prev)
         return u
@@ -117,8 +118,8 @@ class Tally:
         j = self._unc_index
         self._unc_min = np.minimum(self._unc_min, u_unc)
         self._unc_max = np.maximum(self._unc_max, u_unc)
-        self._outside += (u_unc < lim.min[j] - LIMIT_TOLERANCE) | (u_unc > lim.max[j]
-                                                                   + LIMIT_TOLERANCE)
+        self._outside += ((u_unc < lim.position_min[j] - LIMIT_TOLERANCE)
+                          | (u_unc > lim.position_max[j] + LIMIT_TOLERANCE))
         rate = np.abs(u_unc - u_prev[j]) / controller.dt_s
         self._rate_max = np.maximum(self._rate_max, rate)
         self._over_rate += rate > lim.rate_max_per_s[j] + LIMIT_TOLERANCE / controller.dt_s
@@ -134,8 +135,8 @@ class Tally:
         lim = self.controller.limits
         out: dict[str, dict[str, float | int]] = {}
         for k, j in enumerate(self._unc_index):
-            excess = max(0.0, float(self._unc_max[k] - lim.max[j]),
-                         float(lim.min[j] - self._unc_min[k]))
+            excess = max(0.0, float(self._unc_max[k] - lim.position_max[j]),
+                         float(lim.position_min[j] - self._unc_min[k]))
             out[input_names[j]] = {
                 "min": float(self._unc_min[k]), "max": float(self._unc_max[k]),
                 "position_excess": excess, "steps_outside_position": int(self._outside[k]),

@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
-import numpy as np
-
-from flightsim.plants.models import LinearModel
 from flightsim.scenario.context import LoopInfo
 from flightsim.scenario.fdd import FDD_KEYS, LoopFDDSpec, dump_loop_fdd, parse_loop_fdd
 from flightsim.scenario.fields import KeyPath, boolean, choice, integer, mapping, names_list, number
 from flightsim.scenario.names import LoopName
+from flightsim.sim.controller import cv_selector
+
+__all__ = ["INTEGRATOR_STATES", "MPC_OPTIONAL", "LoopSpec", "MPCLoopSpec", "QPSolverName",
+           "SolverOptions", "cv_selector", "dump_mpc_common", "parse_cvs", "parse_mpc_common"]
 
 #: States an MPC loop drops with ``integrator_states: false`` (pure integrators: h, ψ).
 INTEGRATOR_STATES = ("alt_m", "psi_rad")
@@ -139,11 +140,3 @@ def dump_mpc_common(spec: MPCLoopSpec) -> dict[str, Any]:
                            "integrator_states": spec.integrator_states}
     out.update(dump_loop_fdd(spec.fdd))
     return out
-
-
-def cv_selector(model: LinearModel, cvs: Sequence[str]) -> np.ndarray:
-    """Return the (r, n) matrix that picks the CVs (state names) out of the model's state."""
-    sel = np.zeros((len(cvs), model.n_states))
-    for i, cv in enumerate(cvs):
-        sel[i, model.state_index(cv)] = 1.0
-    return sel
