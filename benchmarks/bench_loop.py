@@ -34,10 +34,10 @@ DEFAULT = ROOT / "scenarios" / "helix_faults.yaml"
 
 def jsbsim_step_us(steps: int = 5000, repeats: int = 5) -> float:
     """Return the median wall time of one JSBSim F-16 step at trim, µs."""
-    from flightsim.plants.prepare import prepare_f16
+    from flightsim.plants.prepare import prepare_aircraft
     from flightsim.plants.trim import TrimCondition
 
-    prepared = prepare_f16(TrimCondition(altitude_m=3048.0, airspeed_mps=152.4), 0.01)
+    prepared = prepare_aircraft(TrimCondition(altitude_m=3048.0, airspeed_mps=152.4), 0.01)
     plant = prepared.plant
     u = plant.trim_inputs()
     samples = []

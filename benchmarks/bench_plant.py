@@ -10,7 +10,7 @@ import statistics
 import time
 
 from flightsim.plants.jsbsim import FlightState, JSBSimPlant
-from flightsim.plants.prepare import prepare_f16, trim_f16
+from flightsim.plants.prepare import prepare_aircraft, trim_aircraft
 from flightsim.plants.trim import TrimCondition
 
 REPEATS = 7
@@ -31,7 +31,7 @@ def _stock_plant() -> JSBSimPlant:
     stock = JSBSimPlant(0.01, stock=True)
     # The stock F-16 is flown level at the same condition with its own trim (do_trim 1).
     own = JSBSimPlant(0.01)
-    t = trim_f16(own, TrimCondition())
+    t = trim_aircraft(own, TrimCondition())
     stock.initialize(FlightState(3048.0, 152.4, alpha_rad=t.alpha_rad, theta_rad=t.theta_rad),
                      t.inputs)
     return stock
@@ -49,15 +49,15 @@ def _median_seconds(fn, repeats: int = REPEATS) -> float:
 def main() -> None:
     """Print the table."""
     ours = JSBSimPlant(0.01)
-    trim_f16(ours, TrimCondition())
+    trim_aircraft(ours, TrimCondition())
     stock = _stock_plant()
     rows = [
         ("JSBSim stock F-16 (fly-by-wire), steps/s", f"{_steps_per_second(stock):,.0f}"),
         ("JSBSim flightsim F-16 (direct FCS), steps/s", f"{_steps_per_second(ours):,.0f}"),
         ("load + trim + linearise at 3048 m / 152.4 m/s, s",
-         f"{_median_seconds(lambda: prepare_f16(TrimCondition())):.4f}  (target < 2 s)"),
+         f"{_median_seconds(lambda: prepare_aircraft(TrimCondition())):.4f}  (target < 2 s)"),
         ("trim only (loaded plant), s",
-         f"{_median_seconds(lambda: trim_f16(ours, TrimCondition())):.4f}"),
+         f"{_median_seconds(lambda: trim_aircraft(ours, TrimCondition())):.4f}"),
     ]
     width = max(len(name) for name, _ in rows)
     print(f"{'quantity':<{width}}  median of {REPEATS}")
