@@ -1,18 +1,13 @@
-"""The scenario runner: fly every plant × controller combination and write the results.
+"""Scheduling a scenario's runs into its output folder: in this process or over workers.
 
-``python -m flightsim run FILE`` calls :func:`run_scenario_file`. For each run the plant starts at
-trim with healthy surfaces; at every plant step the runner injects the faults that are due, reads
-the signals, stops the run if they diverged, runs the controller when its step is due (on the
-signals plus seeded sensor noise), clips the command to the actuator limits, records one row and
-steps the plant with the held command. A run that diverges or fails stops with its reason and
-time; the others go on. Nothing non-finite is ever sent to a plant.
+``flightsim run FILE`` (through :func:`flightsim.api.run`) calls :func:`run_scenario`: every
+plant × controller run is flown by :func:`flightsim.onerun.fly_or_fail` (the loop itself is
+:func:`flightsim.sim.loop.fly`); a run that diverges or fails stops with its reason and time and
+the others go on.
 
 Output folder ``<out>/<scenario name>/``: ``scenario.resolved.yaml`` first, then ``summary.json``
-(every run ``"pending"``), rewritten after each run; per run ``<run>.csv`` and ``<run>.png``.
+(every run ``"pending"``), rewritten after each run; per run ``<run>.csv`` and its figures.
 Every file is written atomically, so the folder holds only whole files at any moment.
-
-:func:`record_qps` flies the same runs without writing anything and returns every QP the MPCs
-solved (for ``qp-check``).
 """
 
 from __future__ import annotations
