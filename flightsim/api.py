@@ -33,9 +33,10 @@ from flightsim.parallel import default_jobs
 from flightsim.results.csv import read_history_csv, write_history_csv
 from flightsim.results.summary import RunSummary
 from flightsim.runner import run_scenario
-from flightsim.scenario import PlantKind, Scenario, load_scenario
+from flightsim.scenario import ControllerSpec, PlantKind, Scenario, load_scenario
 from flightsim.scenario.build import build_setups
 from flightsim.sim.history import TimeHistory
+from flightsim.sim.limits import ActuatorLimits
 from flightsim.sim.status import RunStatus
 
 if TYPE_CHECKING:
@@ -88,7 +89,7 @@ class Flight:
     summary: RunSummary
     reference_m: np.ndarray | None = None
     cvs: tuple[str, ...] = ()
-    limits: Any = None
+    limits: ActuatorLimits | None = None
     dt_s: float | None = None
 
     @property
@@ -165,11 +166,10 @@ class Flight:
 
 
 def _pick(scenario: Scenario, plant: str | PlantKind | None, controller: str | None
-          ) -> tuple[PlantKind, Any]:
+          ) -> tuple[PlantKind, ControllerSpec]:
     """Return the plant kind and controller spec a :func:`simulate` call names."""
     kinds = [p.value for p in scenario.plants]
-    name = kinds[0] if plant is None else str(PlantKind(plant).value if isinstance(
-        plant, PlantKind) else plant)
+    name = kinds[0] if plant is None else str(plant)  # a PlantKind is its value
     if name not in kinds:
         raise FlightsimError(f"{scenario.name}: plant {name!r} is not one of the scenario's "
                              f"plants ({', '.join(kinds)})")
