@@ -14,6 +14,20 @@ input (both deviations from trim):
    the DC bin), the ratio says nothing and the previous estimate is held; :attr:`held` marks
    those samples for the time history.
 
+Confidence (excitation-aware estimation). Each evaluation also fits the averaged window by the
+model the ratio assumes, Û_f,i = g_i U_i (one gain, sign kept, all samples, the window mean
+included): the least-squares gain ĝ_i = ⟨U_i, Û_f,i⟩ / ⟨U_i, U_i⟩ and the relative residual
+ρ_i = ‖Û_f,i − ĝ_i U_i‖ / ‖U_i‖, the part of the effective input that no loss of
+effectiveness explains, relative to the input itself. ρ_i is the noise-to-signal ratio of the
+estimate: a barely moving surface (small ‖U_i‖), another actuator's fault or a model mismatch
+attributed to this one (Û_f,i moving without U_i) all make it large, and the error of f̂_i is of
+its order. :attr:`confidence` is ``1 − ρ_i / max_residual`` clipped to [0, 1], and 0 with a
+:attr:`reason` whenever f̂_i should be read as *unknown* (:data:`UNKNOWN_REASONS`): held (no
+excitation), ρ_i > ``max_residual`` (unexplained), ĝ_i outside [−max_residual,
+1 + max_residual] (no loss of effectiveness gives a negative or a larger-than-commanded
+effective input), or |f̂_i − (ĝ_i − 1)| > ``max_residual`` (the FFT ratio and the fit
+disagree). f̂ itself is unchanged by all this (the held value stays a number, never a NaN).
+
 Bins (the DC decision). ``"nonzero"`` (default) takes the largest bin with nonzero frequency and
 removes the window mean first. The inputs are deviations from trim: after a setpoint change their
 window mean is the new steady input, which would dominate the spectrum, and Û_f's mean also
@@ -55,6 +69,15 @@ BinChoice = Literal["nonzero", "any"]
 
 WindowKind = Literal["rectangular", "hann"]
 """Taper applied to the FFT window."""
+
+
+#: Why an estimate is unknown (:attr:`LOEEstimator.reason`): 0 known, then these codes.
+UNKNOWN_REASONS: dict[int, str] = {
+    1: "no_excitation",  # held: window not full, or U_i's dominant bin below min_amplitude
+    2: "unexplained",  # ρ_i > max_residual: Û_f,i is not a scaled copy of U_i
+    3: "out_of_range",  # ĝ_i < −max_residual or > 1 + max_residual: no LOE explains it
+    4: "disagree",  # |f̂_i − (ĝ_i − 1)| > max_residual: FFT ratio and window fit differ
+}
 
 
 class LOEEstimate(NamedTuple):
@@ -102,6 +125,10 @@ class LOEEstimator:
         Optional known gain (m, fft_length // 2 + 1) > 0 from U_f,i to Û_f,i at each bin (e.g.
         :meth:`controllers.fdd.observer_bank.ObserverBank.bin_gains`); the magnitude ratio is
         divided by it. ``None`` (default) is the thesis's plain ratio.
+    max_residual
+        Largest relative residual ρ_i of the window fit (and tolerance on ĝ_i and on the
+        agreement of f̂_i with ĝ_i − 1) at which f̂_i is still trusted (> 0, LOE units; see the
+        module docstring). It changes only :attr:`confidence` and :attr:`reason`, never f̂.
 
     Attributes
     ----------
@@ -112,6 +139,16 @@ class LOEEstimator:
     filtered
         Moving averages (2m,) at the last evaluation: the lagged U_i in the first m entries,
         Û_f,i in the last m (the "moving-average-filtered inputs" of the thesis's Fig. 5.20).
+    gain, residual
+        Window fit ĝ_i and relative residual ρ_i (m,) at the last evaluation (1 and inf before).
+    rms_effective
+        RMS of the averaged Û_f,i over the window (m,), input units (0 before the first fit).
+    mean_effective
+        Mean of the averaged Û_f,i over the window (m,), input units.
+    confidence
+        (m,) in [0, 1]: 0 where f̂_i is unknown (see :attr:`reason`).
+    reason
+        (m,) int: 0 where f̂_i is known, else a key of :data:`UNKNOWN_REASONS`.
     """
 
     def __init__(
@@ -127,6 +164,7 @@ class LOEEstimator:
         update_every: int = 1,
         initial_loe: float | npt.ArrayLike = 0.0,
         bin_gain: npt.ArrayLike | None = None,
+        max_residual: float = 0.2,
     ) -> None:
         m = int(n_inputs)
         if m < 1:
@@ -146,6 +184,9 @@ class LOEEstimator:
         init = np.broadcast_to(np.asarray(initial_loe, dtype=float), (m,)).copy()
         if np.any((init < -1.0) | (init > 0.0)):
             raise ValueError(f"initial_loe must lie in [-1, 0], got {init.tolist()}")
+        if not (math.isfinite(max_residual) and max_residual > 0.0):
+            raise ValueError(f"max_residual must be finite and > 0, got {max_residual}")
+        self.max_residual = float(max_residual)
         self.m = m
         self.ma_length, self.fft_length = int(ma_length), int(fft_length)
         self.lag_samples, self.update_every = int(lag_samples), int(update_every)
@@ -197,6 +238,7 @@ class LOEEstimator:
         bins = np.arange(M // 2 + 1)
         dft = np.exp(-2j * np.pi * np.outer(bins, np.arange(M)) / M) * taper
         spectrum = dft @ centre @ average
+        self._average = average
         return np.vstack([spectrum.real, spectrum.imag, average[-1:]])
 
     def reset(self) -> None:
@@ -212,6 +254,12 @@ class LOEEstimator:
         self.dominant_bin = np.zeros(self.m, dtype=int)
         self.amplitude = np.zeros(self.m)
         self.filtered = np.zeros(2 * self.m)
+        self.gain = np.ones(self.m)
+        self.residual = np.full(self.m, np.inf)
+        self.rms_effective = np.zeros(self.m)
+        self.mean_effective = np.zeros(self.m)
+        self.confidence = np.zeros(self.m)
+        self.reason = np.ones(self.m, dtype=int)
 
     @property
     def loe(self) -> FloatArray:
@@ -279,6 +327,31 @@ class LOEEstimator:
                 held[i] = True
         self.dominant_bin = np.array(bins)
         self.amplitude = np.array(amplitude)
+        self._fit(window)
+
+    def _fit(self, window: FloatArray) -> None:
+        """Fit Û_f,i = g_i U_i over the averaged window; set the confidence and its reason."""
+        m, tol = self.m, self.max_residual
+        averaged = self._average @ window  # (M, 2m): averaged U (first m), Û_f (last m)
+        u, uf = averaged[:, :m], averaged[:, m:]
+        uu = np.einsum("ij,ij->j", u, u)
+        ok = np.isfinite(uu) & (uu > 0.0) & np.all(np.isfinite(uf), axis=0)
+        safe = np.where(ok, uu, 1.0)
+        gain = np.where(ok, np.einsum("ij,ij->j", u, uf) / safe, 1.0)
+        res = np.where(ok, np.linalg.norm(np.where(ok, uf - gain * u, 0.0), axis=0)
+                       / np.sqrt(safe), np.inf)
+        self.gain, self.residual = gain, res
+        self.rms_effective = np.where(ok, np.sqrt(np.mean(np.where(ok, uf, 0.0) ** 2, axis=0)),
+                                      0.0)
+        self.mean_effective = np.where(ok, np.mean(np.where(ok, uf, 0.0), axis=0), 0.0)
+        reason = np.zeros(m, dtype=int)
+        fitted = np.clip(gain - 1.0, -1.0, 0.0)
+        reason[np.abs(self._loe - fitted) > tol] = 4
+        reason[(gain < -tol) | (gain > 1.0 + tol)] = 3
+        reason[~(res <= tol)] = 2
+        reason[self._held] = 1
+        self.reason = reason
+        self.confidence = np.where(reason == 0, np.clip(1.0 - res / tol, 0.0, 1.0), 0.0)
 
 
 def loe_from_signals(u: npt.ArrayLike, u_f_hat: npt.ArrayLike, **settings: Any) -> LOEEstimate:

@@ -162,3 +162,57 @@ def fault_estimation_summary(
     return {name: loe_metrics(t_s, truth[:, i], est[:, i], healthy_until_s=until.get(name),
                               **settings)
             for i, name in enumerate(names)}
+
+
+#: The declared type that isolates each true fault kind (``flightsim.sim.faults.FAULT_CODES``):
+#: a ramp is a loss of effectiveness; a floating surface (effectiveness 0) is also an LOE of −1.
+ISOLATING_TYPES: dict[str, tuple[str, ...]] = {
+    "loe": ("loe",), "ramp": ("loe",), "floating": ("floating", "loe"), "stuck": ("stuck",),
+    "hard_over": ("hard_over",)}
+
+
+def decision_metrics(t_s: npt.ArrayLike, declared: npt.ArrayLike, fault_onset_s: float | None,
+                     fault_type: str | None, *, codes: Mapping[str, int]) -> dict[str, Any]:
+    """Return the fault-decision metrics of one actuator from its declared-type time history.
+
+    Parameters
+    ----------
+    t_s
+        Sample times (N,), seconds.
+    declared
+        Declared type code at each sample (N,), 0 before a declaration (``codes``' values).
+    fault_onset_s, fault_type
+        The true fault's onset and kind (a key of :data:`ISOLATING_TYPES`), or None for a
+        healthy actuator.
+    codes
+        Type name → code (``controllers.fdd.decision.DECISION_CODES``).
+
+    Returns
+    -------
+    dict
+        ``declared_at_s`` (first declaration, None), ``type`` (the final declared type, None),
+        ``fault_t_s``, ``true_type``, ``isolated`` (declared at or after the onset with a type
+        that isolates the true kind), ``detection_delay_s`` (declaration − onset; None unless
+        declared after the onset), ``false_alarms`` (1 for a declaration before the onset or on
+        a healthy actuator, else 0; a declaration latches, so at most one per flight),
+        ``missed`` (1 for a fault never declared after its onset, else 0).
+    """
+    t = np.asarray(t_s, dtype=float).reshape(-1)
+    code = np.asarray(declared, dtype=float).reshape(-1)
+    names = {v: k for k, v in codes.items()}
+    hit = np.flatnonzero(code != 0)
+    declared_at = float(t[hit[0]]) if hit.size else None
+    final = names.get(int(code[-1])) if code.size and code[-1] != 0 else None
+    early = declared_at is not None and (fault_onset_s is None
+                                         or declared_at < fault_onset_s - 1e-9)
+    after = declared_at is not None and not early and fault_onset_s is not None
+    isolated = bool(after and fault_type is not None
+                    and final in ISOLATING_TYPES.get(fault_type, ()))
+    return {
+        "declared_at_s": declared_at, "type": final, "fault_t_s": fault_onset_s,
+        "true_type": fault_type, "isolated": isolated,
+        "detection_delay_s": (declared_at - fault_onset_s
+                              if after and declared_at is not None
+                              and fault_onset_s is not None else None),
+        "false_alarms": int(early), "missed": int(fault_onset_s is not None and not after),
+    }

@@ -9,6 +9,7 @@ import numpy as np
 from flightsim.results.metrics import StepMetrics, schedule_steps, step_metrics
 from flightsim.results.summary import (
     ErrorStats,
+    FaultDecision,
     FaultEstimateError,
     FaultSteps,
     QPStats,
@@ -95,6 +96,7 @@ class _FlightMetrics(TypedDict, total=False):
     altitude_error_m: ErrorStats
     fault_estimation: dict[str, FaultSteps]
     fault_estimate_error: FaultEstimateError
+    fault_decisions: dict[str, FaultDecision]
 
 
 def _flight_metrics(scenario: Scenario, h: TimeHistory, reference_m: np.ndarray | None
@@ -118,6 +120,37 @@ def _flight_metrics(scenario: Scenario, h: TimeHistory, reference_m: np.ndarray 
             for s, m in fault_estimation_summary(h.t_s, truth, est, surfaces, until).items()}
         out["fault_estimate_error"] = FaultEstimateError.from_json(
             fault_estimate_error(h, settle_s=scenario.outputs.settle_s))
+    decided = [n.removeprefix("fdd_decision_") for n in h.names if n.startswith("fdd_decision_")]
+    if decided and h.t_s.size:
+        out["fault_decisions"] = fault_decisions(h, decided)
+    return out
+
+
+def fault_decisions(h: TimeHistory, surfaces: list[str]) -> dict[str, FaultDecision]:
+    """Return the fault decision of every surface with an ``fdd_decision_<surface>`` column.
+
+    The true fault of a surface: its first nonzero ``fault_<surface>`` code
+    (``flightsim.sim.faults.FAULT_CODES``) when the run records them, else the first change of
+    ``loe_true_<surface>`` (a loss of effectiveness).
+    """
+    from controllers.fdd.decision import DECISION_CODES
+    from controllers.fdd.metrics import decision_metrics
+    from flightsim.sim.faults import FAULT_CODES
+
+    kinds = {v: k for k, v in FAULT_CODES.items()}
+    out: dict[str, FaultDecision] = {}
+    for s in surfaces:
+        onset, kind = None, None
+        if f"fault_{s}" in h.names:
+            hit = np.flatnonzero(h[f"fault_{s}"] != 0)
+            if hit.size:
+                onset, kind = float(h.t_s[hit[0]]), kinds.get(int(h[f"fault_{s}"][hit[0]]))
+        elif f"loe_true_{s}" in h.names:
+            hit = np.flatnonzero(h[f"loe_true_{s}"] != 0.0)
+            if hit.size:
+                onset, kind = float(h.t_s[hit[0]]), "loe"
+        out[s] = FaultDecision.from_json(decision_metrics(
+            h.t_s, h[f"fdd_decision_{s}"], onset, kind, codes=DECISION_CODES))
     return out
 
 

@@ -498,6 +498,39 @@ class FaultEstimateError:
                    faulted=tuple(entry["faulted"]))
 
 
+@dataclass(frozen=True)
+class FaultDecision(FlatRecord):
+    """The fault decision of one surface (``controllers.fdd.metrics.decision_metrics``).
+
+    Attributes
+    ----------
+    declared_at_s
+        First declaration, seconds (None: never declared).
+    type
+        Declared fault type at the end of the run (``loe``, ``floating``, ``stuck``,
+        ``hard_over``; None).
+    fault_t_s, true_type
+        Onset and kind of the surface's true fault (None: healthy).
+    isolated
+        Declared at or after the onset with the type of the true fault.
+    detection_delay_s
+        Declaration minus onset, seconds (None unless declared after the onset).
+    false_alarms
+        Declarations before the onset or on a healthy surface (0 or 1: a declaration latches).
+    missed
+        1 when the surface had a fault and no declaration followed it, else 0.
+    """
+
+    declared_at_s: float | None
+    type: str | None
+    fault_t_s: float | None
+    true_type: str | None
+    isolated: bool
+    detection_delay_s: float | None
+    false_alarms: int
+    missed: int
+
+
 def _optional(read: Callable[[_T], _U], value: _T | None) -> _U | None:
     """Return ``read(value)``, or None for None."""
     return None if value is None else read(value)
@@ -553,6 +586,9 @@ class RunSummary:
     seed
         The run's seed when the scenario lists ``seeds`` (None otherwise: the key is then left
         out of summary.json, which stays as it was before seeds).
+    fault_decisions
+        Per surface of a loop with ``decisions``, its :class:`FaultDecision` (None without
+        decisions: the key is then left out of summary.json).
     """
 
     name: str
@@ -580,6 +616,7 @@ class RunSummary:
     fault_estimation: dict[str, FaultSteps] | None = None
     fault_estimate_error: FaultEstimateError | None = None
     seed: int | None = None
+    fault_decisions: dict[str, FaultDecision] | None = None
 
     @property
     def run_id(self) -> RunId:
@@ -625,6 +662,8 @@ class RunSummary:
                 lambda d: {s: f.to_json() for s, f in d.items()}, self.fault_estimation),
             "fault_estimate_error": _optional(FaultEstimateError.to_json,
                                               self.fault_estimate_error),
+            **({} if self.fault_decisions is None else {"fault_decisions": {
+                s: d.to_json() for s, d in self.fault_decisions.items()}}),
             "units": dict(self.units),
         }
 
@@ -662,6 +701,9 @@ class RunSummary:
                 entry["fault_estimation"]),
             fault_estimate_error=_optional(FaultEstimateError.from_json,
                                            entry["fault_estimate_error"]),
+            fault_decisions=_optional(
+                lambda d: {s: FaultDecision.from_json(f) for s, f in d.items()},
+                entry.get("fault_decisions")),
         )
 
 

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controllers.fdd.decision import DecisionSettings, FaultDecider
+from controllers.fdd.loe import LOEEstimator
 from controllers.heading import HeadingLoop
 from flightsim.errors import FlightsimError
 from flightsim.plants.aircraft import load_aircraft
@@ -23,7 +25,7 @@ from flightsim.plants.models import LinearModel
 from flightsim.scenario import atmosphere
 from flightsim.scenario.controllers._common import LoopSpec
 from flightsim.scenario.document import Scenario
-from flightsim.scenario.fdd import LOESignal, LoopFDDSpec, StateFeed
+from flightsim.scenario.fdd import LOESignal, LoopFDDSpec, ReconfigureWhen, StateFeed
 from flightsim.scenario.names import LoopName, PlantKind
 from flightsim.scenario.registry import CONTROLLERS, ESTIMATORS, FAULTS, GUIDANCE, SENSORS
 from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec
@@ -135,11 +137,30 @@ def loop_model(spec: LoopSpec, models: Mapping[LoopName, LinearModel]) -> Linear
     return model if spec.integrator_states else without_integrators(model)
 
 
+def _decider(fdd: LoopFDDSpec, estimator: object, dt_s: float, travel: np.ndarray
+             ) -> FaultDecider | None:
+    """Return the loop's fault decider (``decisions`` block), or None."""
+    d = fdd.decisions
+    if d is None:
+        return None
+    loe = getattr(estimator, "loe", None)
+    if isinstance(loe, LOEEstimator):  # its confidence uses the same residual bound
+        loe.max_residual = d.max_residual
+    settings = DecisionSettings(
+        false_alarms_per_h=d.false_alarms_per_h, min_loss=d.min_loss,
+        sigma_floor=d.sigma_floor, max_residual=d.max_residual,
+        every=max(1, int(round(d.interval_s / dt_s))),
+        position_tolerance=tuple(float(x) for x in d.position_tolerance * travel),
+        start_s=d.start_s, exclusive=d.exclusive)
+    return FaultDecider(travel.size, dt_s, settings)
+
+
 def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
-               input_latency_s: float) -> DiagnosedLaw:
-    """Wrap a loop's law with its estimator, reconfiguration and dither."""
+               input_latency_s: float, travel: np.ndarray) -> DiagnosedLaw:
+    """Wrap a loop's law with its estimator, reconfiguration, dither and fault decisions."""
     est = fdd.estimator
     estimator = None if est is None else ESTIMATORS[est.type].build(est, model, dt_s)
+    decider = _decider(fdd, estimator, dt_s, travel)
     delay = 0
     if est is not None:
         given = est.input_delay_samples
@@ -153,7 +174,9 @@ def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
         reconfigure_mask=np.array([name in chosen for name in model.inputs]),
         dither=[(model.inputs.index(e.input), e.amplitude, 2.0 * math.pi * e.frequency_hz)
                 for e in fdd.excitation],
-        delay_samples=delay)
+        delay_samples=delay, decider=decider,
+        reconfigure_after_declaration=(fdd.decisions is not None
+                                       and fdd.decisions.reconfigure is ReconfigureWhen.DECLARED))
 
 
 def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, LinearModel],
@@ -176,7 +199,9 @@ def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, L
     diagnosed = None
     if reports_qp and loop_spec.fdd.active:
         try:
-            diagnosed = _diagnosed(law, loop_spec.fdd, model, spec.dt_s, input_latency_s)
+            travel = np.asarray(limits_dev.position_max - limits_dev.position_min, dtype=float)
+            diagnosed = _diagnosed(law, loop_spec.fdd, model, spec.dt_s, input_latency_s,
+                                   travel)
         except (ValueError, np.linalg.LinAlgError) as exc:
             raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} estimator design "
                                     f"failed: {exc}") from exc

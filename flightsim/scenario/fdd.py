@@ -1,4 +1,4 @@
-"""A loop's fault-diagnosis keys: ``estimator``, ``reconfiguration``, ``excitation``.
+"""A loop's fault-diagnosis keys: ``estimator``, ``reconfiguration``, ``excitation``, ``decisions``.
 
 They sit in an MPC loop's block beside its weights. The estimator block's ``type`` picks an
 estimator kind (``flightsim/scenario/estimators/``); ``docs/scenarios.md`` documents the YAML.
@@ -14,6 +14,7 @@ from typing import Any, cast
 from controllers.fdd import Reconfiguration
 from flightsim.scenario.fields import (
     KeyPath,
+    boolean,
     choice,
     integer,
     mapping,
@@ -26,7 +27,7 @@ from flightsim.scenario.fields import (
 from flightsim.scenario.registry import ESTIMATORS
 
 #: Loop-block keys handled here.
-FDD_KEYS = ("estimator", "reconfiguration", "reconfigure_inputs", "excitation")
+FDD_KEYS = ("estimator", "reconfiguration", "reconfigure_inputs", "excitation", "decisions")
 RECONFIGURATIONS: tuple[Reconfiguration, ...] = ("off", "eq58", "eq58_loe", "scaled")
 #: Keys every estimator block has.
 ESTIMATOR_COMMON = ("type", "feed", "loe_signal", "input_delay_samples")
@@ -96,6 +97,60 @@ class ExcitationSpec:
     frequency_hz: float
 
 
+class ReconfigureWhen(StrEnum):
+    """When the reconfiguration acts on an input."""
+
+    ALWAYS = "always"
+    """From the start, on every ``reconfigure_inputs`` input (as without decisions)."""
+    DECLARED = "declared"
+    """Only once a loss of effectiveness has been declared on the input."""
+
+
+@dataclass(frozen=True)
+class DecisionsSpec:
+    """Fault decisions on the observer bank's LOE window fit (``controllers.fdd.decision``).
+
+    Attributes
+    ----------
+    false_alarms_per_h
+        Target false declarations per flight hour and actuator; the CUSUM threshold is
+        h = ln(ARL₀) with ARL₀ = 3600 / (rate · interval_s) updates.
+    min_loss
+        Smallest loss of effectiveness worth declaring, δ (LOE units).
+    sigma_floor
+        Floor on the noise of the window gain ĝ, σ (LOE units).
+    max_residual
+        Largest window-fit residual ρ of a usable sample, and the confidence scale of
+        ``loe_conf_<input>`` (LOE units).
+    interval_s
+        Seconds between two CUSUM updates (rounded to controller steps).
+    position_tolerance
+        Fraction of each input's travel (max − min) within which two effective deflections
+        count as equal (floating; stuck against hard-over).
+    start_s
+        No decision sample before this time (the observers' start-up), seconds.
+    exclusive
+        One declaration per loop (the other observers then assume the declared surface's
+        command, so their estimates are no evidence).
+    reconfigure
+        When the reconfiguration acts (``always`` or after a ``declared`` loss).
+    """
+
+    false_alarms_per_h: float = 0.01
+    min_loss: float = 0.2
+    sigma_floor: float = 0.02
+    max_residual: float = 0.2
+    interval_s: float = 0.4
+    position_tolerance: float = 0.02
+    start_s: float = 10.0
+    exclusive: bool = True
+    reconfigure: ReconfigureWhen = ReconfigureWhen.ALWAYS
+
+
+DECISION_KEYS = ("false_alarms_per_h", "min_loss", "sigma_floor", "max_residual", "interval_s",
+                 "position_tolerance", "start_s", "exclusive", "reconfigure")
+
+
 @dataclass(frozen=True)
 class LoopFDDSpec:
     """The fault-diagnosis settings of one MPC loop.
@@ -112,12 +167,15 @@ class LoopFDDSpec:
         Dithers added to the law's command (before the actuator clip).
     reconfigure_inputs
         The model inputs the reconfiguration acts on (empty: all of them).
+    decisions
+        Fault decisions (``observer_bank`` estimator only), or None.
     """
 
     estimator: EstimatorSpec | None = None
     reconfiguration: Reconfiguration = "off"
     excitation: tuple[ExcitationSpec, ...] = ()
     reconfigure_inputs: tuple[str, ...] = ()
+    decisions: DecisionsSpec | None = None
 
     @property
     def active(self) -> bool:
@@ -152,8 +210,46 @@ def parse_loop_fdd(m: Mapping[str, Any], at: KeyPath, *, states: Sequence[str],
         if reconf == "off":
             raise r_at.error("needs a reconfiguration other than off")
         chosen = names_list(m["reconfigure_inputs"], r_at, inputs, "loop input", min_len=1)
+    decisions = None
+    if "decisions" in m:
+        d_at = at.key("decisions")
+        if estimator is None or estimator.type != "observer_bank":
+            raise d_at.error("needs an observer_bank estimator (its LOE window fit)")
+        decisions = _decisions(m["decisions"], d_at)
+        if decisions.reconfigure is ReconfigureWhen.DECLARED and reconf == "off":
+            raise d_at.key("reconfigure").error("declared needs a reconfiguration other than off")
     return LoopFDDSpec(estimator=estimator, reconfiguration=reconf, excitation=excitation,
-                       reconfigure_inputs=chosen)
+                       reconfigure_inputs=chosen, decisions=decisions)
+
+
+def _decisions(value: Any, at: KeyPath) -> DecisionsSpec:
+    m = mapping(value, at, (), DECISION_KEYS)
+    d = DecisionsSpec()
+    return DecisionsSpec(
+        false_alarms_per_h=number(m.get("false_alarms_per_h", d.false_alarms_per_h),
+                                  at.key("false_alarms_per_h"), gt=0.0, le=3600.0),
+        min_loss=number(m.get("min_loss", d.min_loss), at.key("min_loss"), gt=0.0, le=1.0),
+        sigma_floor=number(m.get("sigma_floor", d.sigma_floor), at.key("sigma_floor"), gt=0.0,
+                           le=1.0),
+        max_residual=number(m.get("max_residual", d.max_residual), at.key("max_residual"),
+                            gt=0.0, le=10.0),
+        interval_s=number(m.get("interval_s", d.interval_s), at.key("interval_s"), gt=0.0,
+                          le=60.0, unit="s"),
+        position_tolerance=number(m.get("position_tolerance", d.position_tolerance),
+                                  at.key("position_tolerance"), ge=0.0, le=1.0),
+        start_s=number(m.get("start_s", d.start_s), at.key("start_s"), ge=0.0, unit="s"),
+        exclusive=boolean(m.get("exclusive", d.exclusive), at.key("exclusive")),
+        reconfigure=choice(m.get("reconfigure", d.reconfigure.value), at.key("reconfigure"),
+                           ReconfigureWhen),
+    )
+
+
+def dump_decisions(d: DecisionsSpec) -> dict[str, Any]:
+    """Return a ``decisions`` block."""
+    return {"false_alarms_per_h": d.false_alarms_per_h, "min_loss": d.min_loss,
+            "sigma_floor": d.sigma_floor, "max_residual": d.max_residual,
+            "interval_s": d.interval_s, "position_tolerance": d.position_tolerance,
+            "start_s": d.start_s, "exclusive": d.exclusive, "reconfigure": d.reconfigure.value}
 
 
 def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[str]
@@ -199,6 +295,8 @@ def dump_loop_fdd(f: LoopFDDSpec) -> dict[str, Any]:
                               "frequency_hz": e.frequency_hz} for e in f.excitation]
     if f.estimator is not None:
         out["estimator"] = dump_estimator(f.estimator)
+    if f.decisions is not None:
+        out["decisions"] = dump_decisions(f.decisions)
     return out
 
 

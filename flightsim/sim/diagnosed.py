@@ -11,6 +11,12 @@ step it
    u_prev − Û_f; or −f̂ u_prev; or (1/(1 + f̂) − 1)·u_unc);
 3. adds the dither, if any (the actuator clip comes after, in the controller).
 
+With a ``decider`` (``controllers.fdd.decision.FaultDecider``, the loop's ``decisions`` block)
+step 1 is followed by the fault decision on the LOE estimator's window fit (ĝ, ρ), and with
+``reconfigure_after_declaration`` the reconfiguration of step 2 acts on an input only once a loss
+of effectiveness has been declared on it (not before, and not on a surface declared stuck,
+hard-over or floating: eq. 58 cannot make a frozen surface move).
+
 With ``input_delay_samples`` d the estimator is given the input applied d samples earlier, and
 eq. (58) pairs Û_f with that same input (JSBSim's response to an input starts one frame later
 than the zero-order-hold model's, so at dT = plant step d = 1 lines the two up). Only the inputs
@@ -38,6 +44,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from controllers.fdd import FaultEstimate, FaultEstimator, Reconfiguration, reconfigure
+from controllers.fdd.decision import DECISION_CODES, Decision, FaultDecider
+from controllers.fdd.loe import LOEEstimator
 from controllers.mpc import EfficientMPC, StepInfo
 
 
@@ -66,6 +74,12 @@ class DiagnosedLaw:
         Sinusoids added to the law's command: (input index, amplitude, angular frequency rad/s).
     delay_samples
         Samples by which the input given to the estimator lags the applied one.
+    decider
+        Fault decisions on the estimator's LOE window fit (needs an estimator with an ``loe``
+        attribute, the observer bank's), or None.
+    reconfigure_after_declaration
+        The reconfiguration acts on an input only after a loss of effectiveness is declared on
+        it (needs a decider); False: from the start, as without decisions.
 
     Attributes
     ----------
@@ -73,14 +87,17 @@ class DiagnosedLaw:
         The estimate of the last step (None before the first).
     estimator_ns
         Wall time of the estimator at each step, ns.
+    decision
+        The decider's output of the last step (None without a decider or before the first).
     """
 
     def __init__(self, law: object, *, estimator: FaultEstimator | None, u0: np.ndarray,
                  dt_s: float, feed_estimate: bool = True, absolute: bool = False,
                  reconfiguration: Reconfiguration = "off",
                  reconfigure_mask: np.ndarray | None = None,
-                 dither: Sequence[tuple[int, float, float]] = (), delay_samples: int = 0
-                 ) -> None:
+                 dither: Sequence[tuple[int, float, float]] = (), delay_samples: int = 0,
+                 decider: FaultDecider | None = None,
+                 reconfigure_after_declaration: bool = False) -> None:
         self.law = law
         self.dt_s = float(dt_s)
         self.u0 = np.asarray(u0, dtype=float)
@@ -103,6 +120,13 @@ class DiagnosedLaw:
         self.last_input = np.zeros(self.m)
         self.estimator_ns: list[int] = []
         self._k = 0
+        if decider is not None and not isinstance(getattr(estimator, "loe", None), LOEEstimator):
+            raise ValueError("fault decisions need the observer bank's LOE window fit")
+        if reconfigure_after_declaration and decider is None:
+            raise ValueError("reconfiguring after a declaration needs fault decisions")
+        self.decider = decider
+        self._gate = reconfigure_after_declaration
+        self.decision: Decision | None = None
 
     def reset(self) -> None:
         """Reset the law, the estimator and the dither clock."""
@@ -113,6 +137,9 @@ class DiagnosedLaw:
         self.estimator_ns = []
         self._k = 0
         self._past.clear()
+        if self.decider is not None:
+            self.decider.reset()
+        self.decision = None
 
     def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /
              ) -> tuple[np.ndarray, StepInfo | None]:
@@ -131,9 +158,13 @@ class DiagnosedLaw:
             self.last = est
             if self._feed_estimate:
                 x_ctrl = est.x_hat
+            if self.decider is not None:
+                self.decision = self._decide(est)
         shift = self._reconfiguration(x_ctrl, z_ref_dev, u_est)
         if shift is not None and self._reconf_mask is not None:
             shift = np.where(self._reconf_mask, shift, 0.0)
+        if shift is not None and self._gate and self.decision is not None:
+            shift = np.where(self.decision.code == DECISION_CODES["loe"], shift, 0.0)
         law = self.law
         if shift is None:
             u, info = law.step(x_ctrl, z_ref_dev, u_prev_dev)  # type: ignore[attr-defined]
@@ -147,6 +178,14 @@ class DiagnosedLaw:
                 u[j] += amplitude * math.sin(omega * t)
         self._k += 1
         return u, info
+
+    def _decide(self, est: FaultEstimate) -> Decision:
+        """Feed the decider the LOE estimator's window fit of this step."""
+        assert self.decider is not None
+        loe = getattr(self.estimator, "loe")  # noqa: B009 (an LOEEstimator: see __init__)
+        return self.decider.update(self._k * self.dt_s, gain=loe.gain, residual=loe.residual,
+                                   held=est.held, mean_effective=loe.mean_effective,
+                                   rms_effective=loe.rms_effective)
 
     def _reconfiguration(self, x: np.ndarray, z_ref: np.ndarray, u_prev: np.ndarray
                          ) -> np.ndarray | None:

@@ -31,7 +31,15 @@ from flightsim.sim.guided import GuidedSetpoints
 from flightsim.sim.history import Recorder, TimeHistory
 from flightsim.sim.plan import TIME_EPS_S, FlightPlan
 from flightsim.sim.status import RunStatus
-from flightsim.sim.tally import Tally, estimated_inputs, estimator_ns, fdd_row, history_columns, row
+from flightsim.sim.tally import (
+    Tally,
+    estimated_inputs,
+    estimator_ns,
+    fdd_row,
+    history_columns,
+    initial_fdd_row,
+    row,
+)
 
 #: Called at every controller step with the simulated time, seconds (a progress display).
 Progress = Callable[[float], object]
@@ -121,9 +129,8 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
     guidance_ns: list[int] = []
     tally = Tally(controller, len(inputs))
     estimated = estimated_inputs(controller)
-    n_est = sum(len(idx) for _, idx in estimated)
-    # f̂ 0 and held until estimated, then the averaged U and Û_f
-    fdd = np.concatenate([np.zeros(n_est), np.ones(n_est), np.zeros(2 * n_est)])
+    # f̂ 0 and held until estimated, then the averaged U and Û_f (and unknown, undeclared)
+    fdd = initial_fdd_row(controller)
 
     y0 = plant.signals()
     controller.reset(y0)

@@ -20,6 +20,20 @@ def estimated_inputs(controller: Controller) -> list[tuple[int, np.ndarray]]:
             if loop.diagnosed is not None and loop.diagnosed.estimator is not None]
 
 
+def decided_inputs(controller: Controller) -> list[tuple[int, np.ndarray]]:
+    """Return, per loop with fault decisions, (loop index, plant indices of its inputs)."""
+    return [(i, loop.input_index) for i, loop in enumerate(controller.loops)
+            if loop.diagnosed is not None and loop.diagnosed.decider is not None]
+
+
+def initial_fdd_row(controller: Controller) -> np.ndarray:
+    """Return the FDD part of a CSV row before the first estimate (f̂ 0, held, unknown)."""
+    n_est = sum(len(idx) for _, idx in estimated_inputs(controller))
+    n_dec = sum(len(idx) for _, idx in decided_inputs(controller))
+    return np.concatenate([np.zeros(n_est), np.ones(n_est), np.zeros(2 * n_est),
+                           np.zeros(n_dec), np.ones(n_dec), np.zeros(n_dec)])
+
+
 def history_columns(plant: Plant, controller: Controller, *, guided: bool = False,
                     fault_codes: bool = False) -> tuple[str, ...]:
     """Return the CSV columns after ``t_s``.
@@ -33,7 +47,11 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
     (the wind of the step just flown: steady + gusts + turbulence, NED), then
     ``loe_est_<input>`` and ``loe_held_<input>`` (1 while f̂ is held) of every input a loop
     estimates, and ``ma_u_<input>``, ``ma_uf_<input>``: the moving averages of U and Û_f the
-    observer bank's ratio is taken from (the TSKF: U and its Û_f, unfiltered); then for each
+    observer bank's ratio is taken from (the TSKF: U and its Û_f, unfiltered), and for every
+    input of a loop with fault decisions ``loe_conf_<input>`` (confidence of f̂ in [0, 1], 0:
+    unknown), ``loe_reason_<input>`` (0 known, else ``controllers.fdd.loe.UNKNOWN_REASONS``)
+    and ``fdd_decision_<input>`` (the declared fault type, ``controllers.fdd.decision.
+    DECISION_CODES``, 0 none); then for each
     MPC loop ``qp_mode_<loop>`` (0 unconstrained optimum, 1 QP, 2 fallback),
     ``qp_iter_<loop>`` (dual iterations) and ``unc_<input>`` (the unconstrained optimum,
     absolute), held like the command between controller steps.
@@ -42,6 +60,7 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
     heading = ("sp_psi_rad",) if controller.heading is not None else ()
     ref = ("ref_north_m", "ref_east_m", "ref_alt_m") if guided else ()
     est = [inputs[j] for _, idx in estimated_inputs(controller) for j in idx]
+    dec = [inputs[j] for _, idx in decided_inputs(controller) for j in idx]
     qp = [f"qp_{kind}_{loop.name}" for loop in controller.qp_loops
           for kind in ("mode", "iter")]
     unc = [f"unc_{inputs[j]}" for loop in controller.qp_loops for j in loop.input_index]
@@ -51,7 +70,9 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
             *(f"fault_{s}" for s in inputs if fault_codes),
             *(WIND_COLUMNS if _in_air(plant) else ()),
             *(f"loe_est_{s}" for s in est), *(f"loe_held_{s}" for s in est),
-            *(f"ma_u_{s}" for s in est), *(f"ma_uf_{s}" for s in est), *qp, *unc)
+            *(f"ma_u_{s}" for s in est), *(f"ma_uf_{s}" for s in est),
+            *(f"loe_conf_{s}" for s in dec), *(f"loe_reason_{s}" for s in dec),
+            *(f"fdd_decision_{s}" for s in dec), *qp, *unc)
 
 
 @dataclass
@@ -153,8 +174,14 @@ class Tally:
 
 def fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
              previous: np.ndarray) -> np.ndarray:
-    """Return [f̂, held flags, averaged U, averaged Û_f] of every estimated input."""
+    """Return [f̂, held, averaged U, averaged Û_f] of every estimated input, then more.
+
+    After those: [confidence, reason, declared type] of every input of a loop with decisions.
+    """
     loe, held, ma_u, ma_uf = [], [], [], []
+    conf: list[np.ndarray] = []
+    reason: list[np.ndarray] = []
+    code: list[np.ndarray] = []
     for i, _ in estimated:
         diag = controller.loops[i].diagnosed
         last = diag.last if diag is not None else None
@@ -170,7 +197,12 @@ def fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
         else:  # no moving average (TSKF): the input and its estimated effective part
             ma_u.append(np.asarray(diag.last_input, dtype=float))
             ma_uf.append(np.asarray(last.u_f_hat, dtype=float))
-    return np.concatenate(loe + held + ma_u + ma_uf)
+        if diag.decider is not None:
+            fit = getattr(diag.estimator, "loe")  # noqa: B009 (an LOEEstimator with a decider)
+            conf.append(np.asarray(fit.confidence, dtype=float))
+            reason.append(np.asarray(fit.reason, dtype=float))
+            code.append(diag.decider.code.astype(float))
+    return np.concatenate(loe + held + ma_u + ma_uf + conf + reason + code)
 
 
 def estimator_ns(controller: Controller) -> np.ndarray:

@@ -1,0 +1,262 @@
+"""Fault decisions: detection by CUSUM on the window fit, isolation of the fault's type.
+
+The LOE estimator (:mod:`controllers.fdd.loe`) fits every window of averaged inputs by
+Û_f,i = ĝ_i U_i (absolute deflections with ``loe_signal: absolute``) and reports the relative
+residual ρ_i of that fit. :class:`FaultDecider` turns those into declarations, per actuator i:
+
+Detection (Page's CUSUM, Basseville & Nikiforov 1993, §2.2 and §5.2). Every ``every`` samples
+the loss ℓ_i = 1 − ĝ_i (0 healthy, −f under a loss of effectiveness f, above 1 for a surface that
+delivers a deflection of the opposite sign to its command) is tested for a shift of its mean
+from 0 to ``min_loss`` = δ in Gaussian noise of standard deviation σ_i = max(``sigma_floor``,
+ρ_i) — the noise the estimator itself reports for that window. The log-likelihood ratio of one
+sample is s = (δ / σ_i²)(ℓ_i − δ / 2), and
+
+    S_i ← max(0, S_i + s),  declare when S_i ≥ h.
+
+Only *usable* samples enter: the estimate not held (the input moved enough) and ρ_i ≤
+``max_residual`` (Û_f,i is explained by a gain; otherwise it carries another actuator's fault or a
+model mismatch and says nothing about this one). An unusable sample leaves S_i as it is.
+
+Threshold. For a CUSUM of true log-likelihood ratios of independent samples, the mean time
+between false alarms satisfies Lorden's bound E∞[N] ≥ e^h (B&N eq. 5.2.60), whatever σ_i does
+from sample to sample, so
+
+    h = ln(ARL₀),  ARL₀ = 3600 / (``false_alarms_per_h`` · every · dT)  samples
+
+guarantees at most ``false_alarms_per_h`` false declarations per hour of flight and surface
+*when the samples are independent Gaussian with the stated σ*. :func:`siegmund_arl` gives the
+sharper approximation for a constant σ (B&N eq. 5.2.44) that the tests check by simulation.
+Consecutive windows overlap (the sampling interval is shorter than the window) and a model
+mismatch is neither Gaussian nor white; ``sigma_floor`` carries that: it is the scatter of ĝ on
+healthy noise-free flights (measured: docs/fault-diagnosis.md).
+
+Isolation. At the declaration the window says what kind of fault it is (codes as
+``flightsim.sim.faults.FAULT_CODES``):
+
+- ``floating`` (3): |ĝ_i| ≤ 2σ_i and the RMS of Û_f,i within ``position_tolerance``: the
+  surface delivers no deflection at all (effectiveness 0);
+- ``stuck`` (4) / ``hard_over`` (5): ĝ_i < −2σ_i, the surface holds a deflection its command does
+  not explain (frozen). ``stuck`` when the window mean of Û_f,i is within
+  ``position_tolerance`` of its value when S_i last left 0 (the change point: frozen where it
+  was), ``hard_over`` when it has moved away from it (it ran elsewhere and froze there);
+- ``loe`` (1) otherwise, with f̂ = ĝ_i − 1.
+
+Each declaration latches (one per actuator and flight); a ``loe`` type is refined on later usable
+samples (the windows that straddle the onset have a large ρ, so a frozen surface's negative gain
+only shows once they have passed) and a frozen type is final. Plain numpy; see
+docs/fault-diagnosis.md for the settings the scenarios use and what was measured.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Final, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from controllers.fdd._common import FloatArray
+
+#: Declared fault types and their codes (the numbers of ``flightsim.sim.faults.FAULT_CODES``).
+DECISION_CODES: Final[dict[str, int]] = {"none": 0, "loe": 1, "floating": 3, "stuck": 4,
+                                         "hard_over": 5}
+#: SIEGMUND's correction ρ ≈ 0.583 per side (2 · 0.583 = 1.166), B&N eq. 5.2.44.
+_SIEGMUND = 1.166
+
+
+def cusum_threshold(arl0_samples: float) -> float:
+    """Return h = ln(ARL₀): Lorden's bound makes the mean run to a false alarm ≥ ARL₀ samples."""
+    if not arl0_samples > 1.0:
+        raise ValueError(f"ARL0 must be > 1 sample, got {arl0_samples}")
+    return math.log(arl0_samples)
+
+
+def siegmund_arl(h: float, shift: float, sigma: float, mean: float) -> float:
+    """Return Siegmund's approximation of the CUSUM's average run length (B&N eq. 5.2.44).
+
+    For ``S ← max(0, S + s)`` with the Gaussian log-likelihood ratio ``s = (δ/σ²)(x − δ/2)`` of a
+    mean shift δ = ``shift`` in noise σ = ``sigma``, the samples x having mean ``mean``
+    (0: the false-alarm run length ARL₀; δ: the detection delay).
+
+    Parameters
+    ----------
+    h
+        Threshold on S.
+    shift, sigma
+        δ and σ of the test (> 0), the unit of x.
+    mean
+        Mean of the samples x.
+
+    Returns
+    -------
+    float
+        The average number of samples to reach h.
+    """
+    mu_s = shift / sigma**2 * (mean - shift / 2.0)  # mean of s
+    sd_s = shift / sigma  # standard deviation of s
+    b = h / sd_s + _SIEGMUND
+    nu = mu_s / sd_s
+    if abs(nu) < 1e-12:
+        return b * b
+    return (math.exp(-2.0 * nu * b) + 2.0 * nu * b - 1.0) / (2.0 * nu * nu)
+
+
+@dataclass(frozen=True)
+class DecisionSettings:
+    """Settings of :class:`FaultDecider` (see the module docstring).
+
+    Attributes
+    ----------
+    false_alarms_per_h
+        Target false declarations per hour of flight and actuator (> 0); sets h.
+    min_loss
+        δ, the smallest loss ℓ = 1 − g worth declaring (LOE units, in (0, 1]).
+    sigma_floor
+        Floor on the noise σ of ĝ (LOE units, > 0).
+    max_residual
+        Largest window-fit residual ρ of a usable sample (LOE units, > 0).
+    every
+        Samples between two CUSUM updates (≥ 1).
+    position_tolerance
+        Per actuator, the deflection difference (input units) below which two effective
+        deflections are "the same" (floating, stuck vs hard-over).
+    start_s
+        No sample enters before this time (the capture transient), seconds ≥ 0.
+    exclusive
+        One declaration per bank: once an actuator is declared, the others stop watching. For a
+        bank whose observers assume the other actuators deliver their commands (``others:
+        commanded``) their Û_f then carry the declared fault and are no evidence.
+    """
+
+    false_alarms_per_h: float = 0.01
+    min_loss: float = 0.2
+    sigma_floor: float = 0.02
+    max_residual: float = 0.2
+    every: int = 1
+    position_tolerance: tuple[float, ...] = ()
+    start_s: float = 0.0
+    exclusive: bool = False
+
+
+class Decision(NamedTuple):
+    """The decider's state at one sample.
+
+    Attributes
+    ----------
+    code
+        (m,) int: :data:`DECISION_CODES` value of each actuator's declaration (0 none).
+    statistic
+        (m,) CUSUM statistic S_i (dimensionless, compared with :attr:`FaultDecider.threshold`).
+    """
+
+    code: npt.NDArray[np.int_]
+    statistic: FloatArray
+
+
+class FaultDecider:
+    """Per-actuator CUSUM detection and type isolation on the LOE window fit.
+
+    Parameters
+    ----------
+    n_inputs
+        Number of actuators m.
+    dt_s
+        Sampling time of :meth:`update` calls, seconds (> 0).
+    settings
+        :class:`DecisionSettings`; ``position_tolerance`` must have m entries.
+
+    Attributes
+    ----------
+    threshold
+        h = ln(ARL₀) (module docstring).
+    arl0_samples
+        ARL₀ in CUSUM updates.
+    declared_at_s
+        (m,) time of each declaration, NaN before it (inspection only; never sent anywhere).
+    """
+
+    def __init__(self, n_inputs: int, dt_s: float, settings: DecisionSettings) -> None:
+        m = int(n_inputs)
+        s = settings
+        if m < 1 or not dt_s > 0.0:
+            raise ValueError(f"need n_inputs ≥ 1 and dt_s > 0, got {n_inputs}, {dt_s}")
+        if not (s.false_alarms_per_h > 0.0 and 0.0 < s.min_loss <= 1.0
+                and s.sigma_floor > 0.0 and s.max_residual > 0.0 and s.every >= 1
+                and s.start_s >= 0.0):
+            raise ValueError(f"invalid decision settings {s}")
+        tol = np.asarray(s.position_tolerance, dtype=float)
+        if tol.shape != (m,) or np.any(tol < 0.0) or not np.all(np.isfinite(tol)):
+            raise ValueError(f"position_tolerance must be {m} finite values ≥ 0, got {tol}")
+        self.m, self.dt_s, self.settings = m, float(dt_s), s
+        self._tol = tol
+        self.arl0_samples = 3600.0 / (s.false_alarms_per_h * s.every * self.dt_s)
+        self.threshold = cusum_threshold(self.arl0_samples)
+        self.reset()
+
+    def reset(self) -> None:
+        """Clear the statistics and the declarations."""
+        self._k = 0
+        self._S = np.zeros(self.m)
+        self._code = np.zeros(self.m, dtype=int)
+        self._anchor = np.zeros(self.m)  # window mean of Û_f when S last left 0
+        self.declared_at_s = np.full(self.m, np.nan)
+
+    @property
+    def code(self) -> npt.NDArray[np.int_]:
+        """(m,) declared type codes (0 none)."""
+        return self._code.copy()
+
+    def update(self, t_s: float, *, gain: FloatArray, residual: FloatArray,
+               held: npt.NDArray[np.bool_], mean_effective: FloatArray,
+               rms_effective: FloatArray) -> Decision:
+        """Take one sample of the LOE window fit and return the declarations.
+
+        Parameters
+        ----------
+        t_s
+            Time of the sample, seconds.
+        gain, residual
+            ĝ and ρ (m,) of the last window fit (``LOEEstimator.gain``, ``.residual``).
+        held
+            (m,) whether the LOE estimate is held (no excitation).
+        mean_effective, rms_effective
+            Window mean and RMS of the averaged Û_f (m,), input units.
+        """
+        s = self.settings
+        k = self._k
+        self._k += 1
+        if k % s.every or t_s < s.start_s - 1e-9:
+            return Decision(self._code.copy(), self._S.copy())
+        sigma = np.maximum(s.sigma_floor, residual)
+        usable = (~np.asarray(held, dtype=bool)) & (residual <= s.max_residual) \
+            & np.isfinite(gain)
+        watching = usable & (self._code == 0)
+        if s.exclusive and np.any(self._code):
+            watching[:] = False
+        delta = s.min_loss
+        llr = delta / sigma**2 * ((1.0 - gain) - delta / 2.0)
+        S = np.where(watching, np.maximum(0.0, self._S + np.where(watching, llr, 0.0)), self._S)
+        self._anchor = np.where(watching & (S == 0.0), mean_effective, self._anchor)
+        self._S = S
+        loe = DECISION_CODES["loe"]
+        for i in np.flatnonzero(usable & ((S >= self.threshold) | (self._code == loe))).tolist():
+            # a declaration's type is refined while it reads as a loss of effectiveness: the
+            # first windows after the onset straddle it (large ρ, hence σ), a frozen surface
+            # shows its negative gain only once they have passed; a frozen type is final
+            code = self._classify(i, gain[i], sigma[i], mean_effective[i], rms_effective[i])
+            if self._code[i] == 0:
+                self.declared_at_s[i] = t_s
+            self._code[i] = code
+        return Decision(self._code.copy(), self._S.copy())
+
+    def _classify(self, i: int, gain: float, sigma: float, mean_eff: float,
+                  rms_eff: float) -> int:
+        """Return the type code of a declaration on actuator i (module docstring)."""
+        tol = self._tol[i]
+        if abs(gain) <= 2.0 * sigma and rms_eff <= tol:
+            return DECISION_CODES["floating"]
+        if gain < -2.0 * sigma:
+            moved = abs(mean_eff - self._anchor[i]) > tol
+            return DECISION_CODES["hard_over" if moved else "stuck"]
+        return DECISION_CODES["loe"]
