@@ -239,24 +239,24 @@ class FaultDecider:
         S = np.where(watching, np.maximum(0.0, self._S + np.where(watching, llr, 0.0)), self._S)
         self._anchor = np.where(watching & (S == 0.0), mean_effective, self._anchor)
         self._S = S
-        loe = DECISION_CODES["loe"]
-        for i in np.flatnonzero(usable & ((S >= self.threshold) | (self._code == loe))).tolist():
-            # a declaration's type is refined while it reads as a loss of effectiveness: the
-            # first windows after the onset straddle it (large ρ, hence σ), a frozen surface
-            # shows its negative gain only once they have passed; a frozen type is final
-            code = self._classify(i, gain[i], sigma[i], mean_effective[i], rms_effective[i])
-            if self._code[i] == 0:
-                self.declared_at_s[i] = t_s
-            self._code[i] = code
+        # a declaration's type is refined while it reads as a loss of effectiveness: the first
+        # windows after the onset straddle it (large ρ, hence σ), a frozen surface shows its
+        # negative gain only once they have passed; a frozen type is final
+        fresh = (self._code == 0) & (S >= self.threshold)
+        pick = usable & (fresh | (self._code == DECISION_CODES["loe"]))
+        if np.any(pick):
+            code = self._classify(gain, sigma, mean_effective, rms_effective)
+            self.declared_at_s = np.where(pick & fresh, t_s, self.declared_at_s)
+            self._code = np.where(pick, code, self._code)
         return Decision(self._code.copy(), self._S.copy())
 
-    def _classify(self, i: int, gain: float, sigma: float, mean_eff: float,
-                  rms_eff: float) -> int:
-        """Return the type code of a declaration on actuator i (module docstring)."""
-        tol = self._tol[i]
-        if abs(gain) <= 2.0 * sigma and rms_eff <= tol:
-            return DECISION_CODES["floating"]
-        if gain < -2.0 * sigma:
-            moved = abs(mean_eff - self._anchor[i]) > tol
-            return DECISION_CODES["hard_over" if moved else "stuck"]
-        return DECISION_CODES["loe"]
+    def _classify(self, gain: FloatArray, sigma: FloatArray, mean_eff: FloatArray,
+                  rms_eff: FloatArray) -> npt.NDArray[np.int_]:
+        """Return the type code each actuator's window reads as (module docstring)."""
+        tol = self._tol
+        frozen = gain < -2.0 * sigma
+        moved = np.abs(mean_eff - self._anchor) > tol
+        code = np.where(frozen, np.where(moved, DECISION_CODES["hard_over"],
+                                         DECISION_CODES["stuck"]), DECISION_CODES["loe"])
+        floating = (np.abs(gain) <= 2.0 * sigma) & (rms_eff <= tol)
+        return np.where(floating, DECISION_CODES["floating"], code).astype(int)
