@@ -1,0 +1,98 @@
+"""Fault decisions in the closed loop: the ``decisions`` loop key, its CSV columns, summary.json
+``fault_decisions`` and the reconfiguration that waits for a declaration (short linear flights
+of the main job's efficient MPC with the faults moved to 30 s)."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from flightsim.api import run_scenario_file
+from flightsim.errors import FlightsimError
+from flightsim.results.csv import read_history_csv
+from flightsim.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+FAULT_S = 30.0
+
+
+def _doc(reconfigure: str | None, reconfiguration: str = "eq58") -> dict[str, Any]:
+    doc = yaml.safe_load((ROOT / "scenarios" / "helix_faults.yaml").read_text())
+    empc = next(c for c in doc["controllers"] if c["name"] == "empc")
+    for loop in ("longitudinal", "lateral"):
+        empc[loop]["reconfiguration"] = reconfiguration
+        if reconfiguration == "off":
+            empc[loop].pop("reconfigure_inputs")
+        if reconfigure is not None:
+            empc[loop]["decisions"] = {"reconfigure": reconfigure}
+    doc.update(name="decisions", plants=["linear"], controllers=[empc], duration_s=36.0)
+    doc["faults"] = [{**f, "t_s": FAULT_S} for f in doc["faults"]]
+    doc["outputs"] = {"plots": False, "settle_s": 2.0}
+    return doc
+
+
+def _fly(tmp: Path, doc: dict[str, Any], name: str) -> tuple[dict[str, Any], Any]:
+    doc = {**doc, "name": name}
+    path = tmp / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert run_scenario_file(path, tmp, plots=False, jobs=1) == 0
+    run = json.loads((tmp / name / "summary.json").read_text())["runs"][0]
+    return run, read_history_csv(tmp / name / run["timeseries"])
+
+
+@pytest.fixture(scope="module")
+def flights(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[dict[str, Any], Any]]:
+    tmp = tmp_path_factory.mktemp("decisions")
+    return {"declared": _fly(tmp, _doc("declared"), "declared"),
+            "off": _fly(tmp, _doc(None, "off"), "off")}
+
+
+def test_the_faults_are_declared_and_isolated(flights: dict[str, Any]) -> None:
+    run, h = flights["declared"]
+    fd = run["fault_decisions"]
+    assert sorted(fd) == ["aileron", "elevator", "rudder", "throttle"]
+    for surface in ("elevator", "aileron"):
+        d = fd[surface]
+        assert d["type"] == "loe" and d["isolated"] and d["false_alarms"] == 0
+        assert 0.0 < d["detection_delay_s"] <= 3.0
+    for surface in ("throttle", "rudder"):
+        assert fd[surface]["declared_at_s"] is None and fd[surface]["false_alarms"] == 0
+    for s in fd:
+        conf = h[f"loe_conf_{s}"]
+        assert np.all(np.isfinite(conf)) and conf.min() >= 0.0 and conf.max() <= 1.0
+        assert set(np.unique(h[f"loe_reason_{s}"])) <= {0.0, 1.0, 2.0, 3.0, 4.0}
+    assert "fault_decisions" not in flights["off"][0]  # no decisions, no key
+
+
+def test_the_reconfiguration_waits_for_the_declaration(flights: dict[str, Any]) -> None:
+    run, h = flights["declared"]
+    _, off = flights["off"]
+    first = min(d["declared_at_s"] for d in run["fault_decisions"].values()
+                if d["declared_at_s"] is not None)
+    before = h.t_s < first - 1e-9
+    after = h.t_s > first + 0.5
+    for s in ("elevator", "aileron"):
+        np.testing.assert_array_equal(h[f"u_{s}"][before], off[f"u_{s}"][before])
+        assert np.max(np.abs(h[f"u_{s}"][after] - off[f"u_{s}"][after])) > 1e-4
+
+
+def test_decisions_need_an_observer_bank_and_a_reconfiguration_to_wait_for() -> None:
+    doc = _doc("declared", "off")
+    with pytest.raises(FlightsimError, match="reconfigure"):
+        load_scenario(doc)
+    doc = _doc(None)
+    lon = doc["controllers"][0]["longitudinal"]
+    lon["estimator"] = {"type": "tskf", "Q_x": [1e-6] * 4, "Q_f": [1e-4] * 2, "R": [1e-6] * 4}
+    lon["decisions"] = {}
+    with pytest.raises(FlightsimError, match="observer_bank"):
+        load_scenario(copy.deepcopy(doc))
+    doc = _doc(None)
+    doc["controllers"][0]["lateral"]["decisions"] = {"min_los": 0.1}
+    with pytest.raises(FlightsimError, match="min_loss"):
+        load_scenario(doc)
