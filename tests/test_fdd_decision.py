@@ -161,15 +161,20 @@ def test_window_fit_confidence_and_reasons() -> None:
     k = np.arange(200)
     wave = 0.05 * np.sin(2 * np.pi * k / 16)
     other = 0.05 * np.sin(2 * np.pi * k / 5 + 1.0)
-    u = np.column_stack([0.1 + wave, 0.1 + wave, 0.1 + wave, 1e-5 * wave])
+    small = 2e-3 + 1e-4 * np.sin(2 * np.pi * k / 16)  # moves, fits a gain, but barely
+    u = np.column_stack([0.1 + wave, 0.1 + wave, 0.1 + wave, 1e-5 * wave, small])
     uf = np.column_stack([0.5 * u[:, 0], 0.5 * u[:, 1] + 2.0 * other, -0.5 * u[:, 2],
-                          0.5 * u[:, 3]])
+                          0.5 * u[:, 3], 0.5 * u[:, 4]])
     est = _loe(u, uf)
     assert est.gain[0] == pytest.approx(0.5, abs=1e-9)
     assert est.residual[0] == pytest.approx(0.0, abs=1e-9)
-    assert est.reason.tolist() == [0, 2, 3, 1]  # known, unexplained, out of range, no excitation
-    assert est.confidence[0] == pytest.approx(1.0)
-    assert est.confidence[1:].tolist() == [0.0, 0.0, 0.0]
+    rms = np.sqrt(np.mean(u[-32:, 0] ** 2))
+    assert est.noise[0] == pytest.approx(1e-3 / rms, rel=1e-6)  # the excitation floor
+    assert est.confidence[0] == pytest.approx(1.0 - 1e-3 / rms / 0.2, rel=1e-6)
+    assert est.residual[4] == pytest.approx(0.0, abs=1e-9) and est.noise[4] > 0.2
+    # known, unexplained, out of range, no excitation, too little excitation for the noise
+    assert est.reason.tolist() == [0, 2, 3, 1, 2]
+    assert est.confidence[1:].tolist() == [0.0] * 4
     assert np.all(np.isfinite(est.loe))  # an unknown estimate is still a number (held), no NaN
 
 

@@ -217,7 +217,8 @@ class FaultDecider:
         t_s
             Time of the sample, seconds.
         gain, residual
-            ĝ and ρ (m,) of the last window fit (``LOEEstimator.gain``, ``.residual``).
+            ĝ and its noise (m,) of the last window fit (``LOEEstimator.gain``, ``.noise``:
+            the fit residual ρ, floored by the excitation).
         held
             (m,) whether the LOE estimate is held (no excitation).
         mean_effective, rms_effective

@@ -21,9 +21,13 @@ included): the least-squares gain ĝ_i = ⟨U_i, Û_f,i⟩ / ⟨U_i, U_i⟩ and 
 effectiveness explains, relative to the input itself. ρ_i is the noise-to-signal ratio of the
 estimate: a barely moving surface (small ‖U_i‖), another actuator's fault or a model mismatch
 attributed to this one (Û_f,i moving without U_i) all make it large, and the error of f̂_i is of
-its order. :attr:`confidence` is ``1 − ρ_i / max_residual`` clipped to [0, 1], and 0 with a
+its order. The noise of the estimate is taken as σ_i = max(ρ_i, ``min_amplitude`` / RMS(U_i)):
+``min_amplitude`` is the smallest excitation the ratio trusts, i.e. the effective-input error the
+window cannot resolve, so an input that moves little (a rudder at a few mrad, whose small
+mismatch still fits a gain) gets a large σ_i however well it fits (:attr:`noise`).
+:attr:`confidence` is ``1 − σ_i / max_residual`` clipped to [0, 1], and 0 with a
 :attr:`reason` whenever f̂_i should be read as *unknown* (:data:`UNKNOWN_REASONS`): held (no
-excitation), ρ_i > ``max_residual`` (unexplained), ĝ_i outside [−max_residual,
+excitation), σ_i > ``max_residual`` (unexplained), ĝ_i outside [−max_residual,
 1 + max_residual] (no loss of effectiveness gives a negative or a larger-than-commanded
 effective input), or |f̂_i − (ĝ_i − 1)| > ``max_residual`` (the FFT ratio and the fit
 disagree). f̂ itself is unchanged by all this (the held value stays a number, never a NaN).
@@ -74,7 +78,7 @@ WindowKind = Literal["rectangular", "hann"]
 #: Why an estimate is unknown (:attr:`LOEEstimator.reason`): 0 known, then these codes.
 UNKNOWN_REASONS: dict[int, str] = {
     1: "no_excitation",  # held: window not full, or U_i's dominant bin below min_amplitude
-    2: "unexplained",  # ρ_i > max_residual: Û_f,i is not a scaled copy of U_i
+    2: "unexplained",  # σ_i > max_residual: Û_f,i is not a scaled copy of U_i (or U_i tiny)
     3: "out_of_range",  # ĝ_i < −max_residual or > 1 + max_residual: no LOE explains it
     4: "disagree",  # |f̂_i − (ĝ_i − 1)| > max_residual: FFT ratio and window fit differ
 }
@@ -141,6 +145,8 @@ class LOEEstimator:
         Û_f,i in the last m (the "moving-average-filtered inputs" of the thesis's Fig. 5.20).
     gain, residual
         Window fit ĝ_i and relative residual ρ_i (m,) at the last evaluation (1 and inf before).
+    noise
+        σ_i = max(ρ_i, min_amplitude / RMS(U_i)) (m,), the estimate's noise in LOE units.
     rms_effective
         RMS of the averaged Û_f,i over the window (m,), input units (0 before the first fit).
     mean_effective
@@ -256,6 +262,7 @@ class LOEEstimator:
         self.filtered = np.zeros(2 * self.m)
         self.gain = np.ones(self.m)
         self.residual = np.full(self.m, np.inf)
+        self.noise = np.full(self.m, np.inf)
         self.rms_effective = np.zeros(self.m)
         self.mean_effective = np.zeros(self.m)
         self.confidence = np.zeros(self.m)
@@ -341,6 +348,11 @@ class LOEEstimator:
         res = np.where(ok, np.linalg.norm(np.where(ok, uf - gain * u, 0.0), axis=0)
                        / np.sqrt(safe), np.inf)
         self.gain, self.residual = gain, res
+        rms_u = np.sqrt(np.where(ok, uu, 0.0) / u.shape[0])
+        floor = np.where(rms_u > 0.0, self.min_amplitude / np.where(rms_u > 0.0, rms_u, 1.0),
+                         np.inf)
+        noise = np.maximum(res, floor)
+        self.noise = noise
         self.rms_effective = np.where(ok, np.sqrt(np.mean(np.where(ok, uf, 0.0) ** 2, axis=0)),
                                       0.0)
         self.mean_effective = np.where(ok, np.mean(np.where(ok, uf, 0.0), axis=0), 0.0)
@@ -348,10 +360,10 @@ class LOEEstimator:
         fitted = np.clip(gain - 1.0, -1.0, 0.0)
         reason[np.abs(self._loe - fitted) > tol] = 4
         reason[(gain < -tol) | (gain > 1.0 + tol)] = 3
-        reason[~(res <= tol)] = 2
+        reason[~(noise <= tol)] = 2
         reason[self._held] = 1
         self.reason = reason
-        self.confidence = np.where(reason == 0, np.clip(1.0 - res / tol, 0.0, 1.0), 0.0)
+        self.confidence = np.where(reason == 0, np.clip(1.0 - noise / tol, 0.0, 1.0), 0.0)
 
 
 def loe_from_signals(u: npt.ArrayLike, u_f_hat: npt.ArrayLike, **settings: Any) -> LOEEstimate:

@@ -183,7 +183,7 @@ class DiagnosedLaw:
         """Feed the decider the LOE estimator's window fit of this step."""
         assert self.decider is not None
         loe = getattr(self.estimator, "loe")  # noqa: B009 (an LOEEstimator: see __init__)
-        return self.decider.update(self._k * self.dt_s, gain=loe.gain, residual=loe.residual,
+        return self.decider.update(self._k * self.dt_s, gain=loe.gain, residual=loe.noise,
                                    held=est.held, mean_effective=loe.mean_effective,
                                    rms_effective=loe.rms_effective)
 
