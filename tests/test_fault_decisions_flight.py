@@ -96,3 +96,28 @@ def test_decisions_need_an_observer_bank_and_a_reconfiguration_to_wait_for() -> 
     doc["controllers"][0]["lateral"]["decisions"] = {"min_los": 0.1}
     with pytest.raises(FlightsimError, match="min_loss"):
         load_scenario(doc)
+
+
+def test_over_seeds_counts_the_decision_events() -> None:
+    from flightsim.results.seeds import OverSeeds, over_seeds
+    from flightsim.results.summary import FaultDecision, RunSummary
+    from flightsim.sim.status import RunStatus
+
+    def run(seed: int, declared: float | None, status: RunStatus = RunStatus.COMPLETED
+            ) -> RunSummary:
+        d = FaultDecision(declared_at_s=declared, type="loe" if declared else None,
+                          fault_t_s=10.0, true_type="loe",
+                          isolated=declared is not None and declared >= 10.0,
+                          detection_delay_s=None if declared is None else declared - 10.0,
+                          false_alarms=int(declared is not None and declared < 10.0),
+                          missed=int(declared is None or declared < 10.0))
+        return RunSummary(name=f"linear-empc-s{seed}", plant="linear", controller="empc",
+                          controller_type="empc", status=status, seed=seed,
+                          fault_decisions={"elevator": d})
+
+    runs = [run(1, 11.0), run(2, None), run(3, 5.0), run(4, 12.0, RunStatus.DIVERGED)]
+    group = over_seeds(runs)["linear-empc"]
+    assert group.fault_decisions == {"elevator": {
+        "runs": 3, "with_fault": 3, "declared": 2, "isolated": 1, "false_alarms": 1,
+        "missed": 2}}
+    assert OverSeeds.from_json(group.to_json()) == group

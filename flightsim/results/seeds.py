@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Final
 
 import numpy as np
@@ -82,6 +82,10 @@ class OverSeeds:
     metrics
         :class:`SeedSpread` per metric key path (see the module docstring), in the order the
         runs' entries give them.
+    fault_decisions
+        Per surface, counts over the completed runs: ``runs``, ``with_fault``, ``declared``,
+        ``isolated``, ``false_alarms``, ``missed`` (empty without decisions; left out of
+        summary.json then).
     """
 
     plant: str
@@ -89,24 +93,28 @@ class OverSeeds:
     seeds: tuple[int, ...]
     completed: int
     metrics: dict[str, SeedSpread]
+    fault_decisions: dict[str, dict[str, int]] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
         """Return the summary.json mapping (``n_seeds`` is ``len(seeds)``)."""
         return {"plant": self.plant, "controller": self.controller, "seeds": list(self.seeds),
                 "n_seeds": len(self.seeds), "n_completed": self.completed,
                 "percentile_method": PERCENTILE_METHOD,
-                "metrics": {k: m.to_json() for k, m in self.metrics.items()}}
+                "metrics": {k: m.to_json() for k, m in self.metrics.items()},
+                **({"fault_decisions": self.fault_decisions} if self.fault_decisions else {})}
 
     @classmethod
     def from_json(cls, entry: Mapping[str, Any]) -> OverSeeds:
         """Read the record back from :meth:`to_json`'s mapping."""
         keys = {"plant", "controller", "seeds", "n_seeds", "n_completed", "percentile_method",
                 "metrics"}
-        if set(entry) != keys:
+        counts = entry.get("fault_decisions", {})
+        if set(entry) - {"fault_decisions"} != keys:
             raise ValueError(f"OverSeeds needs the keys {sorted(keys)}, got {list(entry)}")
         return cls(plant=entry["plant"], controller=entry["controller"],
                    seeds=tuple(entry["seeds"]), completed=entry["n_completed"],
-                   metrics={k: SeedSpread.from_json(m) for k, m in entry["metrics"].items()})
+                   metrics={k: SeedSpread.from_json(m) for k, m in entry["metrics"].items()},
+                   fault_decisions={k: dict(v) for k, v in counts.items()})
 
 
 def _leaves(value: Any, path: str) -> Iterator[tuple[str, float]]:
@@ -150,4 +158,21 @@ def _group(runs: Sequence[RunSummary]) -> OverSeeds:
     seeds = tuple(r.seed for r in runs if r.seed is not None)
     return OverSeeds(plant=runs[0].plant, controller=runs[0].controller, seeds=seeds,
                      completed=len(done),
-                     metrics={k: SeedSpread.of(v) for k, v in values.items()})
+                     metrics={k: SeedSpread.of(v) for k, v in values.items()},
+                     fault_decisions=_decision_counts(done))
+
+
+def _decision_counts(runs: Sequence[RunSummary]) -> dict[str, dict[str, int]]:
+    """Count the fault-decision events per surface over ``runs`` (module docstring)."""
+    out: dict[str, dict[str, int]] = {}
+    for run in runs:
+        for surface, d in (run.fault_decisions or {}).items():
+            c = out.setdefault(surface, dict.fromkeys(
+                ("runs", "with_fault", "declared", "isolated", "false_alarms", "missed"), 0))
+            c["runs"] += 1
+            c["with_fault"] += int(d.fault_t_s is not None)
+            c["declared"] += int(d.declared_at_s is not None)
+            c["isolated"] += int(d.isolated)
+            c["false_alarms"] += d.false_alarms
+            c["missed"] += d.missed
+    return out
