@@ -121,3 +121,18 @@ def test_over_seeds_counts_the_decision_events() -> None:
         "runs": 3, "with_fault": 3, "declared": 2, "isolated": 1, "false_alarms": 1,
         "missed": 2}}
     assert OverSeeds.from_json(group.to_json()) == group
+
+
+def test_decisions_round_trip_through_the_resolved_scenario(tmp_path: Path) -> None:
+    from flightsim.scenario import dump_resolved
+
+    doc = _doc("declared")
+    doc["controllers"][0]["lateral"]["decisions"] = {"min_loss": 0.3, "exclusive": False}
+    s = load_scenario(doc)
+    path = tmp_path / "resolved.yaml"
+    path.write_text(dump_resolved(s))
+    again = load_scenario(path)
+    assert again == s
+    lon, lat = (loop.fdd.decisions for loop in again.controllers[0].loops)
+    assert lon is not None and lon.reconfigure.value == "declared"
+    assert lat is not None and lat.min_loss == 0.3 and not lat.exclusive
