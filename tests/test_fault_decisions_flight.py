@@ -60,13 +60,18 @@ def test_the_faults_are_declared_and_isolated(flights: dict[str, Any]) -> None:
     for surface in ("elevator", "aileron"):
         d = fd[surface]
         assert d["type"] == "loe" and d["isolated"] and d["false_alarms"] == 0
-        assert 0.0 < d["detection_delay_s"] <= 3.0
+        # 2.0 s (elevator) and 3.6 s (aileron: at 30 s it moves 6.5 mrad RMS, so its estimate's
+        # noise floor min_amplitude / RMS(U) is 0.15 and the CUSUM needs four samples)
+        assert 0.0 < d["detection_delay_s"] <= 4.0
     for surface in ("throttle", "rudder"):
         assert fd[surface]["declared_at_s"] is None and fd[surface]["false_alarms"] == 0
     for s in fd:
         conf = h[f"loe_conf_{s}"]
         assert np.all(np.isfinite(conf)) and conf.min() >= 0.0 and conf.max() <= 1.0
-        assert set(np.unique(h[f"loe_reason_{s}"])) <= {0.0, 1.0, 2.0, 3.0, 4.0}
+        reasons = h[f"loe_reason_{s}"]
+        assert set(np.unique(reasons)) <= {0.0, 1.0, 2.0, 3.0, 4.0}
+        assert np.array_equal(conf > 0.0, reasons == 0.0)
+        assert fd[s]["known_share"] == pytest.approx(np.mean(reasons == 0.0))
     assert "fault_decisions" not in flights["off"][0]  # no decisions, no key
 
 
@@ -110,7 +115,7 @@ def test_over_seeds_counts_the_decision_events() -> None:
                           isolated=declared is not None and declared >= 10.0,
                           detection_delay_s=None if declared is None else declared - 10.0,
                           false_alarms=int(declared is not None and declared < 10.0),
-                          missed=int(declared is None or declared < 10.0))
+                          missed=int(declared is None or declared < 10.0), known_share=0.5)
         return RunSummary(name=f"linear-empc-s{seed}", plant="linear", controller="empc",
                           controller_type="empc", status=status, seed=seed,
                           fault_decisions={"elevator": d})

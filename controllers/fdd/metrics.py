@@ -172,7 +172,8 @@ ISOLATING_TYPES: dict[str, tuple[str, ...]] = {
 
 
 def decision_metrics(t_s: npt.ArrayLike, declared: npt.ArrayLike, fault_onset_s: float | None,
-                     fault_type: str | None, *, codes: Mapping[str, int]) -> dict[str, Any]:
+                     fault_type: str | None, *, codes: Mapping[str, int],
+                     known: npt.ArrayLike | None = None) -> dict[str, Any]:
     """Return the fault-decision metrics of one actuator from its declared-type time history.
 
     Parameters
@@ -186,6 +187,8 @@ def decision_metrics(t_s: npt.ArrayLike, declared: npt.ArrayLike, fault_onset_s:
         healthy actuator.
     codes
         Type name → code (``controllers.fdd.decision.DECISION_CODES``).
+    known
+        Optional (N,) bool: whether the LOE estimate was known (confidence > 0) at each sample.
 
     Returns
     -------
@@ -195,7 +198,8 @@ def decision_metrics(t_s: npt.ArrayLike, declared: npt.ArrayLike, fault_onset_s:
         that isolates the true kind), ``detection_delay_s`` (declaration − onset; None unless
         declared after the onset), ``false_alarms`` (1 for a declaration before the onset or on
         a healthy actuator, else 0; a declaration latches, so at most one per flight),
-        ``missed`` (1 for a fault never declared after its onset, else 0).
+        ``missed`` (1 for a fault never declared after its onset, else 0), ``known_share``
+        (share of the samples with a known estimate; None without ``known``).
     """
     t = np.asarray(t_s, dtype=float).reshape(-1)
     code = np.asarray(declared, dtype=float).reshape(-1)
@@ -215,4 +219,6 @@ def decision_metrics(t_s: npt.ArrayLike, declared: npt.ArrayLike, fault_onset_s:
                               if after and declared_at is not None
                               and fault_onset_s is not None else None),
         "false_alarms": int(early), "missed": int(fault_onset_s is not None and not after),
+        "known_share": (None if known is None or not np.size(known)
+                        else float(np.mean(np.asarray(known, dtype=bool)))),
     }

@@ -150,7 +150,8 @@ def fault_decisions(h: TimeHistory, surfaces: list[str]) -> dict[str, FaultDecis
             if hit.size:
                 onset, kind = float(h.t_s[hit[0]]), "loe"
         out[s] = FaultDecision.from_json(decision_metrics(
-            h.t_s, h[f"fdd_decision_{s}"], onset, kind, codes=DECISION_CODES))
+            h.t_s, h[f"fdd_decision_{s}"], onset, kind, codes=DECISION_CODES,
+            known=(h[f"loe_reason_{s}"] == 0) if f"loe_reason_{s}" in h.names else None))
     return out
 
 

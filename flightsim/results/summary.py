@@ -519,6 +519,8 @@ class FaultDecision(FlatRecord):
         Declarations before the onset or on a healthy surface (0 or 1: a declaration latches).
     missed
         1 when the surface had a fault and no declaration followed it, else 0.
+    known_share
+        Share of the run's samples at which the surface's f̂ was known (``loe_reason`` 0).
     """
 
     declared_at_s: float | None
@@ -529,6 +531,7 @@ class FaultDecision(FlatRecord):
     detection_delay_s: float | None
     false_alarms: int
     missed: int
+    known_share: float | None
 
 
 def _optional(read: Callable[[_T], _U], value: _T | None) -> _U | None:
