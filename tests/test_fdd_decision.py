@@ -51,7 +51,8 @@ def test_threshold_is_the_log_of_the_target_run_length() -> None:
     d = _decider(1, false_alarms_per_h=0.01, every=8)
     arl0 = 3600.0 / (0.01 * 8 * DT)
     assert d.arl0_samples == pytest.approx(arl0)
-    assert d.threshold == pytest.approx(math.log(arl0))
+    # two CUSUMs per actuator (full window, motion), each with half the rate
+    assert d.threshold == pytest.approx(math.log(2.0 * arl0))
     with pytest.raises(ValueError):
         cusum_threshold(1.0)
 
@@ -62,7 +63,7 @@ def test_false_alarm_run_length_on_white_noise_matches_siegmund_and_lorden() -> 
     sigma = delta = 0.2
     rate = 3600.0 / (200.0 * DT)  # false alarms per hour giving ARL0 = 200 samples
     d = _decider(4000, false_alarms_per_h=rate, min_loss=delta, sigma_floor=sigma)
-    h = d.threshold
+    h = d.threshold  # only the full-window CUSUM runs here (no motion fit given)
     runs = _run_lengths(d, 0.0, sigma, 20000, np.random.default_rng(11))
     simulated = runs.mean()
     predicted = siegmund_arl(h, delta, sigma, 0.0)
@@ -126,7 +127,7 @@ def test_the_declared_type(gain: float, mean_now: float, rms: float, expected: s
     assert d.code[0] == DECISION_CODES[expected]
 
 
-def test_a_loe_declaration_is_refined_into_a_frozen_type_and_stays_there() -> None:
+def test_the_declared_type_follows_the_latest_usable_window() -> None:
     d = _decider(1)
     _feed(d, 3, mean_effective=np.array([0.3]))
     # the first window after the onset: noisy (σ = ρ = 0.1), the gain not clearly negative
@@ -134,7 +135,35 @@ def test_a_loe_declaration_is_refined_into_a_frozen_type_and_stays_there() -> No
     assert d.code[0] == DECISION_CODES["loe"]
     _feed(d, 1, gain=np.array([-0.15]), residual=np.array([0.01]))
     assert d.code[0] == DECISION_CODES["stuck"]
-    _feed(d, 3, gain=np.array([0.5]))
+    _feed(d, 2, gain=np.array([0.5]), residual=np.array([0.5]))  # unusable: no change
+    assert d.code[0] == DECISION_CODES["stuck"]
+    _feed(d, 1, gain=np.array([0.5]))
+    assert d.code[0] == DECISION_CODES["loe"]
+    assert d.declared_at_s[0] == pytest.approx(3 * DT)  # the declaration time stays
+
+
+def test_a_surface_holding_still_while_its_command_moves_is_stuck() -> None:
+    # the full-window fit fails (ρ large: Û_f is no scaled copy of U), the motion fit says the
+    # surface does not move (ac_gain 0 with a small noise)
+    d = _decider(2)
+    _feed(d, 3, mean_effective=np.array([0.3, 0.3]))
+    _feed(d, 4, gain=np.array([0.9, 0.9]), residual=np.array([0.6, 0.6]),
+          ac_gain=np.array([0.0, 0.0]), ac_residual=np.array([0.02, 0.5]))
+    assert d.code.tolist() == [DECISION_CODES["stuck"], 0]  # no motion fit: no evidence
+
+
+def test_the_motion_test_needs_a_recently_known_surface() -> None:
+    d = _decider(1, memory_s=1.0)
+    _feed(d, 3, mean_effective=np.array([0.3]))  # known and healthy up to 0.1 s
+    _feed(d, int(1.5 / DT), residual=np.array([0.6]))  # unknown for 1.5 s
+    _feed(d, 4, residual=np.array([0.6]), ac_gain=np.array([0.0]),
+          ac_residual=np.array([0.02]))
+    assert d.code[0] == 0
+    d = _decider(1, memory_s=5.0)
+    _feed(d, 3, mean_effective=np.array([0.3]))
+    _feed(d, int(1.5 / DT), residual=np.array([0.6]))
+    _feed(d, 4, residual=np.array([0.6]), ac_gain=np.array([0.0]),
+          ac_residual=np.array([0.02]))
     assert d.code[0] == DECISION_CODES["stuck"]
 
 

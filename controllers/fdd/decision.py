@@ -127,6 +127,11 @@ class DecisionSettings:
         One declaration per bank: once an actuator is declared, the others stop watching. For a
         bank whose observers assume the other actuators deliver their commands (``others:
         commanded``) their Û_f then carry the declared fault and are no evidence.
+    memory_s
+        The motion test runs on an actuator only within this many seconds of its last usable,
+        healthy-reading full-window sample (S = 0): a change needs a known "before" (a surface
+        whose estimate has been unknown all along — the integral-action MPC's rudder — is never
+        declared on the motion test).
     """
 
     false_alarms_per_h: float = 0.01
@@ -137,6 +142,7 @@ class DecisionSettings:
     position_tolerance: tuple[float, ...] = ()
     start_s: float = 0.0
     exclusive: bool = False
+    memory_s: float = 5.0
 
 
 class Decision(NamedTuple):
@@ -191,15 +197,17 @@ class FaultDecider:
         self.m, self.dt_s, self.settings = m, float(dt_s), s
         self._tol = tol
         self.arl0_samples = 3600.0 / (s.false_alarms_per_h * s.every * self.dt_s)
-        self.threshold = cusum_threshold(self.arl0_samples)
+        # two CUSUMs per actuator (full window, motion): each gets half the false-alarm rate
+        self.threshold = cusum_threshold(2.0 * self.arl0_samples)
         self.reset()
 
     def reset(self) -> None:
         """Clear the statistics and the declarations."""
         self._k = 0
-        self._S = np.zeros(self.m)
+        self._S = np.zeros((2, self.m))  # the full-window and the motion CUSUM
         self._code = np.zeros(self.m, dtype=int)
         self._anchor = np.zeros(self.m)  # window mean of Û_f when S last left 0
+        self._known_at = np.full(self.m, -np.inf)  # last usable full-window sample with S = 0
         self.declared_at_s = np.full(self.m, np.nan)
 
     @property
@@ -209,7 +217,8 @@ class FaultDecider:
 
     def update(self, t_s: float, *, gain: FloatArray, residual: FloatArray,
                held: npt.NDArray[np.bool_], mean_effective: FloatArray,
-               rms_effective: FloatArray) -> Decision:
+               rms_effective: FloatArray, ac_gain: FloatArray | None = None,
+               ac_residual: FloatArray | None = None) -> Decision:
         """Take one sample of the LOE window fit and return the declarations.
 
         Parameters
@@ -223,41 +232,65 @@ class FaultDecider:
             (m,) whether the LOE estimate is held (no excitation).
         mean_effective, rms_effective
             Window mean and RMS of the averaged Û_f (m,), input units.
+        ac_gain, ac_residual
+            ĝ and its noise of the fit of the window's varying parts (means removed;
+            ``LOEEstimator.ac_gain``, ``.ac_noise``), or None: no motion test.
         """
         s = self.settings
         k = self._k
         self._k += 1
         if k % s.every or t_s < s.start_s - 1e-9:
-            return Decision(self._code.copy(), self._S.copy())
+            return Decision(self._code.copy(), self._S.max(axis=0))
+        held_ = np.asarray(held, dtype=bool)
         sigma = np.maximum(s.sigma_floor, residual)
-        usable = (~np.asarray(held, dtype=bool)) & (residual <= s.max_residual) \
-            & np.isfinite(gain)
-        watching = usable & (self._code == 0)
+        usable = (~held_) & (residual <= s.max_residual) & np.isfinite(gain)
+        if ac_gain is None or ac_residual is None:
+            ac_gain, ac_residual = np.ones(self.m), np.full(self.m, np.inf)
+        sigma_ac = np.maximum(s.sigma_floor, ac_residual)
+        # the motion test only where the full-window fit fails (a surface that holds still
+        # while its command moves is not a scaled copy of it): where the full fit holds it
+        # would add nothing but the small lags of the slow actuators (the engine's spool)
+        recent = t_s - self._known_at <= s.memory_s + 1e-9
+        moving = ((~held_) & (ac_residual <= s.max_residual) & np.isfinite(ac_gain) & ~usable
+                  & recent)
+        watching = self._code == 0
         if s.exclusive and np.any(self._code):
             watching[:] = False
         delta = s.min_loss
-        llr = delta / sigma**2 * ((1.0 - gain) - delta / 2.0)
-        S = np.where(watching, np.maximum(0.0, self._S + np.where(watching, llr, 0.0)), self._S)
-        self._anchor = np.where(watching & (S == 0.0), mean_effective, self._anchor)
-        self._S = S
-        # a declaration's type is refined while it reads as a loss of effectiveness: the first
-        # windows after the onset straddle it (large ρ, hence σ), a frozen surface shows its
-        # negative gain only once they have passed; a frozen type is final
-        fresh = (self._code == 0) & (S >= self.threshold)
-        pick = usable & (fresh | (self._code == DECISION_CODES["loe"]))
+        S = self._S
+        for j, (g, sg, ok) in enumerate(((gain, sigma, usable), (ac_gain, sigma_ac, moving))):
+            w = watching & ok
+            llr = delta / sg**2 * ((1.0 - np.where(w, g, 1.0)) - delta / 2.0)
+            S[j] = np.where(w, np.maximum(0.0, S[j] + llr), S[j])
+        restart = watching & (usable | moving) & (S.max(axis=0) == 0.0)
+        self._anchor = np.where(restart, mean_effective, self._anchor)
+        self._known_at = np.where(watching & usable & (S[0] == 0.0), t_s, self._known_at)
+        # a declaration's type follows the latest usable window: the windows that straddle the
+        # onset mix the two regimes (a loss of effectiveness with eq. 58's reconfiguration reads
+        # as a surface holding still while its command doubles; a frozen surface's negative gain
+        # shows only once they have passed)
+        fresh = (self._code == 0) & (S.max(axis=0) >= self.threshold)
+        pick = (usable | moving) & (fresh | (self._code != 0))
         if np.any(pick):
-            code = self._classify(gain, sigma, mean_effective, rms_effective)
+            code = self._classify(np.where(usable, gain, np.nan), sigma,
+                                  np.where(moving, ac_gain, np.nan), sigma_ac,
+                                  mean_effective, rms_effective)
             self.declared_at_s = np.where(pick & fresh, t_s, self.declared_at_s)
             self._code = np.where(pick, code, self._code)
-        return Decision(self._code.copy(), self._S.copy())
+        return Decision(self._code.copy(), self._S.max(axis=0))
 
-    def _classify(self, gain: FloatArray, sigma: FloatArray, mean_eff: FloatArray,
-                  rms_eff: FloatArray) -> npt.NDArray[np.int_]:
-        """Return the type code each actuator's window reads as (module docstring)."""
+    def _classify(self, gain: FloatArray, sigma: FloatArray, ac_gain: FloatArray,
+                  sigma_ac: FloatArray, mean_eff: FloatArray, rms_eff: FloatArray
+                  ) -> npt.NDArray[np.int_]:
+        """Return the type code each actuator's window reads as (module docstring).
+
+        ``gain`` / ``ac_gain`` are NaN where that fit is not usable.
+        """
         tol = self._tol
-        frozen = gain < -2.0 * sigma
+        no_motion = ac_gain <= 2.0 * sigma_ac  # the command moves, the surface does not
+        frozen = (gain < -2.0 * sigma) | (no_motion & ~(np.abs(gain) <= 2.0 * sigma))
         moved = np.abs(mean_eff - self._anchor) > tol
         code = np.where(frozen, np.where(moved, DECISION_CODES["hard_over"],
                                          DECISION_CODES["stuck"]), DECISION_CODES["loe"])
-        floating = (np.abs(gain) <= 2.0 * sigma) & (rms_eff <= tol)
+        floating = (rms_eff <= tol) & ((np.abs(gain) <= 2.0 * sigma) | no_motion)
         return np.where(floating, DECISION_CODES["floating"], code).astype(int)

@@ -147,6 +147,11 @@ class LOEEstimator:
         Window fit ĝ_i and relative residual ρ_i (m,) at the last evaluation (1 and inf before).
     noise
         σ_i = max(ρ_i, min_amplitude / RMS(U_i)) (m,), the estimate's noise in LOE units.
+    ac_gain, ac_noise
+        The same fit of the window's varying parts (both means removed): the gain of the
+        motion and its noise max(ρ_ac, min_amplitude / std(U_i)) (m,); 1 and inf before. A
+        surface that holds still while its command moves has an ac_gain near 0 with a small
+        noise (the fault decisions' motion test, ``controllers.fdd.decision``).
     rms_effective
         RMS of the averaged Û_f,i over the window (m,), input units (0 before the first fit).
     mean_effective
@@ -263,6 +268,8 @@ class LOEEstimator:
         self.gain = np.ones(self.m)
         self.residual = np.full(self.m, np.inf)
         self.noise = np.full(self.m, np.inf)
+        self.ac_gain = np.ones(self.m)
+        self.ac_noise = np.full(self.m, np.inf)
         self.rms_effective = np.zeros(self.m)
         self.mean_effective = np.zeros(self.m)
         self.confidence = np.zeros(self.m)
@@ -336,6 +343,17 @@ class LOEEstimator:
         self.amplitude = np.array(amplitude)
         self._fit(window)
 
+    def _fit_motion(self, u: FloatArray, uf: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Return the gain and noise of the fit Û_f,i − mean = g (U_i − mean) over the window."""
+        uc, fc = u - u.mean(axis=0), uf - uf.mean(axis=0)
+        uu = np.einsum("ij,ij->j", uc, uc)
+        ok = np.isfinite(uu) & (uu > 0.0) & np.all(np.isfinite(fc), axis=0)
+        safe = np.where(ok, uu, 1.0)
+        gain = np.where(ok, np.einsum("ij,ij->j", uc, np.where(ok, fc, 0.0)) / safe, 1.0)
+        res = np.linalg.norm(np.where(ok, fc - gain * uc, 0.0), axis=0) / np.sqrt(safe)
+        floor = self.min_amplitude / np.sqrt(safe / u.shape[0])
+        return gain, np.where(ok, np.maximum(res, floor), np.inf)
+
     def _fit(self, window: FloatArray) -> None:
         """Fit Û_f,i = g_i U_i over the averaged window; set the confidence and its reason."""
         m, tol = self.m, self.max_residual
@@ -353,6 +371,7 @@ class LOEEstimator:
                          np.inf)
         noise = np.maximum(res, floor)
         self.noise = noise
+        self.ac_gain, self.ac_noise = self._fit_motion(u, uf)
         self.rms_effective = np.where(ok, np.sqrt(np.mean(np.where(ok, uf, 0.0) ** 2, axis=0)),
                                       0.0)
         self.mean_effective = np.where(ok, np.mean(np.where(ok, uf, 0.0), axis=0), 0.0)

@@ -13,9 +13,10 @@ step it
 
 With a ``decider`` (``controllers.fdd.decision.FaultDecider``, the loop's ``decisions`` block)
 step 1 is followed by the fault decision on the LOE estimator's window fit (ĝ, ρ), and with
-``reconfigure_after_declaration`` the reconfiguration of step 2 acts on an input only once a loss
-of effectiveness has been declared on it (not before, and not on a surface declared stuck,
-hard-over or floating: eq. 58 cannot make a frozen surface move).
+``reconfigure_after_declaration`` the reconfiguration of step 2 acts on an input only once a fault
+has been declared on it (of any type: on a frozen surface eq. 58 drives the command to its limit,
+which takes the surface out of the MPC's optimum and leaves the manoeuvre to the others; without
+it the aileron hard-over's efficient-MPC flight loses the path, docs/fault-diagnosis.md).
 
 With ``input_delay_samples`` d the estimator is given the input applied d samples earlier, and
 eq. (58) pairs Û_f with that same input (JSBSim's response to an input starts one frame later
@@ -78,8 +79,8 @@ class DiagnosedLaw:
         Fault decisions on the estimator's LOE window fit (needs an estimator with an ``loe``
         attribute, the observer bank's), or None.
     reconfigure_after_declaration
-        The reconfiguration acts on an input only after a loss of effectiveness is declared on
-        it (needs a decider); False: from the start, as without decisions.
+        The reconfiguration acts on an input only after a fault is declared on it (needs a
+        decider); False: from the start, as without decisions.
 
     Attributes
     ----------
@@ -164,7 +165,7 @@ class DiagnosedLaw:
         if shift is not None and self._reconf_mask is not None:
             shift = np.where(self._reconf_mask, shift, 0.0)
         if shift is not None and self._gate and self.decision is not None:
-            shift = np.where(self.decision.code == DECISION_CODES["loe"], shift, 0.0)
+            shift = np.where(self.decision.code != DECISION_CODES["none"], shift, 0.0)
         law = self.law
         if shift is None:
             u, info = law.step(x_ctrl, z_ref_dev, u_prev_dev)  # type: ignore[attr-defined]
@@ -185,7 +186,8 @@ class DiagnosedLaw:
         loe = getattr(self.estimator, "loe")  # noqa: B009 (an LOEEstimator: see __init__)
         return self.decider.update(self._k * self.dt_s, gain=loe.gain, residual=loe.noise,
                                    held=est.held, mean_effective=loe.mean_effective,
-                                   rms_effective=loe.rms_effective)
+                                   rms_effective=loe.rms_effective, ac_gain=loe.ac_gain,
+                                   ac_residual=loe.ac_noise)
 
     def _reconfiguration(self, x: np.ndarray, z_ref: np.ndarray, u_prev: np.ndarray
                          ) -> np.ndarray | None:
