@@ -1,49 +1,55 @@
-"""Fault decisions: detection by CUSUM on the window fit, isolation of the fault's type.
+"""Fault decisions: detection by CUSUM on the LOE window fit, isolation of the fault's type.
 
 The LOE estimator (:mod:`controllers.fdd.loe`) fits every window of averaged inputs by
-Û_f,i = ĝ_i U_i (absolute deflections with ``loe_signal: absolute``) and reports the relative
-residual ρ_i of that fit. :class:`FaultDecider` turns those into declarations, per actuator i:
+Û_f,i = ĝ_i U_i (absolute deflections with ``loe_signal: absolute``) and reports the noise σ_i of
+that fit (the relative residual, floored by the excitation), and the same fit of the window's
+varying parts (means removed): ĝ_ac,i and its noise. :class:`FaultDecider` turns those into
+declarations, per actuator i.
 
 Detection (Page's CUSUM, Basseville & Nikiforov 1993, §2.2 and §5.2). Every ``every`` samples
-the loss ℓ_i = 1 − ĝ_i (0 healthy, −f under a loss of effectiveness f, above 1 for a surface that
-delivers a deflection of the opposite sign to its command) is tested for a shift of its mean
-from 0 to ``min_loss`` = δ in Gaussian noise of standard deviation σ_i = max(``sigma_floor``,
-ρ_i) — the noise the estimator itself reports for that window. The log-likelihood ratio of one
-sample is s = (δ / σ_i²)(ℓ_i − δ / 2), and
+two losses are tested for a shift of their mean from 0 to ``min_loss`` = δ in Gaussian noise of
+standard deviation σ = max(``sigma_floor``, the fit's noise) — the noise the estimator itself
+reports for that window. The log-likelihood ratio of one sample is s = (δ / σ²)(ℓ − δ / 2), and
 
-    S_i ← max(0, S_i + s),  declare when S_i ≥ h.
+    S ← max(0, S + s),  declare when S ≥ h.
 
-Only *usable* samples enter: the estimate not held (the input moved enough) and ρ_i ≤
-``max_residual`` (Û_f,i is explained by a gain; otherwise it carries another actuator's fault or a
-model mismatch and says nothing about this one). An unusable sample leaves S_i as it is.
+- ℓ = 1 − ĝ_i (full window): 0 healthy, −f under a loss of effectiveness f, above 1 for a
+  surface that delivers a deflection of the opposite sign to its command. Usable when the
+  estimate is not held and its noise is at most ``max_residual`` (otherwise Û_f,i carries
+  another actuator's fault or a model mismatch, or the input barely moves).
+- ℓ = 1 − ĝ_ac,i (motion): a surface that holds still while its command moves keeps roughly the
+  command's mean but none of its motion, so its full fit fails while the motion fit says ĝ_ac ≈ 0.
+  Used only where the full fit is not usable, and only within ``memory_s`` of the actuator's last
+  usable full-window sample that read healthy (S = 0): a change needs a known "before".
+
+An unusable sample leaves a statistic as it is.
 
 Threshold. For a CUSUM of true log-likelihood ratios of independent samples, the mean time
-between false alarms satisfies Lorden's bound E∞[N] ≥ e^h (B&N eq. 5.2.60), whatever σ_i does
-from sample to sample, so
+between false alarms satisfies Lorden's bound E∞[N] ≥ e^h (B&N eq. 5.2.60), whatever σ does
+from sample to sample. The two CUSUMs share the target rate, so
 
-    h = ln(ARL₀),  ARL₀ = 3600 / (``false_alarms_per_h`` · every · dT)  samples
+    h = ln(2 ARL₀),  ARL₀ = 3600 / (``false_alarms_per_h`` · every · dT)  samples
 
-guarantees at most ``false_alarms_per_h`` false declarations per hour of flight and surface
-*when the samples are independent Gaussian with the stated σ*. :func:`siegmund_arl` gives the
-sharper approximation for a constant σ (B&N eq. 5.2.44) that the tests check by simulation.
-Consecutive windows overlap (the sampling interval is shorter than the window) and a model
-mismatch is neither Gaussian nor white; ``sigma_floor`` carries that: it is the scatter of ĝ on
-healthy noise-free flights (measured: docs/fault-diagnosis.md).
+keeps the false declarations at most ``false_alarms_per_h`` per hour of flight and actuator *when
+the samples are independent Gaussian with the stated σ*. :func:`siegmund_arl` gives the sharper
+approximation for a constant σ (B&N eq. 5.2.44) that the tests check by simulation. Consecutive
+windows overlap (the sampling interval is shorter than the window) and a model mismatch is
+neither Gaussian nor white; ``sigma_floor`` carries that: it is the scatter of ĝ on healthy
+noise-free flights (measured: docs/fault-diagnosis.md).
 
-Isolation. At the declaration the window says what kind of fault it is (codes as
-``flightsim.sim.faults.FAULT_CODES``):
+Isolation. The declared type follows the latest usable window (codes as
+``flightsim.sim.faults.FAULT_CODES``; the windows that straddle an onset mix the two regimes):
 
-- ``floating`` (3): |ĝ_i| ≤ 2σ_i and the RMS of Û_f,i within ``position_tolerance``: the
-  surface delivers no deflection at all (effectiveness 0);
-- ``stuck`` (4) / ``hard_over`` (5): ĝ_i < −2σ_i, the surface holds a deflection its command does
-  not explain (frozen). ``stuck`` when the window mean of Û_f,i is within
-  ``position_tolerance`` of its value when S_i last left 0 (the change point: frozen where it
-  was), ``hard_over`` when it has moved away from it (it ran elsewhere and froze there);
+- ``floating`` (3): the RMS of Û_f,i within ``position_tolerance`` and the gain ≈ 0 (|ĝ| ≤ 2σ,
+  or no motion): the surface delivers no deflection at all (effectiveness 0);
+- ``stuck`` (4) / ``hard_over`` (5): frozen — ĝ_i < −2σ (it holds a deflection its command does
+  not explain), or no motion (ĝ_ac ≤ 2σ_ac) with a gain not ≈ 0. ``stuck`` when the window mean
+  of Û_f,i is within ``position_tolerance`` of its value when the statistics last were 0 (the
+  change point: frozen where it was), ``hard_over`` when it has moved away from it;
 - ``loe`` (1) otherwise, with f̂ = ĝ_i − 1.
 
-Each declaration latches (one per actuator and flight); a ``loe`` type is refined on later usable
-samples (the windows that straddle the onset have a large ρ, so a frozen surface's negative gain
-only shows once they have passed) and a frozen type is final. Plain numpy; see
+A declaration latches (one per actuator and flight; its time stays, its type may be refined), and
+with ``exclusive`` it ends the watch on the bank's other actuators. Plain numpy; see
 docs/fault-diagnosis.md for the settings the scenarios use and what was measured.
 """
 

@@ -132,8 +132,12 @@ class DecisionsSpec:
     exclusive
         One declaration per loop (the other observers then assume the declared surface's
         command, so their estimates are no evidence).
+    memory_s
+        The motion test (a surface holding still while its command moves) runs only within
+        this many seconds of the surface's last known-healthy window, seconds.
     reconfigure
-        When the reconfiguration acts (``always`` or after a ``declared`` loss).
+        When the reconfiguration acts (``always``, or on an input after a fault is
+        ``declared`` on it).
     """
 
     false_alarms_per_h: float = 0.01
@@ -144,11 +148,12 @@ class DecisionsSpec:
     position_tolerance: float = 0.02
     start_s: float = 10.0
     exclusive: bool = True
+    memory_s: float = 5.0
     reconfigure: ReconfigureWhen = ReconfigureWhen.ALWAYS
 
 
 DECISION_KEYS = ("false_alarms_per_h", "min_loss", "sigma_floor", "max_residual", "interval_s",
-                 "position_tolerance", "start_s", "exclusive", "reconfigure")
+                 "position_tolerance", "start_s", "exclusive", "memory_s", "reconfigure")
 
 
 @dataclass(frozen=True)
@@ -239,6 +244,7 @@ def _decisions(value: Any, at: KeyPath) -> DecisionsSpec:
                                   at.key("position_tolerance"), ge=0.0, le=1.0),
         start_s=number(m.get("start_s", d.start_s), at.key("start_s"), ge=0.0, unit="s"),
         exclusive=boolean(m.get("exclusive", d.exclusive), at.key("exclusive")),
+        memory_s=number(m.get("memory_s", d.memory_s), at.key("memory_s"), ge=0.0, unit="s"),
         reconfigure=choice(m.get("reconfigure", d.reconfigure.value), at.key("reconfigure"),
                            ReconfigureWhen),
     )
@@ -249,7 +255,8 @@ def dump_decisions(d: DecisionsSpec) -> dict[str, Any]:
     return {"false_alarms_per_h": d.false_alarms_per_h, "min_loss": d.min_loss,
             "sigma_floor": d.sigma_floor, "max_residual": d.max_residual,
             "interval_s": d.interval_s, "position_tolerance": d.position_tolerance,
-            "start_s": d.start_s, "exclusive": d.exclusive, "reconfigure": d.reconfigure.value}
+            "start_s": d.start_s, "exclusive": d.exclusive, "memory_s": d.memory_s,
+            "reconfigure": d.reconfigure.value}
 
 
 def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[str]
