@@ -51,24 +51,28 @@ def test_threshold_is_the_log_of_the_target_run_length() -> None:
     d = _decider(1, false_alarms_per_h=0.01, every=8)
     arl0 = 3600.0 / (0.01 * 8 * DT)
     assert d.arl0_samples == pytest.approx(arl0)
-    # two CUSUMs per actuator (full window, motion), each with half the rate
-    assert d.threshold == pytest.approx(math.log(2.0 * arl0))
+    # three CUSUMs per actuator (loss, motion loss, excess), each with a third of the rate
+    assert d.threshold == pytest.approx(math.log(3.0 * arl0))
     with pytest.raises(ValueError):
         cusum_threshold(1.0)
 
 
 def test_false_alarm_run_length_on_white_noise_matches_siegmund_and_lorden() -> None:
     # δ = σ (a one-σ shift) and a target of 200 samples keep the simulation short: 4000
-    # independent CUSUMs at once, one per "actuator".
+    # independent deciders at once, one per "actuator". Two of the three CUSUMs run on these
+    # samples (no motion fit): the loss 1 − ĝ with shift δ and the excess ĝ − 1 with 2δ; the
+    # first of them to alarm ends the run, so the false-alarm rates add up.
     sigma = delta = 0.2
     rate = 3600.0 / (200.0 * DT)  # false alarms per hour giving ARL0 = 200 samples
     d = _decider(4000, false_alarms_per_h=rate, min_loss=delta, sigma_floor=sigma)
-    h = d.threshold  # only the full-window CUSUM runs here (no motion fit given)
-    runs = _run_lengths(d, 0.0, sigma, 20000, np.random.default_rng(11))
-    simulated = runs.mean()
-    predicted = siegmund_arl(h, delta, sigma, 0.0)
-    assert simulated >= math.exp(h)  # Lorden's bound: at most the target false-alarm rate
-    assert simulated == pytest.approx(predicted, rel=0.08)  # standard error ≈ 1.6 %
+    h = d.threshold
+    runs = _run_lengths(d, 0.0, sigma, 40000, np.random.default_rng(11))
+    simulated = runs.mean()  # 1635 (standard error 26)
+    predicted = 1.0 / (1.0 / siegmund_arl(h, delta, sigma, 0.0)
+                       + 1.0 / siegmund_arl(h, 2.0 * delta, sigma, 0.0))  # 1709
+    assert simulated >= 200.0  # the target ARL0: at most the target false-alarm rate
+    assert simulated >= 1.0 / (2.0 / math.exp(h))  # Lorden's bound for each of the two
+    assert simulated == pytest.approx(predicted, rel=0.08)
 
 
 def test_detection_delay_matches_siegmund() -> None:
@@ -150,6 +154,17 @@ def test_a_surface_holding_still_while_its_command_moves_is_stuck() -> None:
     _feed(d, 4, gain=np.array([0.9, 0.9]), residual=np.array([0.6, 0.6]),
           ac_gain=np.array([0.0, 0.0]), ac_residual=np.array([0.02, 0.5]))
     assert d.code.tolist() == [DECISION_CODES["stuck"], 0]  # no motion fit: no evidence
+
+
+def test_a_surface_delivering_more_than_its_command_is_frozen() -> None:
+    # a jammed surface whose command moves towards zero: the fit says it delivers 4 times it
+    d = _decider(1)
+    _feed(d, 3, mean_effective=np.array([-0.026]))
+    _feed(d, 3, gain=np.array([4.0]), mean_effective=np.array([-0.026]))
+    assert d.code[0] == DECISION_CODES["stuck"]
+    d = _decider(1)
+    _feed(d, 50, gain=np.array([1.15]), residual=np.array([0.1]))  # a model mismatch
+    assert d.code[0] == 0
 
 
 def test_the_motion_test_needs_a_recently_known_surface() -> None:

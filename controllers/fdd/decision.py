@@ -7,7 +7,7 @@ varying parts (means removed): ĝ_ac,i and its noise. :class:`FaultDecider` turn
 declarations, per actuator i.
 
 Detection (Page's CUSUM, Basseville & Nikiforov 1993, §2.2 and §5.2). Every ``every`` samples
-two losses are tested for a shift of their mean from 0 to ``min_loss`` = δ in Gaussian noise of
+three statistics are tested for a shift of their mean from 0 to ``min_loss`` = δ in Gaussian noise of
 standard deviation σ = max(``sigma_floor``, the fit's noise) — the noise the estimator itself
 reports for that window. The log-likelihood ratio of one sample is s = (δ / σ²)(ℓ − δ / 2), and
 
@@ -21,14 +21,17 @@ reports for that window. The log-likelihood ratio of one sample is s = (δ / σ�
   command's mean but none of its motion, so its full fit fails while the motion fit says ĝ_ac ≈ 0.
   Used only where the full fit is not usable, and only within ``memory_s`` of the actuator's last
   usable full-window sample that read healthy (S = 0): a change needs a known "before".
+- ℓ = ĝ_i − 1 (excess, full window, shift 2δ): a surface delivering more than its command — a
+  jammed one whose command moves towards zero. No loss of effectiveness does that; twice the
+  shift keeps the healthy scatter of ĝ above 1 (model mismatch) out.
 
 An unusable sample leaves a statistic as it is.
 
 Threshold. For a CUSUM of true log-likelihood ratios of independent samples, the mean time
 between false alarms satisfies Lorden's bound E∞[N] ≥ e^h (B&N eq. 5.2.60), whatever σ does
-from sample to sample. The two CUSUMs share the target rate, so
+from sample to sample. The three CUSUMs share the target rate, so
 
-    h = ln(2 ARL₀),  ARL₀ = 3600 / (``false_alarms_per_h`` · every · dT)  samples
+    h = ln(3 ARL₀),  ARL₀ = 3600 / (``false_alarms_per_h`` · every · dT)  samples
 
 keeps the false declarations at most ``false_alarms_per_h`` per hour of flight and actuator *when
 the samples are independent Gaussian with the stated σ*. :func:`siegmund_arl` gives the sharper
@@ -42,8 +45,8 @@ Isolation. The declared type follows the latest usable window (codes as
 
 - ``floating`` (3): the RMS of Û_f,i within ``position_tolerance`` and the gain ≈ 0 (|ĝ| ≤ 2σ,
   or no motion): the surface delivers no deflection at all (effectiveness 0);
-- ``stuck`` (4) / ``hard_over`` (5): frozen — ĝ_i < −2σ (it holds a deflection its command does
-  not explain), or no motion (ĝ_ac ≤ 2σ_ac) with a gain not ≈ 0. ``stuck`` when the window mean
+- ``stuck`` (4) / ``hard_over`` (5): frozen — ĝ_i < −2σ or ĝ_i > 1 + 2 max(σ, δ) (it holds a
+  deflection its command does not explain), or no motion (ĝ_ac ≤ 2σ_ac) with a gain not ≈ 0. ``stuck`` when the window mean
   of Û_f,i is within ``position_tolerance`` of its value when the statistics last were 0 (the
   change point: frozen where it was), ``hard_over`` when it has moved away from it;
 - ``loe`` (1) otherwise, with f̂ = ĝ_i − 1.
@@ -203,14 +206,14 @@ class FaultDecider:
         self.m, self.dt_s, self.settings = m, float(dt_s), s
         self._tol = tol
         self.arl0_samples = 3600.0 / (s.false_alarms_per_h * s.every * self.dt_s)
-        # two CUSUMs per actuator (full window, motion): each gets half the false-alarm rate
-        self.threshold = cusum_threshold(2.0 * self.arl0_samples)
+        # three CUSUMs per actuator (loss, motion loss, excess): each gets a third of the rate
+        self.threshold = cusum_threshold(3.0 * self.arl0_samples)
         self.reset()
 
     def reset(self) -> None:
         """Clear the statistics and the declarations."""
         self._k = 0
-        self._S = np.zeros((2, self.m))  # the full-window and the motion CUSUM
+        self._S = np.zeros((3, self.m))  # full-window loss, motion loss, full-window excess
         self._code = np.zeros(self.m, dtype=int)
         self._anchor = np.zeros(self.m)  # window mean of Û_f when S last left 0
         self._known_at = np.full(self.m, -np.inf)  # last usable full-window sample with S = 0
@@ -264,9 +267,14 @@ class FaultDecider:
             watching[:] = False
         delta = s.min_loss
         S = self._S
-        for j, (g, sg, ok) in enumerate(((gain, sigma, usable), (ac_gain, sigma_ac, moving))):
+        # (loss, noise, usable, shift): the full-window loss 1 − ĝ, the motion loss 1 − ĝ_ac,
+        # and the excess ĝ − 1 (a surface delivering more than its command: frozen with the
+        # command moving towards zero), tested for twice the shift
+        tests = ((1.0 - gain, sigma, usable, delta), (1.0 - ac_gain, sigma_ac, moving, delta),
+                 (gain - 1.0, sigma, usable, 2.0 * delta))
+        for j, (loss, sg, ok, shift) in enumerate(tests):
             w = watching & ok
-            llr = delta / sg**2 * ((1.0 - np.where(w, g, 1.0)) - delta / 2.0)
+            llr = shift / sg**2 * (np.where(w, loss, 0.0) - shift / 2.0)
             S[j] = np.where(w, np.maximum(0.0, S[j] + llr), S[j])
         restart = watching & (usable | moving) & (S.max(axis=0) == 0.0)
         self._anchor = np.where(restart, mean_effective, self._anchor)
@@ -294,7 +302,8 @@ class FaultDecider:
         """
         tol = self._tol
         no_motion = ac_gain <= 2.0 * sigma_ac  # the command moves, the surface does not
-        frozen = (gain < -2.0 * sigma) | (no_motion & ~(np.abs(gain) <= 2.0 * sigma))
+        excess = gain > 1.0 + 2.0 * np.maximum(sigma, self.settings.min_loss)
+        frozen = (gain < -2.0 * sigma) | excess | (no_motion & ~(np.abs(gain) <= 2.0 * sigma))
         moved = np.abs(mean_eff - self._anchor) > tol
         code = np.where(frozen, np.where(moved, DECISION_CODES["hard_over"],
                                          DECISION_CODES["stuck"]), DECISION_CODES["loe"])
