@@ -7,9 +7,10 @@ varying parts (means removed): ĝ_ac,i and its noise. :class:`FaultDecider` turn
 declarations, per actuator i.
 
 Detection (Page's CUSUM, Basseville & Nikiforov 1993, §2.2 and §5.2). Every ``every`` samples
-three statistics are tested for a shift of their mean from 0 to ``min_loss`` = δ in Gaussian noise of
-standard deviation σ = max(``sigma_floor``, the fit's noise) — the noise the estimator itself
-reports for that window. The log-likelihood ratio of one sample is s = (δ / σ²)(ℓ − δ / 2), and
+three statistics are tested for a shift of their mean from 0 to ``min_loss`` = δ in Gaussian
+noise of standard deviation σ = max(``sigma_floor``, the fit's noise) — the noise the estimator
+itself reports for that window. The log-likelihood ratio of one sample is
+s = (δ / σ²)(ℓ − δ / 2), and
 
     S ← max(0, S + s),  declare when S ≥ h.
 
@@ -46,9 +47,10 @@ Isolation. The declared type follows the latest usable window (codes as
 - ``floating`` (3): the RMS of Û_f,i within ``position_tolerance`` and the gain ≈ 0 (|ĝ| ≤ 2σ,
   or no motion): the surface delivers no deflection at all (effectiveness 0);
 - ``stuck`` (4) / ``hard_over`` (5): frozen — ĝ_i < −2σ or ĝ_i > 1 + 2 max(σ, δ) (it holds a
-  deflection its command does not explain), or no motion (ĝ_ac ≤ 2σ_ac) with a gain not ≈ 0. ``stuck`` when the window mean
-  of Û_f,i is within ``position_tolerance`` of its value when the statistics last were 0 (the
-  change point: frozen where it was), ``hard_over`` when it has moved away from it;
+  deflection its command does not explain), or no motion (ĝ_ac ≤ 2σ_ac) with a gain not ≈ 0.
+  ``stuck`` when the window mean of Û_f,i is within ``position_tolerance`` of its value when the
+  statistics last were 0 (the change point: frozen where it was), ``hard_over`` when it has
+  moved away from it;
 - ``loe`` (1) otherwise, with f̂ = ĝ_i − 1.
 
 A declaration latches (one per actuator and flight; its time stays, its type may be refined), and
