@@ -197,7 +197,9 @@ def _loe(u: np.ndarray, uf: np.ndarray, **kw: object) -> LOEEstimator:
     est = LOEEstimator(u.shape[1], ma_length=1, fft_length=32, min_amplitude=1e-3,
                        bins="any", **kw)  # type: ignore[arg-type]
     for a, b in zip(u, uf, strict=True):
-        est.update(a, b)
+        out = est.update(a, b)
+    assert out.confidence is not None  # the estimate states its confidence
+    np.testing.assert_array_equal(out.confidence, est.confidence)
     return est
 
 

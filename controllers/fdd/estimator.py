@@ -36,12 +36,17 @@ class FaultEstimate(NamedTuple):
         (m,) bool: True where ``loe`` is a held value (too little excitation to tell).
     u_f_hat
         Estimated effective inputs (m,), deviations from trim in input units.
+    confidence
+        (m,) in [0, 1]: how far ``loe`` can be trusted, 0 where it is unknown (the observer
+        bank's window fit, :mod:`controllers.fdd.loe`); None from an estimator that does not
+        state one (the TSKF).
     """
 
     x_hat: FloatArray
     loe: FloatArray
     held: npt.NDArray[np.bool_]
     u_f_hat: FloatArray
+    confidence: FloatArray | None = None
 
 
 class FaultEstimator(Protocol):
@@ -171,11 +176,12 @@ class ObserverBankEstimator:
         est = self.bank.step(y, u)
         if self._first:
             self._first = False
-            return FaultEstimate(est.x_hat, self.loe.loe, self.loe.held, est.u_f_hat)
+            return FaultEstimate(est.x_hat, self.loe.loe, self.loe.held, est.u_f_hat,
+                                 self.loe.confidence.copy())
         off = self.input_offset
         u_ratio = self._delayed(u) if self._lag is not None else u
         loe = self.loe.update(u_ratio + off, est.u_f_hat + off)
-        return FaultEstimate(est.x_hat, loe.loe, loe.held, est.u_f_hat)
+        return FaultEstimate(est.x_hat, loe.loe, loe.held, est.u_f_hat, loe.confidence)
 
     def reset(self) -> None:
         """Reset the bank and the LOE estimator."""

@@ -93,10 +93,14 @@ class LOEEstimate(NamedTuple):
         f̂ (m,), each in [−1, 0] (0 healthy, −1 no effect).
     held
         (m,) bool: True where the estimate is the held previous value.
+    confidence
+        (m,) in [0, 1], 0 where the estimate is unknown (:attr:`LOEEstimator.confidence`);
+        None from code that does not state one.
     """
 
     loe: FloatArray
     held: npt.NDArray[np.bool_]
+    confidence: FloatArray | None = None
 
 
 class LOEEstimator:
@@ -315,7 +319,7 @@ class LOEEstimator:
         elif (self._count - self._raw_length - self.lag_samples) % self.update_every == 0:
             end = pos + ring + 1
             self._evaluate(buf[end - self._raw_length: end])
-        return LOEEstimate(self._loe.copy(), self._held.copy())
+        return LOEEstimate(self._loe.copy(), self._held.copy(), self.confidence.copy())
 
     def _evaluate(self, window: FloatArray) -> None:
         """Recompute the spectra of the window and the ratio at each U_i's dominant bin."""
