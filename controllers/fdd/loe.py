@@ -27,9 +27,9 @@ window cannot resolve, so an input that moves little (a rudder at a few mrad, wh
 mismatch still fits a gain) gets a large σ_i however well it fits (:attr:`noise`).
 :attr:`confidence` is ``1 − σ_i / max_residual`` clipped to [0, 1], and 0 with a
 :attr:`reason` whenever f̂_i should be read as *unknown* (:data:`UNKNOWN_REASONS`): held (no
-excitation), σ_i > ``max_residual`` (unexplained), ĝ_i outside [−max_residual,
-1 + max_residual] (no loss of effectiveness gives a negative or a larger-than-commanded
-effective input), or |f̂_i − (ĝ_i − 1)| > ``max_residual`` (the FFT ratio and the fit
+excitation), σ_i > ``max_residual`` (unexplained), ĝ_i < −2σ_i or > 1 + ``max_residual`` (no
+loss of effectiveness gives a negative or a larger-than-commanded effective input: a jammed
+surface's f̂ is unknown, whatever its magnitude ratio says), or |f̂_i − (ĝ_i − 1)| > ``max_residual`` (the FFT ratio and the fit
 disagree). f̂ itself is unchanged by all this (the held value stays a number, never a NaN).
 
 Bins (the DC decision). ``"nonzero"`` (default) takes the largest bin with nonzero frequency and
@@ -79,7 +79,7 @@ WindowKind = Literal["rectangular", "hann"]
 UNKNOWN_REASONS: dict[int, str] = {
     1: "no_excitation",  # held: window not full, or U_i's dominant bin below min_amplitude
     2: "unexplained",  # σ_i > max_residual: Û_f,i is not a scaled copy of U_i (or U_i tiny)
-    3: "out_of_range",  # ĝ_i < −max_residual or > 1 + max_residual: no LOE explains it
+    3: "out_of_range",  # ĝ_i < −2σ_i or > 1 + max_residual: no LOE explains it
     4: "disagree",  # |f̂_i − (ĝ_i − 1)| > max_residual: FFT ratio and window fit differ
 }
 
@@ -382,7 +382,7 @@ class LOEEstimator:
         reason = np.zeros(m, dtype=int)
         fitted = np.clip(gain - 1.0, -1.0, 0.0)
         reason[np.abs(self._loe - fitted) > tol] = 4
-        reason[(gain < -tol) | (gain > 1.0 + tol)] = 3
+        reason[(gain < -2.0 * noise) | (gain > 1.0 + tol)] = 3
         reason[~(noise <= tol)] = 2
         reason[self._held] = 1
         self.reason = reason
