@@ -30,7 +30,8 @@ mismatch still fits a gain) gets a large σ_i however well it fits (:attr:`noise
 excitation), σ_i > ``max_residual`` (unexplained), ĝ_i < −2σ_i or > 1 + ``max_residual`` (no
 loss of effectiveness gives a negative or a larger-than-commanded effective input: a jammed
 surface's f̂ is unknown, whatever its magnitude ratio says), or |f̂_i − (ĝ_i − 1)| >
-``max_residual`` (the FFT ratio and the fit disagree). f̂ itself is unchanged by all this (the held value stays a number, never a NaN).
+``max_residual`` (the FFT ratio and the fit disagree). f̂ itself is unchanged by all this (the
+held value stays a number, never a NaN).
 
 Bins (the DC decision). ``"nonzero"`` (default) takes the largest bin with nonzero frequency and
 removes the window mean first. The inputs are deviations from trim: after a setpoint change their
