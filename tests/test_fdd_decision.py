@@ -195,7 +195,7 @@ def test_exclusive_banks_declare_one_actuator(exclusive: bool) -> None:
 
 def _loe(u: np.ndarray, uf: np.ndarray, **kw: object) -> LOEEstimator:
     est = LOEEstimator(u.shape[1], ma_length=1, fft_length=32, min_amplitude=1e-3,
-                       bins="any", **kw)  # type: ignore[arg-type]
+                       bins="any", fit_window=True, **kw)  # type: ignore[arg-type]
     for a, b in zip(u, uf, strict=True):
         out = est.update(a, b)
     assert out.confidence is not None  # the estimate states its confidence
@@ -222,6 +222,11 @@ def test_window_fit_confidence_and_reasons() -> None:
     assert est.reason.tolist() == [0, 2, 3, 1, 2]
     assert est.confidence[1:].tolist() == [0.0] * 4
     assert np.all(np.isfinite(est.loe))  # an unknown estimate is still a number (held), no NaN
+    plain = LOEEstimator(5, ma_length=1, fft_length=32, min_amplitude=1e-3, bins="any")
+    for a, b in zip(u, uf, strict=True):
+        plain.update(a, b)
+    np.testing.assert_array_equal(plain.loe, est.loe)  # the fit never changes f̂
+    assert plain.reason.tolist() == [1] * 5 and not np.any(plain.confidence)  # not evaluated
 
 
 def test_disagreement_of_the_fft_ratio_and_the_fit_is_unknown() -> None:

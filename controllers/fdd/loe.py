@@ -138,6 +138,10 @@ class LOEEstimator:
         Largest relative residual ρ_i of the window fit (and tolerance on ĝ_i and on the
         agreement of f̂_i with ĝ_i − 1) at which f̂_i is still trusted (> 0, LOE units; see the
         module docstring). It changes only :attr:`confidence` and :attr:`reason`, never f̂.
+    fit_window
+        Fit every window (the confidence, and the fault decisions' inputs); False (default)
+        skips the fit, which costs a few numpy calls per evaluation, and leaves
+        :attr:`confidence` 0 and :attr:`reason` 1 (not evaluated).
 
     Attributes
     ----------
@@ -181,6 +185,7 @@ class LOEEstimator:
         initial_loe: float | npt.ArrayLike = 0.0,
         bin_gain: npt.ArrayLike | None = None,
         max_residual: float = 0.2,
+        fit_window: bool = False,
     ) -> None:
         m = int(n_inputs)
         if m < 1:
@@ -203,6 +208,7 @@ class LOEEstimator:
         if not (math.isfinite(max_residual) and max_residual > 0.0):
             raise ValueError(f"max_residual must be finite and > 0, got {max_residual}")
         self.max_residual = float(max_residual)
+        self.fit_window = bool(fit_window)
         self.m = m
         self.ma_length, self.fft_length = int(ma_length), int(fft_length)
         self.lag_samples, self.update_every = int(lag_samples), int(update_every)
@@ -346,7 +352,8 @@ class LOEEstimator:
                 held[i] = True
         self.dominant_bin = np.array(bins)
         self.amplitude = np.array(amplitude)
-        self._fit(window)
+        if self.fit_window:
+            self._fit(window)
 
     def _fit_motion(self, u: FloatArray, uf: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Return the gain and noise of the fit Û_f,i − mean = g (U_i − mean) over the window."""

@@ -144,8 +144,9 @@ def _decider(fdd: LoopFDDSpec, estimator: object, dt_s: float, travel: np.ndarra
     if d is None:
         return None
     loe = getattr(estimator, "loe", None)
-    if isinstance(loe, LOEEstimator):  # its confidence uses the same residual bound
+    if isinstance(loe, LOEEstimator):  # fit the windows, with the same residual bound
         loe.max_residual = d.max_residual
+        loe.fit_window = True
     settings = DecisionSettings(
         false_alarms_per_h=d.false_alarms_per_h, min_loss=d.min_loss,
         sigma_floor=d.sigma_floor, max_residual=d.max_residual,
