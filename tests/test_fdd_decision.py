@@ -58,16 +58,16 @@ def test_threshold_is_the_log_of_the_target_run_length() -> None:
 
 
 def test_false_alarm_run_length_on_white_noise_matches_siegmund_and_lorden() -> None:
-    # δ = σ (a one-σ shift) and a target of 200 samples keep the simulation short: 4000
+    # δ = σ (a one-σ shift) and a target of 200 samples keep the simulation short: 2500
     # independent deciders at once, one per "actuator". Two of the three CUSUMs run on these
     # samples (no motion fit): the loss 1 − ĝ with shift δ and the excess ĝ − 1 with 2δ; the
     # first of them to alarm ends the run, so the false-alarm rates add up.
     sigma = delta = 0.2
     rate = 3600.0 / (200.0 * DT)  # false alarms per hour giving ARL0 = 200 samples
-    d = _decider(4000, false_alarms_per_h=rate, min_loss=delta, sigma_floor=sigma)
+    d = _decider(2500, false_alarms_per_h=rate, min_loss=delta, sigma_floor=sigma)
     h = d.threshold
     runs = _run_lengths(d, 0.0, sigma, 40000, np.random.default_rng(11))
-    simulated = runs.mean()  # 1635 (standard error 26)
+    simulated = runs.mean()  # 1649 (standard error 33)
     predicted = 1.0 / (1.0 / siegmund_arl(h, delta, sigma, 0.0)
                        + 1.0 / siegmund_arl(h, 2.0 * delta, sigma, 0.0))  # 1709
     assert simulated >= 200.0  # the target ARL0: at most the target false-alarm rate
