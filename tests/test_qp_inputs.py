@@ -132,6 +132,28 @@ def test_stale_warm_start_costs_at_most_twice_the_cold_iterations(module):
     np.testing.assert_allclose(W @ stale.lam + Z, W @ cold.lam + Z, atol=1e-5)
 
 
+def test_pqp_race_keeps_a_good_warm_start_and_bounds_a_stale_one():
+    """The race's branches: a near-optimal warm start wins within the solo trial (no cold
+    sweeps spent), a stale one kept by the objective test loses to the cold start at exactly
+    twice its sweeps, one above the cold start's objective is dropped, and the numpy reference
+    takes the same branches."""
+    from controllers.qp import problems, settings
+
+    p = problems.wheeled_balancing(1)[0]
+    qp = DualQP(p.P, p.G)
+    W, Z = qp.dual_data(p.q, p.h)
+    for solve in (pqp.solve_dual, pqp.solve_dual_numpy):
+        cold = solve(W, Z)
+        near = solve(W, Z, lam0=cold.lam * (1 + 1e-9))
+        stale = solve(W, Z, lam0=qp.to_groups(np.full(p.h.size, 1e3)))  # below cold's q(λ⁰)
+        dropped = solve(W, Z, lam0=np.full(Z.size, 1e3))  # above it: never raced
+        assert dropped.iterations == cold.iterations
+        assert cold.iterations > 2 * settings.WARM_TRIAL
+        assert near.converged and near.iterations <= settings.WARM_TRIAL
+        assert stale.converged and stale.iterations == 2 * cold.iterations
+        np.testing.assert_allclose(W @ stale.lam + Z, W @ cold.lam + Z, atol=1e-6)
+
+
 def test_a_good_warm_start_is_kept():
     """The abandon branch: a warm start below the cold start's dual objective is used."""
     from controllers.qp import problems
@@ -148,12 +170,12 @@ def test_a_good_warm_start_is_kept():
     assert _common.warm_or_cold(W, Z, stale, np.zeros(Z.size)).max() == 0.0
 
 
-@pytest.mark.parametrize("name", ["hildreth", "active_set"])
+@pytest.mark.parametrize("name", ["hildreth", "pqp", "active_set"])
 def test_stale_warm_start_on_a_balancing_qp(name):
-    """λ₀ = 1e3 on a QP Hildreth needs 54 cold sweeps for: within 2× the cold count (both are
-    equal: the stale start is dropped). PQP is not held to it: there the stale start's dual
-    objective is below its cold start's, it is kept, and it takes 2447 iterations against 794
-    cold (measured; a known shortfall)."""
+    """λ₀ = 1e3 on a QP Hildreth needs 54 cold sweeps for: within 2× the cold count (Hildreth
+    and active set: equal, the stale start is dropped). For PQP the stale start's dual objective
+    is below its cold start's, so it is kept and raced against the cold start (alone it took
+    2447 iterations against 794 cold; raced, 2 × 794)."""
     from controllers.qp import problems
 
     p = problems.wheeled_balancing(1)[0]
@@ -170,9 +192,10 @@ def test_stale_warm_start_on_a_balancing_qp(name):
 
 
 def test_rounding_allowance_agrees_with_the_kernels():
-    from controllers.qp import kernels
+    from controllers.qp import kernels, settings
 
     assert kernels.ROUNDING == _common.ROUNDING
+    assert kernels.WARM_TRIAL == settings.WARM_TRIAL
     from controllers.qp import active_kernel
 
     assert active_kernel.ROUNDING == _common.ROUNDING

@@ -24,6 +24,12 @@ objective: gap ≤ kkt_tol · (1 + |q(λ)|), and the slack scale is 1 + ‖Z‖�
 
 Warm starts cannot hurt: a warm start λ⁰ whose dual objective is above the cold start's is
 abandoned before the first sweep (:func:`warm_or_cold`), so a stale λ⁰ costs no sweeps at all.
+That test is exact for Hildreth, whose cold start λ = 0 is where its sweeps would begin. PQP's
+cold start is positive and its first sweeps lower the dual objective steeply, so a stale λ⁰
+below the cold start's objective can still be slower (a balancing QP: 2,311 sweeps against 658
+cold). PQP therefore races a kept warm start against the cold one (:func:`race`): the warm start
+alone for ``WARM_TRIAL`` sweeps, then the cold start catches up and the two alternate until one
+is certified; a problem the cold start solves in c sweeps costs at most max(2c, WARM_TRIAL + c).
 
 The loop also watches for infeasibility. Neither Hildreth nor PQP certifies infeasibility by
 itself (ERRATA): on an inconsistent MU ≤ γ the dual is unbounded below and λ grows without bound
@@ -50,7 +56,15 @@ from types import ModuleType
 import numpy as np
 import numpy.typing as npt
 
-from controllers.qp.settings import BLOWUP, CAP_W_TOL, FIRST_CHECK, GROWTH, RAY_W_TOL, RAY_Z_TOL
+from controllers.qp.settings import (
+    BLOWUP,
+    CAP_W_TOL,
+    FIRST_CHECK,
+    GROWTH,
+    RAY_W_TOL,
+    RAY_Z_TOL,
+    WARM_TRIAL,
+)
 from controllers.qp.types import DualResult, DualStatus, FloatArray, PrimalMap
 
 STATUS = (
@@ -297,6 +311,66 @@ def iterate(
     suspect = _diverging(W, Z, lam, past, blowup, CAP_W_TOL)
     status = DualStatus.INFEASIBLE_SUSPECTED if suspect else DualStatus.ITERATION_CAP
     return _result(lam, status, max_iter, start)
+
+
+def race(
+    update: Callable[[FloatArray], FloatArray],
+    W: FloatArray,
+    Z: FloatArray,
+    warm: FloatArray,
+    cold: FloatArray,
+    *,
+    tol: float,
+    kkt_tol: float,
+    max_iter: int,
+    start: float,
+    primal: PrimalMap | None = None,
+) -> DualResult:
+    """Race a warm start against the cold start (module notes); same stopping as :func:`iterate`.
+
+    The warm trajectory sweeps alone for ``WARM_TRIAL`` sweeps; then the cold one sweeps until
+    it has as many, and the two alternate (warm first). The first certified trajectory wins;
+    ``iterations`` counts the sweeps of both. The infeasibility tests follow the cold
+    trajectory, on its own sweep count, as :func:`iterate` would; a warm trajectory that turns
+    non-finite is dropped. At the cap the trajectory with the lower dual objective is returned.
+    """
+    check_settings(tol, kkt_tol, max_iter)
+    diag_min = float(np.min(np.diag(W), initial=np.inf))
+    w_max = float(np.max(np.diag(W), initial=0.0))
+    blowup = BLOWUP * max(float(np.max(np.abs(Z), initial=0.0)), 1.0) / diag_min
+    past = cold.copy()
+    next_check = FIRST_CHECK
+    n_warm = n_cold = 0
+    alive = True
+    for total in range(1, max_iter + 1):
+        if alive and (n_warm < WARM_TRIAL or n_cold >= n_warm):
+            n_warm += 1
+            new = update(warm)
+            if not np.all(np.isfinite(new)):
+                alive = False
+                continue
+            change = float(np.max(np.abs(new - warm), initial=0.0))
+            warm = new
+            if change <= tol and certified(Z, warm, W @ warm + Z, kkt_tol, primal, w_max):
+                return _result(warm, DualStatus.CONVERGED, total, start)
+            continue
+        n_cold += 1
+        new = update(cold)
+        if not np.all(np.isfinite(new)):
+            return _result(cold, DualStatus.INFEASIBLE_SUSPECTED, total, start)
+        change = float(np.max(np.abs(new - cold), initial=0.0))
+        cold = new
+        if change <= tol and certified(Z, cold, W @ cold + Z, kkt_tol, primal, w_max):
+            return _result(cold, DualStatus.CONVERGED, total, start)
+        if n_cold == next_check:
+            if _diverging(W, Z, cold, past, blowup, RAY_W_TOL):
+                return _result(cold, DualStatus.INFEASIBLE_SUSPECTED, total, start)
+            past = cold.copy()
+            next_check *= 2
+    if n_cold and _diverging(W, Z, cold, past, blowup, CAP_W_TOL):
+        return _result(cold, DualStatus.INFEASIBLE_SUSPECTED, max_iter, start)
+    best = warm if alive and dual_objective(W, Z, warm) <= dual_objective(W, Z, cold) else cold
+    return _result(best, DualStatus.ITERATION_CAP, max_iter, start)
 
 
 def _diverging(

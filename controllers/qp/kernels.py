@@ -50,6 +50,10 @@ HILDRETH, PQP, ACTIVE_SET = 0, 1, 2
 """Method codes of :func:`dual_solve` (``_common.HILDRETH_KERNEL``, ``PQP_KERNEL``,
 ``ACTIVE_SET_KERNEL``). Literals: numba compiles module globals in as constants."""
 _TINY = float(np.finfo(np.float64).tiny)
+WARM_TRIAL = 8
+"""``settings.WARM_TRIAL`` (a test checks they agree): PQP's solo sweeps for a warm start
+before the race. A literal here, as ROUNDING: numba compiles it in, and a cached kernel is
+rebuilt when this file changes, not when settings.py does."""
 ROUNDING = 64.0 * 2.220446049250313e-16
 """``_common.ROUNDING``: the certificate's allowance for the rounding of λᵀs."""
 
@@ -259,21 +263,21 @@ def _slack(W, Z, lam, out):
 
 
 @_jit
-def _pqp_start(W, Z, lam, warm, warm_floor, cold_start):
-    """PQP's strictly positive start (``pqp.solve_dual``), in place.
+def _pqp_start(W, Z, lam, cold, warm, warm_floor, cold_start):
+    """PQP's strictly positive start (``pqp.solve_dual``), in place; returns whether warm.
 
-    A lifted warm start is kept unless its dual objective is above the cold start's.
+    ``cold`` receives the cold start. A lifted warm start is kept unless its dual objective is
+    above the cold start's; then it is raced against the cold start (:func:`_pqp_race`).
     """
     k = Z.shape[0]
+    _pqp_cold(W, Z, cold, cold_start)
     if warm:
         for i in range(k):
             lam[i] = max(lam[i], warm_floor)
-        cold = np.empty(k)
-        _pqp_cold(W, Z, cold, cold_start)
-        if _objective(W, Z, lam) > _objective(W, Z, cold):
-            lam[:] = cold
-        return
-    _pqp_cold(W, Z, lam, cold_start)
+        if _objective(W, Z, lam) <= _objective(W, Z, cold):
+            return True
+    lam[:] = cold
+    return False
 
 
 @_jit
@@ -292,43 +296,50 @@ def _pqp_cold(W, Z, lam, cold_start):
 
 
 @_jit
+def _pqp_sweep(W, Z, r, lam, new):
+    """One multiplicative update new = λ · (Z⁻ + W⁻ λ) / (Z⁺ + W⁺ λ); returns (change, finite)."""
+    k = Z.shape[0]
+    finite = True
+    change = 0.0
+    for i in range(k):
+        num = max(-Z[i], 0.0)  # Z⁻ + W⁻ λ, W⁻ = max(−W, 0) + diag(r)
+        den = max(Z[i], 0.0)  # Z⁺ + W⁺ λ, W⁺ = max(W, 0) + diag(r)
+        s_num = 0.0
+        s_den = 0.0
+        for j in range(k):
+            w = W[i, j]
+            w_plus = w if w > 0.0 else 0.0
+            w_minus = -w if -w > 0.0 else 0.0
+            if j == i:
+                w_plus += r[i]
+                w_minus += r[i]
+            s_num += w_minus * lam[j]
+            s_den += w_plus * lam[j]
+        num += s_num
+        den += s_den
+        ratio = num / den if den > 0.0 else 1.0
+        new[i] = lam[i] * ratio
+        if not np.isfinite(new[i]):
+            finite = False
+        change = max(change, abs(new[i] - lam[i]))
+    return change, finite
+
+
+@_jit
 def _pqp_loop(
     W, Z, r, lam, work, tol, kkt_tol, max_iter, mu, row_scale, U0, B,
     first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
 ):
     """PQP's multiplicative update on λ > 0 (in place); returns (status, iterations).
 
-    ``work`` is scratch space of shape (≥ 2, k).
+    ``work`` is scratch space of shape (≥ 3, k).
     """
-    k = Z.shape[0]
     blowup = _blowup(W, Z, blowup_factor)
     new, past, slack = work[0], work[1], work[2]
     past[:] = lam
     next_check = first_check
     for it in range(1, max_iter + 1):
-        finite = True
-        change = 0.0
-        for i in range(k):
-            num = max(-Z[i], 0.0)  # Z⁻ + W⁻ λ, W⁻ = max(−W, 0) + diag(r)
-            den = max(Z[i], 0.0)  # Z⁺ + W⁺ λ, W⁺ = max(W, 0) + diag(r)
-            s_num = 0.0
-            s_den = 0.0
-            for j in range(k):
-                w = W[i, j]
-                w_plus = w if w > 0.0 else 0.0
-                w_minus = -w if -w > 0.0 else 0.0
-                if j == i:
-                    w_plus += r[i]
-                    w_minus += r[i]
-                s_num += w_minus * lam[j]
-                s_den += w_plus * lam[j]
-            num += s_num
-            den += s_den
-            ratio = num / den if den > 0.0 else 1.0
-            new[i] = lam[i] * ratio
-            if not np.isfinite(new[i]):
-                finite = False
-            change = max(change, abs(new[i] - lam[i]))
+        change, finite = _pqp_sweep(W, Z, r, lam, new)
         if not finite:
             return INFEASIBLE, it
         lam[:] = new
@@ -343,6 +354,57 @@ def _pqp_loop(
             next_check *= 2
     if _diverging(W, Z, lam, past, blowup, cap_w_tol, growth, ray_z_tol):
         return INFEASIBLE, max_iter
+    return ITERATION_CAP, max_iter
+
+
+@_jit
+def _pqp_race(
+    W, Z, r, lam, cold, work, tol, kkt_tol, max_iter, mu, row_scale, U0, B, warm_trial,
+    first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
+):
+    """``_common.race``: the warm start ``lam`` against ``cold``; the winner left in ``lam``."""
+    blowup = _blowup(W, Z, blowup_factor)
+    new, past, slack = work[0], work[1], work[2]
+    past[:] = cold
+    next_check = first_check
+    n_warm = 0
+    n_cold = 0
+    alive = True
+    for total in range(1, max_iter + 1):
+        if alive and (n_warm < warm_trial or n_cold >= n_warm):
+            n_warm += 1
+            change, finite = _pqp_sweep(W, Z, r, lam, new)
+            if not finite:
+                alive = False
+                continue
+            lam[:] = new
+            if change <= tol:
+                _slack(W, Z, lam, slack)
+                if _certified(W, Z, lam, slack, kkt_tol, mu, row_scale, U0, B):
+                    return CONVERGED, total
+            continue
+        n_cold += 1
+        change, finite = _pqp_sweep(W, Z, r, cold, new)
+        if not finite:
+            lam[:] = cold
+            return INFEASIBLE, total
+        cold[:] = new
+        if change <= tol:
+            _slack(W, Z, cold, slack)
+            if _certified(W, Z, cold, slack, kkt_tol, mu, row_scale, U0, B):
+                lam[:] = cold
+                return CONVERGED, total
+        if n_cold == next_check:
+            if _diverging(W, Z, cold, past, blowup, ray_w_tol, growth, ray_z_tol):
+                lam[:] = cold
+                return INFEASIBLE, total
+            past[:] = cold
+            next_check *= 2
+    if n_cold > 0 and _diverging(W, Z, cold, past, blowup, cap_w_tol, growth, ray_z_tol):
+        lam[:] = cold
+        return INFEASIBLE, max_iter
+    if not alive or _objective(W, Z, cold) < _objective(W, Z, lam):
+        lam[:] = cold
     return ITERATION_CAP, max_iter
 
 
@@ -392,8 +454,23 @@ def pqp(
     (replaced by the cold start); it holds the result on return. The certificate's data as in
     :func:`hildreth`.
     """
-    _pqp_start(W, Z, lam, warm, warm_floor, cold_start)
     work = np.empty((3, Z.shape[0]))
+    return _pqp_solve(W, Z, r, lam, warm, work, tol, kkt_tol, max_iter, warm_floor, cold_start,
+                      mu, row_scale, U0, B, first_check, growth, ray_w_tol, ray_z_tol,
+                      cap_w_tol, blowup_factor)
+
+
+@_jit
+def _pqp_solve(
+    W, Z, r, lam, warm, work, tol, kkt_tol, max_iter, warm_floor, cold_start, mu, row_scale, U0,
+    B, first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
+):
+    """PQP from its start: the cold loop, or the race of a kept warm start against it."""
+    cold = np.empty(Z.shape[0])
+    if _pqp_start(W, Z, lam, cold, warm, warm_floor, cold_start):
+        return _pqp_race(W, Z, r, lam, cold, work, tol, kkt_tol, max_iter, mu, row_scale, U0, B,
+                         WARM_TRIAL, first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol,
+                         blowup_factor)
     return _pqp_loop(W, Z, r, lam, work, tol, kkt_tol, max_iter, mu, row_scale, U0, B,
                      first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor)
 
@@ -570,10 +647,10 @@ def dual_solve(data, index, f, gamma, lam0, warm, U, lam_rows):
                 W, Z, lam, warm, work, tol, kkt_tol, max_iter, mu, row_scale, U0, B,
                 first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor)
         elif method == PQP:
-            _pqp_start(W, Z, lam, warm, warm_floor, cold_start)
-            status, iterations = _pqp_loop(
-                W, Z, r, lam, work, tol, kkt_tol, max_iter, mu, row_scale, U0, B,
-                first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor)
+            status, iterations = _pqp_solve(
+                W, Z, r, lam, warm, work, tol, kkt_tol, max_iter, warm_floor, cold_start, mu,
+                row_scale, U0, B, first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol,
+                blowup_factor)
         else:
             status, iterations = active_set_loop(
                 W, Z, lam, warm, tol, kkt_tol, max_iter, mu, row_scale, U0, B, D.reshape((g, m)),

@@ -143,11 +143,15 @@ def solve_dual_numpy(
 
     scale = float(np.max(np.abs(Z_))) / float(np.max(diag))
     cold = COLD_START * np.maximum(z_minus / diag, max(scale, np.finfo(float).tiny))
-    start_lam = cold
     if lam is not None:
-        start_lam = _common.warm_or_cold(W_, Z_, np.maximum(lam, WARM_FLOOR * tol), cold)
+        warm = _common.warm_or_cold(W_, Z_, np.maximum(lam, WARM_FLOOR * tol), cold)
+        if warm is not cold:
+            return _common.race(
+                update, W_, Z_, warm, cold, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter,
+                start=start, primal=primal,
+            )
     return _common.iterate(
-        update, W_, Z_, start_lam, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter, start=start,
+        update, W_, Z_, cold, tol=tol, kkt_tol=kkt_tol, max_iter=max_iter, start=start,
         primal=primal,
     )
 

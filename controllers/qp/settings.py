@@ -18,3 +18,8 @@ CAP_W_TOL = 1e-3
 """Looser ‖W d‖ test applied once at the iteration cap."""
 BLOWUP = 1e12
 """λ beyond BLOWUP times the single-constraint scale max|Z| / min Wᵢᵢ: stop, infeasible."""
+WARM_TRIAL = 8
+"""PQP's warm start runs alone for this many sweeps; if it has not converged by then a cold
+start catches up and the two race, sweep for sweep, until one converges
+(``_common.race``): a stale warm start costs at most max(2 c, WARM_TRIAL + c) sweeps for a
+problem the cold start solves in c."""
