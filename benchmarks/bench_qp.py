@@ -56,6 +56,7 @@ from controllers.qp.reference import OSQPSession
 from controllers.qp.types import DualResult, DualStatus
 from flightsim.plants.library import load_model, to_si
 from flightsim.resources import scenarios_dir
+from flightsim.scenario.controllers._common import DEFAULT_SOLVER
 from flightsim.sim.qprecord import RecordedQP
 from flightsim.tools.qpcheck import (
     BACKEND_SETTINGS,
@@ -393,8 +394,8 @@ def print_main_job(passes: int) -> None:
         for noisy in (False, True):
             qps = [qp for qp in record(main_job_file(folder, noisy=noisy)) if is_active(qp)]
             label = "noisy (airspeed 0.5 m/s)" if noisy else "noise-free"
-            print(f"main job {label}: {len(qps)} active QPs recorded with hildreth "
-                  "(flightsim.onerun.record_qps)")
+            print(f"main job {label}: {len(qps)} active QPs recorded with the shipped default "
+                  f"solver, {DEFAULT_SOLVER.value} (flightsim.onerun.record_qps)")
             if not qps:
                 print()
                 continue

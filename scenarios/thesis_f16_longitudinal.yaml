@@ -74,6 +74,7 @@ controllers:
       horizons_s: [0.5, 0.5]
       Q: [10.7639, 527.4312]
       R: [20.0, 50.0]
+      solver: hildreth
   - name: empc-np1
     type: empc
     dt_s: 0.01
@@ -82,6 +83,7 @@ controllers:
       horizons_s: [1.0, 1.0]
       Q: [10.7639, 527.4312]
       R: [20.0, 50.0]
+      solver: hildreth
   - name: empc-np2
     type: empc
     dt_s: 0.01
@@ -90,6 +92,7 @@ controllers:
       horizons_s: [2.0, 2.0]
       Q: [10.7639, 527.4312]
       R: [20.0, 50.0]
+      solver: hildreth
   - name: empc-np3.5
     type: empc
     dt_s: 0.01
@@ -98,6 +101,7 @@ controllers:
       horizons_s: [3.5, 3.5]
       Q: [10.7639, 527.4312]
       R: [20.0, 50.0]
+      solver: hildreth
 setpoints:
   v_mps: [[0.0, 0.0], [1.0, 3.048]]
   h_m: [[0.0, 0.0], [5.0, 30.48], [15.0, 0.0]]

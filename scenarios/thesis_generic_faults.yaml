@@ -45,6 +45,7 @@ controllers:
       n_c: 2
       Q: [1.0, 1.0]
       R: [1.0, 1.0]
+      solver: hildreth           # the thesis's (the shipped default is active_set)
       estimator:
         type: observer_bank
         feed: measurement
@@ -63,6 +64,7 @@ controllers:
       horizons_s: [3.0, 3.0]
       Q: [10.0, 10.0]
       R: [4.0, 4.0]
+      solver: hildreth
       estimator: &bank_empc
         type: observer_bank
         feed: estimate

@@ -109,6 +109,7 @@ controllers:
       horizons_s: [3.5, 3.5]
       Q: [1614.58, 150.0]        # thesis diag(150, 150) on (ft/s, rad)
       R: [1.0, 0.1]
+      solver: hildreth           # the thesis's (the shipped default is active_set)
       estimator: &bank_lon
         type: observer_bank
         feed: measurement
@@ -131,6 +132,7 @@ controllers:
       horizons_s: [2.2, 2.2]
       Q: [150.0, 150.0]
       R: [1.0, 0.1]
+      solver: hildreth
       estimator: &bank_lat
         type: observer_bank
         feed: measurement
@@ -157,6 +159,7 @@ controllers:
       n_c: 1
       Q: [1076.39, 900.0]        # thesis diag(100, 900) on (ft/s, rad)
       R: [1.0, 1.0]
+      solver: hildreth
       estimator:
         <<: *bank_lon
         epsilon: [0.75, 3500.0]  # 10 × the thesis's (0.075, 350)
@@ -168,6 +171,7 @@ controllers:
       n_c: 1
       Q: [150.0, 150.0]
       R: [1.0, 1.0]
+      solver: hildreth
       estimator:
         <<: *bank_lat
         epsilon: [750.0, 12000.0]  # 5 × and 10 × the thesis's (150, 1200)

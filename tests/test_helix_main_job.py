@@ -92,11 +92,12 @@ REFERENCE = ROOT / "tests" / "data" / "reference" / "helix_faults_every_1s.npz"
 @pytest.mark.parametrize("run", ["jsbsim-empc", "jsbsim-impc", "linear-empc", "linear-impc"])
 def test_csvs_equal_the_checked_in_reference_run(main_job: tuple[dict[str, Any], Path],
                                                  run: str) -> None:
-    # Every 100th row (1 s) of the main job's CSVs as flown after the QP solvers' certified
-    # stopping (issue 12; it added 1-14 Hildreth sweeps on some steps and moved the states by
-    # up to 1.2e-8 relative from the library/layout reference of commit efb36c8): the same
+    # Every 100th row (1 s) of the main job's CSVs as flown with the shipped default QP solver,
+    # the dual active set (issue 12; against the Hildreth reference it replaced, states within
+    # 1e-9 of each column's scale, only the QP iteration and mode columns differ): the same
     # columns in the same order, every value equal to 1e-9 (the CSVs carry 10 significant
-    # digits, so a last-digit flip is the most a refactor may cause).
+    # digits, so a last-digit flip is the most a refactor may cause). Regenerate with
+    # tests/data/reference/make_reference.py (its docstring).
     ref = np.load(REFERENCE)
     key = run.replace("-", "_")
     history = read_history_csv(main_job[1] / f"{run}.csv")

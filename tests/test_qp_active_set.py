@@ -111,3 +111,21 @@ def test_stale_warm_start_is_dropped_before_the_first_step():
     assert stale.iterations == cold.iterations
     near = active_set.solve_dual(W, Z, lam0=cold.lam)  # a good warm start is kept
     assert near.converged and near.iterations == 0
+
+
+def test_a_bound_qp_solved_with_no_working_set_change_is_a_solved_qp():
+    """The step classification's branch: the active-set solver warm-started from an optimal
+    working set reports 0 iterations on a QP whose row binds; that step is SOLVED_QP (λ ≠ 0),
+    not the unconstrained shortcut, which only a feasible unconstrained minimiser is."""
+    from controllers.mpc.step import StepMode, WarmQP
+
+    step = WarmQP(np.eye(2), np.array([[1.0, 1.0]]), "active_set")
+    f, gamma = np.array([-3.0, -3.0]), np.array([1.0])  # U_unc = (3, 3) violates U₁ + U₂ ≤ 1
+    U, first, mode = step.solve(f, gamma)
+    assert mode is StepMode.SOLVED_QP and first.iterations >= 1
+    U, again, mode = step.solve(f, gamma)  # warm: the same working set is optimal at once
+    assert again.iterations == 0 and again.lam.any()
+    assert mode is StepMode.SOLVED_QP
+    np.testing.assert_allclose(U, [0.5, 0.5], atol=1e-12)
+    U, free, mode = step.solve(f, np.array([10.0]))  # U_unc feasible: the shortcut
+    assert mode is StepMode.SOLVED_UNCONSTRAINED and not free.lam.any()

@@ -88,7 +88,10 @@ class WarmQP:
         U, res = self.dual.solve(f, gamma, self.solver.solve_dual, self.lam_prev, **self.options)
         if res.converged and all(map(math.isfinite, U.tolist())):  # small U: no ufunc
             self.lam_prev = res.lam
-            mode = StepMode.SOLVED_UNCONSTRAINED if res.iterations == 0 else StepMode.SOLVED_QP
+            # the shortcut: no iteration and λ = 0 (a warm-started active set can need no
+            # working-set change on a QP whose constraints bind: that is a solved QP)
+            shortcut = res.iterations == 0 and not res.lam.any()
+            mode = StepMode.SOLVED_UNCONSTRAINED if shortcut else StepMode.SOLVED_QP
             return U, res, mode
         # keep the last converged λ: a diverged one is no warm start, and a cold start after a
         # fallback costs more than the warm one (measured on the integral-action MPC)

@@ -233,8 +233,9 @@ class DualQP:
             The minimiser (finite; meaningful when the status is CONVERGED).
         result : DualResult
             Multipliers of all k rows (0 on zero rows and on the looser rows of a group);
-            ``iterations == 0`` when the unconstrained minimiser was feasible and returned at
-            once.
+            ``iterations == 0`` and λ = 0 when the unconstrained minimiser was feasible and
+            returned at once (the active-set solver may also report 0 iterations on a QP whose
+            rows bind, when its warm working set was already optimal; λ ≠ 0 then).
 
         Raises
         ------

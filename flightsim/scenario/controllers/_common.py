@@ -13,8 +13,9 @@ from flightsim.scenario.fields import KeyPath, boolean, choice, integer, mapping
 from flightsim.scenario.names import LoopName
 from flightsim.sim.controller import cv_selector
 
-__all__ = ["INTEGRATOR_STATES", "MPC_OPTIONAL", "LoopSpec", "MPCLoopSpec", "QPSolverName",
-           "SolverOptions", "cv_selector", "dump_mpc_common", "parse_cvs", "parse_mpc_common"]
+__all__ = ["DEFAULT_SOLVER", "INTEGRATOR_STATES", "MPC_OPTIONAL", "LoopSpec", "MPCLoopSpec",
+           "QPSolverName", "SolverOptions", "cv_selector", "dump_mpc_common", "parse_cvs",
+           "parse_mpc_common"]
 
 #: States an MPC loop drops with ``integrator_states: false`` (pure integrators: h, ψ).
 INTEGRATOR_STATES = ("alt_m", "psi_rad")
@@ -26,6 +27,10 @@ class QPSolverName(StrEnum):
     HILDRETH = "hildreth"
     PQP = "pqp"
     ACTIVE_SET = "active_set"
+
+
+#: The solver of an MPC loop block without ``solver:`` (the measurements: README, QP solvers).
+DEFAULT_SOLVER = QPSolverName.ACTIVE_SET
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -90,13 +95,15 @@ class MPCLoopSpec(LoopSpec):
         Position and rate constraints in the QP; False is the unconstrained law, whose
         command the actuators still clip.
     solver
-        Dual QP solver.
+        Dual QP solver; the default is the dual active-set solver (exact, and 0 fallbacks where
+        Hildreth has 148 under sensor noise: README, QP solvers); the thesis's Hildreth and PQP
+        are selectable, and the thesis-reproduction scenarios name Hildreth.
     solver_options
         Solver options.
     """
 
     constrained: bool = True
-    solver: QPSolverName = QPSolverName.HILDRETH
+    solver: QPSolverName = DEFAULT_SOLVER
     solver_options: SolverOptions = field(default_factory=SolverOptions)
 
 
@@ -131,7 +138,7 @@ def parse_mpc_common(m: Mapping[str, Any], at: KeyPath, info: LoopInfo, *, effic
         "integrator_states": keep,
         "fdd": parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient),
         "constrained": boolean(m.get("constrained", True), at.key("constrained")),
-        "solver": choice(m.get("solver", QPSolverName.HILDRETH.value), at.key("solver"),
+        "solver": choice(m.get("solver", DEFAULT_SOLVER.value), at.key("solver"),
                          QPSolverName),
         "solver_options": _solver_options(m.get("solver_options", {}), at.key("solver_options")),
     }
