@@ -433,9 +433,9 @@ def public_table(repeats: int = 200) -> list[tuple[str, int, int, str, float, fl
         x_ref = qpsolvers.solve_qp(p.P, p.q, p.G, p.h, solver="daqp", **BACKEND_SETTINGS["daqp"])
         sol = active_set.solve_qp(p.P, p.q, p.G, p.h)
         err = float(np.max(np.abs(sol.x - x_ref))) / max(1.0, float(np.max(np.abs(x_ref))))
-        t_as = _median_call(lambda p=p: active_set.solve_qp(p.P, p.q, p.G, p.h), repeats)
-        t_dq = _median_call(lambda p=p: qpsolvers.solve_qp(p.P, p.q, p.G, p.h, solver="daqp"),
-                            repeats)
+        t_as, t_dq = _paired_medians(
+            lambda p=p: active_set.solve_qp(p.P, p.q, p.G, p.h),
+            lambda p=p: qpsolvers.solve_qp(p.P, p.q, p.G, p.h, solver="daqp"), repeats)
         honest = []
         for name in ("hildreth", "pqp"):
             other = SOLVERS[name].solve_qp(p.P, p.q, p.G, p.h)
@@ -447,13 +447,16 @@ def public_table(repeats: int = 200) -> list[tuple[str, int, int, str, float, fl
     return rows
 
 
-def _median_call(call: Callable[[], object], repeats: int) -> float:
-    times = []
+def _paired_medians(first: Callable[[], object], second: Callable[[], object], repeats: int
+                    ) -> tuple[float, float]:
+    """Median µs of two calls timed alternately, so that both meet the same machine load."""
+    times: tuple[list[float], list[float]] = ([], [])
     for _ in range(repeats):
-        start = time.perf_counter_ns()
-        call()
-        times.append((time.perf_counter_ns() - start) / 1e3)
-    return statistics.median(times)
+        for call, out in ((first, times[0]), (second, times[1])):
+            start = time.perf_counter_ns()
+            call()
+            out.append((time.perf_counter_ns() - start) / 1e3)
+    return statistics.median(times[0]), statistics.median(times[1])
 
 
 def print_public() -> None:
