@@ -492,7 +492,8 @@ def test_record_qps_returns_what_the_controllers_solved(tmp_path: Path,
         assert times == sorted(times) and len(set(times)) == len(times)
         for q in qps:
             assert isinstance(q, RecordedQP) and q.run == name and q.loop == "loop"
-            assert q.status is DualStatus.CONVERGED and q.iterations > 0
+            # a solved QP: iterations, or (active set, warm) none on binding rows (λ ≠ 0)
+            assert q.status is DualStatus.CONVERGED and (q.iterations > 0 or q.lam.any())
             k = q.H.shape[0]
             assert q.f.shape == (k,) and q.M.shape == (q.gamma.size, k) and q.U.shape == (k,)
             assert q.lam is not None and q.lam.shape == q.gamma.shape and np.all(q.lam >= 0)
@@ -502,7 +503,7 @@ def test_record_qps_returns_what_the_controllers_solved(tmp_path: Path,
             assert_allclose(q.H @ q.U + q.f + 0.5 * q.M.T @ q.lam, 0.0, atol=1e-6)
             assert np.any(q.M @ (-np.linalg.solve(q.H, q.f)) > q.gamma)  # the QP was needed
     empc, impc = recorded["linear-empc"][0], recorded["linear-impc"][0]
-    assert empc.controller_type == "empc" and empc.U.shape == (2,) and empc.solver == "hildreth"
+    assert empc.controller_type == "empc" and empc.U.shape == (2,) and empc.solver == "active_set"
     assert impc.controller_type == "impc" and impc.U.shape == (2 * 3,)
     assert impc.u_prev.shape == (2,)
 

@@ -407,7 +407,7 @@ def test_mpc_settings_load_with_defaults(tmp_path: Path) -> None:
     assert empc.solver_options.as_kwargs() == {"tol": 1e-6, "max_iter": 500}
     assert impc.cvs == ("h_m", "v_mps")  # the model's CVs
     assert (impc.n_p, impc.n_c, impc.constrained) == (20, 3, False)
-    assert impc.solver is QPSolverName.HILDRETH and impc.solver_options == SolverOptions()
+    assert impc.solver is QPSolverName.ACTIVE_SET and impc.solver_options == SolverOptions()
     assert s.controllers[0].limits is None
     override = s.controllers[1].limits
     assert override is not None and override.names == ("elevator",)

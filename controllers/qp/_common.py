@@ -332,7 +332,8 @@ def race(
     it has as many, and the two alternate (warm first). The first certified trajectory wins;
     ``iterations`` counts the sweeps of both. The infeasibility tests follow the cold
     trajectory, on its own sweep count, as :func:`iterate` would; a warm trajectory that turns
-    non-finite is dropped. At the cap the trajectory with the lower dual objective is returned.
+    non-finite is dropped. At the cap the cold trajectory is returned (the warm one if the cap
+    came within the trial).
     """
     check_settings(tol, kkt_tol, max_iter)
     diag_min = float(np.min(np.diag(W), initial=np.inf))
@@ -369,7 +370,9 @@ def race(
             next_check *= 2
     if n_cold and _diverging(W, Z, cold, past, blowup, CAP_W_TOL):
         return _result(cold, DualStatus.INFEASIBLE_SUSPECTED, max_iter, start)
-    best = warm if alive and dual_objective(W, Z, warm) <= dual_objective(W, Z, cold) else cold
+    # at the cap: the cold trajectory (the one the status follows) once it has swept; no
+    # comparison of objectives, whose rounding the kernel and this loop could straddle
+    best = cold if n_cold or not alive else warm
     return _result(best, DualStatus.ITERATION_CAP, max_iter, start)
 
 

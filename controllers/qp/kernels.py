@@ -403,7 +403,7 @@ def _pqp_race(
     if n_cold > 0 and _diverging(W, Z, cold, past, blowup, cap_w_tol, growth, ray_z_tol):
         lam[:] = cold
         return INFEASIBLE, max_iter
-    if not alive or _objective(W, Z, cold) < _objective(W, Z, lam):
+    if n_cold > 0 or not alive:
         lam[:] = cold
     return ITERATION_CAP, max_iter
 
