@@ -264,7 +264,7 @@ def reference_groups(M, norms):
     return groups
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=300, deadline=None, derandomize=True, database=None)
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 4), k=st.integers(1, 20))
 def test_vectorised_index_maps_match_their_loops(seed, n, k):
     """Grouping, tightest row per group and the warm-start map, against loop versions."""

@@ -413,9 +413,10 @@ def _vector(values: npt.ArrayLike) -> FloatArray:
 def _direction_groups(M: FloatArray, norms: FloatArray, merge: bool) -> list[npt.NDArray[np.intp]]:
     """Group the non-zero rows of M by unit direction (positive multiples together).
 
-    Rows whose unit directions are within PARALLEL_ATOL (max norm) share the group of the first
-    such row; groups are ordered by their first row, rows within a group by index. Vectorised:
-    the pairwise test is one numpy comparison, no Python loop over pairs.
+    A row joins the first group (in row order) whose first row's unit direction is within
+    PARALLEL_ATOL of its own (max norm), else starts a group; groups are ordered by their first
+    row, rows within a group by index. Vectorised: the pairwise test is one numpy comparison, no
+    Python loop over pairs.
     """
     rows = np.flatnonzero(norms > 0.0)
     if not merge or rows.size == 0:
@@ -429,15 +430,18 @@ def _direction_groups(M: FloatArray, norms: FloatArray, merge: bool) -> list[npt
     close = np.zeros((rows.size, rows.size), dtype=bool)  # close[a, b]: a and b share a direction
     close[pairs[:, 0], pairs[:, 1]] = True
     close[np.arange(rows.size), np.arange(rows.size)] = True
-    head = np.argmax(close, axis=1)  # the first row sharing a's direction (close[a, a] holds)
-    while True:  # a chain a → b → c (tolerance is not transitive) ends at its first row
-        up = head[head]
-        if np.array_equal(up, head):
-            break
-        head = up
-    order = np.argsort(head, kind="stable")
-    starts = np.flatnonzero(np.r_[True, np.diff(head[order]) != 0])
-    return [rows[part].astype(np.intp) for part in np.split(order, starts[1:])]
+    # each row joins the first group whose first row is within the tolerance of it (the
+    # tolerance is not transitive, so this is decided head by head, in row order: a loop over
+    # groups, each one numpy step, not over pairs)
+    assigned = np.zeros(rows.size, dtype=bool)
+    groups = []
+    for a in range(rows.size):
+        if assigned[a]:
+            continue
+        members = np.flatnonzero(close[a] & ~assigned)
+        assigned[members] = True
+        groups.append(rows[members].astype(np.intp))
+    return groups
 
 
 def solve_qp_with(
