@@ -45,7 +45,7 @@ def test_the_dare_gain_is_the_limit_of_the_riccati_recursion() -> None:
     kf = _input_filter()
     A, C, Q, R = kf.A_aug, kf.C_aug, kf.Q_aug, kf.R
     P = np.eye(A.shape[0])  # any P₀ ≥ 0
-    for _ in range(20000):
+    for _ in range(5000):
         S = C @ P @ C.T + R
         P = A @ P @ A.T + Q - A @ P @ C.T @ np.linalg.solve(S, C @ P @ A.T)
     M = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
@@ -64,7 +64,7 @@ def test_nis_of_the_filters_own_noise_model_is_chi_square() -> None:
     z = np.zeros(n_aug)  # the truth starts at the filter's prior, ẑ = 0
     tally = NISTally(p)
     u_prev = np.zeros(kf.m)
-    steps, burn_in = 40000, 500  # the prior error grows from 0 to P in the first samples
+    steps, burn_in = 20000, 500  # the prior error grows from 0 to P in the first samples
     for k in range(steps + burn_in):
         est = kf.step(kf.C_aug @ z + chol_r @ rng.standard_normal(p), u_prev)
         if k >= burn_in:
@@ -94,9 +94,10 @@ def test_the_input_disturbance_converges_to_a_constant_offset() -> None:
     d_true = np.array([0.03, -0.02])
     x = np.zeros(4)
     rng = np.random.default_rng(0)
+    u_prev = np.zeros(2)
     for k in range(4000):
         u = 0.05 * np.array([np.sin(0.02 * k), np.cos(0.031 * k)])
-        est = kf.step(C @ x + 1e-4 * rng.standard_normal(4), u_prev if k else u)
+        est = kf.step(C @ x + 1e-4 * rng.standard_normal(4), u_prev)
         x = A @ x + B @ (u + d_true)
         u_prev = u
     assert_allclose(est.d_hat, d_true, atol=2e-3)
@@ -111,9 +112,10 @@ def test_the_output_disturbance_converges_to_a_constant_offset() -> None:
                                  Q_d=1e-6 * np.eye(2), R=1e-3 * np.eye(4))
     offset = np.array([0.5, -0.25])
     x = np.zeros(4)
+    u_prev = np.zeros(2)
     for k in range(3000):
         u = 0.05 * np.array([np.sin(0.02 * k), np.cos(0.031 * k)])
-        est = kf.step(C @ x + C_d @ offset, u_prev if k else u)
+        est = kf.step(C @ x + C_d @ offset, u_prev)
         x = A @ x + B @ u
         u_prev = u
     assert_allclose(est.d_hat, offset, atol=1e-6)

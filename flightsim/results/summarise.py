@@ -11,6 +11,7 @@ from flightsim.results.summary import (
     ErrorStats,
     FaultEstimateError,
     FaultSteps,
+    FilterConsistency,
     QPStats,
     QPSummary,
     RunSummary,
@@ -67,8 +68,24 @@ def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: 
         qp=qp,
         unconstrained_input=unconstrained,
         step_response=step_responses(scenario, controller, h),
+        state_estimation=filter_consistency(controller),
         **_flight_metrics(scenario, h, reference_m),
     )
+
+
+def filter_consistency(controller: Controller) -> dict[str, FilterConsistency] | None:
+    """Return each Kalman-filtered loop's NIS statistics (None when no loop has a filter)."""
+    out = {}
+    for loop in controller.loops:
+        if loop.estimated is None:
+            continue
+        nis = loop.estimated.nis
+        out[loop.name] = FilterConsistency(
+            measurement_dim=nis.p, steps=nis.steps,
+            nis_mean=nis.mean if nis.steps else None,
+            nis_inside_95=nis.share_inside if nis.steps else None,
+            nis_bounds=[nis.bounds[0], nis.bounds[1]])
+    return out or None
 
 
 def _timing(flight: Flight) -> dict[str, Timing]:

@@ -407,6 +407,32 @@ class ErrorStats(FlatRecord):
 
 
 @dataclass(frozen=True)
+class FilterConsistency(FlatRecord):
+    """A loop's Kalman-filter consistency over the flight: its normalised innovation squared.
+
+    Attributes
+    ----------
+    measurement_dim
+        p, the measurement dimension: a consistent filter's mean NIS.
+    steps
+        Controller steps counted.
+    nis_mean
+        Mean NIS (None without a step).
+    nis_inside_95
+        Share of the steps whose NIS lies inside the two-sided 95 % χ²(p) bounds (≈ 0.95 for
+        a consistent filter; None without a step).
+    nis_bounds
+        Those bounds, ``[χ²_p(0.025), χ²_p(0.975)]``.
+    """
+
+    measurement_dim: int
+    steps: int
+    nis_mean: float | None
+    nis_inside_95: float | None
+    nis_bounds: list[float]
+
+
+@dataclass(frozen=True)
 class FaultStepMetrics(FlatRecord):
     """Fault-estimation metrics of one fault step of one surface (``controllers.fdd.metrics``).
 
@@ -553,6 +579,9 @@ class RunSummary:
     seed
         The run's seed when the scenario lists ``seeds`` (None otherwise: the key is then left
         out of summary.json, which stays as it was before seeds).
+    state_estimation
+        Per loop with a Kalman filter (``state_estimator``), its NIS consistency; None when no
+        loop has one (the key is then left out of summary.json).
     """
 
     name: str
@@ -580,6 +609,7 @@ class RunSummary:
     fault_estimation: dict[str, FaultSteps] | None = None
     fault_estimate_error: FaultEstimateError | None = None
     seed: int | None = None
+    state_estimation: dict[str, FilterConsistency] | None = None
 
     @property
     def run_id(self) -> RunId:
@@ -625,6 +655,8 @@ class RunSummary:
                 lambda d: {s: f.to_json() for s, f in d.items()}, self.fault_estimation),
             "fault_estimate_error": _optional(FaultEstimateError.to_json,
                                               self.fault_estimate_error),
+            **({} if self.state_estimation is None else {"state_estimation": {
+                loop: c.to_json() for loop, c in self.state_estimation.items()}}),
             "units": dict(self.units),
         }
 
@@ -662,6 +694,9 @@ class RunSummary:
                 entry["fault_estimation"]),
             fault_estimate_error=_optional(FaultEstimateError.from_json,
                                            entry["fault_estimate_error"]),
+            state_estimation=_optional(
+                lambda d: {loop: FilterConsistency.from_json(c) for loop, c in d.items()},
+                entry.get("state_estimation")),
         )
 
 

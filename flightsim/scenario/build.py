@@ -18,9 +18,9 @@ from flightsim.errors import FlightsimError
 from flightsim.plants.aircraft import load_aircraft
 from flightsim.plants.base import Plant
 from flightsim.plants.linear import LinearPlant
-from flightsim.plants.linearize import without_integrators
+from flightsim.plants.linearize import WindInputs, without_integrators
 from flightsim.plants.models import LinearModel
-from flightsim.scenario import atmosphere
+from flightsim.scenario import atmosphere, state_estimator
 from flightsim.scenario.controllers._common import LoopSpec
 from flightsim.scenario.document import Scenario
 from flightsim.scenario.fdd import LOESignal, LoopFDDSpec, StateFeed
@@ -36,6 +36,7 @@ from flightsim.sim.controller import (
     loop_limits,
 )
 from flightsim.sim.diagnosed import DiagnosedLaw
+from flightsim.sim.estimated import EstimatedLaw
 from flightsim.sim.guided import GuidedSetpoints
 from flightsim.sim.limits import ActuatorLimits, aircraft_limits
 from flightsim.sim.plan import FlightPlan
@@ -57,12 +58,15 @@ class PlantSetup:
         The linear model of each loop the controllers are designed on (SI, about trim).
     hardware
         Actuator limits the plant itself enforces (the aircraft's FCS on JSBSim), by surface.
+    wind
+        The linearisation's wind columns (for a Kalman filter's turbulence term), or None.
     """
 
     kind: PlantKind
     make: Callable[[int], Plant]
     models: Mapping[LoopName, LinearModel]
     hardware: ActuatorLimits | None = None
+    wind: WindInputs | None = None
 
 
 # --- plants -----------------------------------------------------------------------------------
@@ -99,7 +103,7 @@ def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
 
     makers = {PlantKind.JSBSIM: jsbsim, PlantKind.LINEAR: linear}
     hardware = {PlantKind.JSBSIM: aircraft_limits(data), PlantKind.LINEAR: None}
-    return {kind: PlantSetup(kind, makers[kind], models, hardware[kind])
+    return {kind: PlantSetup(kind, makers[kind], models, hardware[kind], wind=prepared.wind)
             for kind in scenario.plants}
 
 
@@ -158,7 +162,8 @@ def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
 
 def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, LinearModel],
           signal_names: Sequence[str], input_names: Sequence[str], limits: ActuatorLimits,
-          input_latency_s: float) -> ControlLoop:
+          input_latency_s: float, noise: state_estimator.NoiseContext | None = None
+          ) -> ControlLoop:
     kind = CONTROLLERS[spec.type]
     model = loop_model(loop_spec, models)
     missing = [s for s in model.states if s not in signal_names]
@@ -181,6 +186,16 @@ def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, L
             raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} estimator design "
                                     f"failed: {exc}") from exc
         law = diagnosed
+    estimated = None
+    kalman = getattr(loop_spec, "state_estimator", None)
+    if kalman is not None:
+        try:
+            estimated = _estimated(law, kalman, model, loop_spec.cvs, spec.dt_s,
+                                   input_latency_s, noise)
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} Kalman filter "
+                                    f"design failed: {exc}") from exc
+        law = estimated
     solver = getattr(loop_spec, "solver", None)
     return ControlLoop(
         name=loop_spec.loop.value,
@@ -196,14 +211,47 @@ def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, L
         qp=reports_qp,
         solver=str(solver.value) if solver is not None else "",
         kind=kind.name,
+        estimated=estimated,
     )
+
+
+def _estimated(law: LoopLaw, spec: state_estimator.KalmanSpec, model: LinearModel,
+               cvs: Sequence[str], dt_s: float, input_latency_s: float,
+               noise: state_estimator.NoiseContext | None) -> EstimatedLaw:
+    """Put a loop's Kalman filter in front of its law (``flightsim.sim.estimated``)."""
+    kf = state_estimator.design(spec, model, cvs, dt_s,
+                                noise or state_estimator.NoiseContext(measurement_std={}))
+    given = spec.input_delay_samples
+    delay = int(round(input_latency_s / dt_s)) if given is None else given
+    offset = spec.offset_free
+    return EstimatedLaw(
+        law, kf, delay_samples=delay,
+        shift_input=offset and spec.disturbance is state_estimator.DisturbanceModel.INPUT,
+        shift_setpoint=offset and spec.disturbance is state_estimator.DisturbanceModel.OUTPUT,
+        diagnosis_sees_estimate=spec.diagnosis is state_estimator.DiagnosisSignal.ESTIMATE,
+        leading_disturbances={state_estimator.DisturbanceModel.INPUT: model.n_inputs,
+                              state_estimator.DisturbanceModel.OUTPUT: len(cvs),
+                              state_estimator.DisturbanceModel.NONE: 0}[spec.disturbance])
+
+
+def noise_context(scenario: Scenario, setup: PlantSetup) -> state_estimator.NoiseContext:
+    """Return what the scenario says about the noise its loops' Kalman filters face."""
+    turbulence, airspeed = None, 0.0
+    air = scenario.atmosphere
+    if air is not None and air.turbulence is not None and scenario.aircraft is not None:
+        trim = scenario.aircraft.trim
+        turbulence, airspeed = air.turbulence.intensity(trim.altitude_m), trim.airspeed_mps
+    return state_estimator.NoiseContext(
+        measurement_std=state_estimator.measurement_std(scenario.noise),
+        turbulence=turbulence, airspeed_mps=airspeed, wind=setup.wind)
 
 
 def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel],
                      signal_names: Sequence[str], input_names: Sequence[str],
                      limits: ActuatorLimits, u_trim: np.ndarray,
                      heading: HeadingLoopSpec | None = None,
-                     input_latency_s: float = 0.0) -> Controller:
+                     input_latency_s: float = 0.0,
+                     noise: state_estimator.NoiseContext | None = None) -> Controller:
     """Build a scenario controller for a plant.
 
     Parameters
@@ -222,14 +270,17 @@ def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel
         The scenario's heading loop, if any (drives the ``phi_rad`` setpoint).
     input_latency_s
         The plant's input latency (for the estimators' ``input_delay_samples: auto``).
+    noise
+        The sensor noise and turbulence the loops' Kalman filters are designed for
+        (:func:`noise_context`; None: noise-free sensors, still air).
 
     Raises
     ------
     ControlSetupError
         When a loop's model names a state or input the plant does not have, or a design fails.
     """
-    loops = [_loop(spec, loop_spec, models, signal_names, input_names, limits, input_latency_s)
-             for loop_spec in spec.loops]
+    loops = [_loop(spec, loop_spec, models, signal_names, input_names, limits, input_latency_s,
+                   noise) for loop_spec in spec.loops]
     controller = Controller(spec.name, spec.dt_s, loops, limits, u_trim)
     if heading is not None:
         cvs = controller.cvs
@@ -289,7 +340,8 @@ def setup_run(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec,
     limits = run_limits(scenario, setup, spec, plant.input_names)
     controller = build_controller(spec, setup.models, plant.signal_names, plant.input_names,
                                   limits, plant.trim_inputs(), heading=scenario.heading_loop,
-                                  input_latency_s=plant.input_latency_s)
+                                  input_latency_s=plant.input_latency_s,
+                                  noise=noise_context(scenario, setup))
     return plant, controller, limits
 
 

@@ -7,7 +7,8 @@ trim, in the CVs' units), and writes its inputs into the plant's input vector (t
 A :class:`Controller` holds a controller's loops, runs them every ``dt_s`` (a whole multiple of
 the plant's step), clips the command to the actuators' position and rate limits and holds it
 between its steps. With a heading loop (thesis §5.1.2) it first turns the heading error into the
-``phi_rad`` setpoint (:class:`HeadingSetpoint`).
+``phi_rad`` setpoint (:class:`HeadingSetpoint`). A loop with a ``state_estimator`` runs its law
+behind a Kalman filter (:class:`~flightsim.sim.estimated.EstimatedLaw`): the law sees x̂.
 
 The laws are built by :mod:`flightsim.scenario.build` from a scenario (each controller type is
 registered in ``flightsim.scenario.controllers``), or by hand: anything with the
@@ -28,6 +29,7 @@ from controllers.mpc import ActuatorLimits, StepInfo
 from flightsim.errors import FlightsimError
 from flightsim.plants.models import LinearModel
 from flightsim.sim.diagnosed import DiagnosedLaw
+from flightsim.sim.estimated import EstimatedLaw
 from flightsim.sim.limits import LIMIT_TOLERANCE
 from flightsim.sim.plan import Schedule
 from flightsim.sim.qprecord import QPRecorder, RecordingLaw
@@ -133,6 +135,9 @@ class ControlLoop:
         a dither (``law`` is then that wrapper), else None.
     kind
         The controller type that built the law (``empc``, ``impc``, ``lqr``, ...).
+    estimated
+        The Kalman filter in front of the law when the loop has a ``state_estimator``
+        (``law`` is then that wrapper, around ``diagnosed`` if any), else None.
     """
 
     name: str
@@ -148,6 +153,7 @@ class ControlLoop:
     solver: str = ""
     diagnosed: DiagnosedLaw | None = None
     kind: str = ""
+    estimated: EstimatedLaw | None = None
 
     def state_deviation(self, signals: np.ndarray) -> np.ndarray:
         """Return the model-state deviation from the plant signals (headings wrapped)."""
@@ -320,13 +326,16 @@ class Controller:
         """
         recorder = QPRecorder(run=run)
         for loop in self.qp_loops:
-            mpc = loop.diagnosed.mpc if loop.diagnosed is not None else loop.law
+            mpc = (loop.diagnosed.mpc if loop.diagnosed is not None
+                   else loop.estimated.law if loop.estimated is not None else loop.law)
             if getattr(mpc, "constraints", None) is None:
                 continue  # unconstrained law: it never solves a QP
             law = RecordingLaw(mpc, recorder, loop=loop.name, solver=loop.solver,
                                controller_type=loop.kind)
             if loop.diagnosed is not None:
                 loop.diagnosed.law = law
+            elif loop.estimated is not None:
+                loop.estimated.law = law
             else:
                 loop.law = law
         self._recorder = recorder

@@ -114,9 +114,15 @@ class DiagnosedLaw:
         self._k = 0
         self._past.clear()
 
-    def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /
+    def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /, *,
+             x_law: np.ndarray | None = None, u_shift: np.ndarray | None = None
              ) -> tuple[np.ndarray, StepInfo | None]:
-        """Estimate, run the (reconfigured) law and add the dither; see the module notes."""
+        """Estimate, run the (reconfigured) law and add the dither; see the module notes.
+
+        ``x_law`` and ``u_shift`` come from a Kalman filter in front of the loop
+        (:class:`flightsim.sim.estimated.EstimatedLaw`): the state the law sees instead of
+        ``x_dev`` or x̂, and a shift of the unconstrained optimum added to the reconfiguration's.
+        """
         x_ctrl = x_dev
         self._past.append(np.array(u_prev_dev, dtype=float))
         u_est = self._past[0] if len(self._past) > self._delay else np.zeros(self.m)
@@ -131,9 +137,13 @@ class DiagnosedLaw:
             self.last = est
             if self._feed_estimate:
                 x_ctrl = est.x_hat
+        if x_law is not None:
+            x_ctrl = x_law
         shift = self._reconfiguration(x_ctrl, z_ref_dev, u_est)
         if shift is not None and self._reconf_mask is not None:
             shift = np.where(self._reconf_mask, shift, 0.0)
+        if u_shift is not None:
+            shift = u_shift if shift is None else shift + u_shift
         law = self.law
         if shift is None:
             u, info = law.step(x_ctrl, z_ref_dev, u_prev_dev)  # type: ignore[attr-defined]

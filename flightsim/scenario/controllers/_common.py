@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
+from flightsim.scenario import state_estimator
 from flightsim.scenario.context import LoopInfo
-from flightsim.scenario.fdd import FDD_KEYS, LoopFDDSpec, dump_loop_fdd, parse_loop_fdd
+from flightsim.scenario.fdd import FDD_KEYS, LoopFDDSpec, StateFeed, dump_loop_fdd, parse_loop_fdd
 from flightsim.scenario.fields import KeyPath, boolean, choice, integer, mapping, names_list, number
 from flightsim.scenario.names import LoopName
 from flightsim.sim.controller import cv_selector
@@ -93,15 +94,20 @@ class MPCLoopSpec(LoopSpec):
         Dual QP solver.
     solver_options
         Solver options.
+    state_estimator
+        The Kalman filter that feeds the law x̂ (YAML ``state_estimator``), or None: the law
+        sees the measurement (or its fault estimator's x̂ with ``feed: estimate``).
     """
 
     constrained: bool = True
     solver: QPSolverName = QPSolverName.HILDRETH
     solver_options: SolverOptions = field(default_factory=SolverOptions)
+    state_estimator: state_estimator.KalmanSpec | None = None
 
 
 #: Optional keys of every MPC loop block.
-MPC_OPTIONAL = ("cvs", "constrained", "solver", "solver_options", "integrator_states", *FDD_KEYS)
+MPC_OPTIONAL = ("cvs", "constrained", "solver", "solver_options", "integrator_states", *FDD_KEYS,
+                "state_estimator")
 
 
 def parse_cvs(m: Mapping[str, Any], at: KeyPath, loop: LoopName, info: LoopInfo
@@ -122,14 +128,27 @@ def _solver_options(value: Any, at: KeyPath) -> SolverOptions:
     )
 
 
-def parse_mpc_common(m: Mapping[str, Any], at: KeyPath, info: LoopInfo, *, efficient: bool
-                     ) -> dict[str, Any]:
-    """Return the keyword arguments of :class:`MPCLoopSpec` read from an MPC loop block."""
+def parse_mpc_common(m: Mapping[str, Any], at: KeyPath, info: LoopInfo, *, efficient: bool,
+                     cvs: Sequence[str] = ()) -> dict[str, Any]:
+    """Return the keyword arguments of :class:`MPCLoopSpec` read from an MPC loop block.
+
+    ``cvs`` are the loop's CVs (for a Kalman filter's output disturbances).
+    """
     keep = boolean(m.get("integrator_states", True), at.key("integrator_states"))
     states = info.states if keep else tuple(s for s in info.states if s not in INTEGRATOR_STATES)
+    fdd = parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient)
+    kalman = None
+    if "state_estimator" in m:
+        kalman = state_estimator.parse(
+            m["state_estimator"], at.key("state_estimator"), states=states, inputs=info.inputs,
+            cvs=cvs or info.default_cvs, efficient=efficient,
+            reconfiguration=fdd.reconfiguration,
+            estimator_feeds_law=(fdd.estimator is not None
+                                 and fdd.estimator.feed is StateFeed.ESTIMATE))
     return {
         "integrator_states": keep,
-        "fdd": parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient),
+        "fdd": fdd,
+        "state_estimator": kalman,
         "constrained": boolean(m.get("constrained", True), at.key("constrained")),
         "solver": choice(m.get("solver", QPSolverName.HILDRETH.value), at.key("solver"),
                          QPSolverName),
@@ -143,4 +162,6 @@ def dump_mpc_common(spec: MPCLoopSpec) -> dict[str, Any]:
                            "solver_options": spec.solver_options.as_kwargs(),
                            "integrator_states": spec.integrator_states}
     out.update(dump_loop_fdd(spec.fdd))
+    if spec.state_estimator is not None:
+        out["state_estimator"] = state_estimator.dump(spec.state_estimator)
     return out

@@ -62,7 +62,7 @@ def parse(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> EMPCLoopSp
         loop=loop, cvs=cvs, horizons_s=horizons,
         Q=weights(m["Q"], at.key("Q"), cvs, positive=True),
         R=weights(m["R"], at.key("R"), info.inputs, positive=True),
-        **parse_mpc_common(m, at, info, efficient=True),
+        **parse_mpc_common(m, at, info, efficient=True, cvs=cvs),
     )
 
 

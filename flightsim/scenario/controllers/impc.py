@@ -60,7 +60,7 @@ def parse(value: Any, at: KeyPath, loop: LoopName, info: LoopInfo) -> IMPCLoopSp
         loop=loop, cvs=cvs, n_p=n_p, n_c=n_c,
         Q=weights(m["Q"], at.key("Q"), cvs, positive=True),
         R=weights(m["R"], at.key("R"), info.inputs, positive=True),
-        **parse_mpc_common(m, at, info, efficient=False),
+        **parse_mpc_common(m, at, info, efficient=False, cvs=cvs),
     )
 
 
