@@ -174,10 +174,16 @@ def fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
 
 
 def estimator_ns(controller: Controller) -> np.ndarray:
-    """Return the estimators' wall time per controller step (all loops summed), ns."""
+    """Return the estimators' wall time per controller step (all loops summed), ns.
+
+    Fault estimators and Kalman filters (``state_estimator``) alike.
+    """
     per_loop = [np.asarray(loop.diagnosed.estimator_ns, dtype=np.int64)
                 for loop in controller.loops
                 if loop.diagnosed is not None and loop.diagnosed.estimator_ns]
+    per_loop += [np.asarray(loop.estimated.estimator_ns, dtype=np.int64)
+                 for loop in controller.loops
+                 if loop.estimated is not None and loop.estimated.estimator_ns]
     if not per_loop:
         return np.zeros(0, dtype=np.int64)
     n = min(len(a) for a in per_loop)
