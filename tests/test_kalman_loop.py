@@ -181,3 +181,55 @@ def test_the_gust_increment_variance_matches_the_dryden_filter() -> None:
     expected = gust_increment_variance(intensity, v, dt)
     assert_allclose(measured, expected, rtol=0.05)
     assert math.isclose(expected[0], 2 * 1.8**2 * (1 - math.exp(-dt * v / 533.4)))
+
+
+@pytest.mark.parametrize("offset_free", [False, True], ids=["plain", "offset-free"])
+def test_an_output_disturbance_absorbs_a_sensor_bias_and_offset_free_tracks_the_reading(
+        offset_free: bool) -> None:
+    """θ sensor reads +0.01 rad: the filter's d̂ finds it; the law holds the true θ at R, or
+    with ``offset_free`` the setpoint R − d̂ holds the *measured* θ at R (thesis eq. 49)."""
+    doc = copy.deepcopy(DOC)
+    doc.pop("noise")
+    doc.update(duration_s=20.0, sensors={"signals": {"theta_rad": {"bias": 0.01}}},
+               setpoints={"theta_rad": [[0.0, 0.0], [1.0, 0.02]]})
+    doc["controllers"] = [{"name": "impc", "type": "impc", "dt_s": 0.05, "loop": {
+        "cvs": ["theta_rad"], "n_p": 40, "n_c": 2, "Q": [500.0], "R": [20.0, 50.0],
+        "solver": "active_set", "state_estimator": {
+            "type": "kalman", "disturbance": "output", "offset_free": offset_free}}}]
+    sc = load_scenario(doc, label="kalman_bias")
+    flown = fly_run(sc, build_setups(sc)[PlantKind.LINEAR], sc.controllers[0], PlantKind.LINEAR)
+    assert flown.record is not None and flown.controller is not None
+    h = flown.record.history
+    error = h.data[-1, h.names.index("theta_rad")] - h.data[-1, h.names.index("sp_theta_rad")]
+    estimated = flown.controller.loops[0].estimated
+    assert estimated is not None and estimated.last is not None
+    assert_allclose(estimated.last.d_hat, [0.01], atol=1e-4)
+    assert error == pytest.approx(-0.01 if offset_free else 0.0, abs=1e-3)
+
+
+def test_the_input_shift_hands_the_efficient_mpc_minus_the_input_disturbance() -> None:
+    """``offset_free`` with input disturbances: u_reconf = −d̂ (its first m entries; a state
+    disturbance after them is not an input)."""
+    from controllers.estimation import SteadyStateKalmanFilter
+
+    rng = np.random.default_rng(2)
+    A, B = 0.95 * np.eye(3), rng.normal(size=(3, 2))
+    B_d = np.hstack([B, np.array([[0.0], [0.0], [0.01]])])
+    kf = SteadyStateKalmanFilter(A, B, np.eye(3), B_d, np.zeros((3, 3)), Q=1e-4 * np.eye(3),
+                                 Q_d=1e-4 * np.eye(3), R=1e-4 * np.eye(3))
+    calls: list[dict[str, Any]] = []
+
+    class Law:
+        def step(self, x: np.ndarray, z: np.ndarray, u: np.ndarray, /, **kw: Any) -> Any:
+            calls.append(kw)
+            return np.zeros(2), None
+
+        def reset(self) -> None:
+            pass
+
+    law = EstimatedLaw(Law(), kf, shift_input=True, leading_disturbances=2)
+    for k in range(5):
+        law.step(np.full(3, 0.1 * k), np.zeros(1), np.zeros(2))
+    assert law.last is not None and np.any(law.last.d_hat != 0.0)
+    assert_allclose(calls[-1]["u_reconf"], -law.last.d_hat[:2], rtol=0, atol=0)
+    assert law.nis.steps == 5
