@@ -407,6 +407,32 @@ class ErrorStats(FlatRecord):
 
 
 @dataclass(frozen=True)
+class FilterConsistency(FlatRecord):
+    """A loop's Kalman-filter consistency over the flight: its normalised innovation squared.
+
+    Attributes
+    ----------
+    measurement_dim
+        p, the measurement dimension: a consistent filter's mean NIS.
+    steps
+        Controller steps counted.
+    nis_mean
+        Mean NIS (None without a step).
+    nis_inside_95
+        Share of the steps whose NIS lies inside the two-sided 95 % χ²(p) bounds (≈ 0.95 for
+        a consistent filter; None without a step).
+    nis_bounds
+        Those bounds, ``[χ²_p(0.025), χ²_p(0.975)]``.
+    """
+
+    measurement_dim: int
+    steps: int
+    nis_mean: float | None
+    nis_inside_95: float | None
+    nis_bounds: list[float]
+
+
+@dataclass(frozen=True)
 class FaultStepMetrics(FlatRecord):
     """Fault-estimation metrics of one fault step of one surface (``controllers.fdd.metrics``).
 
@@ -592,6 +618,9 @@ class RunSummary:
     fault_decisions
         Per surface of a loop with ``decisions``, its :class:`FaultDecision` (None without
         decisions: the key is then left out of summary.json).
+    state_estimation
+        Per loop with a Kalman filter (``state_estimator``), its NIS consistency; None when no
+        loop has one (the key is then left out of summary.json).
     """
 
     name: str
@@ -620,6 +649,7 @@ class RunSummary:
     fault_estimate_error: FaultEstimateError | None = None
     seed: int | None = None
     fault_decisions: dict[str, FaultDecision] | None = None
+    state_estimation: dict[str, FilterConsistency] | None = None
 
     @property
     def run_id(self) -> RunId:
@@ -667,6 +697,8 @@ class RunSummary:
                                               self.fault_estimate_error),
             **({} if self.fault_decisions is None else {"fault_decisions": {
                 s: d.to_json() for s, d in self.fault_decisions.items()}}),
+            **({} if self.state_estimation is None else {"state_estimation": {
+                loop: c.to_json() for loop, c in self.state_estimation.items()}}),
             "units": dict(self.units),
         }
 
@@ -707,6 +739,9 @@ class RunSummary:
             fault_decisions=_optional(
                 lambda d: {s: FaultDecision.from_json(f) for s, f in d.items()},
                 entry.get("fault_decisions")),
+            state_estimation=_optional(
+                lambda d: {loop: FilterConsistency.from_json(c) for loop, c in d.items()},
+                entry.get("state_estimation")),
         )
 
 

@@ -2,19 +2,21 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
+from flightsim.scenario import state_estimator
 from flightsim.scenario.context import LoopInfo
-from flightsim.scenario.fdd import FDD_KEYS, LoopFDDSpec, dump_loop_fdd, parse_loop_fdd
+from flightsim.scenario.fdd import FDD_KEYS, LoopFDDSpec, StateFeed, dump_loop_fdd, parse_loop_fdd
 from flightsim.scenario.fields import KeyPath, boolean, choice, integer, mapping, names_list, number
 from flightsim.scenario.names import LoopName
 from flightsim.sim.controller import cv_selector
 
-__all__ = ["INTEGRATOR_STATES", "MPC_OPTIONAL", "LoopSpec", "MPCLoopSpec", "QPSolverName",
-           "SolverOptions", "cv_selector", "dump_mpc_common", "parse_cvs", "parse_mpc_common"]
+__all__ = ["DEFAULT_SOLVER", "INTEGRATOR_STATES", "MPC_OPTIONAL", "LoopSpec", "MPCLoopSpec",
+           "QPSolverName", "SolverOptions", "cv_selector", "dump_mpc_common", "parse_cvs",
+           "parse_mpc_common"]
 
 #: States an MPC loop drops with ``integrator_states: false`` (pure integrators: h, ψ).
 INTEGRATOR_STATES = ("alt_m", "psi_rad")
@@ -26,6 +28,10 @@ class QPSolverName(StrEnum):
     HILDRETH = "hildreth"
     PQP = "pqp"
     ACTIVE_SET = "active_set"
+
+
+#: The solver of an MPC loop block without ``solver:`` (the measurements: README, QP solvers).
+DEFAULT_SOLVER = QPSolverName.ACTIVE_SET
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -90,18 +96,25 @@ class MPCLoopSpec(LoopSpec):
         Position and rate constraints in the QP; False is the unconstrained law, whose
         command the actuators still clip.
     solver
-        Dual QP solver.
+        Dual QP solver; the default is the dual active-set solver (exact, and 0 fallbacks where
+        Hildreth has 148 under sensor noise: README, QP solvers); the thesis's Hildreth and PQP
+        are selectable, and the thesis-reproduction scenarios name Hildreth.
     solver_options
         Solver options.
+    state_estimator
+        The Kalman filter that feeds the law x̂ (YAML ``state_estimator``), or None: the law
+        sees the measurement (or its fault estimator's x̂ with ``feed: estimate``).
     """
 
     constrained: bool = True
-    solver: QPSolverName = QPSolverName.HILDRETH
+    solver: QPSolverName = DEFAULT_SOLVER
     solver_options: SolverOptions = field(default_factory=SolverOptions)
+    state_estimator: state_estimator.KalmanSpec | None = None
 
 
 #: Optional keys of every MPC loop block.
-MPC_OPTIONAL = ("cvs", "constrained", "solver", "solver_options", "integrator_states", *FDD_KEYS)
+MPC_OPTIONAL = ("cvs", "constrained", "solver", "solver_options", "integrator_states", *FDD_KEYS,
+                "state_estimator")
 
 
 def parse_cvs(m: Mapping[str, Any], at: KeyPath, loop: LoopName, info: LoopInfo
@@ -122,16 +135,29 @@ def _solver_options(value: Any, at: KeyPath) -> SolverOptions:
     )
 
 
-def parse_mpc_common(m: Mapping[str, Any], at: KeyPath, info: LoopInfo, *, efficient: bool
-                     ) -> dict[str, Any]:
-    """Return the keyword arguments of :class:`MPCLoopSpec` read from an MPC loop block."""
+def parse_mpc_common(m: Mapping[str, Any], at: KeyPath, info: LoopInfo, *, efficient: bool,
+                     cvs: Sequence[str] = ()) -> dict[str, Any]:
+    """Return the keyword arguments of :class:`MPCLoopSpec` read from an MPC loop block.
+
+    ``cvs`` are the loop's CVs (for a Kalman filter's output disturbances).
+    """
     keep = boolean(m.get("integrator_states", True), at.key("integrator_states"))
     states = info.states if keep else tuple(s for s in info.states if s not in INTEGRATOR_STATES)
+    fdd = parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient)
+    kalman = None
+    if "state_estimator" in m:
+        kalman = state_estimator.parse(
+            m["state_estimator"], at.key("state_estimator"), states=states, inputs=info.inputs,
+            cvs=cvs or info.default_cvs, efficient=efficient,
+            reconfiguration=fdd.reconfiguration,
+            estimator_feeds_law=(fdd.estimator is not None
+                                 and fdd.estimator.feed is StateFeed.ESTIMATE))
     return {
         "integrator_states": keep,
-        "fdd": parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient),
+        "fdd": fdd,
+        "state_estimator": kalman,
         "constrained": boolean(m.get("constrained", True), at.key("constrained")),
-        "solver": choice(m.get("solver", QPSolverName.HILDRETH.value), at.key("solver"),
+        "solver": choice(m.get("solver", DEFAULT_SOLVER.value), at.key("solver"),
                          QPSolverName),
         "solver_options": _solver_options(m.get("solver_options", {}), at.key("solver_options")),
     }
@@ -143,4 +169,6 @@ def dump_mpc_common(spec: MPCLoopSpec) -> dict[str, Any]:
                            "solver_options": spec.solver_options.as_kwargs(),
                            "integrator_states": spec.integrator_states}
     out.update(dump_loop_fdd(spec.fdd))
+    if spec.state_estimator is not None:
+        out["state_estimator"] = state_estimator.dump(spec.state_estimator)
     return out
