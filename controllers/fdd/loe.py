@@ -14,6 +14,25 @@ input (both deviations from trim):
    the DC bin), the ratio says nothing and the previous estimate is held; :attr:`held` marks
    those samples for the time history.
 
+Confidence (excitation-aware estimation). Each evaluation also fits the averaged window by the
+model the ratio assumes, Û_f,i = g_i U_i (one gain, sign kept, all samples, the window mean
+included): the least-squares gain ĝ_i = ⟨U_i, Û_f,i⟩ / ⟨U_i, U_i⟩ and the relative residual
+ρ_i = ‖Û_f,i − ĝ_i U_i‖ / ‖U_i‖, the part of the effective input that no loss of
+effectiveness explains, relative to the input itself. ρ_i is the noise-to-signal ratio of the
+estimate: a barely moving surface (small ‖U_i‖), another actuator's fault or a model mismatch
+attributed to this one (Û_f,i moving without U_i) all make it large, and the error of f̂_i is of
+its order. The noise of the estimate is taken as σ_i = max(ρ_i, ``min_amplitude`` / RMS(U_i)):
+``min_amplitude`` is the smallest excitation the ratio trusts, i.e. the effective-input error the
+window cannot resolve, so an input that moves little (a rudder at a few mrad, whose small
+mismatch still fits a gain) gets a large σ_i however well it fits (:attr:`noise`).
+:attr:`confidence` is ``1 − σ_i / max_residual`` clipped to [0, 1], and 0 with a
+:attr:`reason` whenever f̂_i should be read as *unknown* (:data:`UNKNOWN_REASONS`): held (no
+excitation), σ_i > ``max_residual`` (unexplained), ĝ_i < −2σ_i or > 1 + ``max_residual`` (no
+loss of effectiveness gives a negative or a larger-than-commanded effective input: a jammed
+surface's f̂ is unknown, whatever its magnitude ratio says), or |f̂_i − (ĝ_i − 1)| >
+``max_residual`` (the FFT ratio and the fit disagree). f̂ itself is unchanged by all this (the
+held value stays a number, never a NaN).
+
 Bins (the DC decision). ``"nonzero"`` (default) takes the largest bin with nonzero frequency and
 removes the window mean first. The inputs are deviations from trim: after a setpoint change their
 window mean is the new steady input, which would dominate the spectrum, and Û_f's mean also
@@ -57,6 +76,15 @@ WindowKind = Literal["rectangular", "hann"]
 """Taper applied to the FFT window."""
 
 
+#: Why an estimate is unknown (:attr:`LOEEstimator.reason`): 0 known, then these codes.
+UNKNOWN_REASONS: dict[int, str] = {
+    1: "no_excitation",  # held: window not full, or U_i's dominant bin below min_amplitude
+    2: "unexplained",  # σ_i > max_residual: Û_f,i is not a scaled copy of U_i (or U_i tiny)
+    3: "out_of_range",  # ĝ_i < −2σ_i or > 1 + max_residual: no LOE explains it
+    4: "disagree",  # |f̂_i − (ĝ_i − 1)| > max_residual: FFT ratio and window fit differ
+}
+
+
 class LOEEstimate(NamedTuple):
     """LOE estimates at one sample.
 
@@ -66,10 +94,14 @@ class LOEEstimate(NamedTuple):
         f̂ (m,), each in [−1, 0] (0 healthy, −1 no effect).
     held
         (m,) bool: True where the estimate is the held previous value.
+    confidence
+        (m,) in [0, 1], 0 where the estimate is unknown (:attr:`LOEEstimator.confidence`);
+        None from code that does not state one.
     """
 
     loe: FloatArray
     held: npt.NDArray[np.bool_]
+    confidence: FloatArray | None = None
 
 
 class LOEEstimator:
@@ -102,6 +134,14 @@ class LOEEstimator:
         Optional known gain (m, fft_length // 2 + 1) > 0 from U_f,i to Û_f,i at each bin (e.g.
         :meth:`controllers.fdd.observer_bank.ObserverBank.bin_gains`); the magnitude ratio is
         divided by it. ``None`` (default) is the thesis's plain ratio.
+    max_residual
+        Largest relative residual ρ_i of the window fit (and tolerance on ĝ_i and on the
+        agreement of f̂_i with ĝ_i − 1) at which f̂_i is still trusted (> 0, LOE units; see the
+        module docstring). It changes only :attr:`confidence` and :attr:`reason`, never f̂.
+    fit_window
+        Fit every window (the confidence, and the fault decisions' inputs); False (default)
+        skips the fit, which costs a few numpy calls per evaluation, and leaves
+        :attr:`confidence` 0 and :attr:`reason` 1 (not evaluated).
 
     Attributes
     ----------
@@ -112,6 +152,23 @@ class LOEEstimator:
     filtered
         Moving averages (2m,) at the last evaluation: the lagged U_i in the first m entries,
         Û_f,i in the last m (the "moving-average-filtered inputs" of the thesis's Fig. 5.20).
+    gain, residual
+        Window fit ĝ_i and relative residual ρ_i (m,) at the last evaluation (1 and inf before).
+    noise
+        σ_i = max(ρ_i, min_amplitude / RMS(U_i)) (m,), the estimate's noise in LOE units.
+    ac_gain, ac_noise
+        The same fit of the window's varying parts (both means removed): the gain of the
+        motion and its noise max(ρ_ac, min_amplitude / std(U_i)) (m,); 1 and inf before. A
+        surface that holds still while its command moves has an ac_gain near 0 with a small
+        noise (the fault decisions' motion test, ``controllers.fdd.decision``).
+    rms_effective
+        RMS of the averaged Û_f,i over the window (m,), input units (0 before the first fit).
+    mean_effective
+        Mean of the averaged Û_f,i over the window (m,), input units.
+    confidence
+        (m,) in [0, 1]: 0 where f̂_i is unknown (see :attr:`reason`).
+    reason
+        (m,) int: 0 where f̂_i is known, else a key of :data:`UNKNOWN_REASONS`.
     """
 
     def __init__(
@@ -127,6 +184,8 @@ class LOEEstimator:
         update_every: int = 1,
         initial_loe: float | npt.ArrayLike = 0.0,
         bin_gain: npt.ArrayLike | None = None,
+        max_residual: float = 0.2,
+        fit_window: bool = False,
     ) -> None:
         m = int(n_inputs)
         if m < 1:
@@ -146,6 +205,10 @@ class LOEEstimator:
         init = np.broadcast_to(np.asarray(initial_loe, dtype=float), (m,)).copy()
         if np.any((init < -1.0) | (init > 0.0)):
             raise ValueError(f"initial_loe must lie in [-1, 0], got {init.tolist()}")
+        if not (math.isfinite(max_residual) and max_residual > 0.0):
+            raise ValueError(f"max_residual must be finite and > 0, got {max_residual}")
+        self.max_residual = float(max_residual)
+        self.fit_window = bool(fit_window)
         self.m = m
         self.ma_length, self.fft_length = int(ma_length), int(fft_length)
         self.lag_samples, self.update_every = int(lag_samples), int(update_every)
@@ -197,6 +260,7 @@ class LOEEstimator:
         bins = np.arange(M // 2 + 1)
         dft = np.exp(-2j * np.pi * np.outer(bins, np.arange(M)) / M) * taper
         spectrum = dft @ centre @ average
+        self._average = average
         return np.vstack([spectrum.real, spectrum.imag, average[-1:]])
 
     def reset(self) -> None:
@@ -212,6 +276,15 @@ class LOEEstimator:
         self.dominant_bin = np.zeros(self.m, dtype=int)
         self.amplitude = np.zeros(self.m)
         self.filtered = np.zeros(2 * self.m)
+        self.gain = np.ones(self.m)
+        self.residual = np.full(self.m, np.inf)
+        self.noise = np.full(self.m, np.inf)
+        self.ac_gain: FloatArray = np.ones(self.m)
+        self.ac_noise: FloatArray = np.full(self.m, np.inf)
+        self.rms_effective = np.zeros(self.m)
+        self.mean_effective = np.zeros(self.m)
+        self.confidence = np.zeros(self.m)
+        self.reason = np.ones(self.m, dtype=int)
 
     @property
     def loe(self) -> FloatArray:
@@ -253,7 +326,7 @@ class LOEEstimator:
         elif (self._count - self._raw_length - self.lag_samples) % self.update_every == 0:
             end = pos + ring + 1
             self._evaluate(buf[end - self._raw_length: end])
-        return LOEEstimate(self._loe.copy(), self._held.copy())
+        return LOEEstimate(self._loe.copy(), self._held.copy(), self.confidence.copy())
 
     def _evaluate(self, window: FloatArray) -> None:
         """Recompute the spectra of the window and the ratio at each U_i's dominant bin."""
@@ -279,6 +352,49 @@ class LOEEstimator:
                 held[i] = True
         self.dominant_bin = np.array(bins)
         self.amplitude = np.array(amplitude)
+        if self.fit_window:
+            self._fit(window)
+
+    def _fit_motion(self, u: FloatArray, uf: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Return the gain and noise of the fit Û_f,i − mean = g (U_i − mean) over the window."""
+        uc, fc = u - u.mean(axis=0), uf - uf.mean(axis=0)
+        uu = np.einsum("ij,ij->j", uc, uc)
+        ok = np.isfinite(uu) & (uu > 0.0) & np.all(np.isfinite(fc), axis=0)
+        safe = np.where(ok, uu, 1.0)
+        gain = np.where(ok, np.einsum("ij,ij->j", uc, np.where(ok, fc, 0.0)) / safe, 1.0)
+        res = np.linalg.norm(np.where(ok, fc - gain * uc, 0.0), axis=0) / np.sqrt(safe)
+        floor = self.min_amplitude / np.sqrt(safe / u.shape[0])
+        return gain, np.where(ok, np.maximum(res, floor), np.inf)
+
+    def _fit(self, window: FloatArray) -> None:
+        """Fit Û_f,i = g_i U_i over the averaged window; set the confidence and its reason."""
+        m, tol = self.m, self.max_residual
+        averaged = self._average @ window  # (M, 2m): averaged U (first m), Û_f (last m)
+        u, uf = averaged[:, :m], averaged[:, m:]
+        uu = np.einsum("ij,ij->j", u, u)
+        ok = np.isfinite(uu) & (uu > 0.0) & np.all(np.isfinite(uf), axis=0)
+        safe = np.where(ok, uu, 1.0)
+        gain = np.where(ok, np.einsum("ij,ij->j", u, uf) / safe, 1.0)
+        res = np.where(ok, np.linalg.norm(np.where(ok, uf - gain * u, 0.0), axis=0)
+                       / np.sqrt(safe), np.inf)
+        self.gain, self.residual = gain, res
+        rms_u = np.sqrt(np.where(ok, uu, 0.0) / u.shape[0])
+        floor = np.where(rms_u > 0.0, self.min_amplitude / np.where(rms_u > 0.0, rms_u, 1.0),
+                         np.inf)
+        noise = np.maximum(res, floor)
+        self.noise = noise
+        self.ac_gain, self.ac_noise = self._fit_motion(u, uf)
+        self.rms_effective = np.where(ok, np.sqrt(np.mean(np.where(ok, uf, 0.0) ** 2, axis=0)),
+                                      0.0)
+        self.mean_effective = np.where(ok, np.mean(np.where(ok, uf, 0.0), axis=0), 0.0)
+        reason = np.zeros(m, dtype=int)
+        fitted = np.clip(gain - 1.0, -1.0, 0.0)
+        reason[np.abs(self._loe - fitted) > tol] = 4
+        reason[(gain < -2.0 * noise) | (gain > 1.0 + tol)] = 3
+        reason[~(noise <= tol)] = 2
+        reason[self._held] = 1
+        self.reason = reason
+        self.confidence = np.where(reason == 0, np.clip(1.0 - noise / tol, 0.0, 1.0), 0.0)
 
 
 def loe_from_signals(u: npt.ArrayLike, u_f_hat: npt.ArrayLike, **settings: Any) -> LOEEstimate:

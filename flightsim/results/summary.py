@@ -524,6 +524,42 @@ class FaultEstimateError:
                    faulted=tuple(entry["faulted"]))
 
 
+@dataclass(frozen=True)
+class FaultDecision(FlatRecord):
+    """The fault decision of one surface (``controllers.fdd.metrics.decision_metrics``).
+
+    Attributes
+    ----------
+    declared_at_s
+        First declaration, seconds (None: never declared).
+    type
+        Declared fault type at the end of the run (``loe``, ``floating``, ``stuck``,
+        ``hard_over``; None).
+    fault_t_s, true_type
+        Onset and kind of the surface's true fault (None: healthy).
+    isolated
+        Declared at or after the onset with the type of the true fault.
+    detection_delay_s
+        Declaration minus onset, seconds (None unless declared after the onset).
+    false_alarms
+        Declarations before the onset or on a healthy surface (0 or 1: a declaration latches).
+    missed
+        1 when the surface had a fault and no declaration followed it, else 0.
+    known_share
+        Share of the run's samples at which the surface's f̂ was known (``loe_reason`` 0).
+    """
+
+    declared_at_s: float | None
+    type: str | None
+    fault_t_s: float | None
+    true_type: str | None
+    isolated: bool
+    detection_delay_s: float | None
+    false_alarms: int
+    missed: int
+    known_share: float | None
+
+
 def _optional(read: Callable[[_T], _U], value: _T | None) -> _U | None:
     """Return ``read(value)``, or None for None."""
     return None if value is None else read(value)
@@ -579,6 +615,9 @@ class RunSummary:
     seed
         The run's seed when the scenario lists ``seeds`` (None otherwise: the key is then left
         out of summary.json, which stays as it was before seeds).
+    fault_decisions
+        Per surface of a loop with ``decisions``, its :class:`FaultDecision` (None without
+        decisions: the key is then left out of summary.json).
     state_estimation
         Per loop with a Kalman filter (``state_estimator``), its NIS consistency; None when no
         loop has one (the key is then left out of summary.json).
@@ -609,6 +648,7 @@ class RunSummary:
     fault_estimation: dict[str, FaultSteps] | None = None
     fault_estimate_error: FaultEstimateError | None = None
     seed: int | None = None
+    fault_decisions: dict[str, FaultDecision] | None = None
     state_estimation: dict[str, FilterConsistency] | None = None
 
     @property
@@ -655,6 +695,8 @@ class RunSummary:
                 lambda d: {s: f.to_json() for s, f in d.items()}, self.fault_estimation),
             "fault_estimate_error": _optional(FaultEstimateError.to_json,
                                               self.fault_estimate_error),
+            **({} if self.fault_decisions is None else {"fault_decisions": {
+                s: d.to_json() for s, d in self.fault_decisions.items()}}),
             **({} if self.state_estimation is None else {"state_estimation": {
                 loop: c.to_json() for loop, c in self.state_estimation.items()}}),
             "units": dict(self.units),
@@ -694,6 +736,9 @@ class RunSummary:
                 entry["fault_estimation"]),
             fault_estimate_error=_optional(FaultEstimateError.from_json,
                                            entry["fault_estimate_error"]),
+            fault_decisions=_optional(
+                lambda d: {s: FaultDecision.from_json(f) for s, f in d.items()},
+                entry.get("fault_decisions")),
             state_estimation=_optional(
                 lambda d: {loop: FilterConsistency.from_json(c) for loop, c in d.items()},
                 entry.get("state_estimation")),

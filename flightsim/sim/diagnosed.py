@@ -11,6 +11,13 @@ step it
    u_prev − Û_f; or −f̂ u_prev; or (1/(1 + f̂) − 1)·u_unc);
 3. adds the dither, if any (the actuator clip comes after, in the controller).
 
+With a ``decider`` (``controllers.fdd.decision.FaultDecider``, the loop's ``decisions`` block)
+step 1 is followed by the fault decision on the LOE estimator's window fit (ĝ, ρ), and with
+``reconfigure_after_declaration`` the reconfiguration of step 2 acts on an input only once a fault
+has been declared on it (of any type: on a frozen surface eq. 58 drives the command to its limit,
+which takes the surface out of the MPC's optimum and leaves the manoeuvre to the others; without
+it the aileron hard-over's efficient-MPC flight loses the path, docs/fault-diagnosis.md).
+
 With ``input_delay_samples`` d the estimator is given the input applied d samples earlier, and
 eq. (58) pairs Û_f with that same input (JSBSim's response to an input starts one frame later
 than the zero-order-hold model's, so at dT = plant step d = 1 lines the two up). Only the inputs
@@ -38,6 +45,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from controllers.fdd import FaultEstimate, FaultEstimator, Reconfiguration, reconfigure
+from controllers.fdd.decision import DECISION_CODES, Decision, FaultDecider
+from controllers.fdd.loe import LOEEstimator
 from controllers.mpc import EfficientMPC, StepInfo
 
 
@@ -66,6 +75,12 @@ class DiagnosedLaw:
         Sinusoids added to the law's command: (input index, amplitude, angular frequency rad/s).
     delay_samples
         Samples by which the input given to the estimator lags the applied one.
+    decider
+        Fault decisions on the estimator's LOE window fit (needs an estimator with an ``loe``
+        attribute, the observer bank's), or None.
+    reconfigure_after_declaration
+        The reconfiguration acts on an input only after a fault is declared on it (needs a
+        decider); False: from the start, as without decisions.
 
     Attributes
     ----------
@@ -73,14 +88,17 @@ class DiagnosedLaw:
         The estimate of the last step (None before the first).
     estimator_ns
         Wall time of the estimator at each step, ns.
+    decision
+        The decider's output of the last step (None without a decider or before the first).
     """
 
     def __init__(self, law: object, *, estimator: FaultEstimator | None, u0: np.ndarray,
                  dt_s: float, feed_estimate: bool = True, absolute: bool = False,
                  reconfiguration: Reconfiguration = "off",
                  reconfigure_mask: np.ndarray | None = None,
-                 dither: Sequence[tuple[int, float, float]] = (), delay_samples: int = 0
-                 ) -> None:
+                 dither: Sequence[tuple[int, float, float]] = (), delay_samples: int = 0,
+                 decider: FaultDecider | None = None,
+                 reconfigure_after_declaration: bool = False) -> None:
         self.law = law
         self.dt_s = float(dt_s)
         self.u0 = np.asarray(u0, dtype=float)
@@ -103,6 +121,13 @@ class DiagnosedLaw:
         self.last_input = np.zeros(self.m)
         self.estimator_ns: list[int] = []
         self._k = 0
+        if decider is not None and not isinstance(getattr(estimator, "loe", None), LOEEstimator):
+            raise ValueError("fault decisions need the observer bank's LOE window fit")
+        if reconfigure_after_declaration and decider is None:
+            raise ValueError("reconfiguring after a declaration needs fault decisions")
+        self.decider = decider
+        self._gate = reconfigure_after_declaration
+        self.decision: Decision | None = None
 
     def reset(self) -> None:
         """Reset the law, the estimator and the dither clock."""
@@ -113,6 +138,9 @@ class DiagnosedLaw:
         self.estimator_ns = []
         self._k = 0
         self._past.clear()
+        if self.decider is not None:
+            self.decider.reset()
+        self.decision = None
 
     def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /, *,
              x_law: np.ndarray | None = None, u_shift: np.ndarray | None = None
@@ -137,11 +165,15 @@ class DiagnosedLaw:
             self.last = est
             if self._feed_estimate:
                 x_ctrl = est.x_hat
+            if self.decider is not None:
+                self.decision = self._decide(est)
         if x_law is not None:
             x_ctrl = x_law
         shift = self._reconfiguration(x_ctrl, z_ref_dev, u_est)
         if shift is not None and self._reconf_mask is not None:
             shift = np.where(self._reconf_mask, shift, 0.0)
+        if shift is not None and self._gate and self.decision is not None:
+            shift = np.where(self.decision.code != DECISION_CODES["none"], shift, 0.0)
         if u_shift is not None:
             shift = u_shift if shift is None else shift + u_shift
         law = self.law
@@ -157,6 +189,15 @@ class DiagnosedLaw:
                 u[j] += amplitude * math.sin(omega * t)
         self._k += 1
         return u, info
+
+    def _decide(self, est: FaultEstimate) -> Decision:
+        """Feed the decider the LOE estimator's window fit of this step."""
+        assert self.decider is not None
+        loe = getattr(self.estimator, "loe")  # noqa: B009 (an LOEEstimator: see __init__)
+        return self.decider.update(self._k * self.dt_s, gain=loe.gain, residual=loe.noise,
+                                   held=est.held, mean_effective=loe.mean_effective,
+                                   rms_effective=loe.rms_effective, ac_gain=loe.ac_gain,
+                                   ac_residual=loe.ac_noise)
 
     def _reconfiguration(self, x: np.ndarray, z_ref: np.ndarray, u_prev: np.ndarray
                          ) -> np.ndarray | None:

@@ -1,0 +1,313 @@
+"""Fault decisions: detection by CUSUM on the LOE window fit, isolation of the fault's type.
+
+The LOE estimator (:mod:`controllers.fdd.loe`) fits every window of averaged inputs by
+Û_f,i = ĝ_i U_i (absolute deflections with ``loe_signal: absolute``) and reports the noise σ_i of
+that fit (the relative residual, floored by the excitation), and the same fit of the window's
+varying parts (means removed): ĝ_ac,i and its noise. :class:`FaultDecider` turns those into
+declarations, per actuator i.
+
+Detection (Page's CUSUM, Basseville & Nikiforov 1993, §2.2 and §5.2). Every ``every`` samples
+three statistics are tested for a shift of their mean from 0 to ``min_loss`` = δ in Gaussian
+noise of standard deviation σ = max(``sigma_floor``, the fit's noise) — the noise the estimator
+itself reports for that window. The log-likelihood ratio of one sample is
+s = (δ / σ²)(ℓ − δ / 2), and
+
+    S ← max(0, S + s),  declare when S ≥ h.
+
+- ℓ = 1 − ĝ_i (full window): 0 healthy, −f under a loss of effectiveness f, above 1 for a
+  surface that delivers a deflection of the opposite sign to its command. Usable when the
+  estimate is not held and its noise is at most ``max_residual`` (otherwise Û_f,i carries
+  another actuator's fault or a model mismatch, or the input barely moves).
+- ℓ = 1 − ĝ_ac,i (motion): a surface that holds still while its command moves keeps roughly the
+  command's mean but none of its motion, so its full fit fails while the motion fit says ĝ_ac ≈ 0.
+  Used only where the full fit is not usable, and only within ``memory_s`` of the actuator's last
+  usable full-window sample that read healthy (S = 0): a change needs a known "before".
+- ℓ = ĝ_i − 1 (excess, full window, shift 2δ): a surface delivering more than its command — a
+  jammed one whose command moves towards zero. No loss of effectiveness does that; twice the
+  shift keeps the healthy scatter of ĝ above 1 (model mismatch) out.
+
+An unusable sample leaves a statistic as it is.
+
+Threshold. For a CUSUM of true log-likelihood ratios of independent samples, the mean time
+between false alarms satisfies Lorden's bound E∞[N] ≥ e^h (B&N eq. 5.2.60), whatever σ does
+from sample to sample. The three CUSUMs share the target rate, so
+
+    h = ln(3 ARL₀),  ARL₀ = 3600 / (``false_alarms_per_h`` · every · dT)  samples
+
+keeps the false declarations at most ``false_alarms_per_h`` per hour of flight and actuator *when
+the samples are independent Gaussian with the stated σ*. :func:`siegmund_arl` gives the sharper
+approximation for a constant σ (B&N eq. 5.2.44) that the tests check by simulation. Consecutive
+windows overlap (the sampling interval is shorter than the window) and a model mismatch is
+neither Gaussian nor white; ``sigma_floor`` carries that: it is the scatter of ĝ on healthy
+noise-free flights (measured: docs/fault-diagnosis.md).
+
+Isolation. The declared type follows the latest usable window (codes as
+``flightsim.sim.faults.FAULT_CODES``; the windows that straddle an onset mix the two regimes):
+
+- ``floating`` (3): the RMS of Û_f,i within ``position_tolerance`` and the gain ≈ 0 (|ĝ| ≤ 2σ,
+  or no motion): the surface delivers no deflection at all (effectiveness 0);
+- ``stuck`` (4) / ``hard_over`` (5): frozen — ĝ_i < −2σ or ĝ_i > 1 + 2 max(σ, δ) (it holds a
+  deflection its command does not explain), or no motion (ĝ_ac ≤ 2σ_ac) with a gain not ≈ 0.
+  ``stuck`` when the window mean of Û_f,i is within ``position_tolerance`` of its value when the
+  statistics last were 0 (the change point: frozen where it was), ``hard_over`` when it has
+  moved away from it;
+- ``loe`` (1) otherwise, with f̂ = ĝ_i − 1.
+
+A declaration latches (one per actuator and flight; its time stays, its type may be refined), and
+with ``exclusive`` it ends the watch on the bank's other actuators. Plain numpy; see
+docs/fault-diagnosis.md for the settings the scenarios use and what was measured.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Final, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from controllers.fdd._common import FloatArray
+
+#: Declared fault types and their codes (the numbers of ``flightsim.sim.faults.FAULT_CODES``).
+DECISION_CODES: Final[dict[str, int]] = {"none": 0, "loe": 1, "floating": 3, "stuck": 4,
+                                         "hard_over": 5}
+#: SIEGMUND's correction ρ ≈ 0.583 per side (2 · 0.583 = 1.166), B&N eq. 5.2.44.
+_SIEGMUND = 1.166
+
+
+def cusum_threshold(arl0_samples: float) -> float:
+    """Return h = ln(ARL₀): Lorden's bound makes the mean run to a false alarm ≥ ARL₀ samples."""
+    if not arl0_samples > 1.0:
+        raise ValueError(f"ARL0 must be > 1 sample, got {arl0_samples}")
+    return math.log(arl0_samples)
+
+
+def siegmund_arl(h: float, shift: float, sigma: float, mean: float) -> float:
+    """Return Siegmund's approximation of the CUSUM's average run length (B&N eq. 5.2.44).
+
+    For ``S ← max(0, S + s)`` with the Gaussian log-likelihood ratio ``s = (δ/σ²)(x − δ/2)`` of a
+    mean shift δ = ``shift`` in noise σ = ``sigma``, the samples x having mean ``mean``
+    (0: the false-alarm run length ARL₀; δ: the detection delay).
+
+    Parameters
+    ----------
+    h
+        Threshold on S.
+    shift, sigma
+        δ and σ of the test (> 0), the unit of x.
+    mean
+        Mean of the samples x.
+
+    Returns
+    -------
+    float
+        The average number of samples to reach h.
+    """
+    mu_s = shift / sigma**2 * (mean - shift / 2.0)  # mean of s
+    sd_s = shift / sigma  # standard deviation of s
+    b = h / sd_s + _SIEGMUND
+    nu = mu_s / sd_s
+    if abs(nu) < 1e-12:
+        return b * b
+    return (math.exp(-2.0 * nu * b) + 2.0 * nu * b - 1.0) / (2.0 * nu * nu)
+
+
+@dataclass(frozen=True)
+class DecisionSettings:
+    """Settings of :class:`FaultDecider` (see the module docstring).
+
+    Attributes
+    ----------
+    false_alarms_per_h
+        Target false declarations per hour of flight and actuator (> 0); sets h.
+    min_loss
+        δ, the smallest loss ℓ = 1 − g worth declaring (LOE units, in (0, 1]).
+    sigma_floor
+        Floor on the noise σ of ĝ (LOE units, > 0).
+    max_residual
+        Largest window-fit residual ρ of a usable sample (LOE units, > 0).
+    every
+        Samples between two CUSUM updates (≥ 1).
+    position_tolerance
+        Per actuator, the deflection difference (input units) below which two effective
+        deflections are "the same" (floating, stuck vs hard-over).
+    start_s
+        No sample enters before this time (the capture transient), seconds ≥ 0.
+    exclusive
+        One declaration per bank: once an actuator is declared, the others stop watching. For a
+        bank whose observers assume the other actuators deliver their commands (``others:
+        commanded``) their Û_f then carry the declared fault and are no evidence.
+    memory_s
+        The motion test runs on an actuator only within this many seconds of its last usable,
+        healthy-reading full-window sample (S = 0): a change needs a known "before" (a surface
+        whose estimate has been unknown all along — the integral-action MPC's rudder — is never
+        declared on the motion test).
+    """
+
+    false_alarms_per_h: float = 0.01
+    min_loss: float = 0.2
+    sigma_floor: float = 0.02
+    max_residual: float = 0.2
+    every: int = 1
+    position_tolerance: tuple[float, ...] = ()
+    start_s: float = 0.0
+    exclusive: bool = False
+    memory_s: float = 5.0
+
+
+class Decision(NamedTuple):
+    """The decider's state at one sample.
+
+    Attributes
+    ----------
+    code
+        (m,) int: :data:`DECISION_CODES` value of each actuator's declaration (0 none).
+    statistic
+        (m,) CUSUM statistic S_i (dimensionless, compared with :attr:`FaultDecider.threshold`).
+    """
+
+    code: npt.NDArray[np.int_]
+    statistic: FloatArray
+
+
+class FaultDecider:
+    """Per-actuator CUSUM detection and type isolation on the LOE window fit.
+
+    Parameters
+    ----------
+    n_inputs
+        Number of actuators m.
+    dt_s
+        Sampling time of :meth:`update` calls, seconds (> 0).
+    settings
+        :class:`DecisionSettings`; ``position_tolerance`` must have m entries.
+
+    Attributes
+    ----------
+    threshold
+        h = ln(ARL₀) (module docstring).
+    arl0_samples
+        ARL₀ in CUSUM updates.
+    declared_at_s
+        (m,) time of each declaration, NaN before it (inspection only; never sent anywhere).
+    """
+
+    def __init__(self, n_inputs: int, dt_s: float, settings: DecisionSettings) -> None:
+        m = int(n_inputs)
+        s = settings
+        if m < 1 or not dt_s > 0.0:
+            raise ValueError(f"need n_inputs ≥ 1 and dt_s > 0, got {n_inputs}, {dt_s}")
+        if not (s.false_alarms_per_h > 0.0 and 0.0 < s.min_loss <= 1.0
+                and s.sigma_floor > 0.0 and s.max_residual > 0.0 and s.every >= 1
+                and s.start_s >= 0.0):
+            raise ValueError(f"invalid decision settings {s}")
+        tol = np.asarray(s.position_tolerance, dtype=float)
+        if tol.shape != (m,) or np.any(tol < 0.0) or not np.all(np.isfinite(tol)):
+            raise ValueError(f"position_tolerance must be {m} finite values ≥ 0, got {tol}")
+        self.m, self.dt_s, self.settings = m, float(dt_s), s
+        self._tol = tol
+        self.arl0_samples = 3600.0 / (s.false_alarms_per_h * s.every * self.dt_s)
+        # three CUSUMs per actuator (loss, motion loss, excess): each gets a third of the rate
+        self.threshold = cusum_threshold(3.0 * self.arl0_samples)
+        self.reset()
+
+    def reset(self) -> None:
+        """Clear the statistics and the declarations."""
+        self._k = 0
+        self._S = np.zeros((3, self.m))  # full-window loss, motion loss, full-window excess
+        self._code = np.zeros(self.m, dtype=int)
+        self._anchor = np.zeros(self.m)  # window mean of Û_f when S last left 0
+        self._known_at = np.full(self.m, -np.inf)  # last usable full-window sample with S = 0
+        self.declared_at_s = np.full(self.m, np.nan)
+
+    @property
+    def code(self) -> npt.NDArray[np.int_]:
+        """(m,) declared type codes (0 none)."""
+        return self._code.copy()
+
+    def update(self, t_s: float, *, gain: FloatArray, residual: FloatArray,
+               held: npt.NDArray[np.bool_], mean_effective: FloatArray,
+               rms_effective: FloatArray, ac_gain: FloatArray | None = None,
+               ac_residual: FloatArray | None = None) -> Decision:
+        """Take one sample of the LOE window fit and return the declarations.
+
+        Parameters
+        ----------
+        t_s
+            Time of the sample, seconds.
+        gain, residual
+            ĝ and its noise (m,) of the last window fit (``LOEEstimator.gain``, ``.noise``:
+            the fit residual ρ, floored by the excitation).
+        held
+            (m,) whether the LOE estimate is held (no excitation).
+        mean_effective, rms_effective
+            Window mean and RMS of the averaged Û_f (m,), input units.
+        ac_gain, ac_residual
+            ĝ and its noise of the fit of the window's varying parts (means removed;
+            ``LOEEstimator.ac_gain``, ``.ac_noise``), or None: no motion test.
+        """
+        s = self.settings
+        k = self._k
+        self._k += 1
+        if k % s.every or t_s < s.start_s - 1e-9:
+            return Decision(self._code.copy(), self._S.max(axis=0))
+        held_ = np.asarray(held, dtype=bool)
+        sigma = np.maximum(s.sigma_floor, residual)
+        usable = (~held_) & (residual <= s.max_residual) & np.isfinite(gain)
+        if ac_gain is None or ac_residual is None:
+            ac_gain, ac_residual = np.ones(self.m), np.full(self.m, np.inf)
+        sigma_ac = np.maximum(s.sigma_floor, ac_residual)
+        # the motion test only where the full-window fit fails (a surface that holds still
+        # while its command moves is not a scaled copy of it): where the full fit holds it
+        # would add nothing but the small lags of the slow actuators (the engine's spool)
+        recent = t_s - self._known_at <= s.memory_s + 1e-9
+        moving = ((~held_) & (ac_residual <= s.max_residual) & np.isfinite(ac_gain) & ~usable
+                  & recent)
+        watching = self._code == 0
+        if s.exclusive and np.any(self._code):
+            watching[:] = False
+        delta = s.min_loss
+        S = self._S
+        # (loss, noise, usable, shift): the full-window loss 1 − ĝ, the motion loss 1 − ĝ_ac,
+        # and the excess ĝ − 1 (a surface delivering more than its command: frozen with the
+        # command moving towards zero), tested for twice the shift
+        tests = ((1.0 - gain, sigma, usable, delta), (1.0 - ac_gain, sigma_ac, moving, delta),
+                 (gain - 1.0, sigma, usable, 2.0 * delta))
+        for j, (loss, sg, ok, shift) in enumerate(tests):
+            w = watching & ok
+            llr = shift / sg**2 * (np.where(w, loss, 0.0) - shift / 2.0)
+            S[j] = np.where(w, np.maximum(0.0, S[j] + llr), S[j])
+        restart = watching & (usable | moving) & (S.max(axis=0) == 0.0)
+        self._anchor = np.where(restart, mean_effective, self._anchor)
+        self._known_at = np.where(watching & usable & (S[0] == 0.0), t_s, self._known_at)
+        # a declaration's type follows the latest usable window: the windows that straddle the
+        # onset mix the two regimes (a loss of effectiveness with eq. 58's reconfiguration reads
+        # as a surface holding still while its command doubles; a frozen surface's negative gain
+        # shows only once they have passed)
+        fresh = (self._code == 0) & (S.max(axis=0) >= self.threshold)
+        pick = (usable | moving) & (fresh | (self._code != 0))
+        if np.any(pick):
+            code = self._classify(np.where(usable, gain, np.nan), sigma,
+                                  np.where(moving, ac_gain, np.nan), sigma_ac,
+                                  mean_effective, rms_effective)
+            self.declared_at_s = np.where(pick & fresh, t_s, self.declared_at_s)
+            self._code = np.where(pick, code, self._code)
+        return Decision(self._code.copy(), self._S.max(axis=0))
+
+    def _classify(self, gain: FloatArray, sigma: FloatArray, ac_gain: FloatArray,
+                  sigma_ac: FloatArray, mean_eff: FloatArray, rms_eff: FloatArray
+                  ) -> npt.NDArray[np.int_]:
+        """Return the type code each actuator's window reads as (module docstring).
+
+        ``gain`` / ``ac_gain`` are NaN where that fit is not usable.
+        """
+        tol = self._tol
+        no_motion = ac_gain <= 2.0 * sigma_ac  # the command moves, the surface does not
+        excess = gain > 1.0 + 2.0 * np.maximum(sigma, self.settings.min_loss)
+        frozen = (gain < -2.0 * sigma) | excess | (no_motion & ~(np.abs(gain) <= 2.0 * sigma))
+        moved = np.abs(mean_eff - self._anchor) > tol
+        code = np.where(frozen, np.where(moved, DECISION_CODES["hard_over"],
+                                         DECISION_CODES["stuck"]), DECISION_CODES["loe"])
+        floating = (rms_eff <= tol) & ((np.abs(gain) <= 2.0 * sigma) | no_motion)
+        return np.where(floating, DECISION_CODES["floating"], code).astype(int)
