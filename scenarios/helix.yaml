@@ -19,6 +19,9 @@
 # fault_estimation.<surface>.false_alarm: f̂ below −0.05 after 2 s).
 # The only deviation from helix_faults.yaml: no faults. (The guidance's 20 s capture is left out
 # of the path and altitude statistics, as there.) Measured numbers: README / the lead's notes.
+# Fault decisions (issue 11): `decisions: {}` on every MPC loop, the CUSUM detection and
+# isolation layer with its defaults (docs/fault-diagnosis.md, "Fault decisions"); the
+# reconfiguration still acts from the start (reconfigure: always), so the flight is unchanged.
 name: helix
 description: >-
   Fault-free semi-helix (8 km, 220°, ±500 m) under Algorithm 2 guidance on the JSBSim F-16 and on
@@ -37,6 +40,7 @@ controllers:
     type: empc
     dt_s: 0.01
     longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
       cvs: [airspeed_mps, theta_rad]
       horizons_s: [3.5, 3.5]
       Q: [150.0, 150.0]
@@ -56,6 +60,7 @@ controllers:
       reconfiguration: eq58
       reconfigure_inputs: [elevator]
     lateral:
+      decisions: {}
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -71,6 +76,7 @@ controllers:
     type: impc
     dt_s: 0.05
     longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
       cvs: [airspeed_mps, theta_rad]
       n_p: 15
       n_c: 1
@@ -84,6 +90,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
+      decisions: {}
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

@@ -21,6 +21,9 @@
 # engine's spool lag would otherwise land in the elevator's Û_f); the lateral one its command.
 # The laws see the measured state (feed: measurement); the bank only diagnoses.
 # docs/fault-diagnosis.md explains the choices; the measurements are in the README.
+# Fault decisions (issue 11): `decisions: {}` on every MPC loop, the CUSUM detection and
+# isolation layer with its defaults (docs/fault-diagnosis.md, "Fault decisions"); the
+# reconfiguration still acts from the start (reconfigure: always), so the flight is unchanged.
 name: helix_faults
 description: >-
   Semi-helix (8 km, 220°, ±500 m) under Algorithm 2 guidance on the JSBSim F-16 and on its
@@ -39,6 +42,7 @@ controllers:
     type: empc
     dt_s: 0.01
     longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
       cvs: [airspeed_mps, theta_rad]
       horizons_s: [3.5, 3.5]
       Q: [150.0, 150.0]
@@ -58,6 +62,7 @@ controllers:
       reconfiguration: eq58
       reconfigure_inputs: [elevator]
     lateral:
+      decisions: {}
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -73,6 +78,7 @@ controllers:
     type: impc
     dt_s: 0.05
     longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
       cvs: [airspeed_mps, theta_rad]
       n_p: 15
       n_c: 1
@@ -86,6 +92,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
+      decisions: {}
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

@@ -6,6 +6,9 @@
 # estimates a loss of effectiveness, and the eq. 58 reconfiguration only rescales), are expected
 # to lose the climb and descent. A measured baseline for fault-tolerant work, not a pass/fail
 # case; the measured results are in docs/scenarios.md (faults section).
+# Fault decisions (issue 11): `decisions: {}` on every MPC loop, the CUSUM detection and
+# isolation layer with its defaults (docs/fault-diagnosis.md, "Fault decisions"); the
+# reconfiguration still acts from the start (reconfigure: always), so the flight is unchanged.
 name: helix_stuck_elevator
 description: >-
   The main job (semi-helix, both plants, efficient and integral-action MPC with observer banks)
@@ -23,6 +26,7 @@ controllers:
     type: empc
     dt_s: 0.01
     longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
       cvs: [airspeed_mps, theta_rad]
       horizons_s: [3.5, 3.5]
       Q: [150.0, 150.0]
@@ -42,6 +46,7 @@ controllers:
       reconfiguration: eq58
       reconfigure_inputs: [elevator]
     lateral:
+      decisions: {}
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -57,6 +62,7 @@ controllers:
     type: impc
     dt_s: 0.05
     longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
       cvs: [airspeed_mps, theta_rad]
       n_p: 15
       n_c: 1
@@ -70,6 +76,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
+      decisions: {}
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

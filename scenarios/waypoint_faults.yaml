@@ -37,6 +37,9 @@
 # The faults are written to the JSBSim effectiveness properties at 27 s (on the linear plant,
 # the absolute deflection is scaled, as there); outputs.settle_s 20 s, so fault_estimate_error
 # counts from 47 s, 7 s before the end.
+# Fault decisions (issue 11): `decisions: {}` on every MPC loop, the CUSUM detection and
+# isolation layer with its defaults (docs/fault-diagnosis.md, "Fault decisions"); the
+# reconfiguration still acts from the start (reconfigure: always), so the flight is unchanged.
 name: waypoint_faults
 description: >-
   Single waypoint (10 km N, 3.6 km E, +300 m; Figs. 5.31, 5.32, 5.36) under Algorithm 2 guidance
@@ -56,6 +59,7 @@ controllers:
     type: empc
     dt_s: 0.01
     longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
       cvs: [airspeed_mps, theta_rad]
       horizons_s: [3.5, 3.5]
       Q: [150.0, 150.0]
@@ -75,6 +79,7 @@ controllers:
       reconfiguration: eq58
       reconfigure_inputs: [elevator]
     lateral:
+      decisions: {}
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -90,6 +95,7 @@ controllers:
     type: impc
     dt_s: 0.05
     longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
       cvs: [airspeed_mps, theta_rad]
       n_p: 15
       n_c: 1
@@ -103,6 +109,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
+      decisions: {}
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

@@ -86,6 +86,20 @@ def test_without_reconfiguration_the_jsbsim_flight_is_measurably_worse(
     assert worse["path_error_m"]["rms"] > 3.0 * best["path_error_m"]["rms"]
 
 
+@pytest.mark.parametrize("run", ["jsbsim-empc", "jsbsim-impc", "linear-empc", "linear-impc"])
+def test_the_faults_are_declared_on_their_surfaces_and_nothing_else(
+        main_job: tuple[dict[str, Any], Path], run: str) -> None:
+    decisions = _runs(main_job[0])[run]["fault_decisions"]
+    assert set(decisions) == {"throttle", "elevator", "aileron", "rudder"}
+    for surface in ("elevator", "aileron"):
+        d = decisions[surface]
+        assert d["type"] == "loe" and d["isolated"] is True and d["false_alarms"] == 0
+        assert 0.0 < d["detection_delay_s"] <= 3.0
+    for surface in ("throttle", "rudder"):  # healthy: never declared
+        assert decisions[surface]["declared_at_s"] is None
+        assert decisions[surface]["false_alarms"] == 0
+
+
 REFERENCE = ROOT / "tests" / "data" / "reference" / "helix_faults_every_1s.npz"
 
 
@@ -94,7 +108,8 @@ def test_csvs_equal_the_checked_in_reference_run(main_job: tuple[dict[str, Any],
                                                  run: str) -> None:
     # Every 100th row (1 s) of the main job's CSVs as flown with the shipped default QP solver,
     # the dual active set (issue 12; against the Hildreth reference it replaced, states within
-    # 1e-9 of each column's scale, only the QP iteration and mode columns differ): the same
+    # 1e-9 of each column's scale, only the QP iteration and mode columns differ), with the
+    # fault decisions on (issue 11: 12 more columns, every other one bit-equal): the same
     # columns in the same order, every value equal to 1e-9 (the CSVs carry 10 significant
     # digits, so a last-digit flip is the most a refactor may cause). Regenerate with
     # tests/data/reference/make_reference.py (its docstring).
