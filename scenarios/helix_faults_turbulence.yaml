@@ -29,6 +29,12 @@ controllers:
       Q: [150.0, 150.0]
       R: [1.0, 0.1]
       integrator_states: false
+      state_estimator: &kf_lon
+        type: kalman
+        turbulence: inertial
+        state_disturbances: [theta_rad]
+        process_std_per_sqrt_s: {theta_rad: 0.003, q_radps: 0.012}
+        disturbance_std_per_sqrt_s: 0.01
       estimator: &bank_lon_empc
         type: observer_bank
         feed: measurement
@@ -48,6 +54,12 @@ controllers:
       Q: [150.0, 150.0]
       R: [1.0, 0.1]
       integrator_states: false
+      state_estimator: &kf_lat
+        type: kalman
+        turbulence: inertial
+        state_disturbances: [phi_rad]
+        process_std_per_sqrt_s: {phi_rad: 0.003, p_radps: 0.02, r_radps: 0.005, beta_rad: 0.02}
+        disturbance_std_per_sqrt_s: 0.01
       estimator: &bank_lat_empc
         <<: *bank_lon_empc
         epsilon: [50.0, 100.0]
@@ -64,6 +76,7 @@ controllers:
       Q: [100.0, 900.0]
       R: [1.0, 1.0]
       integrator_states: false
+      state_estimator: *kf_lon
       estimator:
         <<: *bank_lon_empc
         epsilon: [5.0, 2.0]
@@ -77,6 +90,7 @@ controllers:
       Q: [150.0, 150.0]
       R: [1.0, 1.0]
       integrator_states: false
+      state_estimator: *kf_lat
       estimator:
         <<: *bank_lat_empc
         epsilon: [4.0, 5.0]
