@@ -46,13 +46,13 @@ controllers:
         min_amplitude: 1.0e-3
         others: estimated
         update_every: 10
-      reconfiguration: eq58
+      reconfiguration: eq58_loe
       reconfigure_inputs: [elevator]
     lateral:
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
-      R: [1.0, 0.1]
+      R: [100.0, 10.0]
       integrator_states: false
       state_estimator: &kf_lat
         type: kalman
@@ -64,7 +64,7 @@ controllers:
         <<: *bank_lon_empc
         epsilon: [50.0, 100.0]
         others: commanded
-      reconfiguration: eq58
+      reconfiguration: eq58_loe
       reconfigure_inputs: [aileron]
   - name: impc
     type: impc
@@ -74,7 +74,7 @@ controllers:
       n_p: 15
       n_c: 1
       Q: [100.0, 900.0]
-      R: [1.0, 1.0]
+      R: [30000.0, 30000.0]
       integrator_states: false
       state_estimator: *kf_lon
       estimator:
@@ -88,7 +88,7 @@ controllers:
       n_p: 10
       n_c: 1
       Q: [150.0, 150.0]
-      R: [1.0, 1.0]
+      R: [1000.0, 1000.0]
       integrator_states: false
       state_estimator: *kf_lat
       estimator:
