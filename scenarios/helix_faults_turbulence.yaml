@@ -1,13 +1,56 @@
-# The main job in a realistic world (issue 10): the same aircraft, controllers, guidance and faults
-# as helix_faults.yaml (see its notes), flown with a fighter's air-data + inertial sensors
-# (sensors: preset standard, docs/sensors.md), MIL-F-8785C light turbulence (docs/scenarios.md,
-# atmosphere) and three seeds. The controllers are the ones tuned for the noise-free world: this
-# scenario is the measured baseline the estimation issue starts from (README, results).
+# The main job in a realistic world (issues 10 and 11): the aircraft, guidance and faults of
+# helix_faults.yaml (see its notes), flown with a fighter's air-data + inertial sensors (sensors:
+# preset standard, docs/sensors.md), MIL-F-8785C light turbulence (docs/scenarios.md,
+# atmosphere) and seeds 1–3 (benchmarks/seed_study.py flies 20). What differs from the
+# noise-free main job, and why (issue 11; JSBSim, active-set QP, measured with
+# benchmarks/rate_chatter.py: "over rate" = share of controller steps whose unconstrained
+# optimum moves faster than the rate limit, "at limit" = share whose applied increment is at it):
+#
+# 1. A Kalman filter in every MPC loop (state_estimator, docs/estimation.md): fed the raw
+#    measurement, all 12 runs of seeds 1–3 diverge (efficient MPC at 6.2–17.8 s,
+#    integral-action MPC at 2.7–5.0 s). turbulence: inertial (air_relative hands the gusts to
+#    the laws); a θ / φ rate disturbance and per-state process noise for the decoupled models'
+#    neglected turn coupling (θ̇ = q cos φ − r sin φ), chosen from a 30 s flight's innovations;
+#    disturbance random walk 0.01/√s (0.001 and 0.03 let the integral-action MPC diverge after
+#    the fault in moderate turbulence).
+# 2. Efficient MPC, reconfiguration eq58_loe (u_unc − f̂·u_prev) instead of eq58
+#    (u_unc + u_prev − Û_f): eq58 adds the observer's per-step Û_f, which the sensor noise
+#    reaches, straight to the command. With the filter and eq58 (seeds 1–3) the elevator is over
+#    rate on 64–65 % of the steps, the aileron on 24 % (at limit 24 %, its increments reversing
+#    sign on 51 % of the steps with an RMS of 0.67 rate-limit steps), and the throttle is at its
+#    limit on 75–76 % (the QP trading it against the rate-limited elevator; its unconstrained
+#    optimum over rate on 42–47 %). Raising R did not help: throttle ×10 … ×10⁴ and elevator
+#    ×10 … ×10⁷ (60 s, seed 1) left the elevator over rate on 67 % while the path RMS grew from
+#    94 m to 182–257 m; the same 30 s flight without the observer bank: 0 %. With eq58_loe (f̂ is averaged over the bank's window and
+#    updated every 10 steps): elevator and throttle 0 % at limit, aileron 4 %, rudder 1 %.
+# 3. Efficient MPC lateral R diag(1, 0.1) → diag(100, 10) (aileron, rudder; H = GᵀQG + R has
+#    diagonal 799 and 16, so the thesis's R hardly acts): aileron at limit 4 → 3 %, its
+#    increment RMS 0.30 → 0.27 rate-limit steps, rudder 1 → 0 %; path RMS unchanged (89 m, seed
+#    1). diag(1000, 100): aileron 1 % but path RMS 95 m. The longitudinal R, Q and horizons are
+#    kept (3.5 s / 1.0 s as in helix_faults; the thesis's 2.2 s lateral horizon is unstable).
+# 4. Integral-action MPC R (on ΔU) diag(1, 1) → diag(3e4, 3e4) longitudinal (throttle,
+#    elevator; H's diagonal is 9.3e3 and 2.0e4) and diag(1e3, 1e3) lateral (aileron, rudder;
+#    237 and 20): the filtered noise still reached ΔU through the thesis's gains — over rate
+#    throttle 67–69 %, elevator 17–20 %, aileron 37–42 %, rudder 50–52 % (at limit 60–62, 23–26,
+#    30–33, 47–49 %; aileron and rudder increments reversing sign on 31–36 %). Tried on seed 1:
+#    R 10 / 100 in both loops leave the throttle over rate on 67–68 %; diag(1e5, 1e4) with
+#    lateral diag(3e3, 1e3) loses the path (RMS 878 m); with longitudinal diag(3e4, 1e4),
+#    n_p 20 raises the throttle's share from 1 to 7 % and lateral n_p 15 the aileron's sign
+#    reversals from 12 to 34 %. N_p 15 / 10, N_c 1 and Q are kept.
+#
+# After 2–4 (seeds 1–3; JSBSim / linear plant): efficient MPC over rate ≤ 5 % on every surface
+# (at limit: throttle, elevator, rudder 0 %, aileron 3 %; sign reversals 0.33–0.50 of the steps,
+# but of increments with an RMS of 0.02–0.27 rate-limit steps: the filtered noise, not a limit
+# cycle); integral-action MPC ≤ 3 % over rate, ≤ 2 % at limit, aileron / rudder reversals
+# 12–17 %. Path RMS 89–90 / 83–86 m, altitude error max 32–36 / 19–25 m (efficient MPC); 86–90 /
+# 83–86 m and 17–31 / 25–37 m (integral-action MPC); 0 fallbacks, 0 violations.
+# SEED_STUDY
 name: helix_faults_turbulence
 description: >-
   The main job (helix_faults) with the standard sensor suite, light turbulence and three seeds:
   semi-helix under Algorithm 2 guidance on the JSBSim F-16 and its linearisation, efficient and
-  integral-action MPC with observer banks, elevator and aileron lose 50 % at 97.5 s. 195 s.
+  integral-action MPC fed a Kalman filter's estimate and retuned for noise, with observer banks;
+  elevator and aileron lose 50 % at 97.5 s. 195 s.
 duration_s: 195.0
 seeds: [1, 2, 3]
 plant_dt_s: 0.01
