@@ -44,7 +44,17 @@
 # cycle); integral-action MPC ≤ 3 % over rate, ≤ 2 % at limit, aileron / rudder reversals
 # 12–17 %. Path RMS 89–90 / 83–86 m, altitude error max 32–36 / 19–25 m (efficient MPC); 86–90 /
 # 83–86 m and 17–31 / 25–37 m (integral-action MPC); 0 fallbacks, 0 violations.
-# SEED_STUDY
+# Over 20 seeds (python benchmarks/seed_study.py scenarios/helix_faults_turbulence.yaml
+# --seeds 20 --plants jsbsim): both controllers complete 20 / 20; efficient MPC path RMS
+# 88–92 m (median 90), altitude error max 22–43 m (33); integral-action MPC 85–90 m (87),
+# 14–34 m (21); 0 fallbacks in 20,680 and 10,766 solves, 0 violations, 0 clips; over rate
+# ≤ 5 % (efficient, throttle) and ≤ 3 % (integral-action, throttle) on every surface and seed.
+# A constraint is active (QP solved) on 1.6–4.4 % of the efficient MPC's loop steps and
+# 5.2–8.4 % of the integral-action MPC's (seeds 1–3 before the retune: 51–53 % and 68–70 %).
+# The LOE estimates are not yet good enough (issue 11 items 3–4): f̂ in ±0.1 of −0.5 from 5 s
+# after the fault 0 / 20; largest |f̂ − f| after settling, elevator 0.23–0.36 (efficient) and
+# 0.31–0.57 (integral-action), aileron 0.92–1.0 and 0.31–0.84, rudder 0.99–1.0.
+# SEED_STUDY_MORE
 name: helix_faults_turbulence
 description: >-
   The main job (helix_faults) with the standard sensor suite, light turbulence and three seeds:
