@@ -54,7 +54,13 @@
 # The LOE estimates are not yet good enough (issue 11 items 3–4): f̂ in ±0.1 of −0.5 from 5 s
 # after the fault 0 / 20; largest |f̂ − f| after settling, elevator 0.23–0.36 (efficient) and
 # 0.31–0.57 (integral-action), aileron 0.92–1.0 and 0.31–0.84, rudder 0.99–1.0.
-# SEED_STUDY_MORE
+# Seeds 1–10 only (machine time; seed_study.py --replace faults=[] and --replace
+# 'atmosphere={turbulence: {model: milspec, severity: moderate}}', seeds 1–5 and 6–10): without
+# faults 10 / 10 each, path RMS 88–92 / 88–90 m, altitude error max 22–42 / 14–29 m (efficient
+# / integral-action); moderate turbulence 10 / 10 each, 88–94 / 87–92 m, 21–54 / 20–57 m, over
+# rate ≤ 11 % (efficient MPC's throttle, its applied throttle never at the limit) and ≤ 8 %; 0
+# fallbacks, 0 violations in both. Without faults every surface's f̂ still leaves ±0.05 on
+# every run (the banks are items 3–4's).
 name: helix_faults_turbulence
 description: >-
   The main job (helix_faults) with the standard sensor suite, light turbulence and three seeds:
