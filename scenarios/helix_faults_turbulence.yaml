@@ -21,8 +21,9 @@
 #    limit on 75–76 % (the QP trading it against the rate-limited elevator; its unconstrained
 #    optimum over rate on 42–47 %). Raising R did not help: throttle ×10 … ×10⁴ and elevator
 #    ×10 … ×10⁷ (60 s, seed 1) left the elevator over rate on 67 % while the path RMS grew from
-#    94 m to 182–257 m; the same 30 s flight without the observer bank: 0 %. With eq58_loe (f̂ is averaged over the bank's window and
-#    updated every 10 steps): elevator and throttle 0 % at limit, aileron 4 %, rudder 1 %.
+#    94 m to 182–257 m; the same 30 s flight without the observer bank: 0 %. With eq58_loe
+#    (f̂ is averaged over the bank's window and updated every 10 steps), seed 1: elevator and
+#    throttle 0 % at limit, aileron 4 %, rudder 1 %.
 # 3. Efficient MPC lateral R diag(1, 0.1) → diag(100, 10) (aileron, rudder; H = GᵀQG + R has
 #    diagonal 799 and 16, so the thesis's R hardly acts): aileron at limit 4 → 3 %, its
 #    increment RMS 0.30 → 0.27 rate-limit steps, rudder 1 → 0 %; path RMS unchanged (89 m, seed

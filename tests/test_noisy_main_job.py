@@ -7,13 +7,14 @@ stay within the actuators' rate limits: the share of controller steps whose unco
 optimum moves faster than a rate limit, and the share whose applied increment sits at the
 limit, must stay below ``RATE_SHARE_MAX`` on every surface.
 
-``RATE_SHARE_MAX`` = 0.10, from ``/tmp/tune/probe.py``-style flights of exactly this cut
-(linear, seeds 1–3): with the scenario's retuned weights the worst surface's unconstrained
-share is 0.029 (efficient MPC, aileron) and 0.021 (integral-action MPC, throttle); with the
-thesis/noise-free weights and eq. 58 it is 0.68–0.69 (efficient MPC, elevator) and 0.63–0.66
-(integral-action MPC, throttle; rudder 0.34–0.36). The bound sits about 3.5× above the tuned
-worst case and 6× below the untuned best. The many-seed figures are benchmarks/seed_study.py's
-(the scenario's header).
+``RATE_SHARE_MAX`` = 0.10, from flights of exactly this cut (``short_noisy_job``, linear,
+seeds 1–3, ``flightsim.simulate``): with the scenario's retuned weights the worst surface's
+unconstrained share is 0.029 (efficient MPC, aileron) and 0.021 (integral-action MPC,
+throttle); with the thesis/noise-free weights and eq. 58 it is 0.68–0.69 (efficient MPC,
+elevator) and 0.63–0.66 (integral-action MPC, throttle; rudder 0.34–0.36). The bound sits
+about 3.5× above the tuned worst case and 6× below the untuned best (the test fails on the
+untuned file: throttle 2785 of 6000 steps, 763 of 1200). The many-seed figures are
+benchmarks/seed_study.py's (the scenario's header).
 """
 
 from __future__ import annotations
