@@ -254,3 +254,44 @@ def test_decision_metrics() -> None:
     healthy = decision_metrics(t, np.zeros_like(t), None, None, codes=DECISION_CODES)
     assert healthy["false_alarms"] == 0 and healthy["missed"] == 0
     assert healthy["declared_at_s"] is None
+
+
+def test_calibration_measures_the_healthy_noise_and_flags_a_noisy_input() -> None:
+    """A healthy input whose gain wanders with a bias (a gust-driven fit) never declares: the
+    calibration measures RMS(1 − ĝ) ≥ δ/2 and leaves it unwatched; a quiet one is still watched.
+
+    Without the calibration the biased input (ℓ ≈ 0.3 ± 0.05, fit residual 0.03) is declared.
+    """
+    rng = np.random.default_rng(3)
+
+    def healthy_then_fault(d: FaultDecider) -> None:
+        for k in range(2000):
+            t = k * DT
+            loss = np.array([0.3 + 0.05 * rng.standard_normal(), 0.01 * rng.standard_normal()])
+            if t >= 15.0:
+                loss[1] += 0.5  # a real loss on the quiet input
+            d.update(t, gain=1.0 - loss, residual=np.full(2, 0.03), held=np.zeros(2, bool),
+                     mean_effective=np.full(2, 0.3), rms_effective=np.full(2, 0.3))
+
+    plain = _decider(2, start_s=1.0)
+    healthy_then_fault(plain)
+    assert plain.code[0] != 0 and plain.declared_at_s[0] < 15.0  # the false alarm
+
+    d = _decider(2, start_s=1.0, calibrate_s=5.0)
+    healthy_then_fault(d)
+    assert d.unreliable.tolist() == [True, False]
+    assert d.code[0] == 0 and math.isnan(d.declared_at_s[0])
+    assert d.code[1] == DECISION_CODES["loe"] and 15.0 <= d.declared_at_s[1] < 15.5
+    assert 0.01 <= d.measured_noise[1] < 0.03  # the floor (0.02) or the measured 0.01
+
+
+def test_calibration_declares_nothing_and_an_unmeasured_input_is_unreliable() -> None:
+    d = _decider(1, start_s=0.0, calibrate_s=5.0)
+    for k in range(int(4.9 / DT)):  # a loss during the calibration: no declaration yet
+        d.update(k * DT, gain=np.array([0.5]), residual=np.zeros(1), held=np.array([True]),
+                 mean_effective=np.full(1, 0.3), rms_effective=np.full(1, 0.3))
+    assert d.code[0] == 0
+    for k in range(int(4.9 / DT), int(8.0 / DT)):
+        d.update(k * DT, gain=np.array([0.5]), residual=np.zeros(1), held=np.array([False]),
+                 mean_effective=np.full(1, 0.3), rms_effective=np.full(1, 0.3))
+    assert d.unreliable[0] and d.code[0] == 0  # held all calibration long: not known, never watched

@@ -28,6 +28,18 @@ s = (δ / σ²)(ℓ − δ / 2), and
 
 An unusable sample leaves a statistic as it is.
 
+Measured noise (``calibrate_s`` > 0). The window fit's residual is the noise *within* a window;
+under sensor noise and turbulence the gain itself wanders from window to window (a gust the model
+attributes to an actuator, the Kalman filter's lag) by more than that, and often with a bias, so
+a healthy surface can fit a wrong gain confidently. For ``calibrate_s`` seconds from ``start_s``
+the decider declares nothing and measures, per actuator, σ_cal = RMS(ℓ) = RMS(1 − ĝ) over its
+usable windows (the flight is assumed healthy then: a change needs a known "before"). From then
+on σ = max(``sigma_floor``, the fit's noise, σ_cal). RMS(ℓ) includes the healthy bias, so a bias
+b and scatter s give σ_cal² = b² + s² ≥ b². The CUSUM drifts down on healthy samples only while
+their mean stays below δ/2, so an actuator with σ_cal ≥ ``min_loss`` / 2 (its healthy bias could
+reach it) or with too few usable windows is *unreliable*: never watched, its
+f̂ reported unknown with the reason ``too_noisy`` — not a false declaration.
+
 Threshold. For a CUSUM of true log-likelihood ratios of independent samples, the mean time
 between false alarms satisfies Lorden's bound E∞[N] ≥ e^h (B&N eq. 5.2.60), whatever σ does
 from sample to sample. The three CUSUMs share the target rate, so
@@ -74,6 +86,8 @@ DECISION_CODES: Final[dict[str, int]] = {"none": 0, "loe": 1, "floating": 3, "st
                                          "hard_over": 5}
 #: SIEGMUND's correction ρ ≈ 0.583 per side (2 · 0.583 = 1.166), B&N eq. 5.2.44.
 _SIEGMUND = 1.166
+#: Fewest usable calibration windows of an actuator for its measured noise to count.
+MIN_CALIBRATION_SAMPLES: Final = 10
 
 
 def cusum_threshold(arl0_samples: float) -> float:
@@ -143,6 +157,9 @@ class DecisionSettings:
         healthy-reading full-window sample (S = 0): a change needs a known "before" (a surface
         whose estimate has been unknown all along — the integral-action MPC's rudder — is never
         declared on the motion test).
+    calibrate_s
+        Seconds ≥ 0 from ``start_s`` during which the decider only measures the healthy noise of
+        each actuator's loss ℓ = 1 − ĝ (module docstring, *Measured noise*); 0: none.
     """
 
     false_alarms_per_h: float = 0.01
@@ -154,6 +171,7 @@ class DecisionSettings:
     start_s: float = 0.0
     exclusive: bool = False
     memory_s: float = 5.0
+    calibrate_s: float = 0.0
 
 
 class Decision(NamedTuple):
@@ -200,7 +218,7 @@ class FaultDecider:
             raise ValueError(f"need n_inputs ≥ 1 and dt_s > 0, got {n_inputs}, {dt_s}")
         if not (s.false_alarms_per_h > 0.0 and 0.0 < s.min_loss <= 1.0
                 and s.sigma_floor > 0.0 and s.max_residual > 0.0 and s.every >= 1
-                and s.start_s >= 0.0):
+                and s.start_s >= 0.0 and s.calibrate_s >= 0.0):
             raise ValueError(f"invalid decision settings {s}")
         tol = np.asarray(s.position_tolerance, dtype=float)
         if tol.shape != (m,) or np.any(tol < 0.0) or not np.all(np.isfinite(tol)):
@@ -220,6 +238,10 @@ class FaultDecider:
         self._anchor = np.zeros(self.m)  # window mean of Û_f when S last left 0
         self._known_at = np.full(self.m, -np.inf)  # last usable full-window sample with S = 0
         self.declared_at_s = np.full(self.m, np.nan)
+        self._cal_sum = np.zeros(self.m)  # Σ ℓ² of the usable calibration samples
+        self._cal_n = np.zeros(self.m)
+        self.measured_noise = np.zeros(self.m)  # σ_cal, 0 until the calibration ends
+        self.unreliable = np.zeros(self.m, dtype=bool)
 
     @property
     def code(self) -> npt.NDArray[np.int_]:
@@ -253,18 +275,23 @@ class FaultDecider:
         if k % s.every or t_s < s.start_s - 1e-9:
             return Decision(self._code.copy(), self._S.max(axis=0))
         held_ = np.asarray(held, dtype=bool)
-        sigma = np.maximum(s.sigma_floor, residual)
         usable = (~held_) & (residual <= s.max_residual) & np.isfinite(gain)
+        if t_s < s.start_s + s.calibrate_s - 1e-9:
+            self._calibrate(np.where(usable, 1.0 - gain, 0.0), usable)
+            return Decision(self._code.copy(), self._S.max(axis=0))
+        if s.calibrate_s > 0.0 and not np.any(self.measured_noise):
+            self._end_calibration()
+        sigma = np.maximum(np.maximum(s.sigma_floor, residual), self.measured_noise)
         if ac_gain is None or ac_residual is None:
             ac_gain, ac_residual = np.ones(self.m), np.full(self.m, np.inf)
-        sigma_ac = np.maximum(s.sigma_floor, ac_residual)
+        sigma_ac = np.maximum(np.maximum(s.sigma_floor, ac_residual), self.measured_noise)
         # the motion test only where the full-window fit fails (a surface that holds still
         # while its command moves is not a scaled copy of it): where the full fit holds it
         # would add nothing but the small lags of the slow actuators (the engine's spool)
         recent = t_s - self._known_at <= s.memory_s + 1e-9
         moving = ((~held_) & (ac_residual <= s.max_residual) & np.isfinite(ac_gain) & ~usable
                   & recent)
-        watching = self._code == 0
+        watching = (self._code == 0) & ~self.unreliable
         if s.exclusive and np.any(self._code):
             watching[:] = False
         delta = s.min_loss
@@ -294,6 +321,26 @@ class FaultDecider:
             self.declared_at_s = np.where(pick & fresh, t_s, self.declared_at_s)
             self._code = np.where(pick, code, self._code)
         return Decision(self._code.copy(), self._S.max(axis=0))
+
+    def _calibrate(self, loss: FloatArray, usable: npt.NDArray[np.bool_]) -> None:
+        """Add one calibration sample: ℓ² of the usable windows."""
+        self._cal_sum += np.where(usable, loss * loss, 0.0)
+        self._cal_n += usable
+
+    def _end_calibration(self) -> None:
+        """Set σ_cal = RMS(ℓ) per actuator and mark those it makes undecidable.
+
+        An actuator is unreliable (never watched) when σ_cal ≥ ``min_loss`` / 2 — its healthy
+        mean loss could then reach δ/2, where the CUSUM's drift turns positive — or when fewer
+        than :data:`MIN_CALIBRATION_SAMPLES` of its calibration windows were usable (its healthy
+        behaviour is not known).
+        """
+        n = self._cal_n
+        rms = np.sqrt(self._cal_sum / np.maximum(n, 1.0))
+        self.unreliable = (n < MIN_CALIBRATION_SAMPLES) | (rms >= 0.5 * self.settings.min_loss)
+        # never 0 (marks the calibration done): the floor is the smallest noise the test uses
+        self.measured_noise = np.where(self.unreliable, np.inf,
+                                       np.maximum(rms, self.settings.sigma_floor))
 
     def _classify(self, gain: FloatArray, sigma: FloatArray, ac_gain: FloatArray,
                   sigma_ac: FloatArray, mean_eff: FloatArray, rms_eff: FloatArray

@@ -82,6 +82,7 @@ UNKNOWN_REASONS: dict[int, str] = {
     2: "unexplained",  # σ_i > max_residual: Û_f,i is not a scaled copy of U_i (or U_i tiny)
     3: "out_of_range",  # ĝ_i < −2σ_i or > 1 + max_residual: no LOE explains it
     4: "disagree",  # |f̂_i − (ĝ_i − 1)| > max_residual: FFT ratio and window fit differ
+    5: "too_noisy",  # set by the fault decider: healthy scatter of ĝ ≥ min_loss / 2 (calibrate_s)
 }
 
 

@@ -156,7 +156,8 @@ def _decider(fdd: LoopFDDSpec, estimator: object, dt_s: float, travel: np.ndarra
         sigma_floor=d.sigma_floor, max_residual=d.max_residual,
         every=max(1, int(round(d.interval_s / dt_s))),
         position_tolerance=tuple(float(x) for x in d.position_tolerance * travel),
-        start_s=d.start_s, exclusive=d.exclusive, memory_s=d.memory_s)
+        start_s=d.start_s, exclusive=d.exclusive, memory_s=d.memory_s,
+        calibrate_s=d.calibrate_s)
     return FaultDecider(travel.size, dt_s, settings)
 
 

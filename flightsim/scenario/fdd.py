@@ -135,6 +135,10 @@ class DecisionsSpec:
     memory_s
         The motion test (a surface holding still while its command moves) runs only within
         this many seconds of the surface's last known-healthy window, seconds.
+    calibrate_s
+        Seconds from ``start_s`` in which the decider measures each input's healthy noise
+        RMS(1 − ĝ) and declares nothing (0: none); an input whose noise reaches
+        ``min_loss`` / 2 is never watched (``too_noisy``).
     reconfigure
         When the reconfiguration acts (``always``, or on an input after a fault is
         ``declared`` on it).
@@ -149,11 +153,13 @@ class DecisionsSpec:
     start_s: float = 10.0
     exclusive: bool = True
     memory_s: float = 5.0
+    calibrate_s: float = 0.0
     reconfigure: ReconfigureWhen = ReconfigureWhen.ALWAYS
 
 
 DECISION_KEYS = ("false_alarms_per_h", "min_loss", "sigma_floor", "max_residual", "interval_s",
-                 "position_tolerance", "start_s", "exclusive", "memory_s", "reconfigure")
+                 "position_tolerance", "start_s", "exclusive", "memory_s", "calibrate_s",
+                 "reconfigure")
 
 
 @dataclass(frozen=True)
@@ -245,6 +251,8 @@ def _decisions(value: Any, at: KeyPath) -> DecisionsSpec:
         start_s=number(m.get("start_s", d.start_s), at.key("start_s"), ge=0.0, unit="s"),
         exclusive=boolean(m.get("exclusive", d.exclusive), at.key("exclusive")),
         memory_s=number(m.get("memory_s", d.memory_s), at.key("memory_s"), ge=0.0, unit="s"),
+        calibrate_s=number(m.get("calibrate_s", d.calibrate_s), at.key("calibrate_s"), ge=0.0,
+                           unit="s"),
         reconfigure=choice(m.get("reconfigure", d.reconfigure.value), at.key("reconfigure"),
                            ReconfigureWhen),
     )
@@ -256,6 +264,7 @@ def dump_decisions(d: DecisionsSpec) -> dict[str, Any]:
             "sigma_floor": d.sigma_floor, "max_residual": d.max_residual,
             "interval_s": d.interval_s, "position_tolerance": d.position_tolerance,
             "start_s": d.start_s, "exclusive": d.exclusive, "memory_s": d.memory_s,
+            "calibrate_s": d.calibrate_s,
             "reconfigure": d.reconfigure.value}
 
 

@@ -199,8 +199,9 @@ def fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
             ma_uf.append(np.asarray(last.u_f_hat, dtype=float))
         if diag.decider is not None:
             fit = getattr(diag.estimator, "loe")  # noqa: B009 (an LOEEstimator with a decider)
-            conf.append(np.asarray(fit.confidence, dtype=float))
-            reason.append(np.asarray(fit.reason, dtype=float))
+            flagged = diag.decider.unreliable  # too noisy to decide on (calibrate_s)
+            conf.append(np.where(flagged, 0.0, np.asarray(fit.confidence, dtype=float)))
+            reason.append(np.where(flagged, 5.0, np.asarray(fit.reason, dtype=float)))
             code.append(diag.decider.code.astype(float))
     return np.concatenate(loe + held + ma_u + ma_uf + conf + reason + code)
 
