@@ -84,6 +84,7 @@ controllers:
     type: empc
     dt_s: 0.01
     longitudinal:
+      decisions: {calibrate_s: 60}   # fault decisions, noise measured over 10–70 s (below)
       cvs: [airspeed_mps, theta_rad]
       horizons_s: [3.5, 3.5]
       Q: [150.0, 150.0]
@@ -109,6 +110,7 @@ controllers:
       reconfiguration: eq58_loe
       reconfigure_inputs: [elevator]
     lateral:
+      decisions: {calibrate_s: 60}
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -130,6 +132,7 @@ controllers:
     type: impc
     dt_s: 0.05
     longitudinal:
+      decisions: {calibrate_s: 60}   # fault decisions, noise measured over 10–70 s (below)
       cvs: [airspeed_mps, theta_rad]
       n_p: 15
       n_c: 1
@@ -144,6 +147,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
+      decisions: {calibrate_s: 60}
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

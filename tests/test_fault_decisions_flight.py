@@ -31,6 +31,8 @@ def _doc(reconfigure: str | None, reconfiguration: str = "eq58") -> dict[str, An
             empc[loop].pop("reconfigure_inputs")
         if reconfigure is not None:
             empc[loop]["decisions"] = {"reconfigure": reconfigure}
+        else:  # the shipped file has decisions on: this flight is the one without
+            empc[loop].pop("decisions", None)
     doc.update(name="decisions", plants=["linear"], controllers=[empc], duration_s=36.0)
     doc["faults"] = [{**f, "t_s": FAULT_S} for f in doc["faults"]]
     doc["outputs"] = {"plots": False, "settle_s": 2.0}
