@@ -72,6 +72,9 @@ def guided_faults_doc() -> dict[str, Any]:
                faults=[{"t_s": 3.0, "surface": "elevator", "loe": -0.5}],
                outputs={"plots": False, "settle_s": 1.5})
     doc["guidance"]["capture_s"] = 1.0
+    for controller in doc["controllers"]:  # the layout before the decision layer: none here
+        for loop in ("longitudinal", "lateral"):
+            controller[loop].pop("decisions", None)
     return doc
 
 
