@@ -123,10 +123,10 @@ def tally(folder: Path, doc: dict[str, Any]) -> dict[str, Group]:
             group.false_alarms += int(decision.get("false_alarms") or 0)
             if surface in truth:
                 delay = decision.get("detection_delay_s")
+                if delay is not None:
+                    group.delays.append(float(delay))
                 if delay is None or delay > DECLARE_WITHIN_S:
                     right = False
-                else:
-                    group.delays.append(float(delay))
         for surface in truth:
             if surface not in decisions:
                 right = False
@@ -177,7 +177,7 @@ def figure(groups: dict[str, Group], path: Path, title: str) -> None:
               ("altitude error max after capture [m]",
                lambda g: [r["altitude_error_m"]["max"] for r in g.runs
                           if r["status"] == "completed" and r.get("altitude_error_m")]),
-              ("detection delay [s]", lambda g: g.delays)]
+              ("detection delay of each declared fault [s]", lambda g: g.delays)]
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
     names = list(groups)
     rng = np.random.default_rng(0)  # horizontal jitter only

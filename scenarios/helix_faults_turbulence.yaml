@@ -62,6 +62,15 @@
 # rate ≤ 11 % (efficient MPC's throttle, its applied throttle never at the limit) and ≤ 8 %; 0
 # fallbacks, 0 violations in both. Without faults every surface's f̂ still leaves ±0.05 on
 # every run (the banks are items 3–4's).
+# 5. Fault decisions on every MPC loop with the measured-noise calibration (decisions:
+#    {calibrate_s: 60}, docs/fault-diagnosis.md): for 60 s after start_s (10 s) the decider
+#    measures each surface's healthy noise RMS(1 − ĝ) and flags a surface it cannot judge
+#    (too_noisy: never declared) instead of false-declaring it; without it every loop declared
+#    the throttle between 13 and 48 s. Over 20 seeds (seed_study.py, JSBSim): integral-action
+#    MPC both faults declared `loe` within 3 s in 15 / 20 (1.3–2.9 s), 1 false declaration in
+#    80 surface-flights (aileron, 2.3 s before the fault, seed 18); efficient MPC the elevator
+#    in 11 / 20 (1.3–3.7 s), the aileron in none (its bank's f̂ wanders −0.3 … −0.9: flagged),
+#    0 false declarations in 80. The flights are unchanged (reconfigure: always).
 name: helix_faults_turbulence
 description: >-
   The main job (helix_faults) with the standard sensor suite, light turbulence and three seeds:
