@@ -70,7 +70,10 @@
 #    MPC both faults declared `loe` within 3 s in 15 / 20 (1.3–2.9 s), 1 false declaration in
 #    80 surface-flights (aileron, 2.3 s before the fault, seed 18); efficient MPC the elevator
 #    in 11 / 20 (1.3–3.7 s), the aileron in none (its bank's f̂ wanders −0.3 … −0.9: flagged),
-#    0 false declarations in 80. The flights are unchanged (reconfigure: always).
+#    0 false declarations in 80. Without faults (--replace faults=[]): 3 false declarations
+#    in 160 surface-flights (efficient MPC elevator, seeds 15 and 20; integral-action MPC
+#    aileron, seed 18; all at 95–106 s, where the helix turns from climb to descent). The
+#    flights are unchanged (reconfigure: always).
 name: helix_faults_turbulence
 description: >-
   The main job (helix_faults) with the standard sensor suite, light turbulence and three seeds:
