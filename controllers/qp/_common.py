@@ -290,18 +290,15 @@ def iterate(
         Finite multipliers and the status.
     """
     check_settings(tol, kkt_tol, max_iter)
-    diag_min = float(np.min(np.diag(W), initial=np.inf))
-    w_max = float(np.max(np.diag(W), initial=0.0))
-    blowup = BLOWUP * max(float(np.max(np.abs(Z), initial=0.0)), 1.0) / diag_min
+    w_max, blowup = _scales(W, Z)
     past = lam.copy()
     next_check = FIRST_CHECK
     for it in range(1, max_iter + 1):
-        new = update(lam)
-        if not np.all(np.isfinite(new)):
+        new, done = _sweep(update, W, Z, lam, tol, kkt_tol, primal, w_max)
+        if new is None:
             return _result(lam, DualStatus.INFEASIBLE_SUSPECTED, it, start)
-        change = float(np.max(np.abs(new - lam), initial=0.0))
         lam = new
-        if change <= tol and certified(Z, lam, W @ lam + Z, kkt_tol, primal, w_max):
+        if done:
             return _result(lam, DualStatus.CONVERGED, it, start)
         if it == next_check:
             if _diverging(W, Z, lam, past, blowup, RAY_W_TOL):
@@ -336,9 +333,7 @@ def race(
     came within the trial).
     """
     check_settings(tol, kkt_tol, max_iter)
-    diag_min = float(np.min(np.diag(W), initial=np.inf))
-    w_max = float(np.max(np.diag(W), initial=0.0))
-    blowup = BLOWUP * max(float(np.max(np.abs(Z), initial=0.0)), 1.0) / diag_min
+    w_max, blowup = _scales(W, Z)
     past = cold.copy()
     next_check = FIRST_CHECK
     n_warm = n_cold = 0
@@ -346,22 +341,20 @@ def race(
     for total in range(1, max_iter + 1):
         if alive and (n_warm < WARM_TRIAL or n_cold >= n_warm):
             n_warm += 1
-            new = update(warm)
-            if not np.all(np.isfinite(new)):
+            new, done = _sweep(update, W, Z, warm, tol, kkt_tol, primal, w_max)
+            if new is None:
                 alive = False
                 continue
-            change = float(np.max(np.abs(new - warm), initial=0.0))
             warm = new
-            if change <= tol and certified(Z, warm, W @ warm + Z, kkt_tol, primal, w_max):
+            if done:
                 return _result(warm, DualStatus.CONVERGED, total, start)
             continue
         n_cold += 1
-        new = update(cold)
-        if not np.all(np.isfinite(new)):
+        new, done = _sweep(update, W, Z, cold, tol, kkt_tol, primal, w_max)
+        if new is None:
             return _result(cold, DualStatus.INFEASIBLE_SUSPECTED, total, start)
-        change = float(np.max(np.abs(new - cold), initial=0.0))
         cold = new
-        if change <= tol and certified(Z, cold, W @ cold + Z, kkt_tol, primal, w_max):
+        if done:
             return _result(cold, DualStatus.CONVERGED, total, start)
         if n_cold == next_check:
             if _diverging(W, Z, cold, past, blowup, RAY_W_TOL):
@@ -374,6 +367,34 @@ def race(
     # comparison of objectives, whose rounding the kernel and this loop could straddle
     best = cold if n_cold or not alive else warm
     return _result(best, DualStatus.ITERATION_CAP, max_iter, start)
+
+
+def _scales(W: FloatArray, Z: FloatArray) -> tuple[float, float]:
+    """Return (max Wᵢᵢ, the blow-up bound BLOWUP · max(max|Z|, 1) / min Wᵢᵢ)."""
+    diag_min = float(np.min(np.diag(W), initial=np.inf))
+    w_max = float(np.max(np.diag(W), initial=0.0))
+    return w_max, BLOWUP * max(float(np.max(np.abs(Z), initial=0.0)), 1.0) / diag_min
+
+
+def _sweep(
+    update: Callable[[FloatArray], FloatArray],
+    W: FloatArray,
+    Z: FloatArray,
+    lam: FloatArray,
+    tol: float,
+    kkt_tol: float,
+    primal: PrimalMap | None,
+    w_max: float,
+) -> tuple[FloatArray | None, bool]:
+    """One update of λ: (λ⁺, whether it stops the solve), or (None, False) if λ⁺ is not finite.
+
+    The solve stops when the largest change is at most ``tol`` and :func:`certified` holds.
+    """
+    new = update(lam)
+    if not np.all(np.isfinite(new)):
+        return None, False
+    change = float(np.max(np.abs(new - lam), initial=0.0))
+    return new, change <= tol and certified(Z, new, W @ new + Z, kkt_tol, primal, w_max)
 
 
 def _diverging(

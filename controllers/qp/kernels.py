@@ -326,6 +326,22 @@ def _pqp_sweep(W, Z, r, lam, new):
 
 
 @_jit
+def _pqp_advance(W, Z, r, lam, new, slack, tol, kkt_tol, mu, row_scale, U0, B):
+    """One PQP update of λ in place (left as it was if not finite); returns (finite, certified).
+
+    Certified: the largest change is at most ``tol`` and ``_certified`` holds.
+    """
+    change, finite = _pqp_sweep(W, Z, r, lam, new)
+    if not finite:
+        return False, False
+    lam[:] = new
+    if change > tol:
+        return True, False
+    _slack(W, Z, lam, slack)
+    return True, _certified(W, Z, lam, slack, kkt_tol, mu, row_scale, U0, B)
+
+
+@_jit
 def _pqp_loop(
     W, Z, r, lam, work, tol, kkt_tol, max_iter, mu, row_scale, U0, B,
     first_check, growth, ray_w_tol, ray_z_tol, cap_w_tol, blowup_factor,
@@ -339,14 +355,11 @@ def _pqp_loop(
     past[:] = lam
     next_check = first_check
     for it in range(1, max_iter + 1):
-        change, finite = _pqp_sweep(W, Z, r, lam, new)
+        finite, done = _pqp_advance(W, Z, r, lam, new, slack, tol, kkt_tol, mu, row_scale, U0, B)
         if not finite:
             return INFEASIBLE, it
-        lam[:] = new
-        if change <= tol:
-            _slack(W, Z, lam, slack)
-            if _certified(W, Z, lam, slack, kkt_tol, mu, row_scale, U0, B):
-                return CONVERGED, it
+        if done:
+            return CONVERGED, it
         if it == next_check:
             if _diverging(W, Z, lam, past, blowup, ray_w_tol, growth, ray_z_tol):
                 return INFEASIBLE, it
@@ -373,27 +386,18 @@ def _pqp_race(
     for total in range(1, max_iter + 1):
         if alive and (n_warm < warm_trial or n_cold >= n_warm):
             n_warm += 1
-            change, finite = _pqp_sweep(W, Z, r, lam, new)
+            finite, done = _pqp_advance(W, Z, r, lam, new, slack, tol, kkt_tol, mu, row_scale,
+                                        U0, B)
             if not finite:
                 alive = False
-                continue
-            lam[:] = new
-            if change <= tol:
-                _slack(W, Z, lam, slack)
-                if _certified(W, Z, lam, slack, kkt_tol, mu, row_scale, U0, B):
-                    return CONVERGED, total
+            elif done:
+                return CONVERGED, total
             continue
         n_cold += 1
-        change, finite = _pqp_sweep(W, Z, r, cold, new)
-        if not finite:
+        finite, done = _pqp_advance(W, Z, r, cold, new, slack, tol, kkt_tol, mu, row_scale, U0, B)
+        if not finite or done:
             lam[:] = cold
-            return INFEASIBLE, total
-        cold[:] = new
-        if change <= tol:
-            _slack(W, Z, cold, slack)
-            if _certified(W, Z, cold, slack, kkt_tol, mu, row_scale, U0, B):
-                lam[:] = cold
-                return CONVERGED, total
+            return (INFEASIBLE if not finite else CONVERGED), total
         if n_cold == next_check:
             if _diverging(W, Z, cold, past, blowup, ray_w_tol, growth, ray_z_tol):
                 lam[:] = cold
