@@ -24,7 +24,8 @@ from flightsim.interrupts import Stopped, stop_on_signals
 def _condition(args: argparse.Namespace) -> Any:
     from flightsim.plants.trim import TrimCondition
 
-    return TrimCondition(altitude_m=args.altitude_m, airspeed_mps=args.airspeed_mps)
+    return TrimCondition(altitude_m=args.altitude_m, airspeed_mps=args.airspeed_mps,
+                         heading_rad=args.heading_rad)
 
 
 def _scenario_path(text: str) -> Path:
@@ -75,8 +76,11 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     names = list(dict.fromkeys(run.group.name for run in scenario.run_ids))
     seeds = f" once per seed {', '.join(map(str, scenario.seeds))} (<run>-s<seed>)" \
         if scenario.seeds else ""
+    guidance = scenario.guidance
+    auto = (f"; guidance radius_m: auto = {guidance.radius_m:.0f} m"
+            if getattr(guidance, "radius_auto", False) else "")
     print(f"{args.file}: valid scenario {scenario.name!r}, {len(scenario.run_names)} run(s): "
-          f"{', '.join(names)}{seeds}; {scenario.duration_s:g} s")
+          f"{', '.join(names)}{seeds}; {scenario.duration_s:g} s{auto}")
     return 0
 
 
@@ -188,6 +192,8 @@ def _add_condition(p: argparse.ArgumentParser) -> None:
     p.add_argument("--altitude-m", type=float, default=3048.0, help="altitude (default 3048 m)")
     p.add_argument("--airspeed-mps", type=float, default=152.4,
                    help="true airspeed (default 152.4 m/s)")
+    p.add_argument("--heading-rad", type=float, default=0.0,
+                   help="true heading, rad from north towards east (default 0)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
 

@@ -24,8 +24,9 @@ from multiprocessing.pool import Pool
 from pathlib import Path
 from typing import Any
 
-#: Per-worker cache of built plant setups: (scenario name, plant kind) → setup or reason.
-_SETUPS: dict[tuple[str, str], Any] = {}
+#: Per-worker cache of built plant setups: (scenario name, plant kind, the vehicle with its trim
+#: condition, plant step) → setup or reason.
+_SETUPS: dict[tuple[Any, ...], Any] = {}
 
 
 def _ignore_sigint() -> None:
@@ -61,7 +62,9 @@ def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: boo
     from flightsim.scenario.build import build_setups
 
     kind = PlantKind(plant)
-    key = (scenario.name, plant)
+    # the trim (heading included) and the step are in the key: a setup is trimmed and
+    # linearised at them, so another scenario of the same name must not reuse it
+    key = (scenario.name, plant, scenario.aircraft, scenario.model, scenario.plant_dt_s)
     if key not in _SETUPS:
         _SETUPS[key] = build_setups(replace(scenario, plants=(kind,)))[kind]
     return fly_or_fail(scenario, _SETUPS[key], kind, scenario.controllers[controller], folder,

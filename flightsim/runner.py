@@ -31,7 +31,7 @@ from flightsim.results.seeds import over_seeds
 from flightsim.results.summary import RunSummary, write_summary
 from flightsim.results.table import format_run_table, format_seed_table
 from flightsim.scenario import ControllerSpec, PlantKind, Scenario, dump_resolved
-from flightsim.scenario.build import build_setups
+from flightsim.scenario.build import build_setups, guidance_record
 from flightsim.sim.history import TimeHistory
 from flightsim.sim.status import RunStatus
 
@@ -58,6 +58,9 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
         "description": scenario.description, **seeds,
         "source": str(scenario.source) if scenario.source else None,
         "resolved_scenario": RESOLVED_NAME, "flightsim_version": __version__}
+    guidance = guidance_record(scenario)  # radius_m: auto as resolved, the start heading
+    if guidance is not None:
+        extra["guidance"] = guidance
     specs = {spec.name: spec for spec in scenario.controllers}
     todo = [(PlantKind(r.plant), specs[r.controller], r.seed) for r in scenario.run_ids]
     runs = [pending(r, specs[r.controller]) for r in scenario.run_ids]

@@ -12,6 +12,11 @@ its first step when the aircraft starts there.
   constant rate to its halfway point and descends symmetrically back to the start altitude.
 * :func:`waypoint_list` — any waypoints, validated.
 
+Every generator takes the start heading: the helix starts tangent to it, and the waypoint offsets
+of :func:`single_waypoint` and :func:`waypoint_list` are given as at heading 0 (north, east, up)
+and turned with it about the start (:func:`rotate_to_heading`), so a path flies the same relative
+to the aircraft whichever way it starts.
+
 The helix's defaults: radius 8 km, 220° of turn, 500 m climb, a waypoint every 1°.
 
 * Radius: a steady coordinated turn of radius R at airspeed V needs bank ``atan(V²/(gR))``
@@ -22,6 +27,14 @@ The helix's defaults: radius 8 km, 220° of turn, 500 m climb, a waypoint every 
   turn's bank the aircraft flies outside the path by about ``L·(φ_ss/K_xy − L/(2R))`` for a
   look-ahead L (see :mod:`guidance.algorithm2`); with the kinematic test aircraft the
   path-error RMS is 90 m at 7 km (250° turn) and 81 m at 8 km.
+* ``radius_m: auto`` (:func:`auto_turn_radius_m`): the smallest whole-metre radius whose steady
+  bank at the trim airspeed is :data:`AUTO_BANK_FRACTION` (60 %) of the guidance's bank limit,
+  so 40 % of the limit is left for corrections (gusts, the airspeed the law commands, a standing
+  heading error). At 152.4 m/s and the 0.5 rad limit that is 7658 m, a bank of 0.30 rad — close
+  to the shipped 8 km (0.288 rad, 58 %), which Algorithm 2 flies without saturating; the issue's
+  8 km at 200 m/s needs 0.47 rad (94 %) and leaves φ_cmd on its limit for most of the turn. A
+  radius whose steady bank exceeds the limit itself cannot be flown:
+  :func:`smallest_feasible_radius_m` is the radius at the limit.
 * Length: 220° at 8 km is 30.7 km, 201.7 s at 152.4 m/s — a little longer than the 195 s
   scenarios, so the aircraft is still on the helix when they end (past the last waypoint the
   distance to the polyline grows with every second flown and would spoil the path-error
@@ -44,11 +57,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "AUTO_BANK_FRACTION",
     "STANDARD_GRAVITY_MPS2",
+    "auto_turn_radius_m",
     "polyline_distance",
     "polyline_length_m",
+    "rotate_to_heading",
     "semi_helix",
     "single_waypoint",
+    "smallest_feasible_radius_m",
     "steady_bank_rad",
     "turn_radius_m",
     "waypoint_list",
@@ -56,6 +73,9 @@ __all__ = [
 
 STANDARD_GRAVITY_MPS2 = 9.80665
 """Standard gravity, m/s²."""
+
+AUTO_BANK_FRACTION = 0.6
+"""``radius_m: auto``'s margin: its steady bank is this fraction of the bank limit."""
 
 _CHUNK_ELEMENTS = 1 << 14  # positions × segments per block in polyline_distance
 
@@ -110,17 +130,96 @@ def turn_radius_m(airspeed_mps: float, bank_rad: float,
     return airspeed_mps ** 2 / (gravity_mps2 * math.tan(bank_rad))
 
 
+def smallest_feasible_radius_m(airspeed_mps: float, bank_limit_rad: float,
+                               gravity_mps2: float = STANDARD_GRAVITY_MPS2) -> float:
+    """Return the smallest whole-metre radius whose steady bank is within ``bank_limit_rad``.
+
+    Parameters
+    ----------
+    airspeed_mps
+        Airspeed V, m/s (> 0).
+    bank_limit_rad
+        The bank limit, rad, in (0, π/2).
+    gravity_mps2
+        Gravity g, m/s² (> 0).
+
+    Returns
+    -------
+    float
+        ``ceil(V² / (g tan φ_limit))``, m: :func:`steady_bank_rad` of it is ≤ the limit.
+    """
+    return float(math.ceil(turn_radius_m(airspeed_mps, bank_limit_rad, gravity_mps2)))
+
+
+def auto_turn_radius_m(airspeed_mps: float, bank_limit_rad: float,
+                       fraction: float = AUTO_BANK_FRACTION,
+                       gravity_mps2: float = STANDARD_GRAVITY_MPS2) -> float:
+    """Return the radius ``radius_m: auto`` flies: steady bank ``fraction`` of the limit.
+
+    Parameters
+    ----------
+    airspeed_mps
+        Airspeed V, m/s (> 0): the trim airspeed.
+    bank_limit_rad
+        The guidance's bank limit, rad, in (0, π/2).
+    fraction
+        Share of the limit the steady bank may take, in (0, 1] (default
+        :data:`AUTO_BANK_FRACTION`).
+    gravity_mps2
+        Gravity g, m/s² (> 0).
+
+    Returns
+    -------
+    float
+        The smallest whole-metre radius whose steady bank at ``airspeed_mps`` is at most
+        ``fraction · bank_limit_rad``, m.
+    """
+    _positive("fraction", fraction)
+    if fraction > 1.0:
+        raise ValueError(f"fraction must be ≤ 1, got {fraction!r}")
+    return smallest_feasible_radius_m(airspeed_mps, fraction * bank_limit_rad, gravity_mps2)
+
+
+def rotate_to_heading(offsets_m: ArrayLike, heading_rad: float) -> NDArray[np.float64]:
+    """Return offsets given as at heading 0 (north, east, up) turned to start along ``heading_rad``.
+
+    The horizontal part turns clockwise seen from above by ``heading_rad`` (north towards east),
+    the altitude is kept: ``(n, e)`` becomes ``(n cos ψ − e sin ψ, n sin ψ + e cos ψ)``. At
+    ψ = 0 the offsets come back bit for bit.
+
+    Parameters
+    ----------
+    offsets_m
+        M×3 offsets (north_m, east_m, alt_m), finite.
+    heading_rad
+        The start heading ψ, rad from north towards east.
+
+    Returns
+    -------
+    numpy.ndarray
+        M×3 turned offsets.
+    """
+    p = _points("offsets_m", offsets_m)
+    _finite("heading_rad", heading_rad)
+    c, s = math.cos(heading_rad), math.sin(heading_rad)
+    return np.column_stack([p[:, 0] * c - p[:, 1] * s, p[:, 0] * s + p[:, 1] * c, p[:, 2]])
+
+
 def single_waypoint(offset_m: ArrayLike = (10_000.0, 3_600.0, 300.0),
-                    start_m: ArrayLike = (0.0, 0.0, 0.0)) -> NDArray[np.float64]:
+                    start_m: ArrayLike = (0.0, 0.0, 0.0),
+                    initial_heading_rad: float = 0.0) -> NDArray[np.float64]:
     """Return the start point and one waypoint (§5.3.3, Fig. 5.30).
 
     Parameters
     ----------
     offset_m
-        Waypoint relative to the start (north_m, east_m, alt_m). The default needs a 19.8° turn
-        from ψ₀ = 0, is 10.63 km away (~70 s at 152 m/s) and 300 m up.
+        Waypoint relative to the start (north_m, east_m, alt_m) as at heading 0. The default
+        needs a 19.8° turn from the start heading, is 10.63 km away (~70 s at 152 m/s) and
+        300 m up.
     start_m
         Start point (north_m, east_m, alt_m).
+    initial_heading_rad
+        Heading at the start, rad: the offset is turned by it (:func:`rotate_to_heading`).
 
     Returns
     -------
@@ -128,7 +227,8 @@ def single_waypoint(offset_m: ArrayLike = (10_000.0, 3_600.0, 300.0),
         2×3: the start, then the waypoint.
     """
     start = _point("start_m", start_m)
-    return np.vstack([start, start + _point("offset_m", offset_m)])
+    offset = rotate_to_heading(_point("offset_m", offset_m)[None, :], initial_heading_rad)
+    return np.vstack([start, start + offset])
 
 
 def semi_helix(radius_m: float = 8_000.0, turn_angle_rad: float = math.radians(220.0),
@@ -194,21 +294,24 @@ def semi_helix(radius_m: float = 8_000.0, turn_angle_rad: float = math.radians(2
     return start + offsets
 
 
-def waypoint_list(offsets_m: ArrayLike,
-                  start_m: ArrayLike = (0.0, 0.0, 0.0)) -> NDArray[np.float64]:
+def waypoint_list(offsets_m: ArrayLike, start_m: ArrayLike = (0.0, 0.0, 0.0),
+                  initial_heading_rad: float = 0.0) -> NDArray[np.float64]:
     """Return the start point followed by waypoints given relative to it.
 
     Parameters
     ----------
     offsets_m
-        Waypoints relative to the start, M×3 (north_m, east_m, alt_m), M ≥ 1, finite.
+        Waypoints relative to the start as at heading 0, M×3 (north_m, east_m, alt_m), M ≥ 1,
+        finite.
     start_m
         Start point (north_m, east_m, alt_m).
+    initial_heading_rad
+        Heading at the start, rad: the offsets are turned by it (:func:`rotate_to_heading`).
 
     Returns
     -------
     numpy.ndarray
-        (M + 1)×3: the start, then ``start + offsets_m``.
+        (M + 1)×3: the start, then ``start`` + the turned offsets.
 
     Raises
     ------
@@ -216,7 +319,7 @@ def waypoint_list(offsets_m: ArrayLike,
         If ``offsets_m`` is not a finite M×3 array with M ≥ 1.
     """
     start = _point("start_m", start_m)
-    return np.vstack([start, start + _points("offsets_m", offsets_m)])
+    return np.vstack([start, start + rotate_to_heading(offsets_m, initial_heading_rad)])
 
 
 def polyline_length_m(points_m: ArrayLike) -> float:

@@ -70,8 +70,9 @@ class TrimCondition:
     heading_rad: float = 0.0
 
     def describe(self) -> str:
-        """Return the condition in words, for messages."""
-        return f"{self.altitude_m:g} m and {self.airspeed_mps:g} m/s"
+        """Return the condition in words, for messages (the heading only when not 0)."""
+        heading = f", heading {self.heading_rad:g} rad" if self.heading_rad else ""
+        return f"{self.altitude_m:g} m and {self.airspeed_mps:g} m/s{heading}"
 
 
 @dataclass(frozen=True)
@@ -151,6 +152,8 @@ def flight_state(condition: TrimCondition, alpha_rad: float, phi_rad: float) -> 
 
 def _check_envelope(condition: TrimCondition, aircraft: AircraftData) -> None:
     env = aircraft.envelope
+    if not math.isfinite(condition.heading_rad):
+        raise TrimError(f"cannot trim at {condition.describe()}: heading_rad must be finite")
     for value, (lo, hi), what in ((condition.altitude_m, env.altitude_m, "altitude_m"),
                                   (condition.airspeed_mps, env.airspeed_mps, "airspeed_mps")):
         if not (math.isfinite(value) and lo <= value <= hi):

@@ -26,6 +26,7 @@ from flightsim.scenario import atmosphere, state_estimator
 from flightsim.scenario.controllers._common import LoopSpec
 from flightsim.scenario.document import Scenario
 from flightsim.scenario.fdd import LOESignal, LoopFDDSpec, ReconfigureWhen, StateFeed
+from flightsim.scenario.guidance._feasibility import TrimContext
 from flightsim.scenario.names import LoopName, PlantKind
 from flightsim.scenario.registry import CONTROLLERS, ESTIMATORS, FAULTS, GUIDANCE, SENSORS
 from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec
@@ -87,7 +88,8 @@ def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
         data = load_aircraft(scenario.aircraft.type)
         trim = scenario.aircraft.trim
         prepared = prepare_aircraft(TrimCondition(altitude_m=trim.altitude_m,
-                                                  airspeed_mps=trim.airspeed_mps), dt,
+                                                  airspeed_mps=trim.airspeed_mps,
+                                                  heading_rad=trim.heading_rad), dt,
                                     aircraft=data)
     except Exception as exc:  # trim failure, JSBSim error: every run fails with the reason
         reason = f"preparing the {scenario.aircraft.type} failed: {exc}"
@@ -400,3 +402,33 @@ def build_guidance(scenario: Scenario, plant: Plant, controller: Controller
     guided: GuidedSetpoints = law.build(scenario.guidance, plant.signal_names, plant.signals(),
                                         trim)
     return guided
+
+
+def trim_context(scenario: Scenario) -> TrimContext:
+    """Return the trim the scenario's runs start from, as the guidance is checked against it."""
+    if scenario.aircraft is not None:
+        trim = scenario.aircraft.trim
+        return TrimContext(trim.airspeed_mps, trim.heading_rad)
+    from flightsim.plants import library
+
+    assert scenario.model is not None
+    loops = dict(scenario.model.loops)
+    if LoopName.LONGITUDINAL not in loops:
+        return TrimContext(None)
+    lon = library.to_si(library.load_model(loops[LoopName.LONGITUDINAL]))
+    speed = (float(lon.x0[lon.states.index("airspeed_mps")]) if "airspeed_mps" in lon.states
+             else None)
+    return TrimContext(speed)
+
+
+def guidance_record(scenario: Scenario) -> dict[str, object] | None:
+    """Return summary.json's ``guidance`` entry: the law and its reference as flown, or None.
+
+    With ``radius_m: auto`` it holds the radius resolved at the trim airspeed.
+    """
+    if scenario.guidance is None:
+        return None
+    law = GUIDANCE.of(scenario.guidance)
+    record = law.traits.get("record")
+    facts = {} if record is None else record(scenario.guidance, trim_context(scenario))
+    return {"law": law.name, **facts}

@@ -48,12 +48,17 @@ class PlantContext:
     default_limits
         Actuator limits by input when the scenario gives none (an aircraft's own); None: the
         F-16's for inputs named after its surfaces (``elevator_rad``), else required.
+    trim_airspeed_mps, trim_heading_rad
+        The trim the runs start from (``aircraft.trim``, or the library models' operating
+        point), which the guidance's reference is checked against; airspeed None if unknown.
     """
 
     signals: tuple[str, ...]
     inputs: tuple[str, ...]
     loops: dict[LoopName, LoopInfo]
     default_limits: ActuatorLimits | None = None
+    trim_airspeed_mps: float | None = None
+    trim_heading_rad: float = 0.0
 
 
 def aircraft_context(aircraft: AircraftData) -> PlantContext:
@@ -72,7 +77,9 @@ def model_context(model: LinearModel) -> PlantContext:
 
 def aircraft_model_context(lon: LinearModel, lat: LinearModel) -> PlantContext:
     """Return the context of an aircraft linear plant flying library models ``lon`` and ``lat``."""
+    speed = (float(lon.x0[lon.states.index("airspeed_mps")]) if "airspeed_mps" in lon.states
+             else None)
     return PlantContext(signals=AIRCRAFT_SIGNALS, inputs=F16_SURFACES, loops={
         LoopName.LONGITUDINAL: LoopInfo(lon.states, lon.inputs, lon.cvs),
         LoopName.LATERAL: LoopInfo(lat.states, lat.inputs, lat.cvs),
-    })
+    }, trim_airspeed_mps=speed)

@@ -7,7 +7,9 @@ valid), then controllers, then everything that refers to CVs, surfaces and signa
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 from flightsim.errors import FlightsimError, ScenarioError
@@ -36,6 +38,7 @@ from flightsim.scenario.fields import (
     sequence,
     string,
 )
+from flightsim.scenario.guidance._feasibility import TrimContext
 from flightsim.scenario.names import LoopName, PlantKind
 from flightsim.scenario.registry import CONTROLLERS, FAULTS, GUIDANCE, SENSORS, Registry
 from flightsim.scenario.schema import (
@@ -169,7 +172,9 @@ def _vehicle(m: Mapping[str, Any], at: KeyPath, plants: tuple[PlantKind, ...]
                        "(thesis library models, linear plant only)")
     if "aircraft" in m:
         craft, data = _aircraft(m["aircraft"], at.key("aircraft"))
-        return craft, None, aircraft_context(data)
+        return craft, None, replace(aircraft_context(data),
+                                    trim_airspeed_mps=craft.trim.airspeed_mps,
+                                    trim_heading_rad=craft.trim.heading_rad)
     where = at.key("model")
     if PlantKind.JSBSIM in plants:
         raise at.key("plants").index(plants.index(PlantKind.JSBSIM)).error(
@@ -232,7 +237,7 @@ def _aircraft(value: Any, at: KeyPath) -> tuple[AircraftSpec, AircraftData]:
     except FlightsimError as exc:
         raise at.key("type").error(f"cannot load aircraft {kind!r}: {exc}") from None
     t_at = at.key("trim")
-    t = mapping(m.get("trim", {}), t_at, (), ("altitude_m", "airspeed_mps"))
+    t = mapping(m.get("trim", {}), t_at, (), ("altitude_m", "airspeed_mps", "heading_rad"))
     lo_h, hi_h = data.envelope.altitude_m
     lo_v, hi_v = data.envelope.airspeed_mps
     trim = TrimSpec(
@@ -240,6 +245,9 @@ def _aircraft(value: Any, at: KeyPath) -> tuple[AircraftSpec, AircraftData]:
                           ge=lo_h, le=hi_h, unit="m"),
         airspeed_mps=number(t.get("airspeed_mps", TrimSpec.airspeed_mps),
                             t_at.key("airspeed_mps"), ge=lo_v, le=hi_v, unit="m/s"),
+        # [−π, π]: both plants then start with ψ = heading_rad (JSBSim reports ψ wrapped).
+        heading_rad=number(t.get("heading_rad", TrimSpec.heading_rad), t_at.key("heading_rad"),
+                           ge=-math.pi, le=math.pi, unit="rad"),
     )
     return AircraftSpec(type=kind, trim=trim), data
 
@@ -352,6 +360,10 @@ def _guidance(m: Mapping[str, Any], at: KeyPath, context: PlantContext,
         raise g_at.error(f"the plant has no {', '.join(missing)} signal(s) for the guidance; "
                          "it needs the aircraft's position and heading")
     spec = kind.parse(block, g_at, plant_dt_s, duration_s)
+    resolve = kind.traits.get("resolve")
+    if resolve is not None:  # radius_m: auto, and what cannot be flown from the trim
+        spec = resolve(spec, g_at, TrimContext(context.trim_airspeed_mps,
+                                               context.trim_heading_rad))
     commands = kind.traits["commands"]
     for i, c in enumerate(controllers):
         if not set(c.cvs) & set(commands):

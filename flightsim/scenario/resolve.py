@@ -59,7 +59,8 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
     if s.aircraft is not None:
         out["aircraft"] = {"type": s.aircraft.type,
                            "trim": {"altitude_m": s.aircraft.trim.altitude_m,
-                                    "airspeed_mps": s.aircraft.trim.airspeed_mps}}
+                                    "airspeed_mps": s.aircraft.trim.airspeed_mps,
+                                    "heading_rad": s.aircraft.trim.heading_rad}}
     if s.model is not None:
         loops = dict(s.model.loops)
         out["model"] = (loops[LoopName.LOOP] if LoopName.LOOP in loops

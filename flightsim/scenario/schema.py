@@ -26,10 +26,13 @@ class TrimSpec:
         Altitude above sea level, metres.
     airspeed_mps
         True airspeed, m/s.
+    heading_rad
+        True heading the runs start on, rad from north towards east, in [−π, π].
     """
 
     altitude_m: float = 3048.0
     airspeed_mps: float = 152.4
+    heading_rad: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -9,17 +9,25 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from enum import StrEnum
 from typing import Any
 
 import numpy as np
 
 from flightsim.scenario.fields import KeyPath, boolean, mapping, number, one_of, sequence, string
+from flightsim.scenario.guidance._feasibility import (
+    AUTO,
+    TrimContext,
+    check_legs,
+    parse_radius,
+    resolve_radius,
+    turn_angle,
+)
 from flightsim.scenario.registry import GUIDANCE, Kind
 from flightsim.sim.guided import GuidedSetpoints
 from guidance.algorithm2 import Algorithm2Guidance, GuidanceCommand, GuidanceConfig
-from guidance.trajectories import semi_helix, single_waypoint
+from guidance.trajectories import semi_helix, single_waypoint, steady_bank_rad, waypoint_list
 
 #: CVs the guidance commands (Δθ, ΔV, φ, β of Algorithm 2), as deviations from trim.
 GUIDED_CVS: tuple[str, ...] = ("theta_rad", "airspeed_mps", "phi_rad", "beta_rad")
@@ -41,20 +49,24 @@ class GuidanceSpec:
 
     The guidance commands the CVs ``theta_rad`` (Δθ), ``airspeed_mps`` (ΔV), ``phi_rad`` and
     ``beta_rad`` of every controller that has them; other CVs follow ``setpoints``. Waypoints are
-    relative to the aircraft's position at t = 0 (north, east, up), and a helix starts tangent to
-    the trim heading.
+    relative to the aircraft's position at t = 0 (north, east, up as at heading 0, turned with
+    the trim heading), and a helix starts tangent to the trim heading.
 
     Attributes
     ----------
     trajectory
         Reference kind.
     radius_m, turn_angle_rad, climb_m, turn, step_rad
-        Semi-helix: radius, total turn, climb to the halfway point (then back down), turn
-        direction, angular spacing of its waypoints.
+        Semi-helix: radius (the one flown, ``auto`` resolved), total turn, climb to the halfway
+        point (then back down), turn direction, angular spacing of its waypoints.
+    radius_auto
+        ``radius_m: auto``: the radius is :func:`guidance.trajectories.auto_turn_radius_m` at
+        the trim airspeed and ``phi_limit_rad`` (NaN in ``radius_m`` until the loader resolves
+        it, :func:`resolve`).
     offset_m
-        Single waypoint: (north, east, up) offset from the start, m.
+        Single waypoint: (north, east, up) offset from the start as at heading 0, m.
     waypoints_m
-        Waypoint list: (north, east, up) rows relative to the start, m.
+        Waypoint list: (north, east, up) rows relative to the start as at heading 0, m.
     dt_s
         Guidance period, seconds (a whole multiple of the plant step).
     k_xy_rad_per_rad, k_z_rad_per_rad, speed_gain_mps_per_rad
@@ -75,6 +87,7 @@ class GuidanceSpec:
     climb_m: float = 500.0
     turn: str = "right"
     step_rad: float = 0.017453292519943295  # 1°
+    radius_auto: bool = False
     offset_m: tuple[float, float, float] = (10000.0, 3600.0, 300.0)
     waypoints_m: tuple[tuple[float, float, float], ...] = ()
     dt_s: float = 0.1
@@ -123,19 +136,30 @@ def parse(m: Mapping[str, Any], at: KeyPath, plant_dt_s: float, duration_s: floa
     if turn not in ("right", "left"):
         raise at.key("turn").error(one_of(turn, ("right", "left")))
     half_pi = math.pi / 2.0
+    radius = parse_radius(m.get("radius_m", d.radius_m), at.key("radius_m"))
+    angle = turn_angle(m.get("turn_angle_rad", d.turn_angle_rad), at.key("turn_angle_rad"))
+    step = number(m.get("step_rad", d.step_rad), at.key("step_rad"), gt=0.0, le=0.5, unit="rad")
+    if kind is TrajectoryKind.SEMI_HELIX and step > angle:
+        raise at.key("step_rad").error(f"{step:g} rad is more than the whole turn_angle_rad = "
+                                       f"{angle:g} rad; give at most {angle:g} rad")
+    offset = _point(m.get("offset_m", list(d.offset_m)), at.key("offset_m"))
+    waypoints: tuple[tuple[float, float, float], ...] = ()
+    if kind is TrajectoryKind.SINGLE_WAYPOINT:
+        check_legs(np.array([offset]), at.key("offset_m"), listed=False)
+    if kind is TrajectoryKind.WAYPOINTS:
+        waypoints = _points(m["waypoints_m"], at.key("waypoints_m"))
+        check_legs(np.array(waypoints), at.key("waypoints_m"), listed=True)
     return GuidanceSpec(
         trajectory=kind,
-        radius_m=number(m.get("radius_m", d.radius_m), at.key("radius_m"), ge=500.0, le=1e5,
-                        unit="m"),
-        turn_angle_rad=number(m.get("turn_angle_rad", d.turn_angle_rad),
-                              at.key("turn_angle_rad"), gt=0.0, le=4.0 * math.pi, unit="rad"),
+        radius_m=math.nan if radius is None else radius,
+        radius_auto=radius is None,
+        turn_angle_rad=angle,
         climb_m=number(m.get("climb_m", d.climb_m), at.key("climb_m"), ge=-5000.0, le=5000.0,
                        unit="m"),
         turn=turn,
-        step_rad=number(m.get("step_rad", d.step_rad), at.key("step_rad"), gt=0.0, le=0.5,
-                        unit="rad"),
-        offset_m=_point(m.get("offset_m", list(d.offset_m)), at.key("offset_m")),
-        waypoints_m=_points(m.get("waypoints_m", []), at.key("waypoints_m")),
+        step_rad=step,
+        offset_m=offset,
+        waypoints_m=waypoints,
         dt_s=dt_s,
         k_xy_rad_per_rad=number(m.get("k_xy_rad_per_rad", d.k_xy_rad_per_rad),
                                 at.key("k_xy_rad_per_rad"), gt=0.0, le=100.0),
@@ -168,21 +192,78 @@ def _point(value: Any, at: KeyPath) -> tuple[float, float, float]:
 
 def _points(value: Any, at: KeyPath) -> tuple[tuple[float, float, float], ...]:
     rows = tuple(_point(row, at.index(i)) for i, row in enumerate(sequence(value, at)))
-    if value and len(rows) < 1:
-        raise at.error("expected at least one waypoint")
+    if not rows:
+        raise at.error("expected at least one waypoint (rows of [north_m, east_m, up_m] "
+                       "relative to the start), got an empty list")
     return rows
 
 
-_TRAJECTORY_FIELDS = ("trajectory", "radius_m", "turn_angle_rad", "climb_m", "turn", "step_rad",
-                      "offset_m", "waypoints_m")
+def resolve(spec: GuidanceSpec, at: KeyPath, trim: TrimContext) -> GuidanceSpec:
+    """Return ``spec`` with ``radius_m: auto`` resolved; refuse what cannot be flown from trim.
+
+    Refused, each naming its key: a helix whose steady bank at the trim airspeed exceeds
+    ``phi_limit_rad`` (the message gives the smallest feasible radius) or whose climb is steeper
+    than ``delta_theta_limit_rad`` (:func:`_check_climb`), and a reference whose
+    every waypoint Algorithm 2 would pass at t = 0 (all inside ``acceptance_radius_m`` of the
+    start: the law would finish at once and fly wings level).
+    """
+    if spec.trajectory is TrajectoryKind.SEMI_HELIX:
+        radius = resolve_radius(None if spec.radius_auto else spec.radius_m, at.key("radius_m"),
+                                trim, spec.phi_limit_rad, at.key("phi_limit_rad").path)
+        spec = replace(spec, radius_m=radius)
+        _check_climb(spec, at)
+    law = Algorithm2Guidance(reference_waypoints(spec, np.zeros(3), trim.heading_rad),
+                             _config(spec))
+    law.advance(0.0, np.zeros(3), trim.heading_rad)
+    if law.is_finished():
+        far = float(np.max(np.linalg.norm(law.waypoints_m, axis=1)))
+        raise at.key("acceptance_radius_m").error(
+            f"{spec.acceptance_radius_m:g} m holds every waypoint from the start (the farthest "
+            f"is {far:.4g} m away): Algorithm 2 would pass them all at t = 0 and fly wings "
+            f"level; give less than {far:.4g} m, or a longer reference")
+    return spec
+
+
+def _check_climb(spec: GuidanceSpec, at: KeyPath) -> None:
+    """Refuse a helix climbing more steeply than Algorithm 2's Δθ limit lets it follow.
+
+    In a steady climb at trim airspeed Δθ ≈ the flight-path angle, and the law commands Δθ from
+    the line of sight to a waypoint on the path, clipped to ``delta_theta_limit_rad``.
+    """
+    half_arc_m = spec.radius_m * spec.turn_angle_rad / 2.0
+    gamma = math.atan2(abs(spec.climb_m), half_arc_m)
+    if gamma > spec.delta_theta_limit_rad:
+        most = math.tan(spec.delta_theta_limit_rad) * half_arc_m
+        raise at.key("climb_m").error(
+            f"{spec.climb_m:g} m over half the helix ({half_arc_m:.4g} m of arc) is a climb "
+            f"angle of {gamma:.3g} rad, steeper than {at.key('delta_theta_limit_rad').path} = "
+            f"{spec.delta_theta_limit_rad:g} rad lets Algorithm 2 command; give at most "
+            f"{most:.4g} m, or a longer turn")
+
+
+def record(spec: GuidanceSpec, trim: TrimContext) -> dict[str, Any]:
+    """Return what summary.json records of the reference as flown (``guidance``)."""
+    out: dict[str, Any] = {"trajectory": spec.trajectory.value}
+    if spec.trajectory is TrajectoryKind.SEMI_HELIX:
+        out.update(radius_m=spec.radius_m, radius_auto=spec.radius_auto)
+        if trim.airspeed_mps is not None:
+            out["steady_bank_rad"] = steady_bank_rad(trim.airspeed_mps, spec.radius_m)
+        out["phi_limit_rad"] = spec.phi_limit_rad
+    out["start_heading_rad"] = trim.heading_rad
+    return out
+
+
+_TRAJECTORY_FIELDS = ("trajectory", "radius_m", "radius_auto", "turn_angle_rad", "climb_m",
+                      "turn", "step_rad", "offset_m", "waypoints_m")
 
 
 def dump(g: GuidanceSpec) -> dict[str, Any]:
     """Return the block's keys (besides ``law``)."""
     out: dict[str, Any] = {"trajectory": g.trajectory.value}
     if g.trajectory is TrajectoryKind.SEMI_HELIX:
-        out.update(radius_m=g.radius_m, turn_angle_rad=g.turn_angle_rad, climb_m=g.climb_m,
-                   turn=g.turn, step_rad=g.step_rad)
+        out.update(radius_m=AUTO if g.radius_auto else g.radius_m,
+                   turn_angle_rad=g.turn_angle_rad, climb_m=g.climb_m, turn=g.turn,
+                   step_rad=g.step_rad)
     elif g.trajectory is TrajectoryKind.SINGLE_WAYPOINT:
         out["offset_m"] = list(g.offset_m)
     else:
@@ -203,7 +284,8 @@ def reference_waypoints(spec: GuidanceSpec, start_m: np.ndarray, psi0_rad: float
     start_m
         Aircraft position at t = 0 (north_m, east_m, alt_m).
     psi0_rad
-        Aircraft heading at t = 0, rad (a helix starts tangent to it).
+        Aircraft heading at t = 0, rad: a helix starts tangent to it, and waypoint offsets
+        (given as at heading 0) are turned by it.
     """
     start = np.asarray(start_m, dtype=float)
     if spec.trajectory is TrajectoryKind.SEMI_HELIX:
@@ -212,8 +294,9 @@ def reference_waypoints(spec: GuidanceSpec, start_m: np.ndarray, psi0_rad: float
                           initial_heading_rad=psi0_rad,
                           turn="left" if spec.turn == "left" else "right")
     if spec.trajectory is TrajectoryKind.SINGLE_WAYPOINT:
-        return single_waypoint(offset_m=spec.offset_m, start_m=start)
-    return np.vstack([start, start + np.array(spec.waypoints_m, dtype=float)])
+        return single_waypoint(offset_m=spec.offset_m, start_m=start,
+                               initial_heading_rad=psi0_rad)
+    return waypoint_list(spec.waypoints_m, start_m=start, initial_heading_rad=psi0_rad)
 
 
 def to_setpoints(cmd: GuidanceCommand, trim: Mapping[str, float]) -> dict[str, float]:
@@ -228,15 +311,19 @@ def build(spec: GuidanceSpec, signal_names: Sequence[str], signals0: np.ndarray,
     names = list(signal_names)
     start = np.array([signals0[names.index(s)] for s in ("north_m", "east_m", "alt_m")])
     waypoints = reference_waypoints(spec, start, float(signals0[names.index("psi_rad")]))
-    config = GuidanceConfig(
+    return GuidedSetpoints(Algorithm2Guidance(waypoints, _config(spec)), GUIDED_CVS,
+                           to_setpoints, trim, signal_names, spec.dt_s)
+
+
+def _config(spec: GuidanceSpec) -> GuidanceConfig:
+    return GuidanceConfig(
         k_xy_rad_per_rad=spec.k_xy_rad_per_rad, k_z_rad_per_rad=spec.k_z_rad_per_rad,
         speed_gain_mps_per_rad=spec.speed_gain_mps_per_rad,
         delta_theta_limit_rad=spec.delta_theta_limit_rad, phi_limit_rad=spec.phi_limit_rad,
         acceptance_radius_m=spec.acceptance_radius_m, use_normal_plane=spec.use_normal_plane)
-    return GuidedSetpoints(Algorithm2Guidance(waypoints, config), GUIDED_CVS, to_setpoints,
-                           trim, signal_names, spec.dt_s)
 
 
 GUIDANCE.register(Kind(name="algorithm2", spec=GuidanceSpec, parse=parse, dump=dump, build=build,
                        traits={"commands": GUIDED_CVS, "signals": GUIDANCE_SIGNALS,
-                               "keys": _GUIDANCE_KEYS}))
+                               "keys": _GUIDANCE_KEYS, "resolve": resolve,
+                               "record": record}))
