@@ -2,8 +2,9 @@
 
 Each file in ``tests/data/bad_scenarios/`` starts with one or more ``# expect: <fragment>``
 lines: text its error must contain (after ``error: <file>: ``). All of them go through
-``cli.main`` in-process (the code ``python -m flightsim run`` runs); a sample of them and a
-missing file also through a real ``python -m flightsim run`` subprocess. A missing file, a
+``cli.main`` in-process, both ``run`` and ``validate`` (the code ``python -m flightsim``
+runs); a sample of them and a missing file also through a real ``python -m flightsim run``
+subprocess, and the guidance sample through ``python -m flightsim validate``. A missing file, a
 zero-byte file and a folder, which no file in the folder can be, are made in the test.
 """
 
@@ -47,12 +48,23 @@ ISSUE_LIST = {
     "trim outside the envelope": "trim_",
     "plant lacking a faulted surface": "fault_on_surface_plant_lacks",
     "CV the model lacks": "cv_model_lacks",
+    # issue 14, feasibility before flight
+    "helix whose steady bank at trim speed exceeds the bank limit": "guidance_helix_bank_",
+    "turn angle the generator cannot make": "guidance_turn_angle_above_one_turn",
+    "empty waypoint list": "guidance_waypoints_empty",
+    "single-point waypoint list": "guidance_waypoints_single_point",
+    "waypoint spacing beyond the turn": "guidance_step_above_turn_angle",
+    "acceptance radius holding the whole reference": "guidance_acceptance_holds_every_waypoint",
+    "trim heading out of range": "trim_heading_out_of_range",
 }
 
 #: Files also run as a real subprocess (each costs ~0.5 s of imports): a YAML error, a key
 #: error, a value error, an inconsistent combination, a file that is not text.
 SUBPROCESS_SAMPLE = ("yaml_unclosed_flow_sequence", "unknown_loop_key", "rate_limit_too_small",
-                     "cv_model_lacks", "non_utf8_bytes")
+                     "cv_model_lacks", "non_utf8_bytes", "guidance_helix_bank_above_limit")
+#: Files also checked with a real ``python -m flightsim validate`` (the issue-14 cases).
+VALIDATE_SAMPLE = ("guidance_helix_bank_above_limit", "guidance_turn_angle_above_one_turn",
+                   "guidance_waypoints_empty", "guidance_waypoints_single_point")
 
 
 def expected(path: Path) -> tuple[str, ...]:
@@ -92,7 +104,7 @@ def test_the_folder_covers_the_issue_list() -> None:
     missing = [what for what, prefix in ISSUE_LIST.items()
                if not any(s.startswith(prefix) for s in stems)]
     assert not missing
-    for stem in SUBPROCESS_SAMPLE:
+    for stem in SUBPROCESS_SAMPLE + VALIDATE_SAMPLE:
         assert stem in stems
 
 
@@ -104,6 +116,20 @@ def test_bad_scenario_exits_2_with_its_message(path: Path, tmp_path: Path,
     status = cli.main(["run", str(path), "--out", str(out_dir)])
     captured = capsys.readouterr()
     assert_clean_refusal(path, status, captured.out, captured.err, fragments, out_dir)
+
+
+@pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
+def test_validate_refuses_it_the_same_way(path: Path, tmp_path: Path,
+                                          capsys: pytest.CaptureFixture[str],
+                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    # validate checks what run checks before flying: the same line, exit 2, nothing written
+    # (the working folder is tmp_path, so a stray runs/ folder would show there).
+    monkeypatch.chdir(tmp_path)
+    status = cli.main(["validate", str(path)])
+    captured = capsys.readouterr()
+    assert_clean_refusal(path, status, captured.out, captured.err, expected(path),
+                         tmp_path / "runs")
+    assert list(tmp_path.iterdir()) == []
 
 
 def _no_file_cases(tmp_path: Path) -> list[tuple[Path, tuple[str, ...]]]:
@@ -130,6 +156,19 @@ def test_the_command_line_refuses_them_cleanly(tmp_path: Path) -> None:
     for (path, fragments), (out_dir, proc) in zip(cases, procs, strict=True):
         out, err = proc.communicate(timeout=120)
         assert_clean_refusal(path, proc.returncode, out, err, fragments, out_dir)
+
+
+def test_the_command_line_validate_refuses_the_guidance_cases(tmp_path: Path) -> None:
+    procs = []
+    for stem in VALIDATE_SAMPLE:
+        path = BAD_DIR / f"{stem}.yaml"
+        procs.append((path, subprocess.Popen(
+            [sys.executable, "-m", "flightsim", "validate", str(path)], cwd=tmp_path,
+            env=flightsim_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+    for path, proc in procs:
+        out, err = proc.communicate(timeout=120)
+        assert_clean_refusal(path, proc.returncode, out, err, expected(path), tmp_path / "runs")
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("name", ["missing.yaml", "zero_bytes.yaml", "a_folder.yaml"])
