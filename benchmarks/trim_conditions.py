@@ -1,4 +1,4 @@
-"""A guided scenario flown at other trim conditions: is its reference flyable there?
+"""A guided scenario flown at other trim conditions: whether its reference is flyable there.
 
     python benchmarks/trim_conditions.py [SCENARIO] [--at ALT_M:SPEED_MPS[:RADIUS_M|auto] ...]
                                          [--heading-rad H] [--law NAME] [--fit-duration]
