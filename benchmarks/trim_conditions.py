@@ -89,10 +89,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"| {alt_m:g} m, {speed_mps:g} m/s | {radius} | refused: {exc} |||||||")
             continue
         g = scenario.guidance
-        flown = getattr(g, "radius_m", float("nan"))
         limit = float(getattr(g, "phi_limit_rad", float("nan")))
-        label = f"{flown:.0f} m{' (auto)' if getattr(g, 'radius_auto', False) else ''}"
-        bank = f"{steady_bank_rad(speed_mps, flown):.3f} / {limit:g} rad"
+        label, bank = "—", f"— / {limit:g} rad"
+        if str(getattr(g, "trajectory", "")) == "semi_helix":  # a turn of one radius
+            flown = float(g.radius_m)
+            label = f"{flown:.0f} m{' (auto)' if g.radius_auto else ''}"
+            bank = f"{steady_bank_rad(speed_mps, flown):.3f} / {limit:g} rad"
         for plant in args.plants:
             for c in scenario.controllers:
                 t0 = time.perf_counter()

@@ -150,3 +150,21 @@ def test_a_run_records_the_resolved_radius(tmp_path: Path,
     assert g["steady_bank_rad"] <= AUTO_BANK_FRACTION * g["phi_limit_rad"]
     assert g["start_heading_rad"] == 0.0
     assert "radius_m: auto" in (folder / "scenario.resolved.yaml").read_text()
+
+
+def test_the_trim_conditions_study_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    # benchmarks/trim_conditions.py (the README's table) on its smallest case: the 54 s
+    # waypoint scenario at one other trim, linear plant only.
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "trim_conditions.py"
+    spec = importlib.util.spec_from_file_location("trim_conditions", path)
+    assert spec is not None and spec.loader is not None
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    assert study.main(["waypoint", "--at", "2000:140", "--plants", "linear",
+                       "--heading-rad", "-0.7"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines()
+            if line.startswith("| 2000 m, 140 m/s")]
+    assert [row.split(" | ")[3] for row in rows] == ["linear-empc", "linear-impc"]
+    assert all(" | completed | " in row for row in rows)
