@@ -64,7 +64,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
     out = _Outcome(runs, scenario)
     write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=False, extra=extra)
     try:
-        if jobs > 1 and len(todo) > 1:
+        jobs = min(jobs, len(todo))  # a worker per run at most: --jobs 1000 starts no more
+        if jobs > 1:
             _run_parallel(scenario, folder, todo, out, extra, plots=plots, jobs=jobs)
         else:
             setups = build_setups(scenario)

@@ -26,7 +26,7 @@ from flightsim.plants.atmosphere import (
     TurbulenceModel,
 )
 from flightsim.plants.dryden import POE_LEVELS, SEVERITIES
-from flightsim.scenario.fields import KeyPath, mapping, number, one_of, sequence, string
+from flightsim.scenario.fields import KeyPath, mapping, number, one_of, quote, sequence, string
 
 #: Largest wind or gust component accepted, m/s (a hurricane's winds are ~70 m/s).
 MAX_WIND_MPS = 100.0
@@ -48,7 +48,7 @@ def _vector(value: Any, at: KeyPath) -> tuple[float, float, float]:
 def _word(value: Any, at: KeyPath, choices: tuple[str, ...]) -> str:
     word = string(value, at)
     if word not in choices:
-        raise at.error(f"{word!r}: {one_of(word, choices)}")
+        raise at.error(f"{quote(word)}: {one_of(word, choices)}")
     return word
 
 

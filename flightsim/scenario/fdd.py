@@ -22,6 +22,7 @@ from flightsim.scenario.fields import (
     names_list,
     number,
     one_of,
+    quote,
     sequence,
 )
 from flightsim.scenario.registry import ESTIMATORS
@@ -320,14 +321,14 @@ def _delay(value: Any, at: KeyPath) -> int | None:
     if value == "auto":
         return None
     if isinstance(value, str):
-        raise at.error(f"expected auto or an integer 0 … 99, got {value!r}")
+        raise at.error(f"expected auto or an integer 0 … 99, got {quote(value)}")
     return integer(value, at, ge=0, lt=100)
 
 
 def literal(value: Any, at: KeyPath, options: tuple[str, ...]) -> str:
     """Check a string that must be one of ``options``."""
     if not isinstance(value, str) or value not in options:
-        raise at.error(f"{value!r}: {one_of(str(value), options)}")
+        raise at.error(f"{quote(value)}: {one_of(str(value), options)}")
     return value
 
 

@@ -10,17 +10,34 @@ from __future__ import annotations
 import difflib
 import math
 import re
+import reprlib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
-from pathlib import Path
 from typing import Any, TypeVar
 
-import yaml
-
 from flightsim.errors import ScenarioError
+from flightsim.scenario.yaml_reader import read_yaml as read_yaml  # re-exported
 
 E = TypeVar("E", bound=Enum)
+
+#: Most characters of a value an error message quotes.
+QUOTE_LIMIT = 100
+
+_REPR = reprlib.Repr()  # keyword arguments only from Python 3.12
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict, _REPR.maxset = 3, 6, 6, 6, 6
+_REPR.maxstring = _REPR.maxother = QUOTE_LIMIT
+_REPR.maxlong = 40
+
+
+def quote(value: Any) -> str:
+    """Return ``repr(value)`` cut to about :data:`QUOTE_LIMIT` characters, however large the value.
+
+    A message must not cost memory or time in the size of what it reports (a list of a million
+    items, an alias bomb): :mod:`reprlib` stops at a few items per level and a few levels.
+    """
+    text = _REPR.repr(value)
+    return text if len(text) <= QUOTE_LIMIT else text[: QUOTE_LIMIT - 3] + "..."
 
 #: Names that become folder and file names (scenario and controller names).
 SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
@@ -43,8 +60,8 @@ class KeyPath:
 
     def key(self, name: str) -> KeyPath:
         """Return the path of mapping key ``name`` under this one (quoted if not printable)."""
-        if not name.isprintable() or not name:
-            name = repr(name)  # a newline or control character in a key stays on one line
+        if not name.isprintable() or not name or len(name) > QUOTE_LIMIT:
+            name = quote(name)  # a newline or control character in a key stays on one line
         return KeyPath(self.file, f"{self.path}.{name}" if self.path else name)
 
     def index(self, i: int) -> KeyPath:
@@ -60,110 +77,17 @@ class KeyPath:
 def did_you_mean(word: str, choices: Iterable[str]) -> str:
     """Return ``" (did you mean 'x'?)"`` for the closest choice, or ``""``."""
     options = list(choices)
-    close = difflib.get_close_matches(str(word), options, n=1, cutoff=0.6)
+    word = str(word)[:QUOTE_LIMIT]  # difflib's cost grows with the product of the lengths
+    close = difflib.get_close_matches(word, options, n=1, cutoff=0.6)
     if not close:  # a unit-less spelling of a unit-tagged name: "altitude" -> "alt_m"
         stems = [(c.split("_")[0], c) for c in options]
-        close = [c for stem, c in stems if len(stem) >= 3 and str(word).startswith(stem)][:1]
+        close = [c for stem, c in stems if len(stem) >= 3 and word.startswith(stem)][:1]
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def one_of(word: str, choices: Sequence[str]) -> str:
     """Return ``"expected one of a, b; did you mean ..."`` text for an unknown name."""
     return f"expected one of {', '.join(choices)}{did_you_mean(word, choices)}"
-
-
-# --- YAML -------------------------------------------------------------------------------------
-
-
-_MERGE_TAG = "tag:yaml.org,2002:merge"
-
-
-class _Loader(yaml.SafeLoader):
-    """Safe loader that refuses duplicate keys and reads ``1e-3`` as a float (YAML 1.2)."""
-
-    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
-        """Construct a node; a value Python cannot represent becomes a marked YAML error.
-
-        PyYAML's scalar constructors raise plain ``ValueError``/``OverflowError`` (a date
-        ``2001-13-45``, ``!!float abc``, an integer of more than 4300 digits), without a line.
-        """
-        try:
-            return super().construct_object(node, deep=deep)
-        except (ValueError, OverflowError) as exc:
-            text = str(node.value) if isinstance(node, yaml.ScalarNode) else node.tag
-            text = text if len(text) <= 40 else text[:37] + "..."
-            reason = str(exc).split(";")[0]  # not Python's advice on sys.set_int_max_str_digits
-            raise yaml.constructor.ConstructorError(
-                None, None, f"cannot read the value {text!r}: {reason}", node.start_mark
-            ) from None
-
-
-def _construct_mapping(loader: _Loader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    seen: dict[Any, Any] = {}
-    for key_node, _ in node.value:
-        if key_node.tag == _MERGE_TAG:  # "<<: *anchor": construct_mapping merges it
-            continue
-        key = loader.construct_object(key_node, deep=deep)
-        try:
-            duplicate = key in seen
-        except TypeError:  # a list or mapping as a key ("? [a, b]")
-            raise yaml.constructor.ConstructorError(
-                None, None, f"a key must be a name, got {_kind(key)}",
-                key_node.start_mark) from None
-        if duplicate:
-            line = key_node.start_mark.line + 1
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {key!r} (line {line})", key_node.start_mark)
-        seen[key] = True
-    return loader.construct_mapping(node, deep=deep)
-
-
-_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-                  |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-                  |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-                  |[-+]?\.(?:inf|Inf|INF)
-                  |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."),
-)
-
-
-def read_yaml(path: Path) -> Any:
-    """Read a YAML file, turning every failure into a one-line :class:`ScenarioError`."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such scenario file") from None
-    except UnicodeDecodeError as exc:
-        line = exc.object[: exc.start].count(b"\n") + 1
-        raise ScenarioError(f"{path}: not UTF-8 text: byte 0x{exc.object[exc.start]:02x} at "
-                            f"line {line} cannot be decoded") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    try:
-        doc = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
-    except yaml.MarkedYAMLError as exc:
-        raise ScenarioError(f"{path}: YAML error{_marked(exc)}") from None
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: YAML error: {exc}") from None
-    except RecursionError:  # PyYAML composes nested collections recursively
-        raise ScenarioError(f"{path}: YAML error: lists or mappings nested too deeply") from None
-    if doc is None:
-        raise ScenarioError(f"{path}: the file is empty; expected a scenario mapping")
-    return doc
-
-
-def _marked(exc: yaml.MarkedYAMLError) -> str:
-    """Return the ``at line L, column C: problem (context at line L2)`` part of a YAML error."""
-    mark = exc.problem_mark or exc.context_mark
-    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-    problem = exc.problem or exc.context or "invalid YAML"
-    if exc.problem and exc.context:  # "but found another document" needs its "expected ..."
-        at = exc.context_mark
-        problem += f" ({exc.context}{f' at line {at.line + 1}' if at else ''})"
-    return f"{where}: {problem}"
 
 
 # --- typed values -----------------------------------------------------------------------------
@@ -178,7 +102,7 @@ def _kind(value: Any) -> str:
 
 def _found(value: Any) -> str:
     """Return what was found, for messages: ``a string 'x'``, ``nothing (null)``."""
-    return _kind(value) if value is None else f"{_kind(value)} {value!r}"
+    return _kind(value) if value is None else f"{_kind(value)} {quote(value)}"
 
 
 def mapping(value: Any, at: KeyPath, required: Sequence[str] = (),
@@ -189,7 +113,7 @@ def mapping(value: Any, at: KeyPath, required: Sequence[str] = (),
     allowed = (*required, *optional)
     for key in value:
         if not isinstance(key, str):
-            raise at.error(f"keys must be strings, got {key!r}")
+            raise at.error(f"keys must be strings, got {quote(key)}")
         if key not in allowed:
             raise at.key(key).error(
                 f"unknown key{did_you_mean(key, allowed)}; allowed keys: {', '.join(allowed)}")
@@ -210,7 +134,7 @@ def number(value: Any, at: KeyPath, *, ge: float | None = None, gt: float | None
         raise at.error(f"expected a finite number, got an integer of {int(value).bit_length()} "
                        "bits") from None
     if not math.isfinite(x):
-        raise at.error(f"expected a finite number, got {value!r}")
+        raise at.error(f"expected a finite number, got {quote(value)}")
     u = f" {unit}" if unit else ""
     if ge is not None and x < ge:
         raise at.error(f"must be >= {ge:g}{u}, got {x:g}")
@@ -251,8 +175,8 @@ def string(value: Any, at: KeyPath) -> str:
 def safe_name(value: Any, at: KeyPath) -> str:
     """Check a name usable as a file or folder name (letters, digits, ``_.-``; ≤ 64)."""
     name = string(value, at)
-    if not SAFE_NAME.match(name):
-        raise at.error(f"{name!r} is not a usable name: letters, digits, '_', '.', '-' "
+    if not SAFE_NAME.fullmatch(name):
+        raise at.error(f"{quote(name)} is not a usable name: letters, digits, '_', '.', '-' "
                        "(starting with a letter or digit, at most 64 characters)")
     return name
 
@@ -261,7 +185,7 @@ def choice(value: Any, at: KeyPath, enum: type[E]) -> E:
     """Check a value of an option ``Enum`` (by its string value)."""
     names = [str(m.value) for m in enum]
     if not isinstance(value, str) or value not in names:
-        raise at.error(f"{value!r}: {one_of(str(value), names)}")
+        raise at.error(f"{quote(value)}: {one_of(str(value)[:QUOTE_LIMIT], names)}")
     return enum(value)
 
 
@@ -269,7 +193,7 @@ def name_in(value: Any, at: KeyPath, names: Sequence[str], what: str) -> str:
     """Check a string that must be one of ``names`` (a state, a surface, ...)."""
     s = string(value, at)
     if s not in names:
-        raise at.error(f"{s!r} is not a {what}; {one_of(s, names)}")
+        raise at.error(f"{quote(s)} is not a {what}; {one_of(s, names)}")
     return s
 
 
@@ -290,7 +214,7 @@ def names_list(value: Any, at: KeyPath, names: Sequence[str], what: str, *,
     out = tuple(name_in(v, at.index(i), names, what) for i, v in enumerate(items))
     for i, v in enumerate(out):
         if v in out[:i]:
-            raise at.index(i).error(f"{v!r} is listed twice")
+            raise at.index(i).error(f"{quote(v)} is listed twice")
     return out
 
 

@@ -32,6 +32,7 @@ from flightsim.scenario.fields import (
     mapping,
     number,
     one_of,
+    quote,
     safe_name,
     sequence,
     string,
@@ -197,7 +198,7 @@ def _library_model(name: str, at: KeyPath) -> LinearModel:
     from flightsim.plants import library
     names = tuple(library.available_models())
     if name not in names:
-        raise at.error(f"{name!r} is not a library model; {one_of(name, names)}")
+        raise at.error(f"{quote(name)} is not a library model; {one_of(name, names)}")
     try:
         return library.to_si(library.load_model(name))
     except FlightsimError as exc:
@@ -226,7 +227,7 @@ def _aircraft(value: Any, at: KeyPath) -> tuple[AircraftSpec, AircraftData]:
     names = tuple(available_aircraft())
     kind = m.get("type", "f16")
     if not isinstance(kind, str) or kind not in names:
-        raise at.key("type").error(f"{kind!r}: {one_of(str(kind), names)}")
+        raise at.key("type").error(f"{quote(kind)}: {one_of(str(kind), names)}")
     try:
         data = load_aircraft(kind)
     except FlightsimError as exc:
@@ -303,7 +304,7 @@ def _kind_name(value: Any, at: KeyPath, registry: Registry) -> str:
     """Check the name of a registered kind (``type: empc``)."""
     names = registry.names()
     if not isinstance(value, str) or value not in names:
-        raise at.error(f"{value!r}: {one_of(str(value), names)}")
+        raise at.error(f"{quote(value)}: {one_of(str(value), names)}")
     return value
 
 
@@ -389,7 +390,7 @@ def _schedule(value: Any, where: KeyPath, duration_s: float) -> tuple[tuple[floa
     for i, pair in enumerate(sequence(value, where, min_len=1)):
         p_at = where.index(i)
         if not isinstance(pair, list) or len(pair) != 2:
-            raise p_at.error(f"expected a [t_s, value] pair, got {pair!r}")
+            raise p_at.error(f"expected a [t_s, value] pair, got {quote(pair)}")
         t = number(pair[0], p_at.index(0), ge=0.0, le=duration_s, unit="s")
         if steps and t <= steps[-1][0]:
             raise p_at.index(0).error(

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from flightsim.scenario.fields import KeyPath, name_in, number
+from flightsim.scenario.fields import KeyPath, name_in, number, quote
 from flightsim.scenario.registry import FAULTS, Kind
 from flightsim.sim.faults import HardOver
 
@@ -19,7 +19,7 @@ def parse(m: Mapping[str, Any], at: KeyPath, inputs: Sequence[str], duration_s: 
     to = m["to"]
     if isinstance(to, str):
         if to not in LIMIT_WORDS:
-            raise at.key("to").error(f"{to!r}: expected max, min or a position")
+            raise at.key("to").error(f"{quote(to)}: expected max, min or a position")
     else:
         to = number(to, at.key("to"))
     return HardOver(

@@ -23,6 +23,7 @@ from flightsim.scenario.fields import (
     name_in,
     number,
     one_of,
+    quote,
     sequence,
 )
 from flightsim.scenario.registry import SENSORS, Kind
@@ -148,7 +149,7 @@ def parse(m: Mapping[str, Any], at: KeyPath, context: SensorContext) -> SensorSu
     """Read the ``sensors`` block."""
     preset = m.get("preset", "none")
     if not isinstance(preset, str) or preset not in PRESETS:
-        raise at.key("preset").error(f"{preset!r}: {one_of(str(preset), tuple(PRESETS))}")
+        raise at.key("preset").error(f"{quote(preset)}: {one_of(str(preset), tuple(PRESETS))}")
     given = mapping(m.get("signals", {}), at.key("signals"), (), context.signals)
     base = PRESETS[preset]
     out = []

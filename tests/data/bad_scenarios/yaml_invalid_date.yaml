@@ -1,5 +1,5 @@
-# expect: YAML error at line 4, column 13: cannot read the value '2024-13-45': month must be in 1..12
-# an unquoted value that YAML reads as a date, and no date has month 13
+# expect: duration_s: expected a number in s, got a string '2024-13-45'
+# an unquoted date: YAML 1.1 read it as a date (month 13 failed), the core schema as a string
 name: bad
 duration_s: 2024-13-45
 plants: [linear]

@@ -1,0 +1,154 @@
+"""Inputs that cost memory or time in their size: bounded before they are read (issue 16).
+
+The malformed files that fit in ``tests/data/bad_scenarios/`` (the alias bomb, YAML 1.1
+integers, names ending in a newline, a NUL byte) are run by ``test_bad_scenarios.py``; here are
+the inputs no file in that folder can be — a device, a FIFO, a file over the size limit — and
+the measurements: the memory a refusal costs, the length of its message, the workers started.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tracemalloc
+from pathlib import Path
+
+import pytest
+
+from flightsim import cli, parallel
+from flightsim.errors import ScenarioError
+from flightsim.scenario import load_scenario
+from flightsim.scenario.fields import QUOTE_LIMIT
+from flightsim.scenario.yaml_reader import MAX_SCENARIO_BYTES, MAX_YAML_VALUES
+
+ROOT = Path(__file__).resolve().parents[1]
+BAD = ROOT / "tests" / "data" / "bad_scenarios"
+BASE = (ROOT / "scenarios" / "lqr_linear_thesis.yaml").read_text(encoding="utf-8")
+
+
+def refusal(capsys: pytest.CaptureFixture[str], path: Path, out: Path) -> str:
+    """Validate ``path`` through the CLI; return its one error line (exit 2, nothing written)."""
+    status = cli.main(["run", str(path), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert not out.exists()
+    return err
+
+
+@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="no /dev/zero on this system")
+def test_a_device_is_refused_before_reading(capsys: pytest.CaptureFixture[str],
+                                            tmp_path: Path) -> None:
+    # It used to read /dev/zero until 3 GB of memory.
+    err = refusal(capsys, Path("/dev/zero"), tmp_path / "runs")
+    assert "/dev/zero: not a regular file" in err
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs on this system")
+def test_a_fifo_without_a_writer_does_not_hang(capsys: pytest.CaptureFixture[str],
+                                               tmp_path: Path) -> None:
+    fifo = tmp_path / "scenario.yaml"
+    os.mkfifo(fifo)
+    err = refusal(capsys, fifo, tmp_path / "runs")
+    assert "not a regular file" in err
+
+
+def test_a_file_over_the_limit_is_refused_unread(capsys: pytest.CaptureFixture[str],
+                                                 tmp_path: Path) -> None:
+    # A 5 MB list took 135 s and 1.66 GB.
+    big = tmp_path / "big.yaml"
+    big.write_text(BASE.replace("duration_s: 60.0", "duration_s: [" + "1, " * 1_700_000 + "1]"),
+                   encoding="utf-8")
+    assert big.stat().st_size > 5 * MAX_SCENARIO_BYTES
+    tracemalloc.start()
+    err = refusal(capsys, big, tmp_path / "runs")
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert f"larger than {MAX_SCENARIO_BYTES:,} bytes" in err
+    assert peak < 4 * MAX_SCENARIO_BYTES  # the first megabyte and one byte, decoded
+
+
+def test_a_file_at_the_limit_of_values_costs_little(tmp_path: Path) -> None:
+    # Under the size limit but ~490,000 values: the count stops it before PyYAML's
+    # pure-Python composer, which took ~36 s on it.
+    path = tmp_path / "many.yaml"
+    path.write_text(BASE.replace("duration_s: 60.0", "duration_s: [" + "1," * 490_000 + "1]"),
+                    encoding="utf-8")
+    assert path.stat().st_size < MAX_SCENARIO_BYTES
+    tracemalloc.start()
+    with pytest.raises(ScenarioError, match=f"more than {MAX_YAML_VALUES:,} values"):
+        load_scenario(path)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 50e6
+
+
+def test_the_alias_bomb_is_refused_in_little_memory(tmp_path: Path) -> None:
+    # The shipped bomb (9 levels of 9) passed 3 GB. Measured as the peak resident size of a
+    # `validate` subprocess, read by a fresh parent whose only child it is.
+    probe = ("import resource, subprocess, sys\n"
+             "r = subprocess.run([sys.executable, '-m', 'flightsim', 'validate', sys.argv[1]],"
+             " capture_output=True, text=True, timeout=120)\n"
+             "print(r.returncode, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n"
+             "print(r.stderr, end='')\n")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    results = {}
+    for name, path in (("bomb", BAD / "yaml_alias_bomb.yaml"),
+                       ("plain", ROOT / "scenarios" / "lqr_linear_thesis.yaml")):
+        out = subprocess.run([sys.executable, "-c", probe, str(path)], cwd=tmp_path, env=env,
+                             capture_output=True, text=True, timeout=180, check=True).stdout
+        status, rss_kib = (int(v) for v in out.splitlines()[0].split())
+        results[name] = (status, rss_kib / 1024, out.splitlines()[1:])
+    status, rss_mib, err = results["bomb"]
+    assert status == 2 and len(err) == 1 and "values once its aliases are expanded" in err[0]
+    assert rss_mib < 200, results
+    assert rss_mib < results["plain"][1] + 30, results  # the refusal: the imports' memory only
+
+
+def test_messages_quote_a_bounded_part_of_a_value(tmp_path: Path) -> None:
+    # Error messages embedded repr(value) (351 MB for the alias bomb's list) and ran difflib
+    # over it; now at most QUOTE_LIMIT characters of any value or key.
+    huge_list = "[" + ", ".join(["[" + ", ".join(["123456789"] * 50) + "]"] * 1000) + "]"
+    huge_key = "k" * 1000  # YAML allows plain keys of up to 1024 characters
+    cases = {
+        "duration_s": BASE.replace("duration_s: 60.0", f"duration_s: {huge_list}"),
+        "unknown key": BASE.replace("seed: 0", f"{huge_key}: 0"),
+        "choice": BASE.replace("plants: [linear]", f"plants: [{'x' * 200_000}]"),
+        "name": BASE.replace("name: lqr_linear_thesis", f"name: {'n/' * 100_000}"),
+    }
+    for what, text in cases.items():
+        path = tmp_path / "s.yaml"
+        path.write_text(text, encoding="utf-8")
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(path)
+        message = str(info.value)
+        assert len(message) < len(str(path)) + 2 * QUOTE_LIMIT + 250, (what, len(message))
+        assert "..." in message, what
+
+
+def test_jobs_are_capped_at_the_number_of_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    # --jobs 1000 on a two-run scenario started 178 processes and 2.7 GB in 14 s.
+    asked: list[int] = []
+    real = parallel.worker_pool
+
+    def recording_pool(jobs: int):  # the real pool, its size noted
+        asked.append(jobs)
+        return real(jobs)
+
+    monkeypatch.setattr(parallel, "worker_pool", recording_pool)
+    path = tmp_path / "short.yaml"
+    path.write_text(BASE.replace("duration_s: 60.0", "duration_s: 6.0")
+                    .replace("plots: true", "plots: false"), encoding="utf-8")
+    status = cli.main(["run", str(path), "--out", str(tmp_path / "runs"), "--jobs", "1000"])
+    assert status == 0, capsys.readouterr().err
+    assert asked == [1]  # two runs: this process flies one, one spawned worker the other
+
+
+def test_the_limits_leave_every_shipped_scenario_loadable() -> None:
+    # The bounds are far above a real scenario: the largest shipped file and its value count.
+    files = sorted((ROOT / "scenarios").glob("*.yaml"))
+    assert max(f.stat().st_size for f in files) < MAX_SCENARIO_BYTES / 20
+    for f in files:
+        load_scenario(f)
