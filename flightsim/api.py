@@ -26,8 +26,8 @@ from flightsim.output import (
     EXIT_BAD_INPUT,
     RESOLVED_NAME,
     SUMMARY_NAME,
+    claimed_output_folder,
     exit_status,
-    prepare_output_folder,
 )
 from flightsim.parallel import default_jobs
 from flightsim.results.csv import read_history_csv, write_history_csv
@@ -371,10 +371,12 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
         For an invalid scenario or an output folder that cannot be used (nothing is written).
     """
     sc = as_scenario(scenario)
-    folder = prepare_output_folder(Path(out) / sc.name, force=force)
+    folder = Path(out) / sc.name
     workers = default_jobs(len(sc.run_names)) if jobs is None else jobs
-    with contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext():
-        runs = run_scenario(sc, folder, plots=plots and sc.outputs.plots, jobs=workers)
+    # Held for the whole run; with force the old results stay until the new ones are in.
+    with claimed_output_folder(folder, force=force) as target, (
+            contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext()):
+        runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers)
     return RunSet(folder=folder, runs=tuple(runs), scenario=sc)
 
 

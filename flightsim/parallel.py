@@ -11,39 +11,129 @@ so that their memory is not held meanwhile.
 Workers are started with ``spawn`` (no state inherited from the parent: JSBSim and numba are
 built fresh in each) and ignore SIGINT: an interrupt reaches the parent, which terminates the
 pool, removes any temporary file a worker was writing and marks the unfinished runs
-``"interrupted"``. Worker processes do not draw progress bars.
+``"interrupted"``. Worker processes do not draw progress bars. A worker that dies (SIGKILL, the
+OOM killer) breaks the pool (``concurrent.futures`` reports it, where ``multiprocessing.Pool``
+silently replaced the worker and waited forever for its task): the runs it had not returned are
+marked ``"failed"`` with the reason. On Linux a worker is also killed when its parent dies, so
+it cannot go on writing into a folder a rerun has since taken over.
 """
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import multiprocessing
+import queue
 import signal
+import sys
+import threading
 from collections.abc import Iterator
-from contextlib import contextmanager
-from multiprocessing.pool import Pool
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
+
+#: prctl option: the signal the kernel sends this process when its parent dies (Linux).
+_PR_SET_PDEATHSIG = 1
 
 #: Per-worker cache of built plant setups: (scenario name, plant kind) → setup or reason.
 _SETUPS: dict[tuple[str, str], Any] = {}
 
 
-def _ignore_sigint() -> None:
+def _start_worker() -> None:
+    """Worker initializer: ignore SIGINT (the parent handles it); die with the parent (Linux)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
 
 
-@contextmanager
-def worker_pool(jobs: int) -> Iterator[Pool]:
-    """Yield a pool of ``jobs`` spawned workers; terminated (not joined) on any exception."""
-    pool = multiprocessing.get_context("spawn").Pool(jobs, initializer=_ignore_sigint)
-    try:
-        yield pool
-    except BaseException:
-        pool.terminate()
-        pool.join()
-        raise
-    pool.close()
-    pool.join()
+#: What a task ended with: its result, or the reason it has none.
+Outcome = tuple[Any, str | None]
+
+#: Why a task has no result when its pool broke.
+WORKER_DIED = ("its worker process died before returning (killed by a signal, e.g. the "
+               "out-of-memory killer)")
+
+
+class WorkerFeed:
+    """Tasks fed to ``jobs`` spawned workers from a background thread, at most one per worker.
+
+    At most one task per worker is in flight, so when a worker dies (the pool then breaks and
+    fails every unfinished task) the tasks in flight are the ones it may have been flying: they
+    end with :data:`WORKER_DIED`, and the tasks not yet started go on in a fresh pool. With one
+    worker (``run --jobs 2``) exactly the dead worker's run fails. This process meanwhile does
+    its own share of the work; :meth:`outcomes` then yields the tasks' outcomes by key.
+    """
+
+    def __init__(self, jobs: int, fn: Any, tasks: dict[int, tuple[Any, ...]]) -> None:
+        self._jobs, self._fn, self._todo = jobs, fn, list(tasks.items())
+        self._done: queue.Queue[tuple[int, Outcome]] = queue.Queue()
+        self._stop = threading.Event()
+        self._pool: ProcessPoolExecutor | None = None
+        self._thread = threading.Thread(target=self._feed, name="flightsim-feed", daemon=True)
+        self._thread.start()
+
+    def outcomes(self) -> Iterator[tuple[int, Outcome]]:
+        """Yield ``(key, (result, None))`` or ``(key, (None, reason))`` as tasks end."""
+        for _ in range(len(self._todo)):
+            yield self._done.get()
+
+    def join(self) -> None:
+        """Wait until the last pool has shut down (its workers' memory released)."""
+        self._thread.join()
+
+    def close(self) -> None:
+        """Stop feeding and kill the workers (after an interrupt or error in this process)."""
+        self._stop.set()
+        if self._pool is not None:
+            _kill_workers(self._pool)
+        self._thread.join()
+
+    def _feed(self) -> None:
+        pending = list(self._todo)
+        while pending and not self._stop.is_set():
+            pool = self._pool = _new_pool(self._jobs)
+            flying: dict[Future[Any], int] = {}
+            broken = False
+            while (pending or flying) and not broken and not self._stop.is_set():
+                while pending and len(flying) < self._jobs:
+                    key, args = pending.pop(0)
+                    flying[pool.submit(self._fn, *args)] = key
+                done, _ = wait(flying, timeout=0.5, return_when=FIRST_COMPLETED)
+                for future in done:
+                    key = flying.pop(future)
+                    try:
+                        self._done.put((key, (future.result(), None)))
+                    except BrokenProcessPool:
+                        broken = True
+                        self._done.put((key, (None, WORKER_DIED)))
+                    except Exception as exc:  # the task's own error: fly_one returns those
+                        self._done.put((key, (None, f"{type(exc).__name__}: {exc}")))
+            for key in flying.values():  # in flight when the pool broke
+                self._done.put((key, (None, WORKER_DIED)))
+            if self._stop.is_set():
+                return
+            pool.shutdown(wait=not broken, cancel_futures=True)
+
+
+def _kill_workers(pool: ProcessPoolExecutor) -> None:
+    """Terminate the pool's worker processes now, whatever they are doing."""
+    kill = getattr(pool, "terminate_workers", None)  # Python >= 3.14
+    if kill is not None:
+        kill()
+        return
+    workers = list((getattr(pool, "_processes", None) or {}).values())  # < 3.14: no public way
+    for process in workers:
+        process.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in workers:
+        process.join()
+
+
+def _new_pool(jobs: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_start_worker)
 
 
 def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: bool,

@@ -20,7 +20,7 @@ import numpy as np
 
 from flightsim import __version__
 from flightsim.ids import RunId
-from flightsim.onerun import draw_all, fly_or_fail, pending
+from flightsim.onerun import draw_all, failed, fly_or_fail, pending
 from flightsim.output import (
     REFERENCE_NAME,
     RESOLVED_NAME,
@@ -176,11 +176,10 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
     mine = _share(scenario, todo, jobs)
     index = {spec.name: j for j, spec in enumerate(scenario.controllers)}
     order = _flight_order(todo)
-    with parallel.worker_pool(jobs - 1) as pool:
-        remote = {i: pool.apply_async(parallel.fly_one, (scenario, todo[i][0].value,
-                                                         index[todo[i][1].name], folder, plots,
-                                                         todo[i][2]))
-                  for i in order if i not in mine}
+    feed = parallel.WorkerFeed(jobs - 1, parallel.fly_one, {
+        i: (scenario, todo[i][0].value, index[todo[i][1].name], folder, plots, todo[i][2])
+        for i in order if i not in mine})
+    try:
         if mine:
             kinds = tuple(dict.fromkeys(todo[i][0] for i in mine))
             setups = build_setups(replace(scenario, plants=kinds))
@@ -189,9 +188,17 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
                 out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
                                           seed=seed, plots=plots))
                 _written(scenario, folder, out, extra, i)
-        for i, task in remote.items():
-            out.record(i, task.get())
+        for i, (result, reason) in feed.outcomes():
+            if reason is None:
+                out.record(i, result)
+            else:
+                parallel.remove_temporaries(folder)
+                out.runs[i] = failed(out.runs[i], reason)
             _written(scenario, folder, out, extra, i)
+        feed.join()
+    except BaseException:
+        feed.close()
+        raise
     # The workers are gone before the scenario's figures are drawn here: their memory (JSBSim,
     # numba, a run's history) is not held while this process draws.
     extra.update(_scenario_results(scenario, folder, out))

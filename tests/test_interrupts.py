@@ -23,6 +23,7 @@ import pytest
 import yaml
 
 from flightsim.interrupts import Stopped, stop_on_signals
+from flightsim.output import MARKER_NAME
 
 ROOT = Path(__file__).resolve().parents[1]
 DURATION_S = 300.0
@@ -104,9 +105,11 @@ def check_csv(path: Path) -> int:
 
 def validate_folder(folder: Path) -> dict[str, Any]:
     """Check every file left in ``folder``; return summary.json."""
-    names = sorted(p.name for p in folder.iterdir())
+    names = sorted(p.name for p in folder.iterdir() if p.name != MARKER_NAME)
     assert not [n for n in names if n.startswith(".") or n.endswith(".tmp")], names
     for path in folder.iterdir():
+        if path.name == MARKER_NAME:
+            continue
         if path.suffix == ".json":
             _strict_json(path)
         elif path.suffix == ".yaml":

@@ -18,6 +18,7 @@ import yaml
 from numpy.testing import assert_allclose
 
 from flightsim.api import run_scenario_file
+from flightsim.output import MARKER_NAME
 from flightsim.plants.base import AIRCRAFT_SIGNALS, F16_SURFACES
 from flightsim.plants.linear import LinearPlant
 from flightsim.plants.models import LinearModel
@@ -103,7 +104,7 @@ def test_thesis_scenario_writes_labelled_results(tmp_path: Path) -> None:
         assert err["airspeed_mps"]["settled_max_abs"] < 0.1
         assert r["units"]["airspeed_mps"] == "m/s" and r["units"]["u_throttle"] == "-"
     assert load_scenario(folder / "scenario.resolved.yaml") == load_scenario(THESIS)
-    assert not list(folder.glob(".*")), "temporary files left behind"
+    assert [p.name for p in folder.glob(".*")] == [MARKER_NAME], "temporary files left behind"
 
 
 def test_existing_folder_is_refused_without_force(tmp_path: Path,
@@ -205,7 +206,7 @@ def test_interrupt_leaves_a_valid_summary(tmp_path: Path,
     doc_out = summary(folder)
     assert [r["status"] for r in doc_out["runs"]] == ["completed", "interrupted"]
     assert (folder / "linear-lqr.csv").exists() and not (folder / "linear-second.csv").exists()
-    assert not list(folder.glob(".*"))
+    assert [p.name for p in folder.glob(".*")] == [MARKER_NAME]
 
 
 def test_faults_are_injected_at_their_time(tmp_path: Path) -> None:
