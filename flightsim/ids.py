@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
+
+#: What a run's own files add to its name: the CSV and main figure (``""``), then the figures
+#: of flightsim.plots.scenario.run_tasks (tests/test_hostile_inputs.py checks the two agree).
+RUN_FILE_SUFFIXES = ("", "-cvs", "-inputs", "-loe", "-filtered-inputs")
 
 
 @dataclass(frozen=True, order=True)
@@ -46,3 +51,19 @@ class RunId:
 
     def __str__(self) -> str:
         return self.name
+
+
+def clashing_runs(runs: Iterable[RunId]) -> tuple[RunId, RunId, str] | None:
+    """Return two runs whose files would share a name, and that name's stem; None if none do.
+
+    A run named ``linear-x-loe`` writes ``linear-x-loe.png``, the name of the fault-estimate
+    figure of the run ``linear-x``.
+    """
+    seen: dict[str, RunId] = {}
+    for run in runs:
+        for suffix in RUN_FILE_SUFFIXES:
+            stem = run.name + suffix
+            if stem in seen and seen[stem] != run:
+                return seen[stem], run, stem
+            seen.setdefault(stem, run)
+    return None

@@ -131,13 +131,14 @@ def test_jobs_are_capped_at_the_number_of_runs(tmp_path: Path, monkeypatch: pyte
                                                capsys: pytest.CaptureFixture[str]) -> None:
     # --jobs 1000 on a two-run scenario started 178 processes and 2.7 GB in 14 s.
     asked: list[int] = []
-    real = parallel.worker_pool
+    real = parallel.WorkerFeed
 
-    def recording_pool(jobs: int):  # the real pool, its size noted
-        asked.append(jobs)
-        return real(jobs)
+    class RecordingFeed(real):  # the real feed, its worker count noted
+        def __init__(self, jobs: int, *args: object) -> None:
+            asked.append(jobs)
+            super().__init__(jobs, *args)
 
-    monkeypatch.setattr(parallel, "worker_pool", recording_pool)
+    monkeypatch.setattr(parallel, "WorkerFeed", RecordingFeed)
     path = tmp_path / "short.yaml"
     path.write_text(BASE.replace("duration_s: 60.0", "duration_s: 6.0")
                     .replace("plots: true", "plots: false"), encoding="utf-8")
@@ -152,3 +153,19 @@ def test_the_limits_leave_every_shipped_scenario_loadable() -> None:
     assert max(f.stat().st_size for f in files) < MAX_SCENARIO_BYTES / 20
     for f in files:
         load_scenario(f)
+
+
+def test_the_file_suffixes_are_the_figures_a_run_draws(tmp_path: Path) -> None:
+    # The validate-time check of clashing file names (ids.RUN_FILE_SUFFIXES) must know every
+    # figure a run can draw: a guided run with fault estimates and filtered inputs draws all.
+    import numpy as np
+
+    from flightsim.ids import RUN_FILE_SUFFIXES
+    from flightsim.plots.scenario import run_tasks
+    from flightsim.sim.history import TimeHistory
+
+    names = ("loe_est_elevator", "loe_true_elevator", "ma_u_elevator", "theta_rad")
+    h = TimeHistory(t_s=np.linspace(0.0, 1.0, 11), names=names, data=np.zeros((11, len(names))))
+    tasks = run_tasks(tmp_path, "linear-x", h, guided=True, dt_s=0.05, limits=None)
+    stems = sorted(Path(args[1]).stem for _, args, _ in tasks)
+    assert stems == sorted(f"linear-x{s}" for s in RUN_FILE_SUFFIXES if s)

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from flightsim.errors import FlightsimError, ScenarioError
+from flightsim.ids import RunId, clashing_runs
 from flightsim.plants.aircraft import AircraftData, available_aircraft, load_aircraft
 from flightsim.plants.atmosphere import Atmosphere
 from flightsim.plants.base import AIRCRAFT_SIGNALS
@@ -94,6 +95,7 @@ def parse_fields(doc: Any, at: KeyPath) -> dict[str, Any]:
     limits = _limits(m.get("limits", {}), at.key("limits"), context)
     controllers = _controllers(m["controllers"], at.key("controllers"), context, plant_dt_s,
                                duration_s, limits)
+    _check_file_names(plants, controllers, seeds or (None,), at.key("controllers"))
     all_cvs = {cv for c in controllers for cv in c.cvs}
     heading = None
     if "heading_loop" in m:
@@ -255,6 +257,20 @@ def _controllers(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: flo
             raise at.index(i).key("name").error(f"controller name {spec.name!r} is used twice")
         out.append(spec)
     return tuple(out)
+
+
+def _check_file_names(plants: tuple[PlantKind, ...], controllers: tuple[ControllerSpec, ...],
+                      seeds: tuple[int | None, ...], at: KeyPath) -> None:
+    """Refuse controller names whose runs' files would overwrite one another's."""
+    runs = [RunId(p.value, c.name, seed=s) for c in controllers for p in plants for s in seeds]
+    clash = clashing_runs(runs)
+    if clash is None:
+        return
+    first, second, stem = clash
+    i = next(j for j, c in enumerate(controllers) if c.name == second.controller)
+    raise at.index(i).key("name").error(
+        f"run {second.name} would write {stem}.*, which run {first.name} writes too; "
+        "choose another controller name")
 
 
 def _controller(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: float,
