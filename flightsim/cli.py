@@ -8,7 +8,10 @@ Each subcommand is a small function that calls the library and returns the exit 
 from __future__ import annotations
 
 import argparse
+import errno
+import io
 import json
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -254,8 +257,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: OSError numbers that mean a path the user gave cannot be used (exit 2, like bad input);
+#: any other (a full disk, an I/O error) is a failure while working (exit 1).
+_BAD_PATH_ERRNOS = frozenset({errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOENT,
+                              errno.ENOTDIR, errno.EISDIR, errno.EEXIST, errno.ENAMETOOLONG})
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line and return the exit status."""
+    _tolerant_streams()
     args = build_parser().parse_args(argv)
     try:
         with stop_on_signals():
@@ -267,4 +277,32 @@ def main(argv: Sequence[str] | None = None) -> int:
         stop = exc if isinstance(exc, Stopped) else Stopped(signal.SIGINT)
         print(f"interrupted by {stop.signal_name}", file=sys.stderr)
         return stop.exit_status
+    except BrokenPipeError:  # `flightsim trim --json | head`: the reader has gone
+        _silence_stdout()
+        return 128 + signal.SIGPIPE
+    except OSError as exc:  # a path that cannot be written, a full disk: one line, no traceback
+        from flightsim.output import EXIT_BAD_INPUT, EXIT_RUN_FAILED
+
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT if exc.errno in _BAD_PATH_ERRNOS else EXIT_RUN_FAILED
     return status
+
+
+def _tolerant_streams() -> None:
+    """Let output that the terminal's encoding lacks (the table's "—") print as "?"."""
+    for stream in (sys.stdout, sys.stderr):
+        if isinstance(stream, io.TextIOWrapper) and stream.encoding.lower() not in (
+                "utf-8", "utf8"):
+            stream.reconfigure(errors="replace")
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that the interpreter's final flush raises nothing."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    finally:
+        os.close(devnull)

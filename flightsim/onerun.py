@@ -9,7 +9,7 @@ worker).
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -132,7 +132,12 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
     if record is None or controller is None or limits is None:
         return flown.summary, None, None
     csv_name = f"{name}.csv"
-    write_history_csv(record.history, folder / csv_name)
+    try:
+        write_history_csv(record.history, folder / csv_name)
+    except OSError as exc:  # a full disk: this run failed, its metrics kept, the next ones go on
+        reason = f"cannot write {csv_name}: {exc.strerror or exc}"
+        summary = replace(summary_of(scenario, flown), status=RunStatus.FAILED, reason=reason)
+        return summary, record.history.select(_kept_columns(scenario)), flown.reference_m
     plot_name = _run_figures(scenario, spec, folder, name, record, controller, limits) \
         if plots else None
     summary = summary_of(scenario, flown, csv_name, plot_name)

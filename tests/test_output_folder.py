@@ -173,3 +173,36 @@ def test_a_worker_dies_with_its_parent(tmp_path: Path) -> None:
     proc.kill()
     proc.wait(timeout=30)
     wait_for(lambda: not alive(worker), timeout_s=10.0)
+
+
+def _small_tmpfs(path: Path, size: str) -> bool:
+    """Mount a tmpfs of ``size`` at ``path``; False where this runner may not mount."""
+    path.mkdir()
+    if not sys.platform.startswith("linux") or os.geteuid() != 0:
+        return False
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)],
+                          capture_output=True)
+    return done.returncode == 0
+
+
+def test_a_full_disk_fails_the_runs_cleanly(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    # Disk full during `run` ended with an OSError traceback, summary.json `finished: false`
+    # and the remaining runs not flown.
+    disk = tmp_path / "disk"
+    if not _small_tmpfs(disk, "96k"):
+        pytest.skip("needs root and tmpfs to make a small full disk")
+    try:
+        path = scenario_file(tmp_path, "s", duration_s=60.0)
+        status = cli.main(["run", str(path), "--out", str(disk), "--jobs", "1"])
+        captured = capsys.readouterr()
+        assert status == 1
+        assert "Traceback" not in captured.err
+        summary = json.loads((disk / "shared" / "summary.json").read_text())
+        assert summary["finished"] is True
+        reasons = [(r["status"], r["reason"]) for r in summary["runs"]]
+        assert reasons == [("failed", f"cannot write {n}.csv: No space left on device")
+                           for n in ("linear-lqr", "linear-lqi")]
+        assert not list((disk / "shared").glob(".*.tmp"))
+    finally:
+        subprocess.run(["umount", str(disk)], check=False)
