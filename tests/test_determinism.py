@@ -93,6 +93,23 @@ def test_one_seed_gives_the_same_bytes_across_processes(tmp_path: Path) -> None:
     assert resolved[0] == resolved[1]
 
 
+def test_jsbsim_bytes_do_not_depend_on_jobs_or_run_order(tmp_path: Path) -> None:
+    # Each process reused its JSBSim plant through reset(), which is not bit-identical to a
+    # plant just loaded: the second JSBSim run in a process differed by ~1e-11 (issue 16), so
+    # --jobs 1 (both runs in one process) and --jobs 2 (one each) wrote different bytes.
+    doc = {**AIRCRAFT_DOC, "plants": ["jsbsim"], "duration_s": 4.0,
+           "controllers": [AIRCRAFT_DOC["controllers"][0],
+                           {**AIRCRAFT_DOC["controllers"][0], "name": "lqr2", "dt_s": 0.04}]}
+    flipped = {**doc, "controllers": doc["controllers"][::-1]}  # the other run flown first
+    files = {}
+    for out, d, jobs in (("one", doc, "1"), ("two", doc, "2"), ("flipped", flipped, "1")):
+        path = write(tmp_path, d, 3, out)
+        assert run_scenario_file(path, tmp_path / out, plots=False, jobs=int(jobs)) == 0
+        files[out] = csv_bytes(tmp_path / out / "noisy")
+    assert set(files["one"]) == {"jsbsim-lqr.csv", "jsbsim-lqr2.csv"}
+    assert files["one"] == files["two"] == files["flipped"]
+
+
 def test_one_seed_gives_the_same_bytes_with_qp_solves(tmp_path: Path) -> None:
     texts = []
     for i, seed in enumerate((5, 5, 6)):

@@ -288,6 +288,20 @@ class JSBSimPlant:
             self._initial_effectiveness = {k: self.get_effectiveness(k) for k in self.input_names}
         self.reset()
 
+    def fresh(self) -> JSBSimPlant:
+        """Return a newly loaded plant at this one's reset point, in still air.
+
+        JSBSim's reset (``run_ic``) leaves some internal state of the previous flight behind,
+        so a run after :meth:`reset` differs from the same run on a plant just loaded by about
+        1e-11: a run's bytes would depend on what its process flew before (and so on
+        ``--jobs``). A run flown on ``fresh()`` does not.
+        """
+        if self._initial is None:
+            raise FlightsimError("JSBSimPlant.fresh before initialize: trim the plant first")
+        plant = JSBSimPlant(self.dt_s, stock=self.stock, aircraft=self.aircraft)
+        plant.initialize(*self._initial)
+        return plant
+
     def reset(self) -> None:
         """Return to the initial condition given to :meth:`initialize`.
 

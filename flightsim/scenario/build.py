@@ -96,8 +96,9 @@ def build_setups(scenario: Scenario) -> dict[PlantKind, PlantSetup | str]:
     loe = scenario.linear_plant.loe_applies_to
 
     def jsbsim(seed: int) -> Plant:  # the run's seed: JSBSim draws nothing random yet
-        prepared.plant.reset()
-        return prepared.plant
+        # A newly loaded plant per run, not the prepared one reset: JSBSim's reset is not
+        # bit-identical, and a run's bytes must not depend on what its process flew before.
+        return prepared.plant.fresh()
 
     def linear(seed: int) -> Plant:  # the run's seed: the linear plant draws nothing yet
         return LinearPlant.aircraft(prepared.lon, prepared.lat, dt, loe_applies_to=loe,
