@@ -12,6 +12,7 @@ Every file is written atomically, so the folder holds only whole files at any mo
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from flightsim import __version__
-from flightsim.ids import RunId
+from flightsim.ids import RUN_FILE_SUFFIXES, RunId
 from flightsim.onerun import draw_all, failed, fly_or_fail, pending
 from flightsim.output import (
     REFERENCE_NAME,
@@ -84,6 +85,7 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
         remove_temporaries(folder)
         out.runs = [replace(r, status=RunStatus.INTERRUPTED)
                     if r.status is RunStatus.PENDING else r for r in out.runs]
+        _remove_unrecorded_files(folder, out.runs)
         extra.update(_over_seeds(out.runs))
         write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=True,
                       extra=extra)
@@ -124,6 +126,8 @@ class _Outcome:
     histories: dict[str, TimeHistory] = field(default_factory=dict)
     comparison: dict[tuple[str, int | None], dict[str, object]] = field(default_factory=dict)
     reference: np.ndarray | None = None
+    summary_written_at: float = 0.0
+    summary_write_s: float = 0.0
 
     def record(self, i: int, result: tuple[RunSummary, TimeHistory | None, np.ndarray | None]
                ) -> None:
@@ -156,10 +160,30 @@ class _Outcome:
                 self.histories.pop(r.name, None)
 
 
+#: summary.json is rewritten after a run only once this many times its last write's duration
+#: has passed since: its size grows with the runs, so rewriting it after every run cost time
+#: growing with the square of their number; this way the writes stay under ~1/this share.
+_SUMMARY_SPACING = 20.0
+
+
 def _written(scenario: Scenario, folder: Path, out: _Outcome, extra: dict[str, object],
              i: int) -> None:
     print(_one_line(out.runs[i]))
+    now = time.perf_counter()
+    if now - out.summary_written_at < _SUMMARY_SPACING * out.summary_write_s:
+        return
     write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=False, extra=extra)
+    out.summary_written_at = time.perf_counter()
+    out.summary_write_s = out.summary_written_at - now
+
+
+def _remove_unrecorded_files(folder: Path, runs: list[RunSummary]) -> None:
+    """Delete the files of interrupted runs: a CSV written before the interrupt, never recorded."""
+    for run in runs:
+        if run.status is RunStatus.INTERRUPTED:
+            for suffix in RUN_FILE_SUFFIXES:
+                for ext in (".csv", ".png"):
+                    (folder / f"{run.name}{suffix}{ext}").unlink(missing_ok=True)
 
 
 def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Outcome,

@@ -206,3 +206,24 @@ def test_a_full_disk_fails_the_runs_cleanly(tmp_path: Path,
         assert not list((disk / "shared").glob(".*.tmp"))
     finally:
         subprocess.run(["umount", str(disk)], check=False)
+
+
+def test_an_interrupt_after_a_csv_leaves_no_orphan_file(tmp_path: Path,
+                                                        monkeypatch: pytest.MonkeyPatch,
+                                                        capsys: pytest.CaptureFixture[str]
+                                                        ) -> None:
+    # Interrupted while its figures were drawn, a run's CSV stayed beside `timeseries: null`.
+    def interrupted_figures(*args, **kwargs):  # noqa: ANN002, ANN003
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(onerun, "_run_figures", interrupted_figures)
+    path = scenario_file(tmp_path, "s")
+    doc = yaml.safe_load(path.read_text())
+    path.write_text(yaml.safe_dump({**doc, "outputs": {"plots": True}}), encoding="utf-8")
+    status = cli.main(["run", str(path), "--out", str(tmp_path / "runs"), "--jobs", "1"])
+    capsys.readouterr()
+    folder = tmp_path / "runs" / "shared"
+    summary = json.loads((folder / "summary.json").read_text())
+    assert status == 130
+    assert [(r["status"], r["timeseries"]) for r in summary["runs"]] == [("interrupted", None)] * 2
+    assert not list(folder.glob("*.csv")) and not list(folder.glob("*.png"))
