@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from flightsim.errors import FlightsimError
 from flightsim.ids import RunId
 from flightsim.progress import ProgressBar
 from flightsim.results.csv import write_history_csv
@@ -97,7 +98,10 @@ def fly_run(scenario: Scenario, setup: PlantSetup | str, spec: ControllerSpec, k
     except Exception as exc:  # a plant that will not build, a design that fails
         return FlownRun(run, failed(base, f"setting up the run failed: {exc}"))
     plan = build_plan(scenario, plant.signal_names, seed)
-    record = fly(plant, controller, plan, guided, progress)
+    try:
+        record = fly(plant, controller, plan, guided, progress)
+    except FlightsimError as exc:  # a history too large to hold: refused before flying
+        return FlownRun(run, failed(base, str(exc)))
     reference = guided.law.waypoints_m if guided is not None else None
     return FlownRun(run, base, record, controller, limits, reference)
 

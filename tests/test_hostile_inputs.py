@@ -169,3 +169,30 @@ def test_the_file_suffixes_are_the_figures_a_run_draws(tmp_path: Path) -> None:
     tasks = run_tasks(tmp_path, "linear-x", h, guided=True, dt_s=0.05, limits=None)
     stems = sorted(Path(args[1]).stem for _, args, _ in tasks)
     assert stems == sorted(f"linear-x{s}" for s in RUN_FILE_SUFFIXES if s)
+
+
+def test_a_run_too_long_to_hold_fails_before_flying(tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    # A 10^7-step run was accepted and held ~2 GB. Now validate refuses more than
+    # MAX_PLANT_STEPS, and a run whose rows × columns exceed MAX_RECORD_BYTES fails before it
+    # flies (the bound lowered here so that a 60 s flight exceeds it).
+    import json
+
+    from flightsim.sim import history
+
+    monkeypatch.setattr(history, "MAX_RECORD_BYTES", 100_000)
+    path = tmp_path / "long.yaml"
+    path.write_text(BASE.replace("plots: true", "plots: false"), encoding="utf-8")
+    status = cli.main(["run", str(path), "--out", str(tmp_path / "runs"), "--jobs", "1"])
+    capsys.readouterr()
+    runs = json.loads((tmp_path / "runs" / "lqr_linear_thesis" / "summary.json").read_text())
+    assert status == 1
+    assert [r["status"] for r in runs["runs"]] == ["failed", "failed"]
+    assert all(r["reason"].startswith("the run would record 6,001 rows × ") and
+               "shorten duration_s or lengthen plant_dt_s" in r["reason"] for r in runs["runs"])
+    assert not list((tmp_path / "runs" / "lqr_linear_thesis").glob("*.csv"))
+    longer = tmp_path / "longer.yaml"
+    longer.write_text(BASE.replace("duration_s: 60.0", "duration_s: 60000.0"), encoding="utf-8")
+    err = refusal(capsys, longer, tmp_path / "runs2")
+    assert "plant_dt_s: duration_s / plant_dt_s is 6e+06 plant steps; at most 5e+06" in err

@@ -61,7 +61,7 @@ _OPTIONAL = ("description", "seed", "seeds", "plant_dt_s", "aircraft", "model", 
              "linear_plant", "outputs", "atmosphere")
 
 #: Most plant steps a run may take (duration_s / plant_dt_s): the recorder holds every one.
-MAX_PLANT_STEPS = 10**7
+MAX_PLANT_STEPS = 5 * 10**6
 #: Most seeds a scenario may list. summary.json holds every run's entry and is rewritten after
 #: each run, so the bytes written grow with the square of the runs (docs/scenarios.md, seeds).
 MAX_SEEDS = 100

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flightsim.errors import FlightsimError
 from flightsim.plants.base import signal_unit
 
 #: How a unit suffix reads on axes and in summary.json.
@@ -102,6 +103,10 @@ def column_unit(column: str) -> str:
     return own
 
 
+#: Largest time history a run may hold, bytes (rows × columns × 8; the CSV is streamed from it).
+MAX_RECORD_BYTES = 1_000_000_000
+
+
 class Recorder:
     """Fills a :class:`TimeHistory` row by row without reallocating.
 
@@ -114,6 +119,12 @@ class Recorder:
     """
 
     def __init__(self, names: Sequence[str], capacity: int) -> None:
+        size = capacity * (len(names) + 1) * 8
+        if size > MAX_RECORD_BYTES:
+            raise FlightsimError(
+                f"the run would record {capacity:,} rows × {len(names) + 1} columns "
+                f"({size / 1e6:,.0f} MB); at most {MAX_RECORD_BYTES / 1e6:,.0f} MB per run: "
+                "shorten duration_s or lengthen plant_dt_s")
         self.names = tuple(names)
         self._t = np.empty(capacity)
         self._data = np.empty((capacity, len(self.names)))
