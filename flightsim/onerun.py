@@ -9,12 +9,13 @@ worker).
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from flightsim.errors import FlightsimError
 from flightsim.ids import RunId
 from flightsim.progress import ProgressBar
 from flightsim.results.csv import write_history_csv
@@ -97,7 +98,10 @@ def fly_run(scenario: Scenario, setup: PlantSetup | str, spec: ControllerSpec, k
     except Exception as exc:  # a plant that will not build, a design that fails
         return FlownRun(run, failed(base, f"setting up the run failed: {exc}"))
     plan = build_plan(scenario, plant.signal_names, seed)
-    record = fly(plant, controller, plan, guided, progress)
+    try:
+        record = fly(plant, controller, plan, guided, progress)
+    except FlightsimError as exc:  # a history too large to hold: refused before flying
+        return FlownRun(run, failed(base, str(exc)))
     reference = guided.law.waypoints_m if guided is not None else None
     return FlownRun(run, base, record, controller, limits, reference)
 
@@ -132,7 +136,12 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
     if record is None or controller is None or limits is None:
         return flown.summary, None, None
     csv_name = f"{name}.csv"
-    write_history_csv(record.history, folder / csv_name)
+    try:
+        write_history_csv(record.history, folder / csv_name)
+    except OSError as exc:  # a full disk: this run failed, its metrics kept, the next ones go on
+        reason = f"cannot write {csv_name}: {exc.strerror or exc}"
+        summary = replace(summary_of(scenario, flown), status=RunStatus.FAILED, reason=reason)
+        return summary, record.history.select(_kept_columns(scenario)), flown.reference_m
     plot_name = _run_figures(scenario, spec, folder, name, record, controller, limits) \
         if plots else None
     summary = summary_of(scenario, flown, csv_name, plot_name)

@@ -12,6 +12,7 @@ Every file is written atomically, so the folder holds only whole files at any mo
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,8 +20,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from flightsim import __version__
-from flightsim.ids import RunId
-from flightsim.onerun import draw_all, fly_or_fail, pending
+from flightsim.ids import RUN_FILE_SUFFIXES, RunId
+from flightsim.onerun import draw_all, failed, fly_or_fail, pending
 from flightsim.output import (
     REFERENCE_NAME,
     RESOLVED_NAME,
@@ -67,7 +68,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
     out = _Outcome(runs, scenario)
     write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=False, extra=extra)
     try:
-        if jobs > 1 and len(todo) > 1:
+        jobs = min(jobs, len(todo))  # a worker per run at most: --jobs 1000 starts no more
+        if jobs > 1:
             _run_parallel(scenario, folder, todo, out, extra, plots=plots, jobs=jobs)
         else:
             setups = build_setups(scenario)
@@ -86,6 +88,7 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
         remove_temporaries(folder)
         out.runs = [replace(r, status=RunStatus.INTERRUPTED)
                     if r.status is RunStatus.PENDING else r for r in out.runs]
+        _remove_unrecorded_files(folder, out.runs)
         extra.update(_over_seeds(out.runs))
         write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=True,
                       extra=extra)
@@ -126,6 +129,8 @@ class _Outcome:
     histories: dict[str, TimeHistory] = field(default_factory=dict)
     comparison: dict[tuple[str, int | None], dict[str, object]] = field(default_factory=dict)
     reference: np.ndarray | None = None
+    summary_written_at: float = 0.0
+    summary_write_s: float = 0.0
 
     def record(self, i: int, result: tuple[RunSummary, TimeHistory | None, np.ndarray | None]
                ) -> None:
@@ -158,10 +163,30 @@ class _Outcome:
                 self.histories.pop(r.name, None)
 
 
+#: summary.json is rewritten after a run only once this many times its last write's duration
+#: has passed since: its size grows with the runs, so rewriting it after every run cost time
+#: growing with the square of their number; this way the writes stay under ~1/this share.
+_SUMMARY_SPACING = 20.0
+
+
 def _written(scenario: Scenario, folder: Path, out: _Outcome, extra: dict[str, object],
              i: int) -> None:
     print(_one_line(out.runs[i]))
+    now = time.perf_counter()
+    if now - out.summary_written_at < _SUMMARY_SPACING * out.summary_write_s:
+        return
     write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=False, extra=extra)
+    out.summary_written_at = time.perf_counter()
+    out.summary_write_s = out.summary_written_at - now
+
+
+def _remove_unrecorded_files(folder: Path, runs: list[RunSummary]) -> None:
+    """Delete the files of interrupted runs: a CSV written before the interrupt, never recorded."""
+    for run in runs:
+        if run.status is RunStatus.INTERRUPTED:
+            for suffix in RUN_FILE_SUFFIXES:
+                for ext in (".csv", ".png"):
+                    (folder / f"{run.name}{suffix}{ext}").unlink(missing_ok=True)
 
 
 def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Outcome,
@@ -178,11 +203,10 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
     mine = _share(scenario, todo, jobs)
     index = {spec.name: j for j, spec in enumerate(scenario.controllers)}
     order = _flight_order(todo)
-    with parallel.worker_pool(jobs - 1) as pool:
-        remote = {i: pool.apply_async(parallel.fly_one, (scenario, todo[i][0].value,
-                                                         index[todo[i][1].name], folder, plots,
-                                                         todo[i][2]))
-                  for i in order if i not in mine}
+    feed = parallel.WorkerFeed(jobs - 1, parallel.fly_one, {
+        i: (scenario, todo[i][0].value, index[todo[i][1].name], folder, plots, todo[i][2])
+        for i in order if i not in mine})
+    try:
         if mine:
             kinds = tuple(dict.fromkeys(todo[i][0] for i in mine))
             setups = build_setups(replace(scenario, plants=kinds))
@@ -191,9 +215,17 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
                 out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
                                           seed=seed, plots=plots))
                 _written(scenario, folder, out, extra, i)
-        for i, task in remote.items():
-            out.record(i, task.get())
+        for i, (result, reason) in feed.outcomes():
+            if reason is None:
+                out.record(i, result)
+            else:
+                parallel.remove_temporaries(folder)
+                out.runs[i] = failed(out.runs[i], reason)
             _written(scenario, folder, out, extra, i)
+        feed.join()
+    except BaseException:
+        feed.close()
+        raise
     # The workers are gone before the scenario's figures are drawn here: their memory (JSBSim,
     # numba, a run's history) is not held while this process draws.
     extra.update(_scenario_results(scenario, folder, out))

@@ -13,6 +13,7 @@ from dataclasses import replace
 from typing import Any
 
 from flightsim.errors import FlightsimError, ScenarioError
+from flightsim.ids import RunId, clashing_runs
 from flightsim.plants.aircraft import AircraftData, available_aircraft, load_aircraft
 from flightsim.plants.atmosphere import Atmosphere
 from flightsim.plants.base import AIRCRAFT_SIGNALS
@@ -34,6 +35,7 @@ from flightsim.scenario.fields import (
     mapping,
     number,
     one_of,
+    quote,
     safe_name,
     sequence,
     string,
@@ -62,7 +64,7 @@ _OPTIONAL = ("description", "seed", "seeds", "plant_dt_s", "aircraft", "model", 
              "linear_plant", "outputs", "atmosphere")
 
 #: Most plant steps a run may take (duration_s / plant_dt_s): the recorder holds every one.
-MAX_PLANT_STEPS = 10**7
+MAX_PLANT_STEPS = 5 * 10**6
 #: Most seeds a scenario may list. summary.json holds every run's entry and is rewritten after
 #: each run, so the bytes written grow with the square of the runs (docs/scenarios.md, seeds).
 MAX_SEEDS = 100
@@ -96,6 +98,7 @@ def parse_fields(doc: Any, at: KeyPath) -> dict[str, Any]:
     limits = _limits(m.get("limits", {}), at.key("limits"), context)
     controllers = _controllers(m["controllers"], at.key("controllers"), context, plant_dt_s,
                                duration_s, limits)
+    _check_file_names(plants, controllers, seeds or (None,), at.key("controllers"))
     all_cvs = {cv for c in controllers for cv in c.cvs}
     heading = None
     if "heading_loop" in m:
@@ -202,7 +205,7 @@ def _library_model(name: str, at: KeyPath) -> LinearModel:
     from flightsim.plants import library
     names = tuple(library.available_models())
     if name not in names:
-        raise at.error(f"{name!r} is not a library model; {one_of(name, names)}")
+        raise at.error(f"{quote(name)} is not a library model; {one_of(name, names)}")
     try:
         return library.to_si(library.load_model(name))
     except FlightsimError as exc:
@@ -231,7 +234,7 @@ def _aircraft(value: Any, at: KeyPath) -> tuple[AircraftSpec, AircraftData]:
     names = tuple(available_aircraft())
     kind = m.get("type", "f16")
     if not isinstance(kind, str) or kind not in names:
-        raise at.key("type").error(f"{kind!r}: {one_of(str(kind), names)}")
+        raise at.key("type").error(f"{quote(kind)}: {one_of(str(kind), names)}")
     try:
         data = load_aircraft(kind)
     except FlightsimError as exc:
@@ -262,6 +265,20 @@ def _controllers(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: flo
             raise at.index(i).key("name").error(f"controller name {spec.name!r} is used twice")
         out.append(spec)
     return tuple(out)
+
+
+def _check_file_names(plants: tuple[PlantKind, ...], controllers: tuple[ControllerSpec, ...],
+                      seeds: tuple[int | None, ...], at: KeyPath) -> None:
+    """Refuse controller names whose runs' files would overwrite one another's."""
+    runs = [RunId(p.value, c.name, seed=s) for c in controllers for p in plants for s in seeds]
+    clash = clashing_runs(runs)
+    if clash is None:
+        return
+    first, second, stem = clash
+    i = next(j for j, c in enumerate(controllers) if c.name == second.controller)
+    raise at.index(i).key("name").error(
+        f"run {second.name} would write {stem}.*, which run {first.name} writes too; "
+        "choose another controller name")
 
 
 def _controller(value: Any, at: KeyPath, context: PlantContext, plant_dt_s: float,
@@ -311,7 +328,7 @@ def _kind_name(value: Any, at: KeyPath, registry: Registry) -> str:
     """Check the name of a registered kind (``type: empc``)."""
     names = registry.names()
     if not isinstance(value, str) or value not in names:
-        raise at.error(f"{value!r}: {one_of(str(value), names)}")
+        raise at.error(f"{quote(value)}: {one_of(str(value), names)}")
     return value
 
 
@@ -401,7 +418,7 @@ def _schedule(value: Any, where: KeyPath, duration_s: float) -> tuple[tuple[floa
     for i, pair in enumerate(sequence(value, where, min_len=1)):
         p_at = where.index(i)
         if not isinstance(pair, list) or len(pair) != 2:
-            raise p_at.error(f"expected a [t_s, value] pair, got {pair!r}")
+            raise p_at.error(f"expected a [t_s, value] pair, got {quote(pair)}")
         t = number(pair[0], p_at.index(0), ge=0.0, le=duration_s, unit="s")
         if steps and t <= steps[-1][0]:
             raise p_at.index(0).error(
