@@ -121,7 +121,7 @@ def test_f16_data() -> None:
     assert f16.surface_names == ("throttle", "elevator", "aileron", "rudder")
     elevator = f16.surface("elevator")
     assert (elevator.min, elevator.max, elevator.rate_max_per_s) == (-0.4363, 0.4363, 1.04)
-    assert f16.envelope.altitude_m == (0.0, 15000.0)
+    assert f16.envelope.altitude_m == (1.0, 15000.0)
     assert f16.envelope.airspeed_mps == (60.0, 400.0)
     assert f16.state_names == ("airspeed_mps", "alpha_rad", "beta_rad", "p_radps", "q_radps",
                                "r_radps", "phi_rad", "theta_rad", "psi_rad", "alt_m")

@@ -123,6 +123,18 @@ def test_second_condition_trims():
     assert math.radians(2.0) < t.alpha_rad < math.radians(6.0)
 
 
+def test_the_envelope_floor_trims():
+    # The envelope said 0 m, which never trims (the airframe's contact points touch the
+    # ground, issue 16); its floor now is the lowest altitude that does, at the default speed.
+    from flightsim.plants.aircraft import load_aircraft
+
+    floor = load_aircraft("f16").envelope.altitude_m[0]
+    t = trim_aircraft(JSBSimPlant(), TrimCondition(altitude_m=floor, airspeed_mps=152.4))
+    assert max(abs(v) for v in t.residuals.values()) < 1e-6
+    with pytest.raises(TrimError, match="at 0 m and 152.4 m/s"):
+        trim_aircraft(JSBSimPlant(), TrimCondition(altitude_m=0.0, airspeed_mps=152.4))
+
+
 def test_untrimmable_condition_raises_naming_it():
     with pytest.raises(TrimError, match="12192 m and 91.4 m/s"):
         trim_aircraft(JSBSimPlant(), TrimCondition(altitude_m=12192.0, airspeed_mps=91.4))

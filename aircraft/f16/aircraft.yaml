@@ -106,9 +106,12 @@ signals: [airspeed_mps, alpha_rad, beta_rad, p_radps, q_radps, r_radps, phi_rad,
 # them); the linearised state is the other signals, in signal order.
 position_signals: [north_m, east_m]
 
-# Flight conditions a scenario may ask for, checked before trimming.
+# Flight conditions a scenario may ask for, checked before trimming. From 1 m: at 0 m the
+# airframe's contact points touch the ground and no straight-and-level trim exists. Inside the
+# box the thrust- and lift-limited corners (slow and high, fast and low) do not trim: trim
+# reports them by name (docs/plant.md).
 envelope:
-  altitude_m: [0.0, 15000.0]
+  altitude_m: [1.0, 15000.0]
   airspeed_mps: [60.0, 400.0]
 
 # Straight-and-level trim unknowns besides the surfaces (thesis section 4.1.2). alpha_rad: the
