@@ -68,5 +68,12 @@ def cache_dir() -> Path:
     env = os.environ.get("FLIGHTSIM_CACHE")
     base = Path(env) if env else Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
     path = base if env else base / "flightsim"
-    path.mkdir(parents=True, exist_ok=True)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:  # mkdir's word for "a file is in the way"
+        raise FlightsimError(f"{path}: the cache folder (FLIGHTSIM_CACHE or the user cache) "
+                             "is a file, not a folder") from None
+    except OSError as exc:
+        raise FlightsimError(f"{path}: cannot create the cache folder: "
+                             f"{exc.strerror or exc}") from None
     return path

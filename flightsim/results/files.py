@@ -6,6 +6,7 @@ Every file goes to a temporary name in the same folder and is renamed over its t
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
@@ -29,7 +30,11 @@ def atomic_writer(path: Path) -> Iterator[BinaryIO]:
     """
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        except FileExistsError:  # a file where a folder of the path should be
+            raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR),
+                                     str(path)) from None
         with tmp.open("xb") as f:
             yield f
             f.flush()
