@@ -16,6 +16,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from guidance.paths import Path, PathTracker
+
 #: The plant signals a guidance law reads: position (north, east, altitude) and heading.
 POSITION_SIGNALS = ("north_m", "east_m", "alt_m")
 HEADING_SIGNAL = "psi_rad"
@@ -75,11 +77,21 @@ class GuidedSetpoints:
         Names of the plant signals, to find position and heading.
     dt_s
         Guidance period in seconds (setpoints are held in between).
+    extra_signals
+        Further plant signals the law reads, passed (in this order, as one array) as the
+        fourth argument of its ``advance``; none for a law that reads position and heading only.
+    path
+        The mission's reference path; with ``end_on_complete`` the run ends once the aircraft
+        has passed its end (:meth:`passed_end`).
+    end_on_complete
+        End the run when the path's end is passed.
     """
 
     def __init__(self, law: GuidanceLaw, commands: Sequence[str],
                  to_setpoints: CommandToSetpoints, trim: Mapping[str, float],
-                 signal_names: Sequence[str], dt_s: float) -> None:
+                 signal_names: Sequence[str], dt_s: float, *,
+                 extra_signals: Sequence[str] = (), path: Path | None = None,
+                 end_on_complete: bool = False) -> None:
         if not dt_s > 0.0:
             raise ValueError(f"guidance dt_s must be > 0, got {dt_s}")
         self.law = law
@@ -89,6 +101,9 @@ class GuidedSetpoints:
         self._trim = {cv: float(trim.get(cv, 0.0)) for cv in self.commands}
         self._pos = [list(signal_names).index(s) for s in POSITION_SIGNALS]
         self._psi = list(signal_names).index(HEADING_SIGNAL)
+        self._extra = [list(signal_names).index(s) for s in extra_signals]
+        self.path = path
+        self._tracker = PathTracker(path) if path is not None and end_on_complete else None
         self._next_t_s = 0.0
         self._last: GuidedSetpoint | None = None
 
@@ -103,14 +118,32 @@ class GuidedSetpoints:
     def reset(self) -> None:
         """Start again at the first waypoint."""
         self.law.reset()
+        if self._tracker is not None:
+            self._tracker.reset()
         self._next_t_s = 0.0
         self._last = None
 
     def update(self, t_s: float, signals: np.ndarray) -> GuidedSetpoint:
         """Return the setpoints at ``t_s``, running the guidance law when its step is due."""
         if self._last is None or t_s + 1e-9 >= self._next_t_s:
-            cmd = self.law.advance(t_s, signals[self._pos], float(signals[self._psi]))
+            if self._extra:
+                cmd = self.law.advance(t_s, signals[self._pos], float(signals[self._psi]),
+                                       signals[self._extra])  # type: ignore[call-arg]
+            else:
+                cmd = self.law.advance(t_s, signals[self._pos], float(signals[self._psi]))
             self._last = GuidedSetpoint(deviations=self._to_setpoints(cmd, self._trim),
                                         command=cmd)
             self._next_t_s = t_s + self.dt_s
         return self._last
+
+    def passed_end(self, signals: np.ndarray) -> bool:
+        """Return True when the run should end: ``end_on_complete`` and the path's end passed.
+
+        Called with the true (not measured) signals at every plant step, so the run ends at the
+        sample where :func:`flightsim.results.mission.mission_metrics` finds the mission complete.
+        """
+        if self._tracker is None:
+            return False
+        n, e, h = (float(signals[i]) for i in self._pos)
+        self._tracker.update(n, e, h)
+        return self._tracker.complete

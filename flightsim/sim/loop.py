@@ -183,7 +183,7 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
                 if progress is not None:
                     progress(t)
             recorder.append(t, row(y, sp, ref, u, du, plant, loe, fdd, tally.diagnostics))
-            if k == n_steps:
+            if k == n_steps or (guided is not None and guided.passed_end(y)):
                 break
             p0 = time.perf_counter_ns()
             plant.step(u)

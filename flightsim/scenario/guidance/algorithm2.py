@@ -19,6 +19,7 @@ from flightsim.scenario.fields import KeyPath, boolean, mapping, number, one_of,
 from flightsim.scenario.registry import GUIDANCE, Kind
 from flightsim.sim.guided import GuidedSetpoints
 from guidance.algorithm2 import Algorithm2Guidance, GuidanceCommand, GuidanceConfig
+from guidance.paths import Line, Path
 from guidance.trajectories import semi_helix, single_waypoint
 
 #: CVs the guidance commands (Δθ, ΔV, φ, β of Algorithm 2), as deviations from trim.
@@ -67,6 +68,9 @@ class GuidanceSpec:
         Also pass a waypoint when crossing its normal plane.
     capture_s
         Seconds excluded from the path-error RMS and altitude-error statistics (capture).
+    end_on_complete
+        End the run once the aircraft has passed the reference path's end (the mission is
+        complete); otherwise fly on, the path error no longer counted.
     """
 
     trajectory: TrajectoryKind
@@ -86,12 +90,13 @@ class GuidanceSpec:
     acceptance_radius_m: float = 300.0
     use_normal_plane: bool = True
     capture_s: float = 20.0
+    end_on_complete: bool = True
 
 
 _GUIDANCE_KEYS = ("trajectory", "radius_m", "turn_angle_rad", "climb_m", "turn", "step_rad",
                   "offset_m", "waypoints_m", "dt_s", "k_xy_rad_per_rad", "k_z_rad_per_rad",
                   "speed_gain_mps_per_rad", "delta_theta_limit_rad", "phi_limit_rad",
-                  "acceptance_radius_m", "use_normal_plane", "capture_s")
+                  "acceptance_radius_m", "use_normal_plane", "capture_s", "end_on_complete")
 _TRAJECTORY_KEYS = {
     TrajectoryKind.SEMI_HELIX: ("radius_m", "turn_angle_rad", "climb_m", "turn", "step_rad"),
     TrajectoryKind.SINGLE_WAYPOINT: ("offset_m",),
@@ -155,6 +160,8 @@ def parse(m: Mapping[str, Any], at: KeyPath, plant_dt_s: float, duration_s: floa
                                  at.key("use_normal_plane")),
         capture_s=number(m.get("capture_s", d.capture_s), at.key("capture_s"), ge=0.0,
                          lt=duration_s, unit="s"),
+        end_on_complete=boolean(m.get("end_on_complete", d.end_on_complete),
+                                at.key("end_on_complete")),
     )
 
 
@@ -234,7 +241,19 @@ def build(spec: GuidanceSpec, signal_names: Sequence[str], signals0: np.ndarray,
         delta_theta_limit_rad=spec.delta_theta_limit_rad, phi_limit_rad=spec.phi_limit_rad,
         acceptance_radius_m=spec.acceptance_radius_m, use_normal_plane=spec.use_normal_plane)
     return GuidedSetpoints(Algorithm2Guidance(waypoints, config), GUIDED_CVS, to_setpoints,
-                           trim, signal_names, spec.dt_s)
+                           trim, signal_names, spec.dt_s, path=polyline_path(waypoints),
+                           end_on_complete=spec.end_on_complete)
+
+
+def polyline_path(waypoints_m: np.ndarray) -> Path:
+    """Return the waypoints as a path of straight legs (the mission Algorithm 2 flies).
+
+    Legs of zero horizontal length are left out; a single point is a zero-length leg.
+    """
+    rows = [tuple(float(v) for v in r) for r in np.asarray(waypoints_m, dtype=float)]
+    legs = [Line(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True)  # type: ignore[arg-type]
+            if (a[0], a[1]) != (b[0], b[1])]
+    return Path(legs or [Line(rows[0], rows[-1])])  # type: ignore[arg-type]
 
 
 GUIDANCE.register(Kind(name="algorithm2", spec=GuidanceSpec, parse=parse, dump=dump, build=build,
