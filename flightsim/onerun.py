@@ -34,6 +34,7 @@ from flightsim.sim.limits import ActuatorLimits
 from flightsim.sim.loop import FlightRecord, Progress, fly
 from flightsim.sim.qprecord import RecordedQP
 from flightsim.sim.status import RunStatus
+from guidance.paths import Path as ReferencePath
 
 
 @dataclass
@@ -63,6 +64,7 @@ class FlownRun:
     controller: Controller | None = None
     limits: ActuatorLimits | None = None
     reference_m: np.ndarray | None = None
+    path: ReferencePath | None = None
 
 
 def pending(run: RunId, spec: ControllerSpec) -> RunSummary:
@@ -99,7 +101,8 @@ def fly_run(scenario: Scenario, setup: PlantSetup | str, spec: ControllerSpec, k
     plan = build_plan(scenario, plant.signal_names, seed)
     record = fly(plant, controller, plan, guided, progress)
     reference = guided.law.waypoints_m if guided is not None else None
-    return FlownRun(run, base, record, controller, limits, reference)
+    path = guided.path if guided is not None else None
+    return FlownRun(run, base, record, controller, limits, reference, path)
 
 
 def summary_of(scenario: Scenario, flown: FlownRun, csv_name: str | None = None,
@@ -108,7 +111,7 @@ def summary_of(scenario: Scenario, flown: FlownRun, csv_name: str | None = None,
     if flown.record is None or flown.controller is None or flown.limits is None:
         return flown.summary
     return summarise(scenario, flown.summary, flown.record, flown.controller, flown.limits,
-                     csv_name, plot_name, flown.reference_m)
+                     csv_name, plot_name, flown.reference_m, flown.path)
 
 
 def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
@@ -136,6 +139,13 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
     plot_name = _run_figures(scenario, spec, folder, name, record, controller, limits) \
         if plots else None
     summary = summary_of(scenario, flown, csv_name, plot_name)
+    fraction = summary.path_fraction_flown
+    if summary.status is RunStatus.COMPLETED and fraction is not None and fraction < 1.0 \
+            and flown.path is not None:
+        print(f"warning: {name}: the flight ended before the path's end: "
+              f"{100.0 * fraction:.1f} % of the path flown "
+              f"({fraction * flown.path.length_m / 1000.0:.1f} of "
+              f"{flown.path.length_m / 1000.0:.1f} km)", file=sys.stderr)
     return summary, record.history.select(_kept_columns(scenario)), flown.reference_m
 
 

@@ -313,7 +313,7 @@ class PathTracker:
 
 def min_turn_radius_m(airspeed_mps: float, bank_limit_rad: float, margin_rad: float,
                       gravity_mps2: float = STANDARD_GRAVITY_MPS2) -> float:
-    """Return the smallest radius whose steady bank at ``airspeed_mps`` is ``margin_rad`` below the limit.
+    """Return the smallest turn radius whose steady bank is ``margin_rad`` below the limit.
 
     ``V² / (g tan(φ_limit − margin))``: the steady coordinated turn then leaves ``margin_rad``
     of bank for the cross-track feedback.

@@ -28,12 +28,16 @@ if TYPE_CHECKING:
     from flightsim.sim.controller import Controller
     from flightsim.sim.limits import ActuatorLimits
     from flightsim.sim.loop import FlightRecord as Flight  # noqa: F401
+    from guidance.paths import Path
 
 
 def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: Controller,
               limits: ActuatorLimits, csv_name: str | None, plot_name: str | None,
-              reference_m: np.ndarray | None = None) -> RunSummary:
-    """Turn a :class:`Flight` into the run's summary entry (``reference_m``: the waypoints)."""
+              reference_m: np.ndarray | None = None, path: Path | None = None) -> RunSummary:
+    """Turn a :class:`Flight` into the run's summary entry.
+
+    ``reference_m`` is the reference polyline and ``path`` the mission's path (with guidance).
+    """
     h = flight.history
     changes = [s.last_change_s for s in scenario.setpoints] + [f.t_s for f in scenario.faults]
     if scenario.heading_loop is not None:
@@ -70,7 +74,7 @@ def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: 
         unconstrained_input=unconstrained,
         step_response=step_responses(scenario, controller, h),
         state_estimation=filter_consistency(controller),
-        **_flight_metrics(scenario, h, reference_m),
+        **_flight_metrics(scenario, h, reference_m, path),
     )
 
 
@@ -111,22 +115,36 @@ class _FlightMetrics(TypedDict, total=False):
 
     path_error_m: ErrorStats
     altitude_error_m: ErrorStats
+    cross_track_m: ErrorStats
+    vertical_track_m: ErrorStats
+    mission_complete_s: float | None
+    path_fraction_flown: float
     fault_estimation: dict[str, FaultSteps]
     fault_estimate_error: FaultEstimateError
     fault_decisions: dict[str, FaultDecision]
 
 
-def _flight_metrics(scenario: Scenario, h: TimeHistory, reference_m: np.ndarray | None
-                    ) -> _FlightMetrics:
+def _flight_metrics(scenario: Scenario, h: TimeHistory, reference_m: np.ndarray | None,
+                    path: Path | None = None) -> _FlightMetrics:
     """Path and altitude errors (with guidance) and fault-estimation metrics (with estimates)."""
     from controllers.fdd import fault_estimation_summary
     from flightsim.results.flight_metrics import fault_estimate_error, loe_surfaces, path_errors
+    from flightsim.results.mission import mission_metrics
 
     out = _FlightMetrics()
     if reference_m is not None and scenario.guidance is not None and h.t_s.size:
-        errors = path_errors(h, reference_m, capture_s=scenario.guidance.capture_s)
-        out["path_error_m"] = ErrorStats.from_json(errors["path_error_m"])
-        out["altitude_error_m"] = ErrorStats.from_json(errors["altitude_error_m"])
+        if path is None:
+            errors = path_errors(h, reference_m, capture_s=scenario.guidance.capture_s)
+            out["path_error_m"] = ErrorStats.from_json(errors["path_error_m"])
+            out["altitude_error_m"] = ErrorStats.from_json(errors["altitude_error_m"])
+        else:
+            m = mission_metrics(h, path, reference_m, scenario.guidance.capture_s)
+            out["path_error_m"] = ErrorStats.from_json(m.path_error_m)
+            out["altitude_error_m"] = ErrorStats.from_json(m.altitude_error_m)
+            out["cross_track_m"] = ErrorStats.from_json(m.cross_track_m)
+            out["vertical_track_m"] = ErrorStats.from_json(m.vertical_track_m)
+            out["mission_complete_s"] = m.mission_complete_s
+            out["path_fraction_flown"] = m.path_fraction_flown
     surfaces = loe_surfaces(h)
     if surfaces and h.t_s.size:
         truth = np.column_stack([h[f"loe_true_{s}"] for s in surfaces])

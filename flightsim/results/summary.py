@@ -605,8 +605,15 @@ class RunSummary:
     step_response
         Per CV (and ``psi_rad`` with a heading loop), the metrics of each setpoint step.
     path_error_m, altitude_error_m
-        With guidance: the distance to the reference polyline and the altitude error, after the
-        capture (:func:`flightsim.results.flight_metrics.path_errors`), m.
+        With guidance: the distance to the reference polyline and the altitude error over the
+        active path, after the capture and before the mission's completion
+        (:mod:`flightsim.results.mission`), m.
+    cross_track_m, vertical_track_m
+        With guidance: the horizontal and vertical errors against the active segment of the
+        reference path over the same samples, m.
+    mission_complete_s, path_fraction_flown
+        With guidance: when the path's end was passed (None if never) and the share of the
+        path flown (None without guidance: the four keys are then left out of summary.json).
     fault_estimation
         Per estimated surface, the fault-step metrics (``controllers.fdd.metrics``).
     fault_estimate_error
@@ -650,6 +657,10 @@ class RunSummary:
     seed: int | None = None
     fault_decisions: dict[str, FaultDecision] | None = None
     state_estimation: dict[str, FilterConsistency] | None = None
+    cross_track_m: ErrorStats | None = None
+    vertical_track_m: ErrorStats | None = None
+    mission_complete_s: float | None = None
+    path_fraction_flown: float | None = None
 
     @property
     def run_id(self) -> RunId:
@@ -691,6 +702,11 @@ class RunSummary:
                 lambda d: {s: u.to_json() for s, u in d.items()}, self.unconstrained_input),
             "path_error_m": _optional(ErrorStats.to_json, self.path_error_m),
             "altitude_error_m": _optional(ErrorStats.to_json, self.altitude_error_m),
+            **({} if self.path_fraction_flown is None else {
+                "cross_track_m": _optional(ErrorStats.to_json, self.cross_track_m),
+                "vertical_track_m": _optional(ErrorStats.to_json, self.vertical_track_m),
+                "mission_complete_s": self.mission_complete_s,
+                "path_fraction_flown": self.path_fraction_flown}),
             "fault_estimation": _optional(
                 lambda d: {s: f.to_json() for s, f in d.items()}, self.fault_estimation),
             "fault_estimate_error": _optional(FaultEstimateError.to_json,
@@ -742,6 +758,10 @@ class RunSummary:
             state_estimation=_optional(
                 lambda d: {loop: FilterConsistency.from_json(c) for loop, c in d.items()},
                 entry.get("state_estimation")),
+            cross_track_m=_optional(ErrorStats.from_json, entry.get("cross_track_m")),
+            vertical_track_m=_optional(ErrorStats.from_json, entry.get("vertical_track_m")),
+            mission_complete_s=entry.get("mission_complete_s"),
+            path_fraction_flown=entry.get("path_fraction_flown"),
         )
 
 

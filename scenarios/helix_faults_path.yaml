@@ -1,0 +1,119 @@
+# The main job (helix_faults.yaml) flown with the path-following law instead of Algorithm 2
+# (issue 14): the same controllers, estimators, faults (elevator and aileron -50 % at 97.5 s),
+# limits, trim and 195 s. The law follows the semi-helix as two helical arcs with the turn's bank
+# and the climb rate fed forward (guidance/path_following.py); the 195 s end before the helix's
+# end (202 s at 152.4 m/s), as in helix_faults, so the run says so with a warning line and
+# path_fraction_flown. The gains below are the law's defaults, tuned on this scenario (JSBSim,
+# both controllers; README "Guidance: Algorithm 2 and path following").
+name: helix_faults_path
+description: >-
+  Semi-helix (8 km, 220°, ±500 m) under path-following guidance on the JSBSim F-16 and on its
+  linearisation; efficient MPC with eq. 58 reconfiguration and integral-action MPC, each with an
+  observer bank; elevator and aileron lose 50 % effectiveness at 97.5 s. 195 s.
+duration_s: 195.0
+seed: 0
+plant_dt_s: 0.01
+plants: [jsbsim, linear]
+aircraft:
+  type: f16
+  trim: {altitude_m: 3048.0, airspeed_mps: 152.4}
+linear_plant: {loe_applies_to: absolute}
+controllers:
+  - name: empc
+    type: empc
+    dt_s: 0.01
+    longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
+      cvs: [airspeed_mps, theta_rad]
+      horizons_s: [3.5, 3.5]
+      Q: [150.0, 150.0]
+      R: [1.0, 0.1]
+      integrator_states: false
+      estimator: &bank_lon_empc
+        type: observer_bank
+        feed: measurement
+        loe_signal: absolute
+        bins: any
+        epsilon: [40.0, 40.0]
+        ma_length: 40
+        fft_length: 160
+        min_amplitude: 1.0e-3
+        others: estimated
+        update_every: 10
+      reconfiguration: eq58
+      reconfigure_inputs: [elevator]
+    lateral:
+      decisions: {}
+      cvs: [beta_rad, phi_rad]
+      horizons_s: [1.0, 1.0]
+      Q: [150.0, 150.0]
+      R: [1.0, 0.1]
+      integrator_states: false
+      estimator: &bank_lat_empc
+        <<: *bank_lon_empc
+        epsilon: [50.0, 100.0]
+        others: commanded
+      reconfiguration: eq58
+      reconfigure_inputs: [aileron]
+  - name: impc
+    type: impc
+    dt_s: 0.05
+    longitudinal:
+      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
+      cvs: [airspeed_mps, theta_rad]
+      n_p: 15
+      n_c: 1
+      Q: [100.0, 900.0]
+      R: [1.0, 1.0]
+      integrator_states: false
+      estimator:
+        <<: *bank_lon_empc
+        epsilon: [5.0, 2.0]
+        ma_length: 8
+        fft_length: 32
+        update_every: 2
+    lateral:
+      decisions: {}
+      cvs: [beta_rad, phi_rad]
+      n_p: 10
+      n_c: 1
+      Q: [150.0, 150.0]
+      R: [1.0, 1.0]
+      integrator_states: false
+      estimator:
+        <<: *bank_lat_empc
+        epsilon: [4.0, 5.0]
+        ma_length: 8
+        fft_length: 32
+        update_every: 2
+guidance:
+  law: path_following                 # docs/scenarios.md, "Path following"
+  trajectory: semi_helix
+  radius_m: 8000.0
+  turn_angle_rad: 3.839724354387525   # 220°
+  climb_m: 500.0
+  dt_s: 0.1
+  # the law's defaults, written out (guidance/path_following.py explains each)
+  course_gain_rad_per_rad: 2.0        # k_chi: bank per rad of course error
+  approach_angle_rad: 1.0             # chi_inf: course relative to the path far from it
+  cross_track_gain_per_m: 1.0e-3      # k_e: the vector field's slope near the path
+  cross_track_integral_gain_rad_per_m_s: 4.0e-5
+  bank_preview_s: 1.0                 # curvature fed forward 1 s ahead
+  climb_preview_s: 2.0                # climb gradient fed forward 2 s ahead
+  flight_path_gain_rad_per_rad: 2.0   # k_gamma: extra pitch per rad of flight-path error
+  altitude_time_constant_s: 5.0
+  altitude_integral_gain_rad_per_m_s: 5.0e-5
+  gamma_limit_rad: 0.15
+  delta_theta_limit_rad: 0.2
+faults:
+  - {t_s: 97.5, surface: elevator, loe: -0.5}
+  - {t_s: 97.5, surface: aileron, loe: -0.5}
+limits:
+  # Table 5.11 (ERRATA rows); throttle −0.2 … +0.8 about the 0.4564 trim, within 0 … 1
+  throttle: {min: 0.2564, max: 1.0, rate_max_per_s: 0.8}
+  elevator: {min: -0.4363, max: 0.4363, rate_max_per_s: 1.04}
+  aileron: {min: -0.3752, max: 0.3752, rate_max_per_s: 1.38}
+  rudder: {min: -0.4363, max: 0.4363, rate_max_per_s: 2.08}
+outputs:
+  plots: true
+  settle_s: 20.0
