@@ -105,6 +105,9 @@ def parse_fields(doc: Any, at: KeyPath) -> dict[str, Any]:
     guidance = None
     if "guidance" in m:
         guidance = _guidance(m, at, context, controllers, setpoints, plant_dt_s, duration_s)
+        check = GUIDANCE.of(guidance).traits.get("check")
+        if check is not None and aircraft is not None:  # a law's checks at the trim speed
+            check(guidance, at.key("guidance"), aircraft.trim.airspeed_mps)
     return dict(
         name=name,
         description=description,

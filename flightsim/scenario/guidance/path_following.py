@@ -39,6 +39,7 @@ from flightsim.scenario.registry import GUIDANCE, Kind
 from flightsim.sim.guided import GuidedSetpoints
 from guidance.path_following import AIR_DATA_SIGNALS, PathFollowingConfig, PathFollowingGuidance
 from guidance.paths import Path, fillet_path, helix_path, min_turn_radius_m
+from guidance.trajectories import steady_bank_rad
 
 #: Bank left for the cross-track feedback by ``fillet_radius_m: auto``, rad.
 FILLET_BANK_MARGIN_RAD = 0.15
@@ -173,6 +174,35 @@ def fillet_radius(spec: PathFollowingSpec, airspeed_mps: float) -> float:
     return min_turn_radius_m(airspeed_mps, spec.reference.phi_limit_rad, FILLET_BANK_MARGIN_RAD)
 
 
+def check(spec: PathFollowingSpec, at: KeyPath, airspeed_mps: float) -> None:
+    """Raise a one-line error when the waypoints' fillets cannot be flown at the trim speed.
+
+    An explicit ``fillet_radius_m`` whose steady bank exceeds ``phi_limit_rad``, or fillets that
+    do not fit on the legs (each turn of Δχ takes ``R tan(Δχ/2)`` of both its legs).
+    """
+    ref = spec.reference
+    if ref.trajectory is TrajectoryKind.SEMI_HELIX:
+        return
+    radius = fillet_radius(spec, airspeed_mps)
+    bank = steady_bank_rad(airspeed_mps, radius)
+    if bank > ref.phi_limit_rad:
+        smallest = min_turn_radius_m(airspeed_mps, ref.phi_limit_rad, 0.0)
+        auto = min_turn_radius_m(airspeed_mps, ref.phi_limit_rad, FILLET_BANK_MARGIN_RAD)
+        raise at.key("fillet_radius_m").error(
+            f"a {radius:g} m fillet needs a steady bank of {bank:.3f} rad at the trim speed "
+            f"{airspeed_mps:g} m/s, above phi_limit_rad {ref.phi_limit_rad:g}; the smallest "
+            f"feasible radius is {smallest:.0f} m (auto, {FILLET_BANK_MARGIN_RAD:g} rad below "
+            f"the limit: {auto:.0f} m)")
+    try:
+        fillet_path(reference_waypoints(ref, np.zeros(3), 0.0), radius)
+    except ValueError as exc:
+        how = "auto" if spec.fillet_radius_m is None else "given"
+        raise at.key("fillet_radius_m").error(f"{exc} (waypoint 0 is the start; {how} radius at "
+                                              f"{airspeed_mps:g} m/s); "
+                                              "space the waypoints further apart or use a "
+                                              "smaller fillet_radius_m") from None
+
+
 def reference_path(spec: PathFollowingSpec, start_m: np.ndarray, psi0_rad: float,
                    airspeed_mps: float) -> tuple[Path, np.ndarray]:
     """Return the path and the reference polyline (N×3) of the trajectory from the start."""
@@ -215,6 +245,6 @@ def build(spec: PathFollowingSpec, signal_names: Sequence[str], signals0: np.nda
 
 GUIDANCE.register(Kind(name="path_following", spec=PathFollowingSpec, parse=parse, dump=dump,
                        build=build,
-                       traits={"commands": GUIDED_CVS,
+                       traits={"commands": GUIDED_CVS, "check": check,
                                "signals": (*GUIDANCE_SIGNALS, *AIR_DATA_SIGNALS),
                                "keys": ("trajectory", *_SHARED_KEYS[1:], *_OWN_KEYS)}))
