@@ -2,7 +2,7 @@
 # climb or descent of 400 m on every leg (legs of 8, 14, 14, 14, 14 and 8 km), fault free, at
 # the thesis trim (3048 m / 152.4 m/s), the controllers of waypoint.yaml, on the JSBSim F-16 and
 # its linearisation. The run ends when the aircraft passes the path's end (end_on_complete);
-# 480 s is a bound, not the flight time.
+# 600 s is a bound, not the flight time (Algorithm 2 needs ~490 s).
 # Algorithm 2 (pursuit of the next waypoint, the thesis's law) flies it here; the same mission
 # under the path-following law is waypoints_climbs_path.yaml. Results: README "Guidance:
 # Algorithm 2 and path following".
@@ -10,7 +10,7 @@ name: waypoints_climbs
 description: >-
   Six waypoints, five 90° turns, ±400 m on every leg, under Algorithm 2 guidance on the JSBSim
   F-16 and its linearisation; efficient and integral-action MPC, fault free.
-duration_s: 480.0
+duration_s: 600.0
 seed: 0
 plant_dt_s: 0.01
 plants: [jsbsim, linear]

@@ -2,7 +2,7 @@
 # climb or descent of 400 m on every leg (legs of 8, 14, 14, 14, 14 and 8 km), fault free, at
 # the thesis trim (3048 m / 152.4 m/s), the controllers of waypoint.yaml, on the JSBSim F-16 and
 # its linearisation. The run ends when the aircraft passes the path's end (end_on_complete);
-# 480 s is a bound, not the flight time.
+# 600 s is a bound, not the flight time (Algorithm 2 needs ~490 s).
 # The path-following law flies it: legs joined by fillets of radius auto (the smallest whose
 # steady bank at the trim speed is 0.15 rad below the 0.5 rad limit, 6.49 km; a 90° fillet needs
 # 6.49 km of each leg), altitude linear between the waypoints' stations (each fillet's midpoint).
@@ -13,7 +13,7 @@ description: >-
   Six waypoints, five 90° turns, ±400 m on every leg, under path-following guidance (fillets of
   the auto radius at the waypoints) on the JSBSim F-16 and its linearisation; efficient and
   integral-action MPC, fault free.
-duration_s: 480.0
+duration_s: 600.0
 seed: 0
 plant_dt_s: 0.01
 plants: [jsbsim, linear]

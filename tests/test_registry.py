@@ -24,7 +24,7 @@ from flightsim.scenario.registry import Registry
     (CONTROLLERS, ("empc", "impc", "lqr")),
     (ESTIMATORS, ("observer_bank", "tskf")),
     (FAULTS, ("floating", "hard_over", "loe", "ramp", "stuck")),
-    (GUIDANCE, ("algorithm2",)),
+    (GUIDANCE, ("algorithm2", "path_following")),
     (SENSORS, ("suite", "white")),
 ], ids=lambda x: getattr(x, "what", None) or "-")
 def test_the_shipped_kinds_are_registered(registry: Registry, names: tuple[str, ...]) -> None:

@@ -176,6 +176,8 @@ KEY_ORDER: dict[str, tuple[str, ...]] = {
                                    "final_error"),
     "fault_estimate_error": ("max", "surfaces", "faulted"),
 }
+#: Keys a guided run's entry has after ``altitude_error_m`` since issue 14.
+MISSION_KEYS = ("cross_track_m", "vertical_track_m", "mission_complete_s", "path_fraction_flown")
 #: Mappings keyed by names (surfaces, CVs, parts, loops, statuses, columns).
 NAMED = {"violations_by_surface", "input_clips", "timing_us_per_step", "tracking_error",
          "step_response", "unconstrained_input", "fault_estimation", "qp.by_loop",
@@ -222,7 +224,10 @@ def test_entries_keep_the_layout_of_the_untyped_summary(
         summaries: dict[str, dict[str, Any]]) -> None:
     seen: set[str] = set()
     for entry in entries(summaries):
-        keys, leaves = layout(RunSummary.from_json(entry).to_json())
+        typed = RunSummary.from_json(entry).to_json()
+        # issue 14's mission keys, in guided runs only, follow altitude_error_m (their layout:
+        # tests/test_mission_metrics.py); the rest is as before
+        keys, leaves = layout({k: v for k, v in typed.items() if k not in MISSION_KEYS})
         for path, order in keys.items():
             assert order == KEY_ORDER[path], path
         seen |= set(keys)
