@@ -1,11 +1,11 @@
-"""Algorithm 2 against the path-following law: the mission metrics side by side, and ground tracks.
+"""Algorithm 2 against the path-following law: mission metrics side by side, and ground tracks.
 
 Reads run folders written by ``python -m flightsim run`` (nothing is flown here), prints one
 table per mission (every plant × controller, both laws) and draws the JSBSim ground tracks of both
 laws on one figure per mission::
 
-    for s in helix_faults helix_faults_path waypoints_climbs waypoints_climbs_path \\
-             helix_path_low helix_path_high; do python -m flightsim run scenarios/$s.yaml; done
+    for s in helix_faults helix_faults_path waypoints_climbs waypoints_climbs_path
+    do python -m flightsim run scenarios/$s.yaml; done
     python benchmarks/guidance_compare.py --runs runs
 
 The figures go to ``<runs>/guidance_compare/ground_track_<mission>.png``.
