@@ -4,7 +4,7 @@ Reads run folders written by ``python -m flightsim run`` (nothing is flown here)
 table per mission (every plant × controller, both laws) and draws the JSBSim ground tracks of both
 laws on one figure per mission::
 
-    for s in helix_faults helix_faults_path waypoints_climbs waypoints_climbs_path
+    for s in helix_faults{,_path} waypoints_climbs{,_path} helix_path_{low,high}
     do python -m flightsim run scenarios/$s.yaml; done
     python benchmarks/guidance_compare.py --runs runs
 
