@@ -38,7 +38,7 @@ def _stat(entry: dict[str, Any], key: str, part: str) -> str:
     return "—" if value is None else f"{value:.1f}"
 
 
-def _row(law: str, entry: dict[str, Any]) -> str:
+def _row(law: str, entry: dict[str, Any], bank_rad: float | None) -> str:
     status = entry["status"] + (f" at {entry['event_time_s']:.1f} s"
                                 if entry["status"] != "completed" else "")
     done = entry.get("mission_complete_s")
@@ -47,7 +47,8 @@ def _row(law: str, entry: dict[str, Any]) -> str:
             f"| {_stat(entry, 'path_error_m', 'rms')} / {_stat(entry, 'path_error_m', 'max')} "
             f"| {_stat(entry, 'cross_track_m', 'max')} | {_stat(entry, 'vertical_track_m', 'max')} "
             f"| {'—' if done is None else f'{done:.1f}'} "
-            f"| {'—' if fraction is None else f'{fraction:.3f}'} |")
+            f"| {'—' if fraction is None else f'{fraction:.3f}'} "
+            f"| {'—' if bank_rad is None else f'{bank_rad:.3f}'} |")
 
 
 def main() -> None:
@@ -66,16 +67,18 @@ def main() -> None:
             continue
         print(f"\n{mission}\n")
         print("| law | run | status | path RMS / max [m] | cross-track max [m] "
-              "| vertical track max [m] | mission complete [s] | path flown |")
-        print("|---|---|---|---|---|---|---|---|")
+              "| vertical track max [m] | mission complete [s] | path flown | bank max [rad] |")
+        print("|---|---|---|---|---|---|---|---|---|")
         histories = {}
         reference = None
         for law, folder in folders:
             summary = json.loads((folder / "summary.json").read_text())
             for entry in summary["runs"]:
-                print(_row(law, entry))
-                if entry["plant"] == "jsbsim" and entry.get("timeseries"):
-                    h = read_history_csv(folder / entry["timeseries"])
+                h = read_history_csv(folder / entry["timeseries"]) \
+                    if entry.get("timeseries") else None
+                bank = float(np.max(np.abs(h["phi_rad"]))) if h is not None else None
+                print(_row(law, entry, bank))
+                if entry["plant"] == "jsbsim" and h is not None:
                     histories[f"{law}: {entry['controller']}"] = h.select(
                         ["north_m", "east_m", "alt_m"])
             if reference is None:  # Algorithm 2's waypoints when it flew the mission
