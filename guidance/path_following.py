@@ -115,6 +115,9 @@ class PathFollowingConfig:
         |φ_cmd| limit, rad, in (0, π/2).
     alpha_trim_rad
         α at trim, rad (= θ_trim at level trim); for the turn's extra angle of attack.
+    curvature_feed_forward
+        Feed the path's turn bank forward (off only to see what it does: the law then needs a
+        standing cross-track error to bank, as Algorithm 2 needs a heading error).
     """
 
     course_gain_rad_per_rad: float = 2.0
@@ -130,10 +133,15 @@ class PathFollowingConfig:
     delta_theta_limit_rad: float = 0.2
     phi_limit_rad: float = 0.5
     alpha_trim_rad: float = 0.0
+    curvature_feed_forward: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.curvature_feed_forward, bool):
+            raise ValueError("PathFollowingConfig.curvature_feed_forward must be a bool")
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name == "curvature_feed_forward":
+                continue
             if isinstance(value, bool) or not isinstance(value, int | float) \
                     or not math.isfinite(value):
                 raise ValueError(f"PathFollowingConfig.{f.name} must be a finite number, "
@@ -276,7 +284,8 @@ class PathFollowingGuidance:
         turn = self.path.ahead(index, p.s_m, ground * cfg.bank_preview_s)
         curvature = p.curvature_per_m if turn is self.path.segments[index] \
             else _curvature(turn)
-        feed_forward = math.atan(ground * ground * curvature / STANDARD_GRAVITY_MPS2)
+        feed_forward = math.atan(ground * ground * curvature / STANDARD_GRAVITY_MPS2) \
+            if cfg.curvature_feed_forward else 0.0
         unclipped = feed_forward + cfg.course_gain_rad_per_rad * course_error \
             - cfg.cross_track_integral_gain_rad_per_m_s * self._lateral_integral_m_s
         # integrate only near the path and inside the bank limit (no wind-up while capturing)

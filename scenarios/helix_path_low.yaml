@@ -1,10 +1,12 @@
-# The main job's semi-helix, controllers, estimators and faults at another trim (1800 m /
-# 130 m/s, near the low, slow end of 1500-9000 m and 120-220 m/s) under the path-following law (issue 14). The radius is the smallest whose
-# steady bank at the trim speed, atan(V^2/(g R)), is 0.15 rad below the 0.5 rad bank limit
-# (guidance.paths.min_turn_radius_m, the rule of radius_m: auto): 130^2/(g tan 0.35) = 4730 m
-# (rounded up to 10 m). 220 deg at that radius is 18.2 km, 140 s at 130 m/s; the run ends when the
+# The main job's semi-helix, controllers, estimators and faults at another trim (1800 m / 130 m/s,
+# near the low, slow end of 1500-9000 m and 120-220 m/s) under the path-following law (issue 14).
+# The radius is the smallest whose steady bank at the trim speed, atan(V^2/(g R)), is 0.15 rad
+# below the 0.5 rad bank limit (guidance.paths.min_turn_radius_m, the rule of radius_m: auto):
+# 130^2/(g tan 0.35) = 4730 m (rounded up to 10 m; written out as a number: auto is issue 14's
+# other branch). 220 deg at that radius is 18.2 km, 140 s at 130 m/s; the run ends when the
 # aircraft passes the path's end (end_on_complete, the default), within duration_s. The faults
-# strike at half the path's time, 69.9 s. Results: README "Guidance: Algorithm 2 and path following".
+# strike at half the path's time, 69.9 s. Results: README "Guidance: Algorithm 2 and path
+# following".
 name: helix_path_low
 description: >-
   Semi-helix (220°, ±500 m, radius 4730 m for a 0.35 rad steady bank) under path-following

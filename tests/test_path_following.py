@@ -154,15 +154,14 @@ def fly_point_mass(law: PathFollowingGuidance, start: np.ndarray, psi0: float,
 def test_no_standing_offset_on_the_helix(feed_forward: bool) -> None:
     """The turn's bank fed forward holds the helix without a cross-track offset.
 
-    Without the feed-forward (the curvature set to 0 in the law's own path copy) the
-    proportional law needs a standing error to bank: the offset is then ~φ_ss/(k_χ χ_∞ 2/π k_e).
+    Without the feed-forward (and without the cross-track integral, off in both cases) the
+    proportional law needs a standing error to bank: ~φ_ss/(k_χ χ_∞ 2/π k_e) on the vector
+    field's linear part, more where it saturates.
     """
     path = helix_path(8000.0, math.radians(220.0), 500.0)
-    config = PathFollowingConfig(cross_track_integral_gain_rad_per_m_s=0.0)
+    config = PathFollowingConfig(cross_track_integral_gain_rad_per_m_s=0.0,
+                                 curvature_feed_forward=feed_forward)
     law = PathFollowingGuidance(path, config)
-    if not feed_forward:
-        law.path = Path([Line(s.point_at(0.0), s.point_at(s.length_m)) for s in path.segments])
-        law._tracker = PathTracker(path)  # measure on the helix; feed forward the chords' 0
     positions, banks, laterals = fly_point_mass(law, np.zeros(3), 0.0, 190.0)
     steady = np.abs(np.array(laterals)[int(40 / 0.02):])
     vertical = polyline_distance(semi_helix(), positions[int(20 / 0.02):])
