@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -101,10 +102,24 @@ class Line:
     start_m: tuple[float, float, float]
     end_m: tuple[float, float, float]
 
-    @property
+    @cached_property
     def length_m(self) -> float:
         """Horizontal length, m."""
         return math.hypot(self.end_m[0] - self.start_m[0], self.end_m[1] - self.start_m[1])
+
+    @cached_property
+    def _unit(self) -> tuple[float, float]:
+        """Horizontal unit vector along the line (north for a zero-length one)."""
+        length = self.length_m
+        if length > 0.0:
+            return (self.end_m[0] - self.start_m[0]) / length, \
+                (self.end_m[1] - self.start_m[1]) / length
+        return 1.0, 0.0
+
+    def along_m(self, n: float, e: float) -> float:
+        """Return the along-track distance of ``(n, e)``, m (``project(...).s_m``, faster)."""
+        un, ue = self._unit
+        return (n - self.start_m[0]) * un + (e - self.start_m[1]) * ue
 
     def point_at(self, s_m: float) -> tuple[float, float, float]:
         """Return the point ``s_m`` (clipped to the segment) along it."""
@@ -117,10 +132,7 @@ class Line:
         """Return the position ``(n, e, h)`` relative to the line."""
         a, b = self.start_m, self.end_m
         length = self.length_m
-        if length > 0.0:
-            un, ue = (b[0] - a[0]) / length, (b[1] - a[1]) / length
-        else:
-            un, ue = 1.0, 0.0
+        un, ue = self._unit
         dn, de = n - a[0], e - a[1]
         s = dn * un + de * ue
         lateral = -dn * ue + de * un  # along the right-hand normal (−sin χ, cos χ)
@@ -168,7 +180,7 @@ class Arc:
         """+1 turning right, −1 left."""
         return 1.0 if self.turn == "right" else -1.0
 
-    @property
+    @cached_property
     def length_m(self) -> float:
         """Horizontal length, m."""
         return self.radius_m * self.sweep_rad
@@ -185,11 +197,17 @@ class Arc:
         """Return the point ``s_m`` (clipped to the segment) along it."""
         return self._at(s_m / self.radius_m)
 
+    def along_m(self, n: float, e: float) -> float:
+        """Return the along-track distance of ``(n, e)``, m (``project(...).s_m``, faster)."""
+        dn, de = n - self.centre_m[0], e - self.centre_m[1]
+        lam = math.atan2(de, dn) if dn != 0.0 or de != 0.0 else self.start_angle_rad
+        return self.radius_m * (self.side * wrap_angle(lam - self.start_angle_rad))
+
     def project(self, n: float, e: float, h: float) -> Projection:
         """Return the position ``(n, e, h)`` relative to the arc."""
         dn, de = n - self.centre_m[0], e - self.centre_m[1]
         r = math.hypot(dn, de)
-        lam = math.atan2(de, dn) if r > 0.0 else self.start_angle_rad
+        lam = math.atan2(de, dn) if dn != 0.0 or de != 0.0 else self.start_angle_rad
         sigma = self.side * wrap_angle(lam - self.start_angle_rad)
         ref = self._at(sigma)
         # the course of the concentric circle through the aircraft: tangent at its angle
@@ -300,6 +318,19 @@ class PathTracker:
             self.index += 1
         self.last = segments[-1].project(n, e, h)
         return self.last
+
+    def passed_end(self, n: float, e: float) -> bool:
+        """Advance as :meth:`update` does, without the projection; return :attr:`complete`.
+
+        The same test (``s < length`` on the active segment) as :meth:`update`, so the two
+        agree sample by sample; about four times faster, for a check at every plant step.
+        """
+        segments = self.path.segments
+        while self.index < len(segments):
+            if segments[self.index].along_m(n, e) < segments[self.index].length_m:
+                return False
+            self.index += 1
+        return True
 
     @property
     def flown_m(self) -> float:

@@ -189,3 +189,19 @@ def test_fillets_are_flown_without_overshoot() -> None:
     errors = [abs(tracker.update(*p).vertical_m) for p in positions]
     assert max(errors[int(20.0 / 0.02):]) < 25.0
     assert float(np.abs(banks).max()) <= 0.5
+
+
+def test_passed_end_agrees_with_update() -> None:
+    """The loop's per-step check and the metrics' projection advance on the same samples."""
+    path = fillet_path([[0.0, 0.0, 0.0], [5000.0, 0.0, 0.0], [5000.0, 5000.0, 0.0],
+                        [9000.0, 9000.0, 0.0]], 1500.0)
+    rng = np.random.default_rng(3)
+    track = path.sample(20.0)[:, :2] + rng.normal(0.0, 30.0, (len(path.sample(20.0)), 2))
+    track = np.vstack([track, track[-1] + [[50.0 * k, 50.0 * k] for k in range(1, 5)]])
+    slow, fast = PathTracker(path), PathTracker(path)
+    done = []
+    for n, e in track:
+        slow.update(n, e, 0.0)
+        assert fast.passed_end(n, e) == slow.complete and fast.index == slow.index
+        done.append(slow.complete)
+    assert done[-1] and not done[0]

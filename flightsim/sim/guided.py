@@ -144,6 +144,5 @@ class GuidedSetpoints:
         """
         if self._tracker is None:
             return False
-        n, e, h = (float(signals[i]) for i in self._pos)
-        self._tracker.update(n, e, h)
-        return self._tracker.complete
+        return self._tracker.passed_end(float(signals[self._pos[0]]),
+                                        float(signals[self._pos[1]]))
