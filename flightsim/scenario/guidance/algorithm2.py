@@ -19,7 +19,7 @@ from flightsim.scenario.fields import KeyPath, boolean, mapping, number, one_of,
 from flightsim.scenario.registry import GUIDANCE, Kind
 from flightsim.sim.guided import GuidedSetpoints
 from guidance.algorithm2 import Algorithm2Guidance, GuidanceCommand, GuidanceConfig
-from guidance.paths import Line, Path
+from guidance.paths import Arc, Line, Path
 from guidance.trajectories import semi_helix, single_waypoint
 
 #: CVs the guidance commands (Δθ, ΔV, φ, β of Algorithm 2), as deviations from trim.
@@ -250,10 +250,10 @@ def polyline_path(waypoints_m: np.ndarray) -> Path:
 
     Legs of zero horizontal length are left out; a single point is a zero-length leg.
     """
-    rows = [tuple(float(v) for v in r) for r in np.asarray(waypoints_m, dtype=float)]
-    legs = [Line(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True)  # type: ignore[arg-type]
-            if (a[0], a[1]) != (b[0], b[1])]
-    return Path(legs or [Line(rows[0], rows[-1])])  # type: ignore[arg-type]
+    rows = [(float(r[0]), float(r[1]), float(r[2])) for r in np.asarray(waypoints_m, dtype=float)]
+    legs: list[Line | Arc] = [Line(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True)
+                              if (a[0], a[1]) != (b[0], b[1])]
+    return Path(legs or [Line(rows[0], rows[-1])])
 
 
 GUIDANCE.register(Kind(name="algorithm2", spec=GuidanceSpec, parse=parse, dump=dump, build=build,
