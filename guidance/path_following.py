@@ -240,7 +240,7 @@ class PathFollowingGuidance:
         self._last_t_s = None
 
     def advance(self, t_s: float, position_m: ArrayLike, psi_rad: float,
-                air_data: ArrayLike = (0.0, 0.0, 0.0, 0.0, 0.0)) -> GuidanceCommand:
+                air_data: ArrayLike | None = None) -> GuidanceCommand:
         """Sequence the path for the current state and return the setpoints.
 
         Parameters
@@ -252,7 +252,8 @@ class PathFollowingGuidance:
         psi_rad
             Heading ψ, rad.
         air_data
-            ``V_T`` (m/s), α, β, φ, θ (rad): :data:`AIR_DATA_SIGNALS`, for the velocity.
+            ``V_T`` (m/s), α, β, φ, θ (rad): :data:`AIR_DATA_SIGNALS`, for the velocity;
+            required (a keyword default only so the law fits ``GuidedSetpoints``' protocol).
 
         Returns
         -------
@@ -260,6 +261,9 @@ class PathFollowingGuidance:
             The setpoints; ``ref_*`` is the reference point beneath the aircraft on the active
             segment, ``active_index`` the segment, ``range_m`` the cross-track distance (3-D).
         """
+        if air_data is None:
+            raise ValueError("the path-following law needs air_data (V_T, alpha, beta, phi, "
+                             "theta) for its velocity")
         t_s = float(t_s)
         if self._last_t_s is not None and t_s < self._last_t_s:
             raise ValueError(f"t_s went backwards: {t_s} after {self._last_t_s}")

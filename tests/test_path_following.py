@@ -205,3 +205,9 @@ def test_passed_end_agrees_with_update() -> None:
         assert fast.passed_end(n, e) == slow.complete and fast.index == slow.index
         done.append(slow.complete)
     assert done[-1] and not done[0]
+
+
+def test_the_law_needs_air_data() -> None:
+    law = PathFollowingGuidance(helix_path(8000.0, 1.0, 0.0))
+    with pytest.raises(ValueError, match="air_data"):
+        law.advance(0.0, (0.0, 0.0, 0.0), 0.0)
