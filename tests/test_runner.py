@@ -317,9 +317,13 @@ def synthetic_setup() -> types.ModuleType:
     module = types.ModuleType("flightsim.plants.prepare")
 
     def prepare_aircraft(condition: Any, dt_s: float, aircraft: Any = None) -> Any:
-        plant = LinearPlant.aircraft(lon, lat, dt_s)
-        plant.name = "jsbsim"
-        return types.SimpleNamespace(plant=plant, trim=None, lon=lon, lat=lat, wind=None)
+        def fresh() -> LinearPlant:  # JSBSimPlant.fresh: a new plant per run
+            plant = LinearPlant.aircraft(lon, lat, dt_s)
+            plant.name = "jsbsim"
+            plant.fresh = fresh  # type: ignore[attr-defined]
+            return plant
+
+        return types.SimpleNamespace(plant=fresh(), trim=None, lon=lon, lat=lat, wind=None)
 
     module.prepare_aircraft = prepare_aircraft  # type: ignore[attr-defined]
     return module

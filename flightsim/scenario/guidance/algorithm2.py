@@ -27,6 +27,7 @@ from flightsim.scenario.guidance._feasibility import (
 from flightsim.scenario.registry import GUIDANCE, Kind
 from flightsim.sim.guided import GuidedSetpoints
 from guidance.algorithm2 import Algorithm2Guidance, GuidanceCommand, GuidanceConfig
+from guidance.paths import Arc, Line, Path
 from guidance.trajectories import semi_helix, single_waypoint, steady_bank_rad, waypoint_list
 
 #: CVs the guidance commands (Δθ, ΔV, φ, β of Algorithm 2), as deviations from trim.
@@ -79,6 +80,9 @@ class GuidanceSpec:
         Also pass a waypoint when crossing its normal plane.
     capture_s
         Seconds excluded from the path-error RMS and altitude-error statistics (capture).
+    end_on_complete
+        End the run once the aircraft has passed the reference path's end (the mission is
+        complete); otherwise fly on, the path error no longer counted.
     """
 
     trajectory: TrajectoryKind
@@ -99,12 +103,13 @@ class GuidanceSpec:
     acceptance_radius_m: float = 300.0
     use_normal_plane: bool = True
     capture_s: float = 20.0
+    end_on_complete: bool = True
 
 
 _GUIDANCE_KEYS = ("trajectory", "radius_m", "turn_angle_rad", "climb_m", "turn", "step_rad",
                   "offset_m", "waypoints_m", "dt_s", "k_xy_rad_per_rad", "k_z_rad_per_rad",
                   "speed_gain_mps_per_rad", "delta_theta_limit_rad", "phi_limit_rad",
-                  "acceptance_radius_m", "use_normal_plane", "capture_s")
+                  "acceptance_radius_m", "use_normal_plane", "capture_s", "end_on_complete")
 _TRAJECTORY_KEYS = {
     TrajectoryKind.SEMI_HELIX: ("radius_m", "turn_angle_rad", "climb_m", "turn", "step_rad"),
     TrajectoryKind.SINGLE_WAYPOINT: ("offset_m",),
@@ -179,6 +184,8 @@ def parse(m: Mapping[str, Any], at: KeyPath, plant_dt_s: float, duration_s: floa
                                  at.key("use_normal_plane")),
         capture_s=number(m.get("capture_s", d.capture_s), at.key("capture_s"), ge=0.0,
                          lt=duration_s, unit="s"),
+        end_on_complete=boolean(m.get("end_on_complete", d.end_on_complete),
+                                at.key("end_on_complete")),
     )
 
 
@@ -312,7 +319,8 @@ def build(spec: GuidanceSpec, signal_names: Sequence[str], signals0: np.ndarray,
     start = np.array([signals0[names.index(s)] for s in ("north_m", "east_m", "alt_m")])
     waypoints = reference_waypoints(spec, start, float(signals0[names.index("psi_rad")]))
     return GuidedSetpoints(Algorithm2Guidance(waypoints, _config(spec)), GUIDED_CVS,
-                           to_setpoints, trim, signal_names, spec.dt_s)
+                           to_setpoints, trim, signal_names, spec.dt_s,
+                           path=polyline_path(waypoints), end_on_complete=spec.end_on_complete)
 
 
 def _config(spec: GuidanceSpec) -> GuidanceConfig:
@@ -321,6 +329,17 @@ def _config(spec: GuidanceSpec) -> GuidanceConfig:
         speed_gain_mps_per_rad=spec.speed_gain_mps_per_rad,
         delta_theta_limit_rad=spec.delta_theta_limit_rad, phi_limit_rad=spec.phi_limit_rad,
         acceptance_radius_m=spec.acceptance_radius_m, use_normal_plane=spec.use_normal_plane)
+
+
+def polyline_path(waypoints_m: np.ndarray) -> Path:
+    """Return the waypoints as a path of straight legs (the mission Algorithm 2 flies).
+
+    Legs of zero horizontal length are left out; a single point is a zero-length leg.
+    """
+    rows = [(float(r[0]), float(r[1]), float(r[2])) for r in np.asarray(waypoints_m, dtype=float)]
+    legs: list[Line | Arc] = [Line(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True)
+                              if (a[0], a[1]) != (b[0], b[1])]
+    return Path(legs or [Line(rows[0], rows[-1])])
 
 
 GUIDANCE.register(Kind(name="algorithm2", spec=GuidanceSpec, parse=parse, dump=dump, build=build,

@@ -1,4 +1,4 @@
-# expect: plant_dt_s: duration_s / plant_dt_s is 6e+10 plant steps; at most 1e+07
+# expect: plant_dt_s: duration_s / plant_dt_s is 6e+10 plant steps; at most 5e+06
 # a plant step so small that the run could not be recorded
 name: bad
 duration_s: 6.0
