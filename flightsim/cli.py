@@ -14,6 +14,7 @@ import json
 import os
 import signal
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -272,6 +273,7 @@ _BAD_PATH_ERRNOS = frozenset({errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOE
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line and return the exit status."""
     _tolerant_streams()
+    warnings.formatwarning = _one_line_warning
     args = build_parser().parse_args(argv)
     try:
         with stop_on_signals():
@@ -293,6 +295,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT if exc.errno in _BAD_PATH_ERRNOS else EXIT_RUN_FAILED
     return status
+
+
+def _one_line_warning(message: Warning | str, category: type[Warning], filename: str,
+                      lineno: int, line: str | None = None) -> str:
+    """Format a library's warning (scipy, numpy) as one line, not a source excerpt."""
+    text = " ".join(str(message).split())
+    where = Path(filename).name
+    return f"warning: {category.__name__}: {text} ({where}:{lineno})\n"
 
 
 def _tolerant_streams() -> None:

@@ -92,3 +92,27 @@ def test_sigterm_while_starting_up_is_clean(tmp_path: Path, delay_s: float) -> N
     assert "Traceback" not in err, err
     assert proc.returncode in (143, -signal.SIGTERM), (proc.returncode, err)
     assert not list(tmp_path.rglob("*.tmp")) and not list(tmp_path.rglob(".*.tmp"))
+
+
+def test_a_library_warning_is_one_line(tmp_path: Path) -> None:
+    # A scipy warning reached stderr as Python prints it: the message, then the source line.
+    # Here one is raised inside a real `validate` process (loading the scenario warns).
+    program = (
+        "import sys, warnings, scipy.linalg\n"
+        "import flightsim.scenario as sc\n"
+        "from flightsim import cli\n"
+        "real = sc.load_scenario\n"
+        "def load(*a, **k):\n"
+        "    warnings.warn('Ill-conditioned matrix (rcond=1e-17):\\n  result may not be "
+        "accurate.', scipy.linalg.LinAlgWarning, stacklevel=1)\n"
+        "    return real(*a, **k)\n"
+        "sc.load_scenario = load\n"
+        "sys.exit(cli.main(['validate', 'lqr_linear_thesis']))\n")
+    script = tmp_path / "warn.py"
+    script.write_text(program, encoding="utf-8")
+    done = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.splitlines() == [
+        "warning: LinAlgWarning: Ill-conditioned matrix (rcond=1e-17): result may not be "
+        "accurate. (warn.py:6)"]
