@@ -565,3 +565,26 @@ def test_streamed_csv_equals_the_in_memory_text(tmp_path: Path) -> None:
     write_history_csv(h, tmp_path / "h.csv")
     assert (tmp_path / "h.csv").read_text() == history_csv_text(h)
     assert [p.name for p in tmp_path.iterdir()] == ["h.csv"]
+
+
+def test_summary_rewrites_are_spaced_by_their_cost(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    # summary.json used to be rewritten after every run: its size grows with the runs, so the
+    # bookkeeping grew with their square (issue 16). A rewrite now waits until _SUMMARY_SPACING
+    # times the last write's duration has passed.
+    from flightsim import runner
+
+    scenario = load_scenario(THESIS)
+    out = runner._Outcome([None], scenario)  # type: ignore[list-item]
+    writes: list[int] = []
+    monkeypatch.setattr(runner, "write_summary", lambda *a, **k: writes.append(1))
+    monkeypatch.setattr(runner, "_one_line", lambda r: "run")
+    clock = iter([100.0, 100.5, 100.6, 101.0, 200.0, 200.5])
+    monkeypatch.setattr(runner.time, "perf_counter", lambda: next(clock))
+    out.summary_written_at, out.summary_write_s = 0.0, 0.0
+    runner._written(scenario, tmp_path, out, {}, 0)  # first: written (took 0.5 s)
+    runner._written(scenario, tmp_path, out, {}, 0)  # 0.1 s later < 20 × 0.5 s: skipped
+    runner._written(scenario, tmp_path, out, {}, 0)  # 0.5 s later: skipped
+    runner._written(scenario, tmp_path, out, {}, 0)  # 99.5 s later: written
+    capsys.readouterr()
+    assert writes == [1, 1]
