@@ -1,5 +1,5 @@
 # expect: guidance.fillet_radius_m: a 3000 m fillet needs a steady bank of 0.668 rad
-# expect: the smallest feasible radius is 4335 m
+# expect: the smallest feasible radius is 4336 m
 # a path-following fillet tighter than the bank limit allows at the trim speed
 name: bad
 duration_s: 60.0
