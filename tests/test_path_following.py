@@ -22,7 +22,7 @@ from guidance.paths import (
     fillet_path,
     helix_path,
 )
-from guidance.trajectories import auto_turn_radius_m, polyline_distance, semi_helix
+from guidance.trajectories import polyline_distance, semi_helix
 
 G = 9.80665
 
@@ -170,7 +170,7 @@ def test_no_standing_offset_on_the_helix(feed_forward: bool) -> None:
 def test_fillets_are_flown_without_overshoot() -> None:
     wp = np.array([[0.0, 0.0, 0.0], [9000.0, 0.0, 400.0], [9000.0, 14000.0, 0.0],
                    [-5000.0, 14000.0, 400.0], [-5000.0, 22000.0, 0.0]])
-    radius = auto_turn_radius_m(152.4, 0.5)
+    radius = 6490.0  # waypoints_climbs_path.yaml's (auto's 7657 m does not fit the 14 km legs)
     law = PathFollowingGuidance(fillet_path(wp, radius))
     positions, banks, laterals = fly_point_mass(law, np.zeros(3), 0.0, 400.0)
     assert len(positions) < int(400.0 / 0.02)  # it reached the path's end

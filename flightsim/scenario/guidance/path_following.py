@@ -59,6 +59,10 @@ _OWN_KEYS = ("fillet_radius_m", "course_gain_rad_per_rad", "approach_angle_rad",
              "altitude_integral_gain_rad_per_m_s", "gamma_limit_rad", "delta_theta_limit_rad")
 
 
+#: The law's defaults: the spec's keys default to them (one place for each number).
+_LAW = PathFollowingConfig()
+
+
 @dataclass(frozen=True)
 class PathFollowingSpec:
     """Path-following guidance: the trajectory as geometry, followed with curvature feed-forward.
@@ -86,17 +90,17 @@ class PathFollowingSpec:
 
     reference: GuidanceSpec
     fillet_radius_m: float | None = None
-    course_gain_rad_per_rad: float = 2.0
-    approach_angle_rad: float = 1.0
-    cross_track_gain_per_m: float = 1.0e-3
-    cross_track_integral_gain_rad_per_m_s: float = 4.0e-5
-    bank_preview_s: float = 1.0
-    climb_preview_s: float = 2.0
-    flight_path_gain_rad_per_rad: float = 2.0
-    altitude_time_constant_s: float = 5.0
-    altitude_integral_gain_rad_per_m_s: float = 5.0e-5
-    gamma_limit_rad: float = 0.15
-    delta_theta_limit_rad: float = 0.2
+    course_gain_rad_per_rad: float = _LAW.course_gain_rad_per_rad
+    approach_angle_rad: float = _LAW.approach_angle_rad
+    cross_track_gain_per_m: float = _LAW.cross_track_gain_per_m
+    cross_track_integral_gain_rad_per_m_s: float = _LAW.cross_track_integral_gain_rad_per_m_s
+    bank_preview_s: float = _LAW.bank_preview_s
+    climb_preview_s: float = _LAW.climb_preview_s
+    flight_path_gain_rad_per_rad: float = _LAW.flight_path_gain_rad_per_rad
+    altitude_time_constant_s: float = _LAW.altitude_time_constant_s
+    altitude_integral_gain_rad_per_m_s: float = _LAW.altitude_integral_gain_rad_per_m_s
+    gamma_limit_rad: float = _LAW.gamma_limit_rad
+    delta_theta_limit_rad: float = _LAW.delta_theta_limit_rad
 
     @property
     def dt_s(self) -> float:
