@@ -8,6 +8,7 @@ The public API (``docs/api.md``)::
     flight = flightsim.simulate(scenario, plant="linear", controller="empc")  # writes nothing
     flight["alt_m"], flight.to_pandas(), flight.summary.path_error_m, flight.plot("cvs")
     runs = flightsim.run(scenario, out="runs", jobs=2)                  # what the CLI does
+    table = flightsim.sweep("campaign.yaml", out="runs", workers=2)     # a campaign: DataFrame
 
 The names are imported on first use, so that ``import flightsim`` (and ``flightsim --version``)
 stays quick.
@@ -26,6 +27,8 @@ _EXPORTS = {
     "RunSet": "flightsim.api",
     "simulate": "flightsim.api",
     "run": "flightsim.api",
+    "sweep": "flightsim.campaign",
+    "load_campaign": "flightsim.campaign",
     "Scenario": "flightsim.scenario",
     "load_scenario": "flightsim.scenario",
     "RunId": "flightsim.ids",
@@ -37,10 +40,12 @@ _EXPORTS = {
 }
 
 __all__ = ["Flight", "FlightsimError", "RunId", "RunSet", "RunStatus", "RunSummary", "Scenario",
-           "ScenarioError", "TimeHistory", "__version__", "load_scenario", "run", "simulate"]
+           "ScenarioError", "TimeHistory", "__version__", "load_campaign", "load_scenario", "run", "simulate",
+           "sweep"]
 
 if TYPE_CHECKING:
     from flightsim.api import Flight, RunSet, run, simulate
+    from flightsim.campaign import load_campaign, sweep
     from flightsim.errors import FlightsimError, ScenarioError
     from flightsim.ids import RunId
     from flightsim.results.summary import RunSummary
@@ -50,7 +55,7 @@ if TYPE_CHECKING:
 
 
 #: Subpackages reachable as attributes after ``import flightsim`` (``flightsim.plots``).
-_SUBPACKAGES = ("plants", "plots", "results", "scenario", "sim", "tools")
+_SUBPACKAGES = ("campaign", "plants", "plots", "results", "scenario", "sim", "tools")
 
 
 def __getattr__(name: str) -> Any:

@@ -40,6 +40,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
                              plots=not args.no_plots, force=args.force, jobs=args.jobs)
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from flightsim.campaign import sweep
+
+    table = sweep(args.file, args.out, executor=args.executor, workers=args.workers,
+                  scheduler=args.scheduler, force=args.force, plots=not args.no_plots)
+    stats = table.attrs["stats"]
+    print(stats.line())
+    print(f"wrote {Path(table.attrs['folder']) / 'campaign.parquet'} ({len(table)} rows)")
+    return 0 if stats.failed_cases == 0 else 1
+
+
 def _cmd_scenarios(args: argparse.Namespace) -> int:
     import shutil
 
@@ -218,6 +229,20 @@ def build_parser() -> argparse.ArgumentParser:
                      help="worker processes for the runs and figures (default: one per core, "
                           "at most one per run; 1 flies in this process with a progress bar)")
     run.set_defaults(func=_cmd_run)
+
+    sw = sub.add_parser("sweep", help="fly a campaign (axes over scenario keys) into one table")
+    sw.add_argument("file", help="campaign YAML, or the name of a shipped campaign")
+    sw.add_argument("--out", default="runs", help="output folder (default ./runs)")
+    sw.add_argument("--executor", choices=("local", "dask"), default="local",
+                    help="local worker processes (default) or a Dask cluster")
+    sw.add_argument("--workers", type=_positive_int, default=None,
+                    help="worker processes (default: one per core)")
+    sw.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                    help="an existing Dask scheduler (tcp://host:8786); implies --executor dask")
+    sw.add_argument("--force", action="store_true",
+                    help="start afresh instead of resuming an existing campaign folder")
+    sw.add_argument("--no-plots", action="store_true", help="skip the envelope figures")
+    sw.set_defaults(func=_cmd_sweep)
 
     scen = sub.add_parser("scenarios", help="list the shipped scenarios, or copy them")
     scen.add_argument("--copy", metavar="DIR", help="copy the shipped scenario files into DIR")

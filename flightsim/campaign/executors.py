@@ -1,0 +1,178 @@
+"""Executors: where a campaign's cases fly — local worker processes, or a Dask cluster.
+
+Both take the cases as :class:`~flightsim.campaign.task.CaseTask` objects and yield a
+:class:`~flightsim.campaign.task.CaseResult` per case as it finishes (in finishing order), or a
+:class:`Lost` for a case whose worker died on every one of its ``1 + retries`` attempts. At most
+a few cases per worker are in flight, so memory does not grow with the campaign.
+
+- ``local``: a pool of spawned processes (``concurrent.futures``). A worker that dies breaks
+  the pool: the cases in flight are counted one attempt each and flown again in a new pool.
+- ``dask``: ``distributed.Client`` on a LocalCluster started here (one single-threaded worker
+  process per ``workers``) or, with ``scheduler``, on an existing cluster: the same code path.
+  The scheduler reschedules the task of a worker that died; after ``retries`` such deaths
+  (``distributed.scheduler.allowed-failures``, set for a LocalCluster; an existing
+  scheduler uses its own setting) the task fails with ``KilledWorker``. Results travel back
+  as data; workers need only flightsim installed.
+
+Workers ignore SIGINT: an interrupt reaches this process, which stops the workers.
+"""
+
+from __future__ import annotations
+
+import logging
+import signal
+from collections.abc import Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from typing import Any
+
+from flightsim.campaign.task import CaseResult, CaseTask, fly_case
+from flightsim.errors import FlightsimError
+
+#: Cases in flight per worker: one running, one queued (no idle worker between two cases).
+IN_FLIGHT_PER_WORKER = 2
+
+
+@dataclass(frozen=True)
+class Lost:
+    """A case not flown: its worker died on every attempt, or the task raised.
+
+    Attributes
+    ----------
+    task
+        The case.
+    reason
+        Why (``"worker died"`` for a dead worker).
+    """
+
+    task: CaseTask
+    reason: str
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def run_local(tasks: list[CaseTask], workers: int, retries: int
+              ) -> Iterator[CaseResult | Lost]:
+    """Fly ``tasks`` in ``workers`` spawned processes; yield each result as it comes."""
+    import multiprocessing
+
+    from flightsim.campaign.store import LOST_REASON
+
+    queue = list(reversed(tasks))  # popped from the end: campaign order
+    attempts: dict[str, int] = {}
+    while queue:
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_ignore_sigint)
+        flying: dict[Future[CaseResult], CaseTask] = {}
+        broken = False
+        try:
+            while queue or flying:
+                while queue and len(flying) < workers * IN_FLIGHT_PER_WORKER:
+                    task = queue.pop()
+                    flying[pool.submit(fly_case, task)] = task
+                done, _ = wait(flying, return_when=FIRST_COMPLETED)
+                for future in done:
+                    task = flying.pop(future)
+                    outcome: CaseResult | Lost | None = None
+                    try:
+                        outcome = future.result()
+                    except BrokenProcessPool:
+                        broken = True
+                        attempts[task.case_id] = attempts.get(task.case_id, 0) + 1
+                        if attempts[task.case_id] > retries:
+                            outcome = Lost(task, LOST_REASON)
+                        else:
+                            queue.append(task)
+                    except Exception as exc:  # a bug in the task: the case fails, others go on
+                        outcome = Lost(task, f"the case raised {type(exc).__name__}: {exc}")
+                    if outcome is not None:
+                        yield outcome
+                if broken:  # every future of a broken pool fails; start a new pool
+                    for future, task in flying.items():
+                        attempts[task.case_id] = attempts.get(task.case_id, 0) + 1
+                        if attempts[task.case_id] > retries:
+                            yield Lost(task, LOST_REASON)
+                        else:
+                            queue.append(task)
+                    flying.clear()
+                    break
+        finally:
+            _stop_pool(pool)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Shut a pool down without waiting for the cases in flight (terminate its processes)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    for p in processes:
+        p.join(timeout=5.0)
+
+
+def dask_client(workers: int, scheduler: str | None, retries: int) -> tuple[Any, Any]:
+    """Return a ``distributed.Client`` and its LocalCluster (None with ``scheduler``)."""
+    try:
+        import dask
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise FlightsimError("--executor dask needs dask[distributed]: pip install "
+                             "'flightsim[dask]'") from None
+    if scheduler is not None:
+        try:
+            return Client(scheduler, timeout="10s"), None
+        except OSError as exc:
+            raise FlightsimError(f"cannot reach the Dask scheduler at {scheduler}: {exc}"
+                                 ) from None
+    with dask.config.set({"distributed.scheduler.allowed-failures": retries,
+                          "distributed.worker.daemon": False}):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def run_dask(tasks: list[CaseTask], client: Any) -> Iterator[CaseResult | Lost]:
+    """Fly ``tasks`` on a Dask cluster through ``client``; yield each result as it comes."""
+    from distributed import as_completed
+
+    from flightsim.campaign.store import LOST_REASON
+
+    try:
+        from distributed import KilledWorker
+    except ImportError:  # older releases keep it in the scheduler module
+        from distributed.scheduler import KilledWorker
+
+    threads = sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values())
+    window = max(2, threads * IN_FLIGHT_PER_WORKER)
+    queue = list(reversed(tasks))
+    owner: dict[str, tuple[Any, CaseTask]] = {}
+
+    def submit() -> Any:
+        task = queue.pop()
+        future = client.submit(fly_case, task, key=f"case-{task.case_id}-{task.index}",
+                               pure=False)
+        owner[future.key] = (future, task)
+        return future
+
+    flying = as_completed([submit() for _ in range(min(window, len(queue)))])
+    try:
+        for future in flying:
+            _, task = owner.pop(future.key)
+            outcome: CaseResult | Lost
+            try:
+                outcome = future.result()
+            except KilledWorker:
+                outcome = Lost(task, LOST_REASON)
+            except Exception as exc:  # a bug in the task: the case fails, others go on
+                outcome = Lost(task, f"the case raised {type(exc).__name__}: {exc}")
+            future.release()
+            if queue:
+                flying.add(submit())
+            yield outcome
+    finally:
+        if owner:
+            client.cancel([f for f, _ in owner.values()])

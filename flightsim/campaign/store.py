@@ -1,0 +1,204 @@
+"""A campaign's folder: rows streamed to disk in parts, compiled into one Parquet table.
+
+``<out>/<name>/``::
+
+    campaign.yaml        the campaign as given (written first; marks the folder as a campaign's)
+    parts/part-*.parquet the rows as they come in, a part every ``flush_cases`` cases or
+                         ``flush_s`` seconds (each part written atomically)
+    campaign.parquet     every row, in case order (rewritten at the end and on an interrupt)
+    campaign.csv         the same table as CSV
+    timeseries/          with keep: timeseries, one Parquet file per case and run
+
+Rows go to disk in parts because their columns are not known in advance (every scalar of the
+summary is a column; a run that fails early has fewer), and a Parquet file has one schema:
+the parts are read back with their own schemas and joined when the table is compiled. Memory
+holds only the rows not yet flushed; the cost per case of writing stays flat with the number
+of cases (the final table is written once). A resumed campaign reads the parts (and the
+table) to learn which cases already have rows.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from flightsim.errors import FlightsimError
+from flightsim.results.files import atomic_write_text
+
+TABLE_NAME = "campaign.parquet"
+CSV_NAME = "campaign.csv"
+SPEC_NAME = "campaign.yaml"
+PARTS_DIR = "parts"
+SERIES_DIR = "timeseries"
+#: ``reason`` of a case's rows when its worker died on every attempt (flown again on resume).
+LOST_REASON = "worker died"
+
+
+class CampaignFolderError(FlightsimError):
+    """An output folder that is not this campaign's (exit status 2)."""
+
+
+def open_folder(folder: Path, spec_text: str, *, force: bool) -> None:
+    """Create (or, to resume, reuse) a campaign folder.
+
+    An existing folder is reused when it holds a campaign's ``campaign.yaml`` (its cases are
+    matched by hash, so a changed campaign flies only the new cases); with ``force`` it is
+    emptied first. Any other non-empty folder is refused.
+    """
+    import shutil
+
+    if folder.exists() and not folder.is_dir():
+        raise CampaignFolderError(f"{folder} exists and is not a folder")
+    if folder.exists() and any(folder.iterdir()):
+        if not (folder / SPEC_NAME).exists():
+            raise CampaignFolderError(f"{folder} is not a campaign folder (no {SPEC_NAME}); "
+                                      "choose another --out")
+        if force:
+            shutil.rmtree(folder)
+    try:
+        (folder / PARTS_DIR).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CampaignFolderError(f"cannot create {folder}: {exc.strerror}") from None
+    atomic_write_text(folder / SPEC_NAME, spec_text)
+
+
+def _frame(rows: list[dict[str, Any]]) -> Any:
+    import pandas as pd
+
+    return pd.DataFrame.from_records(rows)
+
+
+def _write_parquet(frame: Any, path: Path) -> None:
+    """Write a DataFrame as Parquet atomically (a hidden temporary file, then a rename)."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        frame.to_parquet(tmp, engine="pyarrow", index=False)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+class RowSink:
+    """Rows as they come in, flushed to parts on disk.
+
+    Parameters
+    ----------
+    folder
+        The campaign folder.
+    flush_cases, flush_s
+        Write a part once this many cases are buffered, or this long after the last part.
+    """
+
+    def __init__(self, folder: Path, *, flush_cases: int = 50, flush_s: float = 10.0) -> None:
+        self.folder = folder
+        self.flush_cases = flush_cases
+        self.flush_s = flush_s
+        self._rows: list[dict[str, Any]] = []
+        self._cases = 0
+        self._last = time.monotonic()
+        self._serial = len(list((folder / PARTS_DIR).glob("part-*.parquet")))
+        self.write_s = 0.0
+
+    def add(self, rows: list[dict[str, Any]]) -> None:
+        """Buffer one case's rows; write a part when due."""
+        self._rows.extend(rows)
+        self._cases += 1
+        if self._cases >= self.flush_cases or time.monotonic() - self._last >= self.flush_s:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the buffered rows as one part (nothing when empty)."""
+        self._last = time.monotonic()
+        if not self._rows:
+            return
+        start = time.perf_counter()
+        while (path := self.folder / PARTS_DIR / f"part-{self._serial:06d}.parquet").exists():
+            self._serial += 1
+        _write_parquet(_frame(self._rows), path)
+        self._serial += 1
+        self._rows, self._cases = [], 0
+        self.write_s += time.perf_counter() - start
+
+
+def read_rows(folder: Path) -> Any:
+    """Return every row on disk (the table and the parts), one per (case, run); or None.
+
+    A case found in several places (a part compiled into the table, then the table rewritten)
+    keeps its last rows.
+    """
+    import pandas as pd
+
+    frames = []
+    table = folder / TABLE_NAME
+    if table.exists():
+        frames.append(pd.read_parquet(table, engine="pyarrow"))
+    frames += [pd.read_parquet(p, engine="pyarrow")
+               for p in sorted((folder / PARTS_DIR).glob("part-*.parquet"))]
+    frames = [f for f in frames if len(f)]
+    if not frames:
+        return None
+    rows = pd.concat(frames, ignore_index=True, sort=False)
+    return rows.drop_duplicates(subset=["case_id", "run"], keep="last")
+
+
+def done_cases(rows: Any) -> set[str]:
+    """Return the case ids with rows, except cases lost with their worker (flown again)."""
+    if rows is None:
+        return set()
+    lost = rows["reason"].eq(LOST_REASON) if "reason" in rows else None
+    kept = rows if lost is None else rows[~lost.fillna(False).astype(bool)]
+    return set(kept["case_id"])
+
+
+def compile_table(folder: Path, order: Iterable[str], first: list[str]) -> Any:
+    """Write campaign.parquet and campaign.csv from every row on disk; return the table.
+
+    Only the cases in ``order`` (this campaign's, by id) are kept, in that order; columns
+    ``first`` lead, the rest follow in the order they first appear. The parts are removed once
+    the table is written.
+    """
+    import pandas as pd
+
+    rows = read_rows(folder)
+    if rows is None:
+        rows = pd.DataFrame(columns=first)
+    rank = {cid: i for i, cid in enumerate(order)}
+    rows = rows[rows["case_id"].isin(rank)].copy()
+    rows["_rank"] = rows["case_id"].map(rank)
+    rows = rows.sort_values(["_rank"], kind="stable").drop(columns="_rank")
+    lead = [c for c in first if c in rows.columns]
+    rows = rows[lead + [c for c in rows.columns if c not in lead]].reset_index(drop=True)
+    _write_parquet(rows, folder / TABLE_NAME)
+    tmp = folder / f".{CSV_NAME}.{os.getpid()}.tmp"
+    try:
+        rows.to_csv(tmp, index=False)
+        os.replace(tmp, folder / CSV_NAME)
+    finally:
+        tmp.unlink(missing_ok=True)
+    for part in (folder / PARTS_DIR).glob("part-*.parquet"):
+        part.unlink()
+    return rows
+
+
+def write_series(folder: Path, case_id: str, histories: dict[str, tuple[tuple[str, ...],
+                                                                        np.ndarray]]) -> None:
+    """Write a case's time histories, one Parquet file per run (``<case_id>-<run>.parquet``)."""
+    import pandas as pd
+
+    target = folder / SERIES_DIR
+    target.mkdir(exist_ok=True)
+    for run, (columns, data) in histories.items():
+        _write_parquet(pd.DataFrame(data, columns=list(columns)),
+                       target / f"{case_id}-{run}.parquet")
+
+
+def remove_temporaries(folder: Path) -> None:
+    """Delete hidden temporary files an interrupted write left."""
+    for sub in (folder, folder / PARTS_DIR, folder / SERIES_DIR):
+        for tmp in sub.glob(".*.tmp"):
+            tmp.unlink(missing_ok=True)
