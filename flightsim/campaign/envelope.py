@@ -27,13 +27,30 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_")
 
 
+#: An axis with more distinct numbers than this (random draws) is pooled into this many bins.
+MAX_CELLS = 8
+
+
+def binned(column: Any) -> Any:
+    """Return an axis column as cell labels: its values, or bin centres for many numbers."""
+    import pandas as pd
+
+    numeric = pd.to_numeric(column, errors="coerce")
+    if numeric.notna().all() and column.nunique() > MAX_CELLS:
+        edges = np.linspace(numeric.min(), numeric.max(), MAX_CELLS + 1)
+        centres = [float(f"{c:.3g}") for c in 0.5 * (edges[:-1] + edges[1:])]
+        return pd.cut(numeric, edges, labels=centres, include_lowest=True).astype(float)
+    return column
+
+
 def _grid(table: Any, x: str, y: str, column: str, how: str) -> tuple[Any, Any]:
     """Return the pooled value and the count of non-missing entries per (y, x) cell."""
     import pandas as pd
 
     values = pd.to_numeric(table[column], errors="coerce") if column in table else \
         pd.Series(np.nan, index=table.index)
-    frame = pd.DataFrame({"x": table[x], "y": table[y], "v": values.astype(float)})
+    frame = pd.DataFrame({"x": binned(table[x]), "y": binned(table[y]),
+                          "v": values.astype(float)})
     grouped = frame.groupby(["y", "x"], sort=True)["v"]
     pooled = grouped.agg(how).unstack("x")
     counts = grouped.count().unstack("x")
@@ -81,11 +98,13 @@ def comparison_figure(table: Any, x: str, title: str) -> Any:
 
     fig = Figure(figsize=(7.0, 4.2), layout="constrained")
     ax = fig.subplots()
-    labels = sorted(table[x].unique(), key=_order)
+    cells = binned(table[x])
+    labels = sorted(cells.unique(), key=_order)
     for controller in table["controller"].unique():
-        rows = table[table["controller"] == controller]
-        share = rows.groupby(x)["success"].mean().reindex(labels)
-        n = rows.groupby(x)["success"].size().reindex(labels)
+        mine = table["controller"] == controller
+        success = table.loc[mine, "success"].astype(float)
+        share = success.groupby(cells[mine]).mean().reindex(labels)
+        n = success.groupby(cells[mine]).size().reindex(labels)
         ax.plot(range(len(labels)), share.to_numpy(dtype=float), marker="o", label=controller)
         for i, (s, k) in enumerate(zip(share, n, strict=True)):
             if np.isfinite(s):

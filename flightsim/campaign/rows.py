@@ -23,10 +23,16 @@ RUN_COLUMNS = ("run", "plant", "controller", "status", "success", "fault_settlin
 #: Summary keys that are not metrics of a campaign row (file names, the units table; the run's
 #: name is the ``run`` column, without the seed suffix its own column carries).
 _SKIPPED = frozenset({"name", "timeseries", "plot", "units"})
-#: Columns that vary from one flight of the same case to the next (wall-clock timings and
-#: where it flew), left out when two tables are compared for equal flights.
-TIMING_PREFIXES = ("wall_time_s", "real_time_factor", "timing_us_per_step.", "qp.solve_time_us.",
-                   "case_wall_s", "worker")
+#: Parts of column names that vary from one flight of the same case to the next (wall-clock
+#: timings, and where it flew): left out when two tables are compared for equal flights.
+TIMING_MARKERS = ("wall_time_s", "real_time_factor", "timing_us_per_step", "solve_time_us",
+                  "case_wall_s", "worker")
+
+
+def timing_columns(columns: Any) -> list[str]:
+    """Return the columns of a table that hold wall-clock timings or the worker's name."""
+    return [c for c in columns if any(m in str(c) for m in TIMING_MARKERS)
+            and not str(c).endswith(".calls")]  # a count of steps, not a timing
 
 
 def flatten(value: Any, prefix: str = "") -> dict[str, Any]:

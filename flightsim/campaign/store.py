@@ -3,8 +3,8 @@
 ``<out>/<name>/``::
 
     campaign.yaml        the campaign as given (written first; marks the folder as a campaign's)
-    parts/part-*.parquet the rows as they come in, a part every ``flush_cases`` cases or
-                         ``flush_s`` seconds (each part written atomically)
+    parts/part-*.parquet the rows as they come in, a part every 50 cases or 2 s (whichever
+                         comes first; each part written atomically)
     campaign.parquet     every row, in case order (rewritten at the end and on an interrupt)
     campaign.csv         the same table as CSV
     timeseries/          with keep: timeseries, one Parquet file per case and run
@@ -94,7 +94,7 @@ class RowSink:
         Write a part once this many cases are buffered, or this long after the last part.
     """
 
-    def __init__(self, folder: Path, *, flush_cases: int = 50, flush_s: float = 10.0) -> None:
+    def __init__(self, folder: Path, *, flush_cases: int = 50, flush_s: float = 2.0) -> None:
         self.folder = folder
         self.flush_cases = flush_cases
         self.flush_s = flush_s
@@ -143,7 +143,39 @@ def read_rows(folder: Path) -> Any:
     if not frames:
         return None
     rows = pd.concat(frames, ignore_index=True, sort=False)
-    return rows.drop_duplicates(subset=["case_id", "run"], keep="last")
+    return _typed(rows.drop_duplicates(subset=["case_id", "run"], keep="last"))
+
+
+def _typed(rows: Any) -> Any:
+    """Return the table with each column's type set by its values, not by how it was split.
+
+    A part whose runs all have None in a column stores it as ``object``; joined with a part
+    holding numbers the column would stay ``object``. Numbers (with or without missing
+    entries) become float64 (int64 when whole and complete), an all-missing column float64
+    NaN, and complete booleans bool, so a resumed table equals an uninterrupted one.
+    """
+    import numbers
+
+    import pandas as pd
+
+    out = rows.copy()
+    for name in out.columns:
+        column = out[name]
+        if column.dtype != object:
+            continue
+        present = [v for v in column if v is not None and not (isinstance(v, float)
+                                                                and v != v)]
+        missing = len(present) < len(column)
+        if not present:
+            out[name] = column.astype("float64")
+        elif all(isinstance(v, bool) for v in present):
+            if not missing:
+                out[name] = column.astype(bool)
+        elif all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in present):
+            ints = all(isinstance(v, numbers.Integral) for v in present)
+            out[name] = pd.to_numeric(column).astype("int64" if ints and not missing
+                                                     else "float64")
+    return out
 
 
 def done_cases(rows: Any) -> set[str]:
@@ -155,10 +187,10 @@ def done_cases(rows: Any) -> set[str]:
     return set(kept["case_id"])
 
 
-def compile_table(folder: Path, order: Iterable[str], first: list[str]) -> Any:
+def compile_table(folder: Path, order: Iterable[tuple[str, int]], first: list[str]) -> Any:
     """Write campaign.parquet and campaign.csv from every row on disk; return the table.
 
-    Only the cases in ``order`` (this campaign's, by id) are kept, in that order; columns
+    Only the cases in ``order`` (this campaign's: case id, number) are kept, by number; columns
     ``first`` lead, the rest follow in the order they first appear. The parts are removed once
     the table is written.
     """
@@ -167,10 +199,11 @@ def compile_table(folder: Path, order: Iterable[str], first: list[str]) -> Any:
     rows = read_rows(folder)
     if rows is None:
         rows = pd.DataFrame(columns=first)
-    rank = {cid: i for i, cid in enumerate(order)}
+    rank = dict(order)
     rows = rows[rows["case_id"].isin(rank)].copy()
-    rows["_rank"] = rows["case_id"].map(rank)
-    rows = rows.sort_values(["_rank"], kind="stable").drop(columns="_rank")
+    # the case's number in this campaign (a resumed campaign may have added or moved cases)
+    rows["case"] = rows["case_id"].map(rank).astype("int64")
+    rows = rows.sort_values(["case"], kind="stable")
     lead = [c for c in first if c in rows.columns]
     rows = rows[lead + [c for c in rows.columns if c not in lead]].reset_index(drop=True)
     _write_parquet(rows, folder / TABLE_NAME)

@@ -149,16 +149,19 @@ def sweep(campaign: Campaign | Mapping[str, Any] | str | Path, out: str | Path =
     tasks = [CaseTask(c.case_id, c.index, c.params, c.scenario, spec.success,
                       timeseries=spec.keep is Keep.TIMESERIES) for c in todo]
     first = [*ID_COLUMNS, *(a.key for a in spec.axes), *RUN_COLUMNS]
-    order = [c.case_id for c in distinct]
+    order = [(c.case_id, c.index) for c in distinct]
     sink = RowSink(folder)
+    import pandas  # noqa: F401 - imported before the first case, not counted as bookkeeping
+    import pyarrow.parquet  # noqa: F401
     try:
         _fly(tasks, executor, n, scheduler, spec.retries, folder, sink, stats, progress)
     except KeyboardInterrupt:  # keep what finished: a valid table, and the same command resumes
         sink.flush()
         compile_table(folder, order, first)
         raise
+    t0 = time.perf_counter()
     sink.flush()
-    stats.bookkeeping_s += sink.write_s
+    stats.bookkeeping_s += time.perf_counter() - t0
     t0 = time.perf_counter()
     table = compile_table(folder, order, first)
     stats.compile_s = time.perf_counter() - t0
