@@ -40,8 +40,8 @@ _EXPORTS = {
 }
 
 __all__ = ["Flight", "FlightsimError", "RunId", "RunSet", "RunStatus", "RunSummary", "Scenario",
-           "ScenarioError", "TimeHistory", "__version__", "load_campaign", "load_scenario", "run", "simulate",
-           "sweep"]
+           "ScenarioError", "TimeHistory", "__version__", "load_campaign", "load_scenario", "run",
+           "simulate", "sweep"]
 
 if TYPE_CHECKING:
     from flightsim.api import Flight, RunSet, run, simulate

@@ -98,6 +98,7 @@ def _campaign_file(tmp_path: Path, name: str) -> Path:
     base.write_text(yaml.safe_dump(_base()))
     doc = campaign(name)
     doc["base"] = "base.yaml"  # relative to the campaign file
+    doc["flush_s"] = 0.0  # rows to disk after every case: the test sees them appear
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(doc))
     return path

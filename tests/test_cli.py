@@ -11,7 +11,8 @@ import pytest
 from flightsim import cli
 from flightsim.resources import scenarios_dir
 
-SUBCOMMANDS = ("run", "scenarios", "trim", "linearize", "qp-check", "stability", "validate")
+SUBCOMMANDS = ("run", "sweep", "scenarios", "trim", "linearize", "qp-check", "stability",
+               "validate")
 LQR_ONLY = scenarios_dir() / "lqr_linear_thesis.yaml"
 
 

@@ -8,7 +8,7 @@ the rows; :mod:`~flightsim.campaign.envelope` draws the envelopes. :func:`sweep`
 
 from __future__ import annotations
 
+from flightsim.campaign.run import SweepStats, sweep
 from flightsim.campaign.spec import Campaign, load_campaign
-from flightsim.campaign.sweep import SweepStats, sweep
 
 __all__ = ["Campaign", "SweepStats", "load_campaign", "sweep"]

@@ -20,8 +20,10 @@ Workers ignore SIGINT: an interrupt reaches this process, which stops the worker
 from __future__ import annotations
 
 import logging
+import os
 import signal
-from collections.abc import Iterator
+import time
+from collections.abc import Callable, Generator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -54,9 +56,30 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def run_local(tasks: list[CaseTask], workers: int, retries: int
-              ) -> Iterator[CaseResult | Lost]:
-    """Fly ``tasks`` in ``workers`` spawned processes; yield each result as it comes."""
+def warm(pause_s: float = 0.0) -> int:
+    """Worker start-up: import what a case needs; return the process id.
+
+    ``pause_s`` keeps the worker busy a moment so that a pool hands one warm-up to each worker.
+    """
+    import flightsim.campaign.task
+    import flightsim.onerun
+    import flightsim.scenario.build  # noqa: F401
+
+    time.sleep(pause_s)
+    return os.getpid()
+
+
+#: What an executor yields: a case's result as it comes, or the case lost.
+Outcomes = Generator[CaseResult | Lost, None, None]
+
+
+def run_local(tasks: list[CaseTask], workers: int, retries: int,
+              on_ready: Callable[[], None] | None = None) -> Outcomes:
+    """Fly ``tasks`` in ``workers`` spawned processes; yield each result as it comes.
+
+    ``on_ready`` is called once the first pool's workers have started and imported flightsim
+    (so that a campaign's clock can leave the start-up out, as for a running Dask cluster).
+    """
     import multiprocessing
 
     from flightsim.campaign.store import LOST_REASON
@@ -66,6 +89,10 @@ def run_local(tasks: list[CaseTask], workers: int, retries: int
     while queue:
         pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
                                    initializer=_ignore_sigint)
+        if on_ready is not None:
+            wait([pool.submit(warm, 0.5) for _ in range(workers)])
+            on_ready()
+            on_ready = None
         flying: dict[Future[CaseResult], CaseTask] = {}
         broken = False
         try:
@@ -91,7 +118,7 @@ def run_local(tasks: list[CaseTask], workers: int, retries: int
                     if outcome is not None:
                         yield outcome
                 if broken:  # every future of a broken pool fails; start a new pool
-                    for future, task in flying.items():
+                    for task in flying.values():
                         attempts[task.case_id] = attempts.get(task.case_id, 0) + 1
                         if attempts[task.case_id] > retries:
                             yield Lost(task, LOST_REASON)
@@ -135,7 +162,7 @@ def dask_client(workers: int, scheduler: str | None, retries: int) -> tuple[Any,
     return Client(cluster), cluster
 
 
-def run_dask(tasks: list[CaseTask], client: Any) -> Iterator[CaseResult | Lost]:
+def run_dask(tasks: list[CaseTask], client: Any) -> Outcomes:
     """Fly ``tasks`` on a Dask cluster through ``client``; yield each result as it comes."""
     from distributed import as_completed
 

@@ -30,7 +30,6 @@ from typing import Any
 import numpy as np
 
 from flightsim.campaign.keys import parse_key, unshared
-from flightsim.errors import ScenarioError
 from flightsim.scenario.fields import (
     KeyPath,
     choice,
@@ -45,7 +44,7 @@ from flightsim.scenario.fields import (
 
 _REQUIRED = ("name", "base")
 _OPTIONAL = ("description", "set", "axes", "mode", "keep", "seed", "success", "plots",
-             "retries")
+             "retries", "flush_s")
 _AXIS_KINDS = ("values", "linspace", "range", "uniform", "normal", "choice")
 #: Most cases one campaign may hold (each is validated, and listed in memory, before flying).
 MAX_CASES = 100_000
@@ -130,6 +129,9 @@ class Campaign:
         Pairs of axis keys (x, y) to draw envelopes over.
     retries
         How many times a case whose worker died is flown again before it is marked failed.
+    flush_s
+        Rows are written to disk at least this often, s (and every 50 cases): what a crash
+        that no signal announces (SIGKILL, power) can lose. SIGINT and SIGTERM lose nothing.
     description
         Free text.
     source
@@ -148,6 +150,7 @@ class Campaign:
     success: Success = Success()
     plots: tuple[tuple[str, str], ...] = ()
     retries: int = 2
+    flush_s: float = 30.0
     description: str = ""
     source: Path | None = None
 
@@ -212,6 +215,8 @@ def parse_campaign(doc: Any, at: KeyPath, source: Path | None) -> Campaign:
         seed=seed, success=_success(m.get("success", {}), at.key("success")),
         plots=_plots(m.get("plots"), at.key("plots"), keys),
         retries=integer(m.get("retries", 2), at.key("retries"), ge=0, lt=100),
+        flush_s=number(m.get("flush_s", 30.0), at.key("flush_s"), ge=0.0, le=86400.0,
+                       unit="s"),
         description=string(m.get("description", ""), at.key("description")), source=source)
     if campaign.case_count > MAX_CASES:
         raise at.key("axes").error(f"{campaign.case_count} cases; at most {MAX_CASES}")

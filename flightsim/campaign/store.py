@@ -3,8 +3,8 @@
 ``<out>/<name>/``::
 
     campaign.yaml        the campaign as given (written first; marks the folder as a campaign's)
-    parts/part-*.parquet the rows as they come in, a part every 50 cases or 2 s (whichever
-                         comes first; each part written atomically)
+    parts/part-*.parquet the rows as they come in, a part every 50 cases or ``flush_s``
+                         (30 s; whichever comes first; each part written atomically)
     campaign.parquet     every row, in case order (rewritten at the end and on an interrupt)
     campaign.csv         the same table as CSV
     timeseries/          with keep: timeseries, one Parquet file per case and run
@@ -94,7 +94,7 @@ class RowSink:
         Write a part once this many cases are buffered, or this long after the last part.
     """
 
-    def __init__(self, folder: Path, *, flush_cases: int = 50, flush_s: float = 2.0) -> None:
+    def __init__(self, folder: Path, *, flush_cases: int = 50, flush_s: float = 30.0) -> None:
         self.folder = folder
         self.flush_cases = flush_cases
         self.flush_s = flush_s

@@ -1,19 +1,19 @@
 # A Monte Carlo campaign on the linear plant (issue 15): 1,000 cases of the main job's helix
 # capture with the integral-action MPC and its observer banks, each with a random loss of
 # effectiveness of the elevator and of the aileron (uniform −0.9 … −0.1, each its own draw)
-# starting at a random time (uniform 25 … 35 s), 45 s flights. The draws are seeded (seed: 1):
-# the same file gives the same 1,000 cases. Linear plant only, so a case takes ~1 s.
+# starting at a random time (uniform 21 … 25 s, after the 20 s capture), 30 s flights. The
+# draws are seeded (seed: 1): the same file gives the same 1,000 cases. Linear plant only.
 # Run: python -m flightsim sweep monte_carlo_linear --workers 2   (README, "Campaigns")
 name: monte_carlo_linear
 description: >-
   1,000 random elevator and aileron losses (LOE and onset) on the linear F-16, integral-action
-  MPC with observer banks, 45 s of the helix capture.
+  MPC with observer banks, the first 30 s of the helix.
 base: ../helix_faults.yaml
 seed: 1
 set:
   plants: [linear]
-  duration_s: 45.0
-  outputs: {plots: false, settle_s: 5.0}
+  duration_s: 30.0
+  outputs: {plots: false, settle_s: 3.0}
   # only the integral-action MPC of the main job (the cheaper loop: dT 0.05 s)
   controllers:
     - name: impc
@@ -44,7 +44,7 @@ set:
 axes:
   - {key: "faults[0].loe", uniform: [-0.9, -0.1], count: 1000}
   - {key: "faults[1].loe", uniform: [-0.9, -0.1], count: 1000}
-  - {key: "faults[*].t_s", uniform: [25.0, 35.0], count: 1000}
+  - {key: "faults[*].t_s", uniform: [21.0, 25.0], count: 1000}
 mode: zip
 keep: summary
 plots:

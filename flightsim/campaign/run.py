@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from flightsim.campaign.cases import Case, resolve_cases
-from flightsim.campaign.executors import Lost, dask_client, run_dask, run_local
+from flightsim.campaign.executors import Lost, dask_client, run_dask, run_local, warm
 from flightsim.campaign.rows import ID_COLUMNS, RUN_COLUMNS, summary_row
 from flightsim.campaign.spec import Campaign, Keep, load_campaign
 from flightsim.campaign.store import (
@@ -47,7 +47,8 @@ class SweepStats:
     validate_s
         Building and validating every case, s.
     wall_s
-        From the first case submitted to the last result, s.
+        From the first case submitted (the workers started and flightsim imported in them) to
+        the last result, s.
     flight_s
         Sum over flown cases of their wall time in the workers, s.
     bookkeeping_s
@@ -81,7 +82,8 @@ class SweepStats:
         return (f"{self.flown} case(s) flown, {self.skipped} already done, "
                 f"{self.failed_cases} with a run not completed; {self.wall_s:.1f} s on "
                 f"{self.workers} worker(s){rate}; bookkeeping "
-                f"{1e3 * self.bookkeeping_s / max(self.flown, 1):.2f} ms per case")
+                f"{1e3 * self.bookkeeping_s / max(self.flown, 1):.2f} ms per case; table "
+                f"written in {self.compile_s:.2f} s")
 
 
 def sweep(campaign: Campaign | Mapping[str, Any] | str | Path, out: str | Path = "runs", *,
@@ -150,7 +152,7 @@ def sweep(campaign: Campaign | Mapping[str, Any] | str | Path, out: str | Path =
                       timeseries=spec.keep is Keep.TIMESERIES) for c in todo]
     first = [*ID_COLUMNS, *(a.key for a in spec.axes), *RUN_COLUMNS]
     order = [(c.case_id, c.index) for c in distinct]
-    sink = RowSink(folder)
+    sink = RowSink(folder, flush_s=spec.flush_s)
     import pandas  # noqa: F401 - imported before the first case, not counted as bookkeeping
     import pyarrow.parquet  # noqa: F401
     try:
@@ -201,13 +203,20 @@ def _fly(tasks: list[CaseTask], executor: str, workers: int, scheduler: str | No
     bar = _bar(len(tasks), progress)
     client = cluster = results = None
     try:
+        clock = [time.perf_counter()]
+
+        def ready() -> None:  # the workers are up: the campaign's clock starts
+            clock[0] = time.perf_counter()
+
         if executor == "dask":
             client, cluster = dask_client(workers, scheduler, retries)
             stats.workers = len(client.scheduler_info()["workers"])
+            client.run(warm)
+            ready()
             results = run_dask(tasks, client)
         else:
-            results = run_local(tasks, min(workers, len(tasks)), retries)
-        start = time.perf_counter()
+            stats.workers = min(workers, len(tasks))
+            results = run_local(tasks, stats.workers, retries, on_ready=ready)
         failed = 0
         for outcome in results:
             t0 = time.perf_counter()
@@ -227,7 +236,7 @@ def _fly(tasks: list[CaseTask], executor: str, workers: int, scheduler: str | No
                 bar.update(1)
             stats.bookkeeping_s += time.perf_counter() - t0
         stats.failed_cases = failed
-        stats.wall_s = time.perf_counter() - start
+        stats.wall_s = time.perf_counter() - clock[0]
     finally:
         if results is not None:
             results.close()  # stops the workers when an interrupt came between two results
