@@ -177,3 +177,37 @@ def test_keep_timeseries_writes_each_run_and_plots(tmp_path):
     plots = sorted(p.name for p in (folder / "plots").glob("*.png"))
     assert plots == ["comparison-faults_0_loe.png",
                      "envelope-impc-faults_0_loe-vs-faults_1_loe.png"]
+
+
+def test_a_killed_local_worker_past_its_retries_fails_its_case_and_a_rerun_flies_it(
+        local, tmp_path):
+    import psutil
+
+    doc = campaign()
+    doc["retries"] = 0  # a case whose worker dies is marked failed at once
+    doc["flush_s"] = 0.0  # a part after every case: the first one says the cases are flying
+    killed: list[int] = []
+    parts = tmp_path / "quick" / PARTS_DIR
+
+    def kill_a_worker() -> None:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            if any(parts.glob("part-*.parquet")):  # one case done, the next ones in flight
+                workers = [p for p in psutil.Process().children()
+                           if "spawn_main" in " ".join(p.cmdline())]
+                workers[0].kill()
+                killed.append(workers[0].pid)
+                return
+            time.sleep(0.02)
+
+    killer = threading.Thread(target=kill_a_worker)
+    killer.start()
+    table = flightsim.sweep(doc, tmp_path, workers=2, plots=False)
+    killer.join()
+    assert killed, "no worker was killed"
+    lost = table[table["reason"].eq("worker died")]
+    assert 1 <= len(lost) <= 4 and lost["status"].eq("failed").all()  # the cases in flight
+    assert table.attrs["stats"].failed_cases == len(lost)
+    again = flightsim.sweep(doc, tmp_path, workers=2, plots=False)
+    assert again.attrs["stats"].flown == len(lost)  # only the lost cases fly again
+    pd.testing.assert_frame_equal(flights(again), flights(local), check_exact=True)

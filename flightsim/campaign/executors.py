@@ -98,8 +98,14 @@ def run_local(tasks: list[CaseTask], workers: int, retries: int,
         try:
             while queue or flying:
                 while queue and len(flying) < workers * IN_FLIGHT_PER_WORKER:
-                    task = queue.pop()
-                    flying[pool.submit(fly_case, task)] = task
+                    try:
+                        future = pool.submit(fly_case, queue[-1])
+                    except BrokenProcessPool:  # a worker died before this case was handed out
+                        broken = True
+                        break
+                    flying[future] = queue.pop()
+                if broken and not flying:
+                    break
                 done, _ = wait(flying, return_when=FIRST_COMPLETED)
                 for future in done:
                     task = flying.pop(future)

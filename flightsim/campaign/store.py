@@ -68,9 +68,30 @@ def open_folder(folder: Path, spec_text: str, *, force: bool) -> None:
 
 
 def _frame(rows: list[dict[str, Any]]) -> Any:
+    """Return rows as a DataFrame whose column types follow the Python values.
+
+    Integers and booleans get pandas' nullable types (``Int64``, ``boolean``), so a column stays
+    integer when some rows lack it (a run that failed before flying): a table's types then do
+    not depend on which rows shared a part.
+    """
     import pandas as pd
 
-    return pd.DataFrame.from_records(rows)
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    data = {}
+    for name in columns:
+        values = [r.get(name) for r in rows]
+        present = [v for v in values if v is not None]
+        if present and all(isinstance(v, bool) for v in present):
+            data[name] = pd.array(values, dtype="boolean")
+        elif present and all(isinstance(v, int) and not isinstance(v, bool) for v in present):
+            data[name] = pd.array(values, dtype="Int64")
+        elif present and all(isinstance(v, int | float) and not isinstance(v, bool)
+                             for v in present):
+            data[name] = pd.array([float("nan") if v is None else float(v) for v in values],
+                                  dtype="float64")
+        else:
+            data[name] = pd.array(values, dtype=object)
+    return pd.DataFrame(data, index=range(len(rows)))
 
 
 def _write_parquet(frame: Any, path: Path) -> None:
@@ -149,32 +170,19 @@ def read_rows(folder: Path) -> Any:
 def _typed(rows: Any) -> Any:
     """Return the table with each column's type set by its values, not by how it was split.
 
-    A part whose runs all have None in a column stores it as ``object``; joined with a part
-    holding numbers the column would stay ``object``. Numbers (with or without missing
-    entries) become float64 (int64 when whole and complete), an all-missing column float64
-    NaN, and complete booleans bool, so a resumed table equals an uninterrupted one.
+    Integer and boolean columns without a missing entry become plain ``int64`` and ``bool``
+    (they stay nullable ``Int64`` / ``boolean`` otherwise); an ``object`` column whose entries
+    are all missing (a part whose runs all had None there) becomes float64 NaN. So a resumed
+    table equals an uninterrupted one.
     """
-    import numbers
-
-    import pandas as pd
-
     out = rows.copy()
     for name in out.columns:
         column = out[name]
-        if column.dtype != object:
-            continue
-        present = [v for v in column if v is not None and not (isinstance(v, float)
-                                                                and v != v)]
-        missing = len(present) < len(column)
-        if not present:
+        kind = str(column.dtype)
+        if kind in ("Int64", "boolean") and not column.isna().any():
+            out[name] = column.astype("int64" if kind == "Int64" else bool)
+        elif kind == "object" and column.isna().all():
             out[name] = column.astype("float64")
-        elif all(isinstance(v, bool) for v in present):
-            if not missing:
-                out[name] = column.astype(bool)
-        elif all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in present):
-            ints = all(isinstance(v, numbers.Integral) for v in present)
-            out[name] = pd.to_numeric(column).astype("int64" if ints and not missing
-                                                     else "float64")
     return out
 
 
@@ -204,6 +212,7 @@ def compile_table(folder: Path, order: Iterable[tuple[str, int]], first: list[st
     # the case's number in this campaign (a resumed campaign may have added or moved cases)
     rows["case"] = rows["case_id"].map(rank).astype("int64")
     rows = rows.sort_values(["case"], kind="stable")
+    rows = _without_placeholders(rows)
     lead = [c for c in first if c in rows.columns]
     rows = rows[lead + [c for c in rows.columns if c not in lead]].reset_index(drop=True)
     _write_parquet(rows, folder / TABLE_NAME)
@@ -216,6 +225,20 @@ def compile_table(folder: Path, order: Iterable[tuple[str, int]], first: list[st
     for part in (folder / PARTS_DIR).glob("part-*.parquet"):
         part.unlink()
     return rows
+
+
+def _without_placeholders(rows: Any) -> Any:
+    """Drop the empty column a missing record leaves beside the record's own columns.
+
+    A run that failed before flying has ``qp: null`` where the others have ``qp.solves``, …:
+    flattened, that is a column ``qp`` empty in every row; it goes when ``qp.*`` columns exist
+    (so a resumed table, whose lost cases flew again, has the columns of an uninterrupted one).
+    """
+    names = [str(c) for c in rows.columns]
+    drop = [c for c in rows.columns
+            if rows[c].isna().all()
+            and any(n.startswith((f"{c}.", f"{c}[")) for n in names)]
+    return rows.drop(columns=drop)
 
 
 def write_series(folder: Path, case_id: str, histories: dict[str, tuple[tuple[str, ...],
