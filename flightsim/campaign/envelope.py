@@ -18,17 +18,22 @@ import numpy as np
 from flightsim.campaign.spec import Campaign
 
 #: The heat maps of an envelope figure: column, title, how cells are pooled, colour map.
+#: The path RMS and the settling are pooled over the completed runs only (a diverged run's
+#: metrics cover a shorter flight); ``n=k/m`` in a cell counts the runs with a value of its m.
 PANELS = (("success", "success share", "mean", "RdYlGn"),
-          ("path_error_m.rms", "path error RMS, m (median)", "median", "viridis_r"),
-          ("fault_settling_s", "f̂ settling, s (median of settled)", "median", "viridis_r"))
+          ("path_error_m.rms", "path error RMS, m (median, completed runs)", "median",
+           "viridis_r"),
+          ("fault_settling_s", "f̂ settling, s (median, completed and settled)", "median",
+           "viridis_r"))
 
 
 def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_")
 
 
-#: An axis with more distinct numbers than this (random draws) is pooled into this many bins.
-MAX_CELLS = 8
+#: An axis with more distinct numbers than ``BIN_ABOVE`` (random draws, not a grid) is pooled
+#: into ``BINS`` equal bins, labelled by their centres.
+BIN_ABOVE, BINS = 12, 10
 
 
 def binned(column: Any) -> Any:
@@ -36,8 +41,8 @@ def binned(column: Any) -> Any:
     import pandas as pd
 
     numeric = pd.to_numeric(column, errors="coerce")
-    if numeric.notna().all() and column.nunique() > MAX_CELLS:
-        edges = np.linspace(numeric.min(), numeric.max(), MAX_CELLS + 1)
+    if numeric.notna().all() and column.nunique() > BIN_ABOVE:
+        edges = np.linspace(numeric.min(), numeric.max(), BINS + 1)
         centres = [float(f"{c:.3g}") for c in 0.5 * (edges[:-1] + edges[1:])]
         return pd.cut(numeric, edges, labels=centres, include_lowest=True).astype(float)
     return column
@@ -49,6 +54,8 @@ def _grid(table: Any, x: str, y: str, column: str, how: str) -> tuple[Any, Any]:
 
     values = pd.to_numeric(table[column], errors="coerce") if column in table else \
         pd.Series(np.nan, index=table.index)
+    if column != "success" and column != "case":
+        values = values.where(table["status"] == "completed")
     frame = pd.DataFrame({"x": binned(table[x]), "y": binned(table[y]),
                           "v": values.astype(float)})
     grouped = frame.groupby(["y", "x"], sort=True)["v"]
@@ -59,8 +66,10 @@ def _grid(table: Any, x: str, y: str, column: str, how: str) -> tuple[Any, Any]:
 
 def envelope_figure(table: Any, x: str, y: str, controller: str, title: str) -> Any:
     """Return the figure of one controller's envelope over axes ``x`` and ``y``."""
+    from matplotlib import patheffects
     from matplotlib.figure import Figure
 
+    halo = [patheffects.withStroke(linewidth=2, foreground="white")]  # legible on any colour
     rows = table[table["controller"] == controller]
     fig = Figure(figsize=(5.2 * len(PANELS), 4.2), layout="constrained")
     axes = fig.subplots(1, len(PANELS))
@@ -87,7 +96,7 @@ def envelope_figure(table: Any, x: str, y: str, controller: str, title: str) -> 
             all_n = int(total[i, j]) if np.isfinite(total[i, j]) else 0
             note = f"n={n}" if n == all_n else f"n={n}/{all_n}"
             ax.text(j, i, f"{shown}\n{note}", ha="center", va="center", fontsize=7,
-                    color="black")
+                    color="black", path_effects=halo)
     fig.suptitle(f"{title}: {controller}")
     return fig
 
@@ -100,20 +109,22 @@ def comparison_figure(table: Any, x: str, title: str) -> Any:
     ax = fig.subplots()
     cells = binned(table[x])
     labels = sorted(cells.unique(), key=_order)
-    for controller in table["controller"].unique():
+    for k, controller in enumerate(table["controller"].unique()):
         mine = table["controller"] == controller
         success = table.loc[mine, "success"].astype(float)
         share = success.groupby(cells[mine]).mean().reindex(labels)
         n = success.groupby(cells[mine]).size().reindex(labels)
-        ax.plot(range(len(labels)), share.to_numpy(dtype=float), marker="o", label=controller)
-        for i, (s, k) in enumerate(zip(share, n, strict=True)):
-            if np.isfinite(s):
-                ax.annotate(f"{int(k)}", (i, s), textcoords="offset points", xytext=(0, 5),
-                            fontsize=6, ha="center")
+        line = ax.plot(range(len(labels)), share.to_numpy(dtype=float), marker="o",
+                       label=controller)[0]
+        for i, (value, count) in enumerate(zip(share, n, strict=True)):
+            if np.isfinite(value):  # one count per controller, stacked above the point
+                ax.annotate(f"n={int(count)}", (i, value), textcoords="offset points",
+                            xytext=(0, 6 + 9 * k), fontsize=6, ha="center",
+                            color=line.get_color())
     ax.set_xticks(range(len(labels)), [_tick(v) for v in labels])
-    ax.set_ylim(-0.05, 1.1)
+    ax.set_ylim(-0.05, 1.2)
     ax.set_xlabel(x)
-    ax.set_ylabel("success share (runs; count above each point)")
+    ax.set_ylabel("success share of the runs")
     ax.grid(True, alpha=0.3)
     ax.legend()
     ax.set_title(f"{title}: controllers compared")
