@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import pytest
@@ -174,3 +175,24 @@ def test_shipped_campaigns_are_package_data():
     assert '"campaigns/*.yaml"' in text and '"flightsim.campaign"' in text
     assert sorted(p.name for p in (scenarios_dir() / "campaigns").glob("*.yaml")) == [
         "fault_envelope.yaml", "monte_carlo_linear.yaml"]
+
+
+def test_the_issues_minimal_campaign_resolves_a_fault_after_the_flight_left_out():
+    # The issue's minimal form, as written: the base's second fault (97.5 s) is after the 60 s
+    # flight. A scenario file with it is refused; each case flies without it, with one warning.
+    doc = {"name": "small_envelope", "base": str(HELIX),
+           "set": {"plants": ["linear"], "duration_s": 60.0},
+           "axes": [{"key": "faults[0].loe", "values": [-0.2, -0.5, -0.8]},
+                    {"key": "faults[0].t_s", "linspace": [20.0, 40.0, 3]}],
+           "mode": "cross", "keep": "summary"}
+    with pytest.warns(UserWarning, match=r"faults\[1\] \(t_s 97.5 s\) strikes at or after the "
+                                         r"60 s flight in 9 of 9 cases"):
+        cases = resolve_cases(load_campaign(doc))
+    assert len(cases) == 9
+    for case in cases:
+        assert [(f.surface, f.t_s) for f in case.scenario.faults] == [
+            ("elevator", case.params["faults[0].t_s"])]
+    inside = {**doc, "set": {"plants": ["linear"], "duration_s": 100.0}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no fault is late: no warning
+        assert all(len(c.scenario.faults) == 2 for c in resolve_cases(load_campaign(inside)))

@@ -12,6 +12,8 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import warnings
+from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -85,6 +87,24 @@ def case_document(campaign: Campaign, values: list[Any]) -> dict[str, Any]:
     return doc
 
 
+def drop_late_faults(doc: dict[str, Any]) -> list[tuple[int, float]]:
+    """Remove the faults that strike at or after the case's end; return (index, t_s) of each.
+
+    A scenario file with such a fault is refused (a fault that never strikes is a mistake
+    there); in a campaign it is what a shortened flight or a swept fault time means: this case
+    flies without it. The caller reports them.
+    """
+    faults, duration = doc.get("faults"), doc.get("duration_s")
+    if not isinstance(faults, list) or isinstance(duration, bool) or not isinstance(
+            duration, int | float):
+        return []
+    late = [(i, float(f["t_s"])) for i, f in enumerate(faults)
+            if isinstance(f, dict) and isinstance(f.get("t_s"), int | float)
+            and not isinstance(f.get("t_s"), bool) and f["t_s"] >= duration]
+    doc["faults"] = [f for i, f in enumerate(faults) if i not in {j for j, _ in late}]
+    return late
+
+
 def case_id(scenario: Scenario) -> str:
     """Return the content hash of a scenario's resolved form (its YAML keys, defaults filled)."""
     text = json.dumps(scenario.to_dict(), sort_keys=True, separators=(",", ":"),
@@ -112,14 +132,20 @@ def resolve_cases(campaign: Campaign) -> list[Case]:
     """
     cases = []
     at = KeyPath(campaign.base_label)
+    late: Counter[tuple[int, float, float]] = Counter()
     for index, (values, labels) in enumerate(case_points(campaign)):
         params = {a.key: label for a, label in zip(campaign.axes, labels, strict=True)}
         try:
             doc = case_document(campaign, values)
+            for i, t_s in drop_late_faults(doc):
+                late[(i, t_s, float(doc["duration_s"]))] += 1
             scenario = parse_scenario(doc, at, source=campaign.base_source)
         except ScenarioError as exc:
             where = campaign.source or "campaign"
             raise ScenarioError(f"{where}: {describe(index, params)}: {exc}") from None
         cases.append(Case(index=index, params=params, scenario=scenario,
                           case_id=case_id(scenario)))
+    for (i, t_s, duration), n in sorted(late.items()):
+        warnings.warn(f"faults[{i}] (t_s {t_s:g} s) strikes at or after the {duration:g} s flight "
+                      f"in {n} of {len(cases)} cases: they fly without it", stacklevel=2)
     return cases
