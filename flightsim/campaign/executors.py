@@ -23,9 +23,10 @@ import logging
 import os
 import signal
 import time
-from collections.abc import Callable, Generator
+from collections.abc import Callable, Generator, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -80,12 +81,46 @@ def run_local(tasks: list[CaseTask], workers: int, retries: int,
     ``on_ready`` is called once the first pool's workers have started and imported flightsim
     (so that a campaign's clock can leave the start-up out, as for a running Dask cluster).
     """
+    queue = list(reversed(tasks))  # popped from the end: campaign order
+    attempts: dict[str, int] = {}
+    with single_threaded_children():
+        yield from _run_pools(queue, attempts, workers, retries, on_ready)
+
+
+#: Thread-count variables of the numerical libraries (OpenBLAS, OpenMP, MKL, numexpr).
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
+                         "NUMEXPR_NUM_THREADS")
+
+
+@contextmanager
+def single_threaded_children() -> Iterator[None]:
+    """Start worker processes with one BLAS thread each (what Dask's nanny does).
+
+    A worker is one case at a time on one core: with OpenBLAS's default of a thread per core,
+    two workers on two cores would oversubscribe them (and one worker would borrow the second
+    core, so a speed-up over one worker would not measure the workers). A value the user set
+    is kept. The variables are set while the pools start their processes, then restored.
+    """
+    saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARIABLES}
+    for key in BLAS_THREAD_VARIABLES:
+        os.environ.setdefault(key, "1")
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+def _run_pools(queue: list[CaseTask], attempts: dict[str, int], workers: int, retries: int,
+               on_ready: Callable[[], None] | None) -> Outcomes:
+    """Fly the queue in pools of ``workers`` processes, a new pool after each broken one."""
     import multiprocessing
 
     from flightsim.campaign.store import LOST_REASON
 
-    queue = list(reversed(tasks))  # popped from the end: campaign order
-    attempts: dict[str, int] = {}
     while queue:
         pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
                                    initializer=_ignore_sigint)
