@@ -41,7 +41,7 @@ _PR_SET_PDEATHSIG = 1
 _SETUPS: dict[tuple[Any, ...], Any] = {}
 
 
-def _start_worker() -> None:
+def start_worker() -> None:
     """Worker initializer: ignore SIGINT (the parent handles it); die with the parent (Linux)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
@@ -88,7 +88,7 @@ class WorkerFeed:
         """Stop feeding and kill the workers (after an interrupt or error in this process)."""
         self._stop.set()
         if self._pool is not None:
-            _kill_workers(self._pool)
+            kill_workers(self._pool)
         self._thread.join()
 
     def _feed(self) -> None:
@@ -118,23 +118,24 @@ class WorkerFeed:
             pool.shutdown(wait=not broken, cancel_futures=True)
 
 
-def _kill_workers(pool: ProcessPoolExecutor) -> None:
-    """Terminate the pool's worker processes now, whatever they are doing."""
+def kill_workers(pool: ProcessPoolExecutor) -> None:
+    """Terminate the pool's worker processes now, whatever they are doing (also campaigns')."""
     kill = getattr(pool, "terminate_workers", None)  # Python >= 3.14
     if kill is not None:
         kill()
         return
     workers = list((getattr(pool, "_processes", None) or {}).values())  # < 3.14: no public way
-    for process in workers:
-        process.terminate()
     pool.shutdown(wait=False, cancel_futures=True)
     for process in workers:
-        process.join()
+        if process.is_alive():
+            process.terminate()
+    for process in workers:
+        process.join(timeout=5.0)
 
 
 def _new_pool(jobs: int) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_start_worker)
+                               initializer=start_worker)
 
 
 def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: bool,

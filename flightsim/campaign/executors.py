@@ -14,14 +14,14 @@ a few cases per worker are in flight, so memory does not grow with the campaign.
   scheduler uses its own setting) the task fails with ``KilledWorker``. Results travel back
   as data; workers need only flightsim installed.
 
-Workers ignore SIGINT: an interrupt reaches this process, which stops the workers.
+Workers start as `run --jobs` workers do (flightsim.parallel.start_worker: they ignore SIGINT and,
+on Linux, die with this process); an interrupt reaches this process, which stops the workers.
 """
 
 from __future__ import annotations
 
 import logging
 import os
-import signal
 import time
 from collections.abc import Callable, Generator, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -32,6 +32,7 @@ from typing import Any
 
 from flightsim.campaign.task import CaseResult, CaseTask, fly_case
 from flightsim.errors import FlightsimError
+from flightsim.parallel import kill_workers, start_worker
 
 #: Cases in flight per worker: one running, one queued (no idle worker between two cases).
 IN_FLIGHT_PER_WORKER = 2
@@ -51,10 +52,6 @@ class Lost:
 
     task: CaseTask
     reason: str
-
-
-def _ignore_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def warm(pause_s: float = 0.0) -> int:
@@ -123,7 +120,7 @@ def _run_pools(queue: list[CaseTask], attempts: dict[str, int], workers: int, re
 
     while queue:
         pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_ignore_sigint)
+                                   initializer=start_worker)
         if on_ready is not None:
             wait([pool.submit(warm, 0.5) for _ in range(workers)])
             on_ready()
@@ -168,18 +165,7 @@ def _run_pools(queue: list[CaseTask], attempts: dict[str, int], workers: int, re
                     flying.clear()
                     break
         finally:
-            _stop_pool(pool)
-
-
-def _stop_pool(pool: ProcessPoolExecutor) -> None:
-    """Shut a pool down without waiting for the cases in flight (terminate its processes)."""
-    processes = list(getattr(pool, "_processes", {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in processes:
-        if p.is_alive():
-            p.terminate()
-    for p in processes:
-        p.join(timeout=5.0)
+            kill_workers(pool)
 
 
 def dask_client(workers: int, scheduler: str | None, retries: int) -> tuple[Any, Any]:
