@@ -341,7 +341,8 @@ class RunSet:
 
 
 def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 1,
-        plots: bool = True, force: bool = False, quiet: bool = False) -> RunSet:
+        plots: bool = True, force: bool = False, quiet: bool = False,
+        progress: bool | None = None) -> RunSet:
     """Fly every plant × controller (× seed) of a scenario into ``out/<name>/``, as the CLI does.
 
     Parameters
@@ -358,7 +359,11 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     force
         Replace an existing run folder of the same name.
     quiet
-        Print nothing (the command line prints a line per run and the table of runs).
+        Print nothing (the command line prints a line per run and the table of runs) and draw
+        no progress bars.
+    progress
+        Draw progress bars with an ETA, per run and over the runs (workers' runs included);
+        None: on a terminal or in Jupyter, or as ``FLIGHTSIM_PROGRESS`` (0 / 1) says.
 
     Returns
     -------
@@ -376,19 +381,20 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     # Held for the whole run; with force the old results stay until the new ones are in.
     with claimed_output_folder(folder, force=force) as target, (
             contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext()):
-        runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers)
+        runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers,
+                            progress=False if quiet else progress)
     return RunSet(folder=folder, runs=tuple(runs), scenario=sc)
 
 
 def run_scenario_file(path: str | Path, out_dir: str | Path, plots: bool, force: bool = False,
-                      jobs: int | None = 1) -> int:
+                      jobs: int | None = 1, progress: bool | None = None) -> int:
     """Fly a scenario file as ``flightsim run`` does and return the exit status.
 
     0 when every run completed, 1 when any diverged or failed, 2 for bad input (an invalid
     scenario or an unusable output folder: one line on stderr, nothing written).
     """
     try:
-        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force)
+        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force, progress=progress)
     except FlightsimError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -42,14 +42,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from flightsim.api import run_scenario_file
 
     return run_scenario_file(_scenario_path(args.file), Path(args.out),
-                             plots=not args.no_plots, force=args.force, jobs=args.jobs)
+                             plots=not args.no_plots, force=args.force, jobs=args.jobs,
+                             progress=args.progress)
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from flightsim.campaign import sweep
 
     table = sweep(args.file, args.out, executor=args.executor, workers=args.workers,
-                  scheduler=args.scheduler, force=args.force, plots=not args.no_plots)
+                  scheduler=args.scheduler, force=args.force, plots=not args.no_plots,
+                  progress=args.progress)
     stats = table.attrs["stats"]
     print(stats.line())
     print(f"wrote {Path(table.attrs['folder']) / 'campaign.parquet'} ({len(table)} rows)")
@@ -212,6 +214,12 @@ def _add_condition(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print JSON")
 
 
+def _add_progress(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="progress bars with an ETA on stderr (default: only on a terminal; "
+                        "FLIGHTSIM_PROGRESS=0 or 1 sets the default)")
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -237,7 +245,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--force", action="store_true", help="replace an existing output folder")
     run.add_argument("--jobs", type=_positive_int, default=None,
                      help="worker processes for the runs and figures (default: one per core, "
-                          "at most one per run; 1 flies in this process with a progress bar)")
+                          "at most one per run; 1 flies them in this process)")
+    _add_progress(run)
     run.set_defaults(func=_cmd_run)
 
     sw = sub.add_parser("sweep", help="fly a campaign (axes over scenario keys) into one table")
@@ -252,6 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--force", action="store_true",
                     help="start afresh instead of resuming an existing campaign folder")
     sw.add_argument("--no-plots", action="store_true", help="skip the envelope figures")
+    _add_progress(sw)
     sw.set_defaults(func=_cmd_sweep)
 
     scen = sub.add_parser("scenarios", help="list the shipped scenarios, or copy them")

@@ -17,7 +17,6 @@ import numpy as np
 
 from flightsim.errors import FlightsimError
 from flightsim.ids import RunId
-from flightsim.progress import ProgressBar
 from flightsim.results.csv import write_history_csv
 from flightsim.results.summarise import summarise
 from flightsim.results.summary import RunSummary
@@ -120,9 +119,12 @@ def summary_of(scenario: Scenario, flown: FlownRun, csv_name: str | None = None,
 
 def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
                 spec: ControllerSpec, folder: Path, *, seed: int | None = None, plots: bool,
-                progress: bool = True
+                progress: Progress | None = None
                 ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
     """Fly one run (``seed`` as for :func:`fly_run`) and write its CSV and figures into ``folder``.
+
+    ``progress`` is called with the simulated time at every controller step (a progress bar's
+    reporter, :mod:`flightsim.progress`).
 
     Returns
     -------
@@ -132,9 +134,7 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
         guidance).
     """
     name = RunId(kind.value, spec.name, seed=seed).name
-    with ProgressBar(scenario.duration_s, name, enabled=None if progress else False) as bar:
-        flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=bar.update)
-        bar.close(flown.summary.status.value)
+    flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=progress)
     record, controller, limits = flown.record, flown.controller, flown.limits
     if record is None or controller is None or limits is None:
         return flown.summary, None, None

@@ -11,11 +11,12 @@ so that their memory is not held meanwhile.
 Workers are started with ``spawn`` (no state inherited from the parent: JSBSim and numba are
 built fresh in each) and ignore SIGINT: an interrupt reaches the parent, which terminates the
 pool, removes any temporary file a worker was writing and marks the unfinished runs
-``"interrupted"``. Worker processes do not draw progress bars. A worker that dies (SIGKILL, the
-OOM killer) breaks the pool (``concurrent.futures`` reports it, where ``multiprocessing.Pool``
-silently replaced the worker and waited forever for its task): the runs it had not returned are
-marked ``"failed"`` with the reason. On Linux a worker is also killed when its parent dies, so
-it cannot go on writing into a folder a rerun has since taken over.
+``"interrupted"``. Workers draw no progress bars: they put their runs' progress on a queue
+that the parent draws (:func:`progress_queue`, :mod:`flightsim.progress`). A worker that dies
+(SIGKILL, the OOM killer) breaks the pool (``concurrent.futures`` reports it, where
+``multiprocessing.Pool`` silently replaced the worker and waited forever for its task): the runs
+it had not returned are marked ``"failed"`` with the reason. On Linux a worker is also killed
+when its parent dies, so it cannot go on writing into a folder a rerun has since taken over.
 """
 
 from __future__ import annotations
@@ -40,9 +41,22 @@ _PR_SET_PDEATHSIG = 1
 #: condition, plant step) → setup or reason.
 _SETUPS: dict[tuple[Any, ...], Any] = {}
 
+#: This worker's progress queue (set by :func:`start_worker`; None: report nothing).
+_PROGRESS: Any = None
 
-def start_worker() -> None:
-    """Worker initializer: ignore SIGINT (the parent handles it); die with the parent (Linux)."""
+
+def progress_queue() -> Any:
+    """Return a queue that ``spawn`` workers can be given to report their runs' progress on."""
+    return multiprocessing.get_context("spawn").Queue()
+
+
+def start_worker(progress: Any = None) -> None:
+    """Worker initializer: ignore SIGINT (the parent handles it); die with the parent (Linux).
+
+    ``progress``: a :func:`progress_queue` to put ``(run name, simulated s)`` messages on.
+    """
+    global _PROGRESS
+    _PROGRESS = progress
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
         libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
@@ -67,8 +81,10 @@ class WorkerFeed:
     its own share of the work; :meth:`outcomes` then yields the tasks' outcomes by key.
     """
 
-    def __init__(self, jobs: int, fn: Any, tasks: dict[int, tuple[Any, ...]]) -> None:
+    def __init__(self, jobs: int, fn: Any, tasks: dict[int, tuple[Any, ...]], *,
+                 progress: Any = None) -> None:
         self._jobs, self._fn, self._todo = jobs, fn, list(tasks.items())
+        self._progress = progress
         self._done: queue.Queue[tuple[int, Outcome]] = queue.Queue()
         self._stop = threading.Event()
         self._pool: ProcessPoolExecutor | None = None
@@ -94,7 +110,7 @@ class WorkerFeed:
     def _feed(self) -> None:
         pending = list(self._todo)
         while pending and not self._stop.is_set():
-            pool = self._pool = _new_pool(self._jobs)
+            pool = self._pool = _new_pool(self._jobs, self._progress)
             flying: dict[Future[Any], int] = {}
             broken = False
             while (pending or flying) and not broken and not self._stop.is_set():
@@ -133,9 +149,9 @@ def kill_workers(pool: ProcessPoolExecutor) -> None:
         process.join(timeout=5.0)
 
 
-def _new_pool(jobs: int) -> ProcessPoolExecutor:
+def _new_pool(jobs: int, progress: Any = None) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=start_worker)
+                               initializer=start_worker, initargs=(progress,))
 
 
 def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: bool,
@@ -148,7 +164,9 @@ def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: boo
     """
     from dataclasses import replace
 
+    from flightsim.ids import RunId
     from flightsim.onerun import fly_or_fail
+    from flightsim.progress import queue_reporter
     from flightsim.scenario import PlantKind
     from flightsim.scenario.build import build_setups
 
@@ -158,8 +176,11 @@ def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: boo
     key = (scenario.name, plant, scenario.aircraft, scenario.model, scenario.plant_dt_s)
     if key not in _SETUPS:
         _SETUPS[key] = build_setups(replace(scenario, plants=(kind,)))[kind]
-    return fly_or_fail(scenario, _SETUPS[key], kind, scenario.controllers[controller], folder,
-                       seed=seed, plots=plots, progress=False)
+    spec = scenario.controllers[controller]
+    report = None if _PROGRESS is None else queue_reporter(
+        _PROGRESS, RunId(plant, spec.name, seed=seed).name)
+    return fly_or_fail(scenario, _SETUPS[key], kind, spec, folder, seed=seed, plots=plots,
+                       progress=report)
 
 
 def remove_temporaries(folder: Path) -> None:

@@ -12,6 +12,7 @@ Every file is written atomically, so the folder holds only whole files at any mo
 
 from __future__ import annotations
 
+import contextlib
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -27,6 +28,7 @@ from flightsim.output import (
     RESOLVED_NAME,
     SUMMARY_NAME,
 )
+from flightsim.progress import RunBoard
 from flightsim.results.files import atomic_write_text
 from flightsim.results.seeds import over_seeds
 from flightsim.results.summary import RunSummary, write_summary
@@ -34,6 +36,7 @@ from flightsim.results.table import format_run_table, format_seed_table
 from flightsim.scenario import ControllerSpec, PlantKind, Scenario, dump_resolved
 from flightsim.scenario.build import build_setups, guidance_record
 from flightsim.sim.history import TimeHistory
+from flightsim.sim.loop import Progress
 from flightsim.sim.status import RunStatus
 
 if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
@@ -42,8 +45,8 @@ if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
 __all__ = ["run_scenario"]
 
 
-def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
-                 ) -> list[RunSummary]:
+def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1,
+                 progress: bool | None = None) -> list[RunSummary]:
     """Fly every run of ``scenario`` and write its files into the (empty) ``folder``.
 
     After the runs: with guidance, ``reference.csv`` (the waypoint polyline); with both plants,
@@ -51,7 +54,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
     summary.json; with seeds, the statistics over seeds (``over_seeds``,
     :mod:`flightsim.results.seeds`); the figures; and the table of runs (and of the statistics
     over seeds) on stdout. ``jobs`` > 1 flies the runs and draws the figures in that many
-    worker processes (:mod:`flightsim.parallel`; the files are the same).
+    worker processes (:mod:`flightsim.parallel`; the files are the same). ``progress``: draw
+    progress bars (:class:`flightsim.progress.RunBoard`; None: on a terminal or in Jupyter).
     """
     atomic_write_text(folder / RESOLVED_NAME, dump_resolved(scenario))
     seeds = {"seeds": list(scenario.seeds)} if scenario.seeds else {"seed": scenario.seed}
@@ -65,7 +69,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
     specs = {spec.name: spec for spec in scenario.controllers}
     todo = [(PlantKind(r.plant), specs[r.controller], r.seed) for r in scenario.run_ids]
     runs = [pending(r, specs[r.controller]) for r in scenario.run_ids]
-    out = _Outcome(runs, scenario)
+    out = _Outcome(runs, scenario, RunBoard({r.name: scenario.duration_s for r in runs},
+                                            enabled=progress))
     write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=False, extra=extra)
     try:
         jobs = min(jobs, len(todo))  # a worker per run at most: --jobs 1000 starts no more
@@ -76,8 +81,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
             # A seed's runs one after another: once compared, their histories can go.
             for i in _flight_order(todo):
                 kind, spec, seed = todo[i]
-                out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
-                                          seed=seed, plots=plots))
+                out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder, seed=seed,
+                                          plots=plots, progress=out.reporter(i)))
                 _written(scenario, folder, out, extra, i)
             extra.update(_scenario_results(scenario, folder, out))
             if plots:
@@ -93,6 +98,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
         write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=True,
                       extra=extra)
         raise
+    finally:
+        out.board.close()
     write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=True, extra=extra)
     print()
     print(format_run_table([r.to_json() for r in out.runs]))
@@ -126,6 +133,7 @@ class _Outcome:
 
     runs: list[RunSummary]
     scenario: Scenario
+    board: RunBoard
     histories: dict[str, TimeHistory] = field(default_factory=dict)
     comparison: dict[tuple[str, int | None], dict[str, object]] = field(default_factory=dict)
     reference: np.ndarray | None = None
@@ -141,6 +149,11 @@ class _Outcome:
             self._compare(summary.run_id)
         if reference is not None and self.reference is None:
             self.reference = reference
+        self.board.finish(summary.name)
+
+    def reporter(self, i: int) -> Progress | None:
+        """Return run ``i``'s progress reporter (None when no bars are drawn)."""
+        return self.board.reporter(self.runs[i].name) if self.board.enabled else None
 
     @property
     def figure_seed(self) -> int | None:
@@ -171,7 +184,8 @@ _SUMMARY_SPACING = 20.0
 
 def _written(scenario: Scenario, folder: Path, out: _Outcome, extra: dict[str, object],
              i: int) -> None:
-    print(_one_line(out.runs[i]))
+    out.board.finish(out.runs[i].name)  # a worker's failure too
+    out.board.write(_one_line(out.runs[i]))
     now = time.perf_counter()
     if now - out.summary_written_at < _SUMMARY_SPACING * out.summary_write_s:
         return
@@ -195,34 +209,36 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
 
     The runs are shared by estimated cost (controller steps, JSBSim counted 1.5×): this process
     flies its share while ``jobs − 1`` spawned workers fly the rest (one process less to load
-    JSBSim, numba and matplotlib into, which keeps the peak memory down). This process draws a
-    progress bar for its own runs (on a terminal); the workers draw none.
+    JSBSim, numba and matplotlib into, which keeps the peak memory down). This process draws
+    the progress bars of its own runs and, from a queue, of the workers'.
     """
     from flightsim import parallel
 
     mine = _share(scenario, todo, jobs)
     index = {spec.name: j for j, spec in enumerate(scenario.controllers)}
     order = _flight_order(todo)
+    queue = parallel.progress_queue() if out.board.enabled else None
     feed = parallel.WorkerFeed(jobs - 1, parallel.fly_one, {
         i: (scenario, todo[i][0].value, index[todo[i][1].name], folder, plots, todo[i][2])
-        for i in order if i not in mine})
+        for i in order if i not in mine}, progress=queue)
     try:
-        if mine:
-            kinds = tuple(dict.fromkeys(todo[i][0] for i in mine))
-            setups = build_setups(replace(scenario, plants=kinds))
-            for i in (j for j in order if j in mine):
-                kind, spec, seed = todo[i]
-                out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
-                                          seed=seed, plots=plots))
+        with contextlib.nullcontext() if queue is None else out.board.listen(queue):
+            if mine:
+                kinds = tuple(dict.fromkeys(todo[i][0] for i in mine))
+                setups = build_setups(replace(scenario, plants=kinds))
+                for i in (j for j in order if j in mine):
+                    kind, spec, seed = todo[i]
+                    out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
+                                              seed=seed, plots=plots, progress=out.reporter(i)))
+                    _written(scenario, folder, out, extra, i)
+            for i, (result, reason) in feed.outcomes():
+                if reason is None:
+                    out.record(i, result)
+                else:
+                    parallel.remove_temporaries(folder)
+                    out.runs[i] = failed(out.runs[i], reason)
                 _written(scenario, folder, out, extra, i)
-        for i, (result, reason) in feed.outcomes():
-            if reason is None:
-                out.record(i, result)
-            else:
-                parallel.remove_temporaries(folder)
-                out.runs[i] = failed(out.runs[i], reason)
-            _written(scenario, folder, out, extra, i)
-        feed.join()
+            feed.join()
     except BaseException:
         feed.close()
         raise

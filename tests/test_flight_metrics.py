@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 
@@ -11,7 +10,6 @@ import pytest
 from numpy.testing import assert_allclose
 from numpy.typing import ArrayLike
 
-from flightsim.progress import ENV_VAR, ProgressBar
 from flightsim.results.flight_metrics import (
     compare_runs,
     fault_estimate_error,
@@ -250,54 +248,3 @@ def test_run_table_aligns_and_prints_missing_values():
     # Right-aligned numbers end in the same column as their header.
     end = header.index("RT factor") + len("RT factor")
     assert first[:end].endswith("21.5")
-
-
-# --- progress bar -----------------------------------------------------------------------------
-
-
-class FakeTTY(io.StringIO):
-    def isatty(self) -> bool:
-        return True
-
-
-class Clock:
-    def __init__(self) -> None:
-        self.now = 0.0
-
-    def __call__(self) -> float:
-        return self.now
-
-
-def test_progress_bar_is_silent_when_not_a_tty(monkeypatch: pytest.MonkeyPatch):
-    monkeypatch.delenv(ENV_VAR, raising=False)
-    stream = io.StringIO()
-    with ProgressBar(10.0, "run", stream=stream) as bar:
-        for k in range(100):
-            bar.update(0.1 * k)
-    assert not bar.enabled and stream.getvalue() == ""
-
-
-def test_progress_bar_env_switch_turns_it_off(monkeypatch: pytest.MonkeyPatch):
-    monkeypatch.setenv(ENV_VAR, "0")
-    stream = FakeTTY()
-    bar = ProgressBar(10.0, "run", stream=stream)
-    bar.update(5.0)
-    bar.close()
-    assert stream.getvalue() == ""
-
-
-def test_progress_bar_throttles_redraws_and_ends_the_line(monkeypatch: pytest.MonkeyPatch):
-    monkeypatch.delenv(ENV_VAR, raising=False)
-    stream, clock = FakeTTY(), Clock()
-    bar = ProgressBar(100.0, "jsbsim-empc", stream=stream, clock=clock, width=10)
-    for k in range(1, 1001):  # 1000 updates over 1 s of wall time
-        clock.now = k * 0.001
-        bar.update(k * 0.1)
-    bar.close()
-    text = stream.getvalue()
-    assert 9 <= text.count("\r") <= 12  # ~10 redraws a second, plus the final one
-    assert text.endswith("\n") and text.count("\n") == 1
-    final = text.rsplit("\r", 1)[1]
-    assert final.startswith("jsbsim-empc [##########] 100%  100.0/100.0 s  1.0 s wall")
-    bar.close()
-    assert stream.getvalue() == text  # closing twice draws nothing more

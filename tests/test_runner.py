@@ -573,9 +573,13 @@ def test_summary_rewrites_are_spaced_by_their_cost(tmp_path: Path, monkeypatch: 
     # bookkeeping grew with their square (issue 16). A rewrite now waits until _SUMMARY_SPACING
     # times the last write's duration has passed.
     from flightsim import runner
+    from flightsim.onerun import pending
+    from flightsim.progress import RunBoard
 
     scenario = load_scenario(THESIS)
-    out = runner._Outcome([None], scenario)  # type: ignore[list-item]
+    first = scenario.run_ids[0]
+    spec = next(c for c in scenario.controllers if c.name == first.controller)
+    out = runner._Outcome([pending(first, spec)], scenario, RunBoard({}, enabled=False))
     writes: list[int] = []
     monkeypatch.setattr(runner, "write_summary", lambda *a, **k: writes.append(1))
     monkeypatch.setattr(runner, "_one_line", lambda r: "run")

@@ -9,7 +9,6 @@ interrupt goes on, so the folder always holds a valid table, and the same comman
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -111,7 +110,8 @@ def sweep(campaign: Campaign | Mapping[str, Any] | str | Path, out: str | Path =
     plots
         Draw the envelope figures (into ``<out>/<name>/plots/``).
     progress
-        Draw a progress bar (default: on a terminal unless ``FLIGHTSIM_PROGRESS=0``).
+        Draw a progress bar (default: :func:`flightsim.progress.progress_wanted`: on a
+        terminal or in Jupyter, or as ``FLIGHTSIM_PROGRESS`` says).
 
     Returns
     -------
@@ -267,13 +267,11 @@ def _lost_rows(lost: Lost) -> list[dict[str, Any]]:
 
 
 def _bar(total: int, enabled: bool | None) -> Any:
-    """Return a tqdm bar over cases (None when off)."""
-    from flightsim.progress import ENV_VAR
+    """Return a tqdm bar over cases (None when off: :func:`flightsim.progress.progress_wanted`)."""
+    from flightsim.progress import progress_wanted
 
-    if enabled is False or os.environ.get(ENV_VAR, "").strip() == "0":
+    if not progress_wanted(enabled):
         return None
     from tqdm.auto import tqdm
 
-    # disable=None: tqdm draws only on a terminal (or in Jupyter), so logs get no bar
-    return tqdm(total=total, unit="case", desc="cases", disable=None if enabled is None
-                else not enabled, smoothing=0.1)
+    return tqdm(total=total, unit="case", desc="cases", smoothing=0.1)
