@@ -151,10 +151,12 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
     fraction = summary.path_fraction_flown
     if summary.status is RunStatus.COMPLETED and fraction is not None and fraction < 1.0 \
             and flown.path is not None:
-        print(f"warning: {name}: the flight ended before the path's end: "
-              f"{100.0 * fraction:.1f} % of the path flown "
-              f"({fraction * flown.path.length_m / 1000.0:.1f} of "
-              f"{flown.path.length_m / 1000.0:.1f} km)", file=sys.stderr)
+        from tqdm.auto import tqdm
+
+        tqdm.write(f"warning: {name}: the flight ended before the path's end: "  # bars kept whole
+                   f"{100.0 * fraction:.1f} % of the path flown "
+                   f"({fraction * flown.path.length_m / 1000.0:.1f} of "
+                   f"{flown.path.length_m / 1000.0:.1f} km)", file=sys.stderr)
     return summary, record.history.select(_kept_columns(scenario)), flown.reference_m
 
 
