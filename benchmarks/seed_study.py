@@ -15,7 +15,7 @@ detection delay over the seeds. ``--replace`` changes a top-level key for the st
 ``--replace faults=[]`` for the same flight without faults, or
 ``--replace 'atmosphere={turbulence: {model: milspec, severity: moderate}}'``).
 
-Many-seed studies live here, not in the tests (the suite has a small-seed version); the README
+Many-seed studies live here, not in the tests (the suite has a small-seed version); docs/results.md
 quotes this script's output.
 """
 

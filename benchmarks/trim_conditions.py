@@ -14,7 +14,7 @@ largest |φ| flown. ``--fit-duration`` ends each flight when the aircraft, at tr
 would reach the end of the reference (a flight that outlasts its reference is measured against
 a finished path: issue 14). ``--law`` flies another guidance law on the same reference.
 Nothing is written; the flights run one after another in this process (``flightsim.simulate``).
-The README quotes this script's output.
+docs/results.md quotes this script's output.
 """
 
 from __future__ import annotations

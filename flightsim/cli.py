@@ -230,18 +230,51 @@ def _positive_int(text: str) -> int:
     return value
 
 
+_DESCRIPTION = """\
+Fly model predictive controllers with actuator fault diagnosis on JSBSim's nonlinear F-16 and
+on its linear models, and study the results.
+
+Start with:  flightsim run helix_faults     (the main job; results in runs/helix_faults/)
+             flightsim scenarios            (the shipped scenarios, by name)"""
+
+_EPILOG = """\
+Every COMMAND has its own help: flightsim COMMAND --help.
+Exit status: 0 success; 1 a run diverged or failed; 2 bad input (one line on stderr);
+130 / 143 when stopped by Ctrl-C / SIGTERM (finished runs are kept)."""
+
+
+def _prog() -> str:
+    """Return how the user called us: ``flightsim`` (console script) or ``python -m flightsim``."""
+    return "python -m flightsim" if Path(sys.argv[0]).name == "__main__.py" else "flightsim"
+
+
+class _Subcommands:
+    """``add_subparsers`` whose subcommands show their one-line help as their description."""
+
+    def __init__(self, action: Any) -> None:
+        self._action = action
+
+    def add_parser(self, name: str, *, help: str) -> argparse.ArgumentParser:
+        text = help[0].upper() + help[1:] + "."
+        parser: argparse.ArgumentParser = self._action.add_parser(name, help=help,
+                                                                  description=text)
+        return parser
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every subcommand."""
     from flightsim import __version__
 
-    parser = argparse.ArgumentParser(prog="flightsim", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog=_prog(), description=_DESCRIPTION, epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"flightsim {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = _Subcommands(parser.add_subparsers(dest="command", required=True, metavar="COMMAND"))
 
     run = sub.add_parser("run", help="fly every plant x controller of a scenario file")
     run.add_argument("file", help="scenario YAML, or the name of a shipped scenario")
     run.add_argument("--out", default="runs", help="output folder (default ./runs)")
-    run.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    run.add_argument("--no-plots", action="store_true", help="skip the figures")
     run.add_argument("--force", action="store_true", help="replace an existing output folder")
     run.add_argument("--jobs", type=_positive_int, default=None,
                      help="worker processes for the runs and figures (default: one per core, "

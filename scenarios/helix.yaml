@@ -18,7 +18,7 @@
 # and the runs show what the banks report on a healthy aircraft (summary.json
 # fault_estimation.<surface>.false_alarm: f̂ below −0.05 after 2 s).
 # The only deviation from helix_faults.yaml: no faults. (The guidance's 20 s capture is left out
-# of the path and altitude statistics, as there.) Measured numbers: README / the lead's notes.
+# of the path and altitude statistics, as there.) Measured numbers: docs/results.md / the lead's notes.
 # Fault decisions (issue 11): `decisions: {}` on every MPC loop, the CUSUM detection and
 # isolation layer with its defaults (docs/fault-diagnosis.md, "Fault decisions"); the
 # reconfiguration still acts from the start (reconfigure: always), so the flight is unchanged.

@@ -2,7 +2,7 @@
 # estimating every actuator's loss of effectiveness, fly Algorithm 2's semi-helix (thesis §5.3.3,
 # Fig. 5.33: 8 km radius, 220° right turn, +500 m to halfway and back down) on the nonlinear
 # JSBSim F-16 and on its linearisation, while the elevator and the aileron lose half their
-# effectiveness at T/2 = 97.5 s. Trim 3048 m / 152.4 m/s (Table 5.2). Results: README.
+# effectiveness at T/2 = 97.5 s. Trim 3048 m / 152.4 m/s (Table 5.2). Results: docs/results.md.
 #
 # Controllers (Table 5.12, with the deviations measured necessary on this F-16):
 # - empc: dT 0.01 s, Q diag(150, 150), R diag(1, 0.1) on both loops; horizons 3.5 s (V_T, θ)
@@ -20,7 +20,7 @@
 # longitudinal bank assumes the other actuator delivers its estimate (others: estimated: the
 # engine's spool lag would otherwise land in the elevator's Û_f); the lateral one its command.
 # The laws see the measured state (feed: measurement); the bank only diagnoses.
-# docs/fault-diagnosis.md explains the choices; the measurements are in the README.
+# docs/fault-diagnosis.md explains the choices; the measurements are in docs/results.md.
 # Fault decisions (issue 11): `decisions: {}` on every MPC loop, the CUSUM detection and
 # isolation layer with its defaults (docs/fault-diagnosis.md, "Fault decisions"); the
 # reconfiguration still acts from the start (reconfigure: always), so the flight is unchanged.

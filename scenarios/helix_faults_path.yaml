@@ -4,7 +4,7 @@
 # and the climb rate fed forward (guidance/path_following.py); the 195 s end before the helix's
 # end (202 s at 152.4 m/s), as in helix_faults, so the run says so with a warning line and
 # path_fraction_flown. The gains below are the law's defaults, tuned on this scenario (JSBSim,
-# both controllers; README "Guidance: Algorithm 2 and path following").
+# both controllers; docs/results.md "Guidance: Algorithm 2 and path following").
 name: helix_faults_path
 description: >-
   Semi-helix (8 km, 220°, ±500 m) under path-following guidance on the JSBSim F-16 and on its

@@ -4,7 +4,7 @@
 # atan(V^2/(g R)), is 60 % of the 0.5 rad bank limit (guidance.trajectories.auto_turn_radius_m):
 # 130^2/(g tan 0.3) = 5572 m. 220 deg at that radius is 21.4 km, 165 s at 130 m/s; the run ends
 # when the aircraft passes the path's end (end_on_complete, the default), within duration_s.
-# The faults strike at half the path's time, 82.3 s. Results: README "Guidance: Algorithm 2 and path
+# The faults strike at half the path's time, 82.3 s. Results: docs/results.md "Guidance: Algorithm 2 and path
 # following".
 name: helix_path_low
 description: >-

@@ -2,7 +2,7 @@
 # §4.2.5 (aircraft/thesis/generic_longitudinal.yaml), linear plant. Throttle and elevator lose
 # effectiveness in three steps (Table 5.8); the observer bank of §3.2 estimates each actuator's
 # LOE from the moving-window FFT of eq. 57, the efficient MPC is reconfigured with eq. 58, the
-# integral-action MPC relies on its incremental input. Results: README.
+# integral-action MPC relies on its incremental input. Results: docs/results.md.
 #
 # Setpoints (§5.2.2 gives no numbers for the height): u +25 m/s from 0 s, +20 m/s from 9 s;
 # height a ramp climbing 2 m/s to +18 m at 9 s and back down to 0 at 18 s (z_down_m is
@@ -12,7 +12,7 @@
 #             M_v 40, M_v2 160. Table 5.9 limits. §5.2.1 epsilon. One duration for all runs:
 #             45 s (the thesis flies the IMPC 20 s).
 # Estimator deviations from the thesis's plain bank, each measured necessary for f̂ to settle
-# within ±0.05 in 2 s (the prototype's table is summarised in the README):
+# within ±0.05 in 2 s (the prototype's table is summarised in docs/results.md):
 #   bins any      the DC bin may carry U's energy (a held setpoint);
 #   others estimated   observer i assumes the other actuator delivers its estimate;
 #   lag_samples   U delayed per actuator by the bank's low-frequency group delay minus one

@@ -4,7 +4,7 @@
 # its linearisation. The run ends when the aircraft passes the path's end (end_on_complete);
 # 600 s is a bound, not the flight time (Algorithm 2 needs ~490 s).
 # Algorithm 2 (pursuit of the next waypoint, the thesis's law) flies it here; the same mission
-# under the path-following law is waypoints_climbs_path.yaml. Results: README "Guidance:
+# under the path-following law is waypoints_climbs_path.yaml. Results: docs/results.md "Guidance:
 # Algorithm 2 and path following".
 name: waypoints_climbs
 description: >-

@@ -119,3 +119,29 @@ def test_a_bare_name_is_a_shipped_scenario_unless_a_file_has_it(
     assert cli.main(["validate", "lqr_linear_thesis"]) == 2
     assert "YAML error" in capsys.readouterr().err
     assert cli.main(["validate", "no_such_scenario"]) == 2
+
+
+def _help(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
+    with pytest.raises(SystemExit) as stop:
+        cli.main([*argv, "--help"])
+    assert stop.value.code == 0
+    return capsys.readouterr().out
+
+
+def test_every_help_text_is_plain_words(capsys: pytest.CaptureFixture[str]) -> None:
+    # --help used to print the module docstring's reStructuredText (``...``, :mod:`...`)
+    commands = list(cli.build_parser()._subparsers._group_actions[0].choices)  # type: ignore[union-attr]
+    assert {"run", "sweep", "trim", "stability"} <= set(commands)
+    for argv in ([], *([c] for c in commands)):
+        text = _help(argv, capsys)
+        assert "``" not in text and ":mod:" not in text and ":func:" not in text, argv
+        assert "usage:" in text and len(text.splitlines()) > 3, argv
+    assert "Exit status: 0 success" in _help([], capsys)
+    assert "Fly every plant x controller" in _help(["run"], capsys)
+
+
+def test_help_names_the_command_the_user_typed(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(sys, "argv", ["/venv/bin/flightsim"])
+    assert cli.build_parser().prog == "flightsim"
+    monkeypatch.setattr(sys, "argv", ["/src/flightsim/__main__.py"])
+    assert cli.build_parser().prog == "python -m flightsim"

@@ -153,7 +153,7 @@ def test_a_run_records_the_resolved_radius(tmp_path: Path,
 
 
 def test_the_trim_conditions_study_runs(capsys: pytest.CaptureFixture[str]) -> None:
-    # benchmarks/trim_conditions.py (the README's table) on its smallest case: the 54 s
+    # benchmarks/trim_conditions.py (the table in docs/results.md) on its smallest case: the 54 s
     # waypoint scenario at one other trim, linear plant only.
     import importlib.util
 

@@ -121,3 +121,28 @@ def test_csvs_equal_the_checked_in_reference_run(main_job: tuple[dict[str, Any],
     assert history.t_s.size == rows[-1] + 1
     flown = np.column_stack([history.t_s, history.data])[rows]
     np.testing.assert_allclose(flown, ref[f"{key}__data"], rtol=1e-9, atol=1e-9)
+
+
+def test_the_run_table_quoted_in_the_results_is_what_this_flight_prints(
+        main_job: tuple[dict[str, Any], Path]) -> None:
+    # docs/results.md quotes the main job's run table (a `main-job` block): the same flight,
+    # made here once for every test of this module, must print the same figures
+    import importlib.util
+    import sys
+
+    from flightsim.results.table import format_run_table
+
+    spec = importlib.util.spec_from_file_location(
+        "check_results", ROOT / "benchmarks" / "check_results.py")
+    assert spec is not None and spec.loader is not None
+    check = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = check
+    spec.loader.exec_module(check)
+    (block,) = [b for b in check.blocks(check.RESULTS.read_text(encoding="utf-8"))
+                if b.kind == "main-job"]
+    lines = block.expected.splitlines()
+    table = [line for line in lines if line.startswith(("plant ", "------", "jsbsim ",
+                                                         "linear "))]
+    quoted = check.Block("main-job", block.commands, "\n".join(table) + "\n", block.line)
+    doc, _ = main_job
+    assert check.mismatch(quoted, format_run_table(doc["runs"]) + "\n") is None

@@ -1,7 +1,7 @@
 """Mission metrics: the path error counts the active path only; end_on_complete ends the run.
 
 Real flights of the shipped controllers on the linear plant (a few seconds each), and the
-shipped path-following helix against the issue's bounds (the JSBSim figures are in the README).
+shipped path-following helix against the issue's bounds (the JSBSim figures are in docs/results.md).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@
 # their effectiveness at one of three times: 60 s (in the climb), 97.5 s (the main job's T/2,
 # the top of the climb) and 135 s (in the descent). 3 × 9 × 3 = 81 cases, 162 runs.
 # Success: completed with path RMS ≤ 150 m and altitude error ≤ 100 m (the main job's target).
-# Run: python -m flightsim sweep fault_envelope --workers 2   (README, "Campaigns")
+# Run: python -m flightsim sweep fault_envelope --workers 2   (docs/results.md, "Campaigns")
 name: fault_envelope
 description: >-
   Elevator, aileron or both at LOE -0.1 … -0.9 at 60, 97.5 or 135 s, on the main job's helix

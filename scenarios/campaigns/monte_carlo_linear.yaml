@@ -3,7 +3,7 @@
 # effectiveness of the elevator and of the aileron (uniform −0.9 … −0.1, each its own draw)
 # starting at a random time (uniform 21 … 25 s, after the 20 s capture), 30 s flights. The
 # draws are seeded (seed: 1): the same file gives the same 1,000 cases. Linear plant only.
-# Run: python -m flightsim sweep monte_carlo_linear --workers 2   (README, "Campaigns")
+# Run: python -m flightsim sweep monte_carlo_linear --workers 2   (docs/results.md, "Campaigns")
 name: monte_carlo_linear
 description: >-
   1,000 random elevator and aileron losses (LOE and onset) on the linear F-16, integral-action

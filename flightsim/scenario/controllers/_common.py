@@ -30,7 +30,7 @@ class QPSolverName(StrEnum):
     ACTIVE_SET = "active_set"
 
 
-#: The solver of an MPC loop block without ``solver:`` (the measurements: README, QP solvers).
+#: The solver of an MPC loop block without ``solver:`` (measured: docs/results.md, QP solvers).
 DEFAULT_SOLVER = QPSolverName.ACTIVE_SET
 
 
@@ -97,8 +97,8 @@ class MPCLoopSpec(LoopSpec):
         command the actuators still clip.
     solver
         Dual QP solver; the default is the dual active-set solver (exact, and 0 fallbacks where
-        Hildreth has 148 under sensor noise: README, QP solvers); the thesis's Hildreth and PQP
-        are selectable, and the thesis-reproduction scenarios name Hildreth.
+        Hildreth has 148 under sensor noise: docs/results.md, QP solvers); the thesis's Hildreth
+        and PQP are selectable, and the thesis-reproduction scenarios name Hildreth.
     solver_options
         Solver options.
     state_estimator
