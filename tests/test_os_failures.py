@@ -8,6 +8,7 @@ print UTF-8, SIGTERM while the imports load. (A full disk: tests/test_output_fol
 from __future__ import annotations
 
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -116,3 +117,15 @@ def test_a_library_warning_is_one_line(tmp_path: Path) -> None:
     assert done.stderr.splitlines() == [
         "warning: LinAlgWarning: Ill-conditioned matrix (rcond=1e-17): result may not be "
         "accurate. (warn.py:6)"]
+
+
+def test_trim_json_into_head_prints_the_start_without_a_traceback(tmp_path: Path) -> None:
+    # the issue's own pipeline: a reader that takes 10 bytes and goes
+    err = tmp_path / "err.txt"
+    proc = subprocess.run(
+        ["bash", "-c", f"set -o pipefail; {shlex.quote(sys.executable)} -m flightsim trim "
+                       f"--json 2>{shlex.quote(str(err))} | head -c 10"],
+        capture_output=True, text=True, check=False, timeout=300)
+    assert proc.stdout.startswith("{") and len(proc.stdout) == 10
+    assert proc.returncode in (0, 128 + signal.SIGPIPE)  # SIGPIPE only if head left first
+    assert "Traceback" not in err.read_text() and err.read_text() == ""
