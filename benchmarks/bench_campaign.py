@@ -1,29 +1,46 @@
 """Campaign throughput: local processes and a Dask LocalCluster, 1 and 2 workers, side by side.
 
-Run: ``python benchmarks/bench_campaign.py [--cases 40] [--duration-s 20]``. One campaign of
-short linear flights (the main job's helix, integral-action MPC with its observer banks, a
-random elevator and aileron loss per case) is flown four times in this one run: local executor
-with 1 and 2 workers, Dask LocalCluster with 1 and 2 workers. The clock of each starts once the
-workers are up and have imported flightsim (a LocalCluster's start-up, ~3-5 s, is printed
-apart) and stops at the last result. The machine's load (``os.getloadavg``) is printed before
-and after: on a shared machine the ratios, not the absolute rates, are what compare.
-Takes ~3 min on two idle cores with the defaults.
+Run: ``python benchmarks/bench_campaign.py [--cases 40] [--duration-s 20] [--repeats 3]``. One
+campaign of short linear flights (the main job's helix, integral-action MPC with its observer
+banks, a random elevator and aileron loss per case) is flown with the local executor and with a
+Dask LocalCluster, each with 1 and 2 workers, and the same cases are flown by 1 and 2 bare
+worker processes (``ProcessPoolExecutor`` calling the campaign's own ``fly_case``: no campaign
+bookkeeping, no Dask) — the machine's own two-process scaling, the ceiling any executor can
+reach here. The six configurations are interleaved and repeated ``--repeats`` times, so a slow
+spell of the machine hits every configuration alike; the table gives the median and the range
+of each speed-up, and each executor's speed-up as a share of the bare processes'.
+
+The clock of each starts once the workers are up and have imported flightsim (a LocalCluster's
+start-up, ~3-5 s, is left out) and stops at the last result. The machine's load
+(``os.getloadavg``) is printed before and after. Takes ~3 min per repeat on two idle cores with
+the defaults.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
+import statistics
 import tempfile
 import time
+from collections import defaultdict
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import flightsim
+from flightsim.campaign.cases import resolve_cases
+from flightsim.campaign.executors import single_threaded_children
+from flightsim.campaign.spec import load_campaign
+from flightsim.campaign.task import CaseTask, fly_case
+from flightsim.parallel import start_worker
 from flightsim.resources import scenarios_dir
 from flightsim.scenario.fields import read_yaml
 
 
-def campaign(cases: int, duration_s: float) -> dict:
+def campaign(cases: int, duration_s: float) -> dict[str, Any]:
+    """Return the benchmark's campaign document."""
     base = read_yaml(scenarios_dir() / "helix_faults.yaml")
     base["controllers"] = [base["controllers"][1]]  # impc: dT 0.05 s
     onset = min(duration_s / 2, 8.0)
@@ -36,40 +53,86 @@ def campaign(cases: int, duration_s: float) -> dict:
                       "count": cases}]}
 
 
+def _warm() -> None:
+    """Import what a case needs, so that the clock starts with the workers ready."""
+    import flightsim.campaign.task  # noqa: F401
+
+
+def bare(doc: dict[str, Any], workers: int) -> float:
+    """Fly the campaign's cases in ``workers`` bare processes; return the wall time, s."""
+    spec = load_campaign(doc)
+    tasks = [CaseTask(c.case_id, c.index, c.params, c.scenario, spec.success)
+             for c in resolve_cases(spec)]
+    with single_threaded_children(), ProcessPoolExecutor(
+            workers, mp_context=multiprocessing.get_context("spawn"),
+            initializer=start_worker) as pool:
+        list(pool.map(_warm_and_wait, range(workers)))  # every worker up and importing done
+        start = time.perf_counter()
+        results = list(pool.map(fly_case, tasks))
+        wall = time.perf_counter() - start
+    assert len(results) == len(tasks)
+    return wall
+
+
+def _warm_and_wait(_: int) -> None:
+    _warm()
+    time.sleep(0.5)  # so that each worker takes one of these, not one worker all
+
+
+def swept(doc: dict[str, Any], folder: Path, executor: str, workers: int) -> float:
+    """Fly the campaign with ``executor`` and ``workers``; return the workers-up wall time, s."""
+    table = flightsim.sweep(doc, folder, executor=executor, workers=workers, plots=False,
+                            progress=False)
+    stats = table.attrs["stats"]
+    assert stats.flown == len(table)
+    return float(stats.wall_s)
+
+
 def main() -> None:
+    """Fly every configuration ``--repeats`` times, interleaved, and print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=40)
     parser.add_argument("--duration-s", type=float, default=20.0)
+    parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     doc = campaign(args.cases, args.duration_s)
     load_before = os.getloadavg()
-    rows = []
+    walls: dict[tuple[str, int], list[float]] = defaultdict(list)
     with tempfile.TemporaryDirectory() as tmp:
-        for executor in ("local", "dask"):
-            for workers in (1, 2):
-                start = time.perf_counter()
-                table = flightsim.sweep(doc, Path(tmp) / f"{executor}{workers}",
-                                        executor=executor, workers=workers, plots=False,
-                                        progress=False)
-                total = time.perf_counter() - start
-                stats = table.attrs["stats"]
-                assert stats.flown == args.cases and len(table) == args.cases
-                rows.append((executor, workers, stats, total))
-                print(f"  {executor} x{workers}: {stats.wall_s:.1f} s", flush=True)
+        for repeat in range(args.repeats):
+            for kind in ("bare", "local", "dask"):
+                for workers in (1, 2):
+                    folder = Path(tmp) / f"{kind}{workers}-{repeat}"
+                    wall = bare(doc, workers) if kind == "bare" else \
+                        swept(doc, folder, kind, workers)
+                    walls[(kind, workers)].append(wall)
+                    print(f"  repeat {repeat + 1}: {kind} x{workers}: {wall:.1f} s", flush=True)
     load_after = os.getloadavg()
-    one = {e: s.wall_s for e, w, s, _ in rows if w == 1}
     print()
-    print(f"{args.cases} cases of {args.duration_s:g} s (linear plant, impc), "
-          f"load average before {load_before[0]:.2f} / after {load_after[0]:.2f} "
-          f"on {os.cpu_count()} cores")
+    print(f"{args.cases} cases of {args.duration_s:g} s (linear plant, impc), {args.repeats} "
+          f"repeats interleaved; load average before {load_before[0]:.2f} / after "
+          f"{load_after[0]:.2f} on {os.cpu_count()} cores")
     print()
-    print("| executor | workers | wall (workers up → last result) | cases / min | "
-          "speed-up vs 1 worker | whole call incl. start-up | bookkeeping per case |")
-    print("|---|---|---|---|---|---|---|")
-    for executor, workers, stats, total in rows:
-        print(f"| {executor} | {workers} | {stats.wall_s:.1f} s | {stats.cases_per_min:.1f} | "
-              f"{one[executor] / stats.wall_s:.2f}x | {total:.1f} s | "
-              f"{1e3 * stats.bookkeeping_s / stats.flown:.2f} ms |")
+    print(_table(walls, args.cases))
+
+
+def _table(walls: dict[tuple[str, int], list[float]], cases: int) -> str:
+    """Return the markdown table of medians, speed-ups and their share of the bare one."""
+    speedups = {kind: [one / two for one, two in zip(walls[(kind, 1)], walls[(kind, 2)],
+                                                     strict=True)]
+                for kind in ("bare", "local", "dask")}
+    ceiling = statistics.median(speedups["bare"])
+    lines = ["| executor | 1 worker, median | 2 workers, median | cases / min (2) | "
+             "speed-up median [min, max] | share of the bare processes' |",
+             "|---|---|---|---|---|---|"]
+    for kind in ("bare", "local", "dask"):
+        s = speedups[kind]
+        two = statistics.median(walls[(kind, 2)])
+        lines.append(f"| {kind} | {statistics.median(walls[(kind, 1)]):.1f} s | {two:.1f} s | "
+                     f"{60.0 * cases / two:.0f} | {statistics.median(s):.2f}x "
+                     f"[{min(s):.2f}, {max(s):.2f}] | "
+                     f"{100.0 * statistics.median(s) / ceiling:.0f} % |")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
