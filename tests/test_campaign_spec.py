@@ -47,6 +47,20 @@ def test_set_key_creates_mappings_wildcards_and_unshares_anchors():
         set_key(doc, "duration_s[0]", 1.0)
 
 
+def test_a_null_removes_the_key_so_that_seeds_can_replace_a_seed():
+    doc = read_yaml(HELIX)
+    assert "seed" in doc
+    set_key(doc, "seed", None)
+    set_key(doc, "atmosphere.turbulence", None)  # absent already: nothing to remove
+    assert "seed" not in doc and doc["atmosphere"] == {}
+    spec = load_campaign({"name": "c", "base": str(HELIX),
+                          "set": {"plants": ["linear"], "seed": None, "seeds": [4, 5]},
+                          "axes": [{"key": "faults[0].loe", "values": [-0.2]}]})
+    (case,) = resolve_cases(spec)
+    assert case.scenario.seeds == (4, 5)
+    assert [r.name for r in case.scenario.run_ids][:2] == ["linear-empc-s4", "linear-empc-s5"]
+
+
 def _campaign(axes, mode="cross", **extra):
     return {"name": "c", "base": str(HELIX), "set": {"plants": ["linear"]}, "axes": axes,
             "mode": mode, **extra}

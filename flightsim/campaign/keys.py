@@ -63,7 +63,9 @@ def set_key(doc: dict[str, Any], key: str, value: Any) -> None:
     """Set ``key`` (a key path) to ``value`` in ``doc``, in place.
 
     Missing mappings on the way are created (``atmosphere.turbulence.severity`` on a scenario
-    without ``atmosphere``); a list index must exist. The loader then checks the result.
+    without ``atmosphere``); a list index must exist. A ``None`` value (YAML ``null``) removes
+    a mapping key, so that the loader's default applies (``set: {seed: null, seeds: [1, 2]}``
+    on a base with ``seed:``). The loader then checks the result.
 
     Raises
     ------
@@ -85,7 +87,10 @@ def _set(node: Any, tokens: Tokens, value: Any, key: str, depth: int) -> None:
         if not isinstance(node, dict):
             raise ScenarioError(f"{key}: {where} is {_kind(node)}, not a mapping with {step!r}")
         if last:
-            node[step] = unshared(value)
+            if value is None:  # null: the key is removed (the loader's default applies)
+                node.pop(step, None)
+            else:
+                node[step] = unshared(value)
             return
         if step not in node or node[step] is None:
             node[step] = {} if isinstance(tokens[depth + 1], str) else []
