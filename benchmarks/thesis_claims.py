@@ -128,7 +128,7 @@ def _figure_fault_magnitude(table: pd.DataFrame, path: Path) -> None:
     axes[0, -1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     done = int((table["status"] == "completed").sum())
     fig.suptitle("Thesis §5.2 flight, one throttle and one elevator loss at 8.25 s: errors at "
-                 f"the end (floor 1e-3: tracked; {done} of {len(table)} runs completed, the "
+                 f"the end\n(floor 1e-3: tracked; {done} of {len(table)} runs completed, the "
                  "others not drawn)")
     fig.savefig(path, dpi=110)
 

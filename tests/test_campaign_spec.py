@@ -210,3 +210,33 @@ def test_the_issues_minimal_campaign_resolves_a_fault_after_the_flight_left_out(
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no fault is late: no warning
         assert all(len(c.scenario.faults) == 2 for c in resolve_cases(load_campaign(inside)))
+
+
+def test_labels_mixing_numbers_and_words_give_one_text_column(tmp_path: Path):
+    # parts written one case at a time held a float column and a text column; the table could
+    # not be written (pyarrow: "Could not convert 'σ² (1)' ... to double") after every flight
+    import pandas as pd
+
+    from flightsim.campaign.store import _frame, _write_parquet
+
+    parts = [_frame([{"case_id": "a", "R": 1e-8}]), _frame([{"case_id": "b", "R": "σ² (1)"}]),
+             _frame([{"case_id": "c", "R": None}])]
+    rows = pd.concat(parts, ignore_index=True)
+    _write_parquet(rows, tmp_path / "t.parquet")
+    back = pd.read_parquet(tmp_path / "t.parquet")
+    assert back["R"].tolist()[:2] == ["1e-08", "σ² (1)"] and back["R"].isna().tolist()[2]
+    assert back["case_id"].tolist() == ["a", "b", "c"]
+
+
+def test_a_run_flown_once_per_seed_keeps_a_row_per_seed(tmp_path: Path):
+    # the rows were deduplicated by (case, run) alone: of a base with seeds only the last
+    # seed's row survived
+    from flightsim.campaign.store import RowSink, read_rows
+
+    sink = RowSink(tmp_path)
+    (tmp_path / "parts").mkdir(exist_ok=True)
+    sink.add([{"case_id": "a", "run": "linear-empc", "seed": s, "x": float(s)} for s in (4, 5)])
+    sink.add([{"case_id": "a", "run": "linear-empc", "seed": 5, "x": 50.0}])  # flown again
+    sink.flush()
+    rows = read_rows(tmp_path)
+    assert rows[["seed", "x"]].values.tolist() == [[4, 4.0], [5, 50.0]]

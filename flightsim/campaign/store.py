@@ -19,6 +19,8 @@ table) to learn which cases already have rows.
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import time
 from collections.abc import Iterable
@@ -94,11 +96,43 @@ def _frame(rows: list[dict[str, Any]]) -> Any:
     return pd.DataFrame(data, index=range(len(rows)))
 
 
+def _kind(value: Any) -> str:
+    if isinstance(value, bool):
+        return "bool"
+    if isinstance(value, int | float):
+        return "number"
+    return type(value).__name__
+
+
+def _as_text(value: Any) -> str | None:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return None
+    if isinstance(value, str):
+        return value
+    return json.dumps(value) if isinstance(value, list | dict) else str(value)
+
+
+def _homogeneous(frame: Any) -> Any:
+    """Return ``frame`` with every column of mixed kinds as text (Parquet needs one type).
+
+    An axis whose labels mix numbers and words (``labels: [1e-8, "σ² (1)"]``) gives such a
+    column, and so do parts written with one kind each and read back together.
+    """
+    mixed = [name for name in frame.columns if frame[name].dtype == object
+             and len({_kind(v) for v in frame[name] if v is not None and v == v}) > 1]
+    if not mixed:
+        return frame
+    frame = frame.copy()
+    for name in mixed:
+        frame[name] = [_as_text(v) for v in frame[name]]
+    return frame
+
+
 def _write_parquet(frame: Any, path: Path) -> None:
     """Write a DataFrame as Parquet atomically (a hidden temporary file, then a rename)."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        frame.to_parquet(tmp, engine="pyarrow", index=False)
+        _homogeneous(frame).to_parquet(tmp, engine="pyarrow", index=False)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
@@ -147,7 +181,7 @@ class RowSink:
 
 
 def read_rows(folder: Path) -> Any:
-    """Return every row on disk (the table and the parts), one per (case, run); or None.
+    """Return every row on disk (the table and the parts), one per (case, run, seed); or None.
 
     A case found in several places (a part compiled into the table, then the table rewritten)
     keeps its last rows.
@@ -164,7 +198,9 @@ def read_rows(folder: Path) -> Any:
     if not frames:
         return None
     rows = pd.concat(frames, ignore_index=True, sort=False)
-    return _typed(rows.drop_duplicates(subset=["case_id", "run"], keep="last"))
+    # a base with seeds: flies every run once per seed, each its own row
+    key = ["case_id", "run"] + (["seed"] if "seed" in rows.columns else [])
+    return _typed(rows.drop_duplicates(subset=key, keep="last"))
 
 
 def _typed(rows: Any) -> Any:
