@@ -27,6 +27,8 @@ THROTTLE, ELEVATOR = "faults[0].loe", "faults[1].loe"
 Z_FINAL, U_FINAL = "tracking_error.z_down_m.final", "tracking_error.u_mps.final"
 Z_RMS, U_RMS = "tracking_error.z_down_m.rms", "tracking_error.u_mps.rms"
 F_ERR = "fault_estimate_error.max"
+F_SURFACE = {"throttle": "fault_estimate_error.surfaces.throttle",
+             "elevator": "fault_estimate_error.surfaces.elevator"}
 
 
 def _cell(row: pd.Series) -> str:
@@ -57,15 +59,17 @@ def fault_magnitude(table: pd.DataFrame) -> str:
 def bank_vs_tskf(table: pd.DataFrame) -> str:
     """Return the median over seeds per noise level and controller (markdown table)."""
     lines = ["| noise (× unit) | controller | completed | max \\|f̂ − f\\| after settling, "
-             "median [range] | altitude error RMS, median | speed error RMS, median |",
-             "|---|---|---|---|---|---|"]
+             "throttle / elevator: median [range] | altitude error RMS, median |",
+             "|---|---|---|---|---|"]
     for (noise, controller), runs in table.groupby(["noise", "controller"], sort=False):
         done = runs[runs["status"] == "completed"]
-        err = done[F_ERR].dropna()
-        spread = (f"{err.median():.3f} [{err.min():.3f}, {err.max():.3f}]" if len(err)
-                  else "—")
-        lines.append(f"| {noise} | {controller} | {len(done)} / {len(runs)} | {spread} | "
-                     f"{done[Z_RMS].median():.3f} m | {done[U_RMS].median():.3f} m/s |")
+        spreads = []
+        for column in F_SURFACE.values():
+            err = done[column].dropna()
+            spreads.append(f"{err.median():.3f} [{err.min():.3f}, {err.max():.3f}]"
+                           if len(err) else "—")
+        lines.append(f"| {noise} | {controller} | {len(done)} / {len(runs)} | "
+                     f"{' / '.join(spreads)} | {done[Z_RMS].median():.2f} m |")
     return "\n".join(lines)
 
 
@@ -139,18 +143,22 @@ def _figure_bank_vs_tskf(table: pd.DataFrame, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True, constrained_layout=True)
     levels = list(dict.fromkeys(table["noise"]))
-    for controller, runs in table.groupby("controller", sort=False):
-        med = [runs[(runs["noise"] == n) & (runs["status"] == "completed")][F_ERR].median()
-               for n in levels]
-        ax.plot([str(n) for n in levels], med, marker="o", label=controller)
-    ax.set_xlabel("measurement noise (× the unit σ: 0.01 m, 0.01 m/s, 1e-4 rad, 1e-4 rad/s)")
-    ax.set_ylabel("max |f̂ − f| after settling, median of 5 seeds")
-    ax.set_yscale("log")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("Thesis §5.2 flight, Table 5.8 faults: observer bank against the TSKF")
+    for ax, (surface, column) in zip(axes, F_SURFACE.items(), strict=True):
+        for controller, runs in table.groupby("controller", sort=False):
+            done = runs[runs["status"] == "completed"]
+            med = [max(done[done["noise"] == n][column].median(), 1e-4) for n in levels]
+            ax.plot([str(n) for n in levels], med, marker="o", label=controller)
+        ax.set_title(f"{surface}")
+        ax.set_xlabel("measurement noise level (× the unit σ)")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("max |f̂ − f| after settling, median of 5 seeds (floor 1e-4)")
+    axes[1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    fig.suptitle("Thesis §5.2 flight, Table 5.8 faults: the observer banks against the TSKF "
+                 "(R = σ²) under measurement noise\nunit σ: 0.01 m/s on u and w, 1e-4 rad/s on "
+                 "q, 1e-4 rad on θ, 0.01 m on z")
     fig.savefig(path, dpi=110)
 
 
