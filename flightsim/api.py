@@ -341,7 +341,8 @@ class RunSet:
 
 
 def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 1,
-        plots: bool = True, force: bool = False, quiet: bool = False) -> RunSet:
+        plots: bool = True, force: bool = False, quiet: bool = False,
+        fig_format: str = "png", dpi: float | None = None) -> RunSet:
     """Fly every plant × controller (× seed) of a scenario into ``out/<name>/``, as the CLI does.
 
     Parameters
@@ -359,6 +360,11 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
         Replace an existing run folder of the same name.
     quiet
         Print nothing (the command line prints a line per run and the table of runs).
+    fig_format
+        File format of the figures: ``"png"``, ``"pdf"`` or ``"svg"``.
+    dpi
+        Resolution of the figures, dots per inch (None: 150,
+        :data:`flightsim.plots.save.DPI`).
 
     Returns
     -------
@@ -368,27 +374,37 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     Raises
     ------
     FlightsimError
-        For an invalid scenario or an output folder that cannot be used (nothing is written).
+        For an invalid scenario, figure format or dpi, or an output folder that cannot be used
+        (nothing is written).
     """
+    from flightsim.plots.save import DPI, FigureStyle
+
+    try:
+        style = FigureStyle(fig_format, DPI if dpi is None else dpi)
+    except ValueError as exc:
+        raise FlightsimError(str(exc)) from None
     sc = as_scenario(scenario)
     folder = Path(out) / sc.name
     workers = default_jobs(len(sc.run_names)) if jobs is None else jobs
     # Held for the whole run; with force the old results stay until the new ones are in.
     with claimed_output_folder(folder, force=force) as target, (
             contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext()):
-        runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers)
+        runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers,
+                            style=style)
     return RunSet(folder=folder, runs=tuple(runs), scenario=sc)
 
 
 def run_scenario_file(path: str | Path, out_dir: str | Path, plots: bool, force: bool = False,
-                      jobs: int | None = 1) -> int:
+                      jobs: int | None = 1, fig_format: str = "png",
+                      dpi: float | None = None) -> int:
     """Fly a scenario file as ``flightsim run`` does and return the exit status.
 
     0 when every run completed, 1 when any diverged or failed, 2 for bad input (an invalid
     scenario or an unusable output folder: one line on stderr, nothing written).
     """
     try:
-        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force)
+        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force,
+                   fig_format=fig_format, dpi=dpi)
     except FlightsimError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

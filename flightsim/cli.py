@@ -42,7 +42,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from flightsim.api import run_scenario_file
 
     return run_scenario_file(_scenario_path(args.file), Path(args.out),
-                             plots=not args.no_plots, force=args.force, jobs=args.jobs)
+                             plots=not args.no_plots, force=args.force, jobs=args.jobs,
+                             fig_format=args.fig_format, dpi=args.dpi)
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
@@ -186,13 +187,21 @@ def _cmd_qp_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_stability(args: argparse.Namespace) -> int:
+    from flightsim.plots.save import FORMATS
+    from flightsim.scenario import load_scenario
     from flightsim.tools.stability import format_stability, scenario_stability
 
-    results = scenario_stability(_scenario_path(args.file))
+    if args.plot and Path(args.plot).suffix.lower() not in FORMATS:  # before any work
+        suffix = Path(args.plot).suffix or "no suffix"
+        raise FlightsimError(f"--plot {args.plot}: unknown figure file suffix {suffix!r}; "
+                             f"use one of {', '.join(FORMATS)}")
+    path = _scenario_path(args.file)
+    results = scenario_stability(path)
     if args.plot:
         from flightsim.plots.poles import plot_poles
 
-        plot_poles(results, Path(args.plot), title=f"{args.file}: open vs closed loop")
+        plot_poles(results, Path(args.plot),
+                   title=f"{load_scenario(path).name}: open vs closed loop")
     if args.json:
         print(json.dumps({"loops": [r.to_json() for r in results],
                           "plot": args.plot or None}, indent=2))
@@ -210,6 +219,16 @@ def _add_condition(p: argparse.ArgumentParser) -> None:
     p.add_argument("--heading-rad", type=float, default=0.0,
                    help="true heading, rad from north towards east (default 0)")
     p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0.0 < value <= 2400.0:
+        raise argparse.ArgumentTypeError(f"expected a number in (0, 2400], got {text}")
+    return value
 
 
 def _positive_int(text: str) -> int:
@@ -233,7 +252,11 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="fly every plant x controller of a scenario file")
     run.add_argument("file", help="scenario YAML, or the name of a shipped scenario")
     run.add_argument("--out", default="runs", help="output folder (default ./runs)")
-    run.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    run.add_argument("--no-plots", action="store_true", help="skip the figures")
+    run.add_argument("--fig-format", choices=("png", "pdf", "svg"), default="png",
+                     help="file format of the figures (default png)")
+    run.add_argument("--dpi", type=_positive_float, default=None,
+                     help="resolution of PNG figures, dots per inch (default 150)")
     run.add_argument("--force", action="store_true", help="replace an existing output folder")
     run.add_argument("--jobs", type=_positive_int, default=None,
                      help="worker processes for the runs and figures (default: one per core, "
@@ -284,7 +307,8 @@ def build_parser() -> argparse.ArgumentParser:
                           "loops (thesis section 2.7)")
     stab.add_argument("file", help="scenario YAML, or the name of a shipped scenario")
     stab.add_argument("--json", action="store_true", help="print JSON")
-    stab.add_argument("--plot", metavar="PNG", help="also write a z-plane pole plot")
+    stab.add_argument("--plot", metavar="FILE", help="also write a z-plane pole plot (PNG, "
+                      "PDF or SVG by the file's suffix)")
     stab.set_defaults(func=_cmd_stability)
     return parser
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from flightsim.errors import FlightsimError
 from flightsim.ids import RunId
+from flightsim.plots.save import DEFAULT_STYLE, FigureStyle
 from flightsim.progress import ProgressBar
 from flightsim.results.csv import write_history_csv
 from flightsim.results.summarise import summarise
@@ -120,9 +121,11 @@ def summary_of(scenario: Scenario, flown: FlownRun, csv_name: str | None = None,
 
 def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
                 spec: ControllerSpec, folder: Path, *, seed: int | None = None, plots: bool,
-                progress: bool = True
+                progress: bool = True, style: FigureStyle = DEFAULT_STYLE
                 ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
     """Fly one run (``seed`` as for :func:`fly_run`) and write its CSV and figures into ``folder``.
+
+    ``style`` is the figures' file format and resolution.
 
     Returns
     -------
@@ -145,8 +148,8 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
         reason = f"cannot write {csv_name}: {exc.strerror or exc}"
         summary = replace(summary_of(scenario, flown), status=RunStatus.FAILED, reason=reason)
         return summary, record.history.select(_kept_columns(scenario)), flown.reference_m
-    plot_name = _run_figures(scenario, spec, folder, name, record, controller, limits) \
-        if plots else None
+    plot_name = _run_figures(scenario, spec, folder, name, record, controller, limits,
+                             style) if plots else None
     summary = summary_of(scenario, flown, csv_name, plot_name)
     fraction = summary.path_fraction_flown
     if summary.status is RunStatus.COMPLETED and fraction is not None and fraction < 1.0 \
@@ -172,24 +175,27 @@ def _kept_columns(scenario: Scenario) -> list[str]:
 
 
 def _run_figures(scenario: Scenario, spec: ControllerSpec, folder: Path, name: str,
-                 flight: FlightRecord, controller: Controller, limits: ActuatorLimits
-                 ) -> str | None:
+                 flight: FlightRecord, controller: Controller, limits: ActuatorLimits,
+                 style: FigureStyle) -> str | None:
     """Draw one run's own figures; return the main one's file name (None if none was drawn)."""
-    from flightsim.plots.scenario import run_tasks
+    from flightsim.plots.scenario import run_tasks, scenario_faults
 
     names = []
+    faults = scenario_faults(scenario)
     if scenario.guidance is None:
         from flightsim.plots.run import plot_run
 
         try:
-            plot_run(flight.history, controller, limits, folder / f"{name}.png",
-                     title=f"{scenario.name}: {name} ({flight.status.value})")
-            names.append(f"{name}.png")
+            plot_run(flight.history, controller, limits, folder / f"{name}{style.suffix}",
+                     title=f"{scenario.name}: {name} ({flight.status.value})", faults=faults,
+                     dpi=style.dpi)
+            names.append(f"{name}{style.suffix}")
         except Exception as exc:  # a plot must not lose a run's results
             print(f"warning: {name}: plot failed: {exc}", file=sys.stderr)
     guided = scenario.guidance is not None  # the run's controller by spec, not by its name
     names += draw_all(run_tasks(folder, name, flight.history, guided=guided,
-                                dt_s=spec.dt_s if guided else None, limits=scenario.limits))
+                                dt_s=spec.dt_s if guided else None, limits=scenario.limits,
+                                faults=faults, style=style))
     return names[0] if names else None
 
 

@@ -139,10 +139,11 @@ def _new_pool(jobs: int) -> ProcessPoolExecutor:
 
 
 def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: bool,
-            seed: int | None = None) -> Any:
+            seed: int | None = None, style: Any = None) -> Any:
     """Worker task: fly run (``plant``, ``controllers[controller]``, ``seed``), write its files.
 
-    ``seed`` is the run's (one of the scenario's ``seeds``; None for a single ``seed``).
+    ``seed`` is the run's (one of the scenario's ``seeds``; None for a single ``seed``);
+    ``style`` the figures' :class:`flightsim.plots.save.FigureStyle` (None: the default).
 
     Returns what :func:`flightsim.onerun.fly_or_fail` returns.
     """
@@ -158,8 +159,10 @@ def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: boo
     key = (scenario.name, plant, scenario.aircraft, scenario.model, scenario.plant_dt_s)
     if key not in _SETUPS:
         _SETUPS[key] = build_setups(replace(scenario, plants=(kind,)))[kind]
+    from flightsim.plots.save import DEFAULT_STYLE
+
     return fly_or_fail(scenario, _SETUPS[key], kind, scenario.controllers[controller], folder,
-                       seed=seed, plots=plots, progress=False)
+                       seed=seed, plots=plots, progress=False, style=style or DEFAULT_STYLE)
 
 
 def remove_temporaries(folder: Path) -> None:

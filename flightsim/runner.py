@@ -27,6 +27,7 @@ from flightsim.output import (
     RESOLVED_NAME,
     SUMMARY_NAME,
 )
+from flightsim.plots.save import DEFAULT_STYLE, FORMATS, FigureStyle
 from flightsim.results.files import atomic_write_text
 from flightsim.results.seeds import over_seeds
 from flightsim.results.summary import RunSummary, write_summary
@@ -42,8 +43,8 @@ if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
 __all__ = ["run_scenario"]
 
 
-def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
-                 ) -> list[RunSummary]:
+def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1,
+                 style: FigureStyle = DEFAULT_STYLE) -> list[RunSummary]:
     """Fly every run of ``scenario`` and write its files into the (empty) ``folder``.
 
     After the runs: with guidance, ``reference.csv`` (the waypoint polyline); with both plants,
@@ -51,7 +52,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
     summary.json; with seeds, the statistics over seeds (``over_seeds``,
     :mod:`flightsim.results.seeds`); the figures; and the table of runs (and of the statistics
     over seeds) on stdout. ``jobs`` > 1 flies the runs and draws the figures in that many
-    worker processes (:mod:`flightsim.parallel`; the files are the same).
+    worker processes (:mod:`flightsim.parallel`; the files are the same). ``style`` is the
+    figures' file format and resolution. Last, ``report.html`` (:mod:`flightsim.results.report`).
     """
     atomic_write_text(folder / RESOLVED_NAME, dump_resolved(scenario))
     seeds = {"seeds": list(scenario.seeds)} if scenario.seeds else {"seed": scenario.seed}
@@ -70,18 +72,19 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
     try:
         jobs = min(jobs, len(todo))  # a worker per run at most: --jobs 1000 starts no more
         if jobs > 1:
-            _run_parallel(scenario, folder, todo, out, extra, plots=plots, jobs=jobs)
+            _run_parallel(scenario, folder, todo, out, extra, plots=plots, jobs=jobs,
+                          style=style)
         else:
             setups = build_setups(scenario)
             # A seed's runs one after another: once compared, their histories can go.
             for i in _flight_order(todo):
                 kind, spec, seed = todo[i]
                 out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
-                                          seed=seed, plots=plots))
+                                          seed=seed, plots=plots, style=style))
                 _written(scenario, folder, out, extra, i)
             extra.update(_scenario_results(scenario, folder, out))
             if plots:
-                extra["plots"] = draw_all(_figures(scenario, folder, out))
+                extra["plots"] = draw_all(_figures(scenario, folder, out, style))
     except KeyboardInterrupt:  # leave a valid summary: finished runs kept, the rest marked
         from flightsim.parallel import remove_temporaries
 
@@ -94,6 +97,7 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
                       extra=extra)
         raise
     write_summary(folder / SUMMARY_NAME, scenario.name, out.runs, finished=True, extra=extra)
+    _write_report(scenario, folder, out.runs, extra, plots=plots)
     print()
     print(format_run_table([r.to_json() for r in out.runs]))
     if scenario.seeds:
@@ -185,12 +189,13 @@ def _remove_unrecorded_files(folder: Path, runs: list[RunSummary]) -> None:
     for run in runs:
         if run.status is RunStatus.INTERRUPTED:
             for suffix in RUN_FILE_SUFFIXES:
-                for ext in (".csv", ".png"):
+                for ext in (".csv", *FORMATS):
                     (folder / f"{run.name}{suffix}{ext}").unlink(missing_ok=True)
 
 
 def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Outcome,
-                  extra: dict[str, object], *, plots: bool, jobs: int) -> None:
+                  extra: dict[str, object], *, plots: bool, jobs: int,
+                  style: FigureStyle) -> None:
     """Fly the runs with this process as one of ``jobs`` workers, then draw the figures.
 
     The runs are shared by estimated cost (controller steps, JSBSim counted 1.5×): this process
@@ -204,7 +209,8 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
     index = {spec.name: j for j, spec in enumerate(scenario.controllers)}
     order = _flight_order(todo)
     feed = parallel.WorkerFeed(jobs - 1, parallel.fly_one, {
-        i: (scenario, todo[i][0].value, index[todo[i][1].name], folder, plots, todo[i][2])
+        i: (scenario, todo[i][0].value, index[todo[i][1].name], folder, plots, todo[i][2],
+            style)
         for i in order if i not in mine})
     try:
         if mine:
@@ -213,7 +219,7 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
             for i in (j for j in order if j in mine):
                 kind, spec, seed = todo[i]
                 out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
-                                          seed=seed, plots=plots))
+                                          seed=seed, plots=plots, style=style))
                 _written(scenario, folder, out, extra, i)
         for i, (result, reason) in feed.outcomes():
             if reason is None:
@@ -230,7 +236,20 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
     # numba, a run's history) is not held while this process draws.
     extra.update(_scenario_results(scenario, folder, out))
     if plots:
-        extra["plots"] = draw_all(_figures(scenario, folder, out))
+        extra["plots"] = draw_all(_figures(scenario, folder, out, style))
+
+
+def _write_report(scenario: Scenario, folder: Path, runs: list[RunSummary],
+                  extra: dict[str, object], *, plots: bool) -> None:
+    """Write report.html (a page that cannot be written is a warning: the results are in)."""
+    import sys
+
+    from flightsim.results.report import write_report
+
+    try:
+        write_report(folder, scenario.name, scenario.description, runs, extra, plots=plots)
+    except OSError as exc:
+        print(f"warning: cannot write report.html: {exc.strerror or exc}", file=sys.stderr)
 
 
 def _share(scenario: Scenario, todo: list[_Todo], jobs: int) -> set[int]:
@@ -246,7 +265,8 @@ def _share(scenario: Scenario, todo: list[_Todo], jobs: int) -> set[int]:
     return set(bins[0])
 
 
-def _figures(scenario: Scenario, folder: Path, out: _Outcome) -> list[FigureTask]:
+def _figures(scenario: Scenario, folder: Path, out: _Outcome, style: FigureStyle
+             ) -> list[FigureTask]:
     """Return the scenario's figure tasks.
 
     With seeds they show the first seed's runs (one line per plant × controller, not one per
@@ -256,12 +276,13 @@ def _figures(scenario: Scenario, folder: Path, out: _Outcome) -> list[FigureTask
 
     seed = out.figure_seed
     if seed is None:
-        return figure_tasks(scenario, folder, out.runs, out.histories, out.reference)
+        return figure_tasks(scenario, folder, out.runs, out.histories, out.reference,
+                            style=style)
     runs = [replace(r, name=r.run_id.group.name, seed=None) for r in out.runs if r.seed == seed]
     histories = {RunId(r.plant, r.controller).name: out.histories[r.name]
                  for r in out.runs if r.seed == seed and r.name in out.histories}
     titled = replace(scenario, name=f"{scenario.name}, seed {seed}")
-    return figure_tasks(titled, folder, runs, histories, out.reference)
+    return figure_tasks(titled, folder, runs, histories, out.reference, style=style)
 
 
 def _compared(spec: ControllerSpec, lin: TimeHistory, jsb: TimeHistory

@@ -1,4 +1,4 @@
-"""One PNG per run: CVs against setpoints, inputs against their limits, a few states.
+"""One figure per run: CVs against setpoints, inputs against their limits, a few states.
 
 With a heading loop the heading is drawn against its reference too; for MPC loops the input
 panels also show the unconstrained optimum (``unc_<input>``, the "would-be" input) when it
@@ -16,11 +16,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol
 
+import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from flightsim.plots.save import save_figure
+from flightsim.plots.labels import axis_label, display_scale, display_unit
+from flightsim.plots.save import DPI, save_figure
+from flightsim.plots.style import FaultMark, draw_signal, figure_legend, mark_faults
 from flightsim.sim.history import TimeHistory
 from flightsim.sim.limits import F16_LIMITS, ActuatorLimits
 
@@ -40,35 +43,38 @@ class HasCVs(Protocol):
         ...
 
 
-def _label(name: str, unit: str) -> str:
-    return f"{name} [{unit}]"
+def _shown(h: TimeHistory, column: str) -> np.ndarray:
+    return np.asarray(h[column], dtype=float) * display_scale(column)
 
 
-def _cv_panel(ax: Axes, h: TimeHistory, cv: str, unit: str) -> None:
-    ax.plot(h.t_s, h[cv], label=cv)
-    ax.plot(h.t_s, h[f"sp_{cv}"], "--", label="setpoint", color="k", linewidth=1)
-    ax.set_ylabel(_label(cv, unit))
-    ax.legend(loc="best", fontsize="small")
+def _cv_panel(ax: Axes, h: TimeHistory, cv: str) -> None:
+    draw_signal(ax, h.t_s, _shown(h, cv), label="flown", color="tab:blue")
+    ax.plot(h.t_s, _shown(h, f"sp_{cv}"), "--", label="setpoint", color="k", linewidth=1)
+    ax.set_ylabel(axis_label(cv))
 
 
-def _input_panel(ax: Axes, h: TimeHistory, surface: str, unit: str,
-                 limits: ActuatorLimits) -> None:
+def _input_panel(ax: Axes, h: TimeHistory, surface: str, limits: ActuatorLimits) -> None:
     j = limits.names.index(surface)
-    lo, hi = float(limits.position_min[j]), float(limits.position_max[j])
+    u = f"u_{surface}"
+    scale = display_scale(u)
+    lo, hi = float(limits.position_min[j]) * scale, float(limits.position_max[j]) * scale
     unc = f"unc_{surface}"
-    outside = h.t_s.size and unc in h and (h[unc].max() > hi or h[unc].min() < lo)
+    outside = h.t_s.size and unc in h and (h[unc].max() * scale > hi
+                                           or h[unc].min() * scale < lo)
     if outside:
-        ax.plot(h.t_s, h[unc], "--", color="0.6", linewidth=0.8, label="unconstrained optimum")
+        ax.plot(h.t_s, _shown(h, unc), ":", color="0.5", linewidth=0.8,
+                label="unconstrained optimum (dotted)")
         ax.set_ylim(lo - 0.25 * (hi - lo), hi + 0.25 * (hi - lo))
-    ax.plot(h.t_s, h[f"u_{surface}"], label=f"u_{surface} (applied)")
+    draw_signal(ax, h.t_s, _shown(h, u), label="command $u$ (solid)", color="tab:blue")
     if f"pos_{surface}" in h:
-        ax.plot(h.t_s, h[f"pos_{surface}"], ":", label="surface position", linewidth=1)
-    for value in (lo, hi):
-        ax.axhline(value, color="r", linestyle="--", linewidth=0.8)
-    ax.set_ylabel(_label(f"u_{surface}", unit))
-    ax.legend(loc="best", fontsize="small", title=f"limits {lo:g} .. "
-              f"{hi:g}, rate {limits.rate_max_per_s[j]:g}/s",
-              title_fontsize="x-small")
+        draw_signal(ax, h.t_s, _shown(h, f"pos_{surface}"), label="surface position (dashed)",
+                    color="tab:orange", linestyle="--", band="edges", linewidth=1.0)
+    ax.axhline(lo, color="r", linestyle="--", linewidth=0.8, label="position limits")
+    ax.axhline(hi, color="r", linestyle="--", linewidth=0.8)
+    ax.set_ylabel(axis_label(u))
+    unit = display_unit(u)
+    ax.set_title(f"limits {lo:.3g} … {hi:.3g} {unit}, rate "
+                 f"{limits.rate_max_per_s[j] * scale:.3g} {unit}/s", fontsize="small", loc="left")
 
 
 def _limit_set(history: TimeHistory, limits: ActuatorLimits | None) -> ActuatorLimits:
@@ -81,7 +87,7 @@ def _limit_set(history: TimeHistory, limits: ActuatorLimits | None) -> ActuatorL
 
 def run_figure(history: TimeHistory, cvs: Sequence[str],
                limits: ActuatorLimits | None = None, *,
-               title: str | None = None) -> Figure:
+               title: str | None = None, faults: Sequence[FaultMark] | None = None) -> Figure:
     """Draw one run: CVs against setpoints, inputs against their limits, a few states.
 
     Panels, two per row: each CV in ``cvs`` against ``sp_<cv>`` (and ``psi_rad`` against
@@ -102,42 +108,46 @@ def run_figure(history: TimeHistory, cvs: Sequence[str],
         ``u_<surface>`` columns.
     title
         Figure title.
+    faults
+        ``(t_s, label)`` per fault time, marked on every panel.
 
     Returns
     -------
     matplotlib.figure.Figure
-        The figure (nothing is written; see :func:`flightsim.plots.save_figure`).
+        The figure (nothing is written; see :func:`flightsim.plots.save_figure`); its one
+        legend sits below the panels.
     """
     limit_set = _limit_set(history, limits)
-    units = history.units
     tracked = list(dict.fromkeys([*cvs, *(["psi_rad"] if "sp_psi_rad" in history else [])]))
     extra = [s for s in EXTRA_STATES if s in history and s not in tracked]
     extra = extra[:MAX_EXTRA_STATES]
     panels = len(tracked) + len(limit_set.names) + len(extra)
     cols = 2
     rows = max(1, (panels + cols - 1) // cols)
-    fig = Figure(figsize=(12, 2.4 * rows + 0.8), layout="constrained")
+    fig = Figure(figsize=(12, 2.4 * rows + 1.2), layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False).ravel()
     i = 0
     for cv in tracked:
-        _cv_panel(axes[i], history, cv, units[cv])
+        _cv_panel(axes[i], history, cv)
         i += 1
     for surface in limit_set.names:
-        _input_panel(axes[i], history, surface, units[f"u_{surface}"], limit_set)
+        _input_panel(axes[i], history, surface, limit_set)
         i += 1
     for name in extra:
-        axes[i].plot(history.t_s, history[name])
-        axes[i].set_ylabel(_label(name, units[name]))
+        draw_signal(axes[i], history.t_s, _shown(history, name), color="tab:green")
+        axes[i].set_ylabel(axis_label(name))
         i += 1
     for ax in axes[i:]:
         ax.set_visible(False)
+    mark_faults(axes[:i], faults)
     for ax in axes[:i]:
         ax.grid(True, alpha=0.3)
     for k in range(i):  # the lowest panel of each column gets the time axis
         if k + cols >= i:
             axes[k].set_xlabel("time [s]")
             axes[k].xaxis.set_tick_params(labelbottom=True)
+    figure_legend(fig, faults=bool(faults))
     if title is not None:
         fig.suptitle(title)
     return fig
@@ -145,7 +155,7 @@ def run_figure(history: TimeHistory, cvs: Sequence[str],
 
 def plot_run(history: TimeHistory, controller: HasCVs | Sequence[str],
              limits: ActuatorLimits | None, path: Path, *,
-             title: str) -> None:
+             title: str, faults: Sequence[FaultMark] | None = None, dpi: float = DPI) -> None:
     """Write :func:`run_figure` of one run to the PNG ``path``.
 
     Parameters
@@ -158,9 +168,13 @@ def plot_run(history: TimeHistory, controller: HasCVs | Sequence[str],
     limits
         Actuator limits drawn on the input panels (see :func:`run_figure`).
     path
-        PNG file to write.
+        File to write (PNG, PDF or SVG by its suffix).
     title
         Figure title.
+    faults
+        ``(t_s, label)`` per fault time, marked on every panel.
+    dpi
+        Resolution, dots per inch.
     """
     if isinstance(controller, str):
         cvs: Sequence[str] = [controller]
@@ -168,4 +182,4 @@ def plot_run(history: TimeHistory, controller: HasCVs | Sequence[str],
         cvs = controller
     else:
         cvs = controller.cvs
-    save_figure(run_figure(history, cvs, limits, title=title), path)
+    save_figure(run_figure(history, cvs, limits, title=title, faults=faults), path, dpi=dpi)

@@ -9,6 +9,7 @@ a reader never sees half a picture.
 from __future__ import annotations
 
 import io
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -17,12 +18,46 @@ from flightsim.results.files import atomic_write_bytes
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["DPI", "FORMATS", "save_figure"]
+__all__ = ["DEFAULT_STYLE", "DPI", "FORMATS", "FigureStyle", "save_figure"]
 
-#: Resolution of the written raster images (PNG), dots per inch.
-DPI = 90
+#: Default resolution of the written raster images (PNG), dots per inch (`--dpi`).
+DPI = 150
 #: File suffix (lower case) -> matplotlib ``savefig`` format.
 FORMATS: dict[str, str] = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+
+
+@dataclass(frozen=True)
+class FigureStyle:
+    """How a run's figures are written (``run --fig-format``, ``--dpi``).
+
+    Attributes
+    ----------
+    format
+        ``"png"``, ``"pdf"`` or ``"svg"`` (the files' suffix).
+    dpi
+        Resolution, dots per inch: a PNG's pixel size; PDF and SVG are vector graphics and
+        embed rasters (none in these figures) at it.
+    """
+
+    format: str = "png"
+    dpi: float = DPI
+
+    def __post_init__(self) -> None:
+        """Refuse an unknown format or a resolution that is not a positive number."""
+        if f".{self.format}" not in FORMATS:
+            raise ValueError(f"unknown figure format {self.format!r}: use one of "
+                             f"{', '.join(s.lstrip('.') for s in FORMATS)}")
+        if not (isinstance(self.dpi, int | float) and 0 < self.dpi <= 2400):
+            raise ValueError(f"figure dpi must be a number in (0, 2400], got {self.dpi!r}")
+
+    @property
+    def suffix(self) -> str:
+        """The files' suffix, ``".png"``."""
+        return f".{self.format}"
+
+
+#: PNG at :data:`DPI`: what ``run`` writes without ``--fig-format`` and ``--dpi``.
+DEFAULT_STYLE = FigureStyle()
 
 
 def save_figure(fig: Figure, path: Path | str, *, dpi: float = DPI) -> Path:

@@ -23,6 +23,8 @@ from typing import Any, Protocol
 import numpy as np
 
 from flightsim.plots import flight as fp
+from flightsim.plots.save import DEFAULT_STYLE, FigureStyle
+from flightsim.plots.style import FaultMark, fault_marks
 from flightsim.results.flight_metrics import OVERLAY_SIGNALS, loe_surfaces
 from flightsim.results.summary import RunSummary
 from flightsim.sim.history import TimeHistory
@@ -86,6 +88,16 @@ class ScenarioLike(Protocol):
         """The scenario's actuator limits (drawn on the input figures)."""
         ...
 
+    @property
+    def faults(self) -> Sequence[Any]:
+        """Fault specs (each with ``t_s`` and ``surface``), marked on the time axes."""
+        ...
+
+
+def scenario_faults(scenario: ScenarioLike) -> list[FaultMark]:
+    """Return the scenario's fault marks: one per fault time, naming its surfaces."""
+    return fault_marks((f.t_s, f.surface) for f in scenario.faults)
+
 
 #: One figure to draw: (function, positional arguments, keyword arguments).
 FigureTask = tuple[Callable[..., Path], tuple[Any, ...], dict[str, Any]]
@@ -93,7 +105,8 @@ FigureTask = tuple[Callable[..., Path], tuple[Any, ...], dict[str, Any]]
 
 def run_tasks(folder: Path, run: str, h: TimeHistory, *, guided: bool,
               dt_s: float | Mapping[str, float] | None = None,
-              limits: ActuatorLimits | None = None) -> list[FigureTask]:
+              limits: ActuatorLimits | None = None, faults: Sequence[FaultMark] = (),
+              style: FigureStyle = DEFAULT_STYLE) -> list[FigureTask]:
     """Return one run's own figures from plain data.
 
     Parameters
@@ -110,30 +123,38 @@ def run_tasks(folder: Path, run: str, h: TimeHistory, *, guided: bool,
         Controller step of the run, s (the increments' rate lines of the inputs figure).
     limits
         Actuator limits drawn on the inputs figure (None: the F-16's).
+    faults
+        Fault marks ``(t_s, label)`` drawn on every time axis.
+    style
+        File format and resolution.
 
     Returns
     -------
     list of FigureTask
-        ``(function, args, kwargs)`` per figure; ``args[1]`` is the PNG's path.
+        ``(function, args, kwargs)`` per figure; ``args[1]`` is the file's path.
     """
     if h.t_s.size < 2:
         return []
     tasks: list[FigureTask] = []
+    common = {"dpi": style.dpi, "faults": list(faults)}
+
+    def task(fn: Callable[..., Path], what: str, **kwargs: Any) -> FigureTask:
+        return (fn, (h, folder / f"{run}-{what}{style.suffix}"), {**common, **kwargs})
+
     if guided:
-        tasks.append((fp.plot_cvs, (h, folder / f"{run}-cvs.png"), {"title": f"{run}: CVs"}))
-        tasks.append((fp.plot_inputs, (h, folder / f"{run}-inputs.png"),
-                      {"dt_s": dt_s, "limits": limits, "title": f"{run}: inputs"}))
+        tasks.append(task(fp.plot_cvs, "cvs", title=f"{run}: CVs"))
+        tasks.append(task(fp.plot_inputs, "inputs", dt_s=dt_s, limits=limits,
+                          title=f"{run}: inputs"))
     if loe_surfaces(h):
-        tasks.append((fp.plot_loe, (h, folder / f"{run}-loe.png"),
-                      {"title": f"{run}: fault estimates"}))
+        tasks.append(task(fp.plot_loe, "loe", title=f"{run}: fault estimates"))
     if any(n.startswith("ma_u_") for n in h.names):
-        tasks.append((fp.plot_filtered_inputs, (h, folder / f"{run}-filtered-inputs.png"),
-                      {"title": f"{run}: moving-average-filtered inputs"}))
+        tasks.append(task(fp.plot_filtered_inputs, "filtered-inputs",
+                          title=f"{run}: moving-average-filtered inputs"))
     return tasks
 
 
-def run_figure_tasks(scenario: ScenarioLike, folder: Path, run: str, h: TimeHistory
-                     ) -> list[FigureTask]:
+def run_figure_tasks(scenario: ScenarioLike, folder: Path, run: str, h: TimeHistory, *,
+                     style: FigureStyle = DEFAULT_STYLE) -> list[FigureTask]:
     """Return one run's own figures (drawn by the process that flew it).
 
     Parameters
@@ -146,6 +167,8 @@ def run_figure_tasks(scenario: ScenarioLike, folder: Path, run: str, h: TimeHist
         Run name, ``<plant>-<controller>``.
     h
         The run's time history.
+    style
+        File format and resolution.
 
     Returns
     -------
@@ -156,12 +179,14 @@ def run_figure_tasks(scenario: ScenarioLike, folder: Path, run: str, h: TimeHist
     dt_s = None
     if guided:
         dt_s = next(c for c in scenario.controllers if run.endswith(f"-{c.name}")).dt_s
-    return run_tasks(folder, run, h, guided=guided, dt_s=dt_s, limits=_limits(scenario))
+    return run_tasks(folder, run, h, guided=guided, dt_s=dt_s, limits=_limits(scenario),
+                     faults=scenario_faults(scenario), style=style)
 
 
 def scenario_tasks(name: str, folder: Path, runs: Sequence[RunSummary],
                    histories: Mapping[str, TimeHistory], reference_m: np.ndarray | None, *,
-                   controllers: Sequence[tuple[str, str]], plants: Sequence[str]
+                   controllers: Sequence[tuple[str, str]], plants: Sequence[str],
+                   faults: Sequence[FaultMark] = (), style: FigureStyle = DEFAULT_STYLE
                    ) -> list[FigureTask]:
     """Return the figures of a whole guided scenario from plain data: paths and overlays.
 
@@ -182,6 +207,10 @@ def scenario_tasks(name: str, folder: Path, runs: Sequence[RunSummary],
         picks the pair of the efficient-versus-integral-action overlay).
     plants
         Plant names (``"linear"``, ``"jsbsim"``), in scenario order.
+    faults
+        Fault marks ``(t_s, label)`` drawn on every time axis.
+    style
+        File format and resolution.
 
     Returns
     -------
@@ -194,21 +223,21 @@ def scenario_tasks(name: str, folder: Path, runs: Sequence[RunSummary],
     if not done:
         return []
     coarse = {run: _every(h, PATH_SAMPLE_S) for run, h in done.items()}
-    ref = {"reference_points_m": reference_m}
+    ref = {"reference_points_m": reference_m, "faults": list(faults), "dpi": style.dpi}
     tasks: list[FigureTask] = [
-        (fp.plot_path_3d, (coarse, folder / "path_3d.png"),
+        (fp.plot_path_3d, (coarse, folder / f"path_3d{style.suffix}"),
          {**ref, "title": f"{name}: 3-D path"}),
-        (fp.plot_ground_track, (coarse, folder / "ground_track.png"),
+        (fp.plot_ground_track, (coarse, folder / f"ground_track{style.suffix}"),
          {**ref, "title": f"{name}: ground track"}),
-        (fp.plot_altitude, (coarse, folder / "altitude.png"),
+        (fp.plot_altitude, (coarse, folder / f"altitude{style.suffix}"),
          {**ref, "title": f"{name}: altitude"}),
     ]
-    return tasks + _overlays(folder, coarse, reference_m, controllers, plants)
+    return tasks + _overlays(folder, coarse, ref, controllers, plants, style.suffix)
 
 
 def figure_tasks(scenario: ScenarioLike, folder: Path, runs: Sequence[RunSummary],
-                 histories: Mapping[str, TimeHistory], reference_m: np.ndarray | None
-                 ) -> list[FigureTask]:
+                 histories: Mapping[str, TimeHistory], reference_m: np.ndarray | None, *,
+                 style: FigureStyle = DEFAULT_STYLE) -> list[FigureTask]:
     """Return the figures of the whole scenario (with guidance: paths and overlays).
 
     Parameters
@@ -223,6 +252,8 @@ def figure_tasks(scenario: ScenarioLike, folder: Path, runs: Sequence[RunSummary
         ``{run: history}``.
     reference_m
         Reference polyline N×3, or None.
+    style
+        File format and resolution.
 
     Returns
     -------
@@ -233,7 +264,8 @@ def figure_tasks(scenario: ScenarioLike, folder: Path, runs: Sequence[RunSummary
         return []
     return scenario_tasks(scenario.name, folder, runs, histories, reference_m,
                           controllers=[(c.name, str(c.type)) for c in scenario.controllers],
-                          plants=[str(p) for p in scenario.plants])
+                          plants=[str(p) for p in scenario.plants],
+                          faults=scenario_faults(scenario), style=style)
 
 
 def _every(h: TimeHistory, spacing_s: float) -> TimeHistory:
@@ -251,8 +283,8 @@ def _limits(scenario: ScenarioLike) -> ActuatorLimits:
     return scenario.limits
 
 
-def _overlays(folder: Path, done: Mapping[str, TimeHistory], reference_m: np.ndarray | None,
-              controllers: Sequence[tuple[str, str]], plants: Sequence[str]
+def _overlays(folder: Path, done: Mapping[str, TimeHistory], common: Mapping[str, Any],
+              controllers: Sequence[tuple[str, str]], plants: Sequence[str], suffix: str
               ) -> list[FigureTask]:
     out: list[FigureTask] = []
     any_h = next(iter(done.values()))
@@ -262,9 +294,8 @@ def _overlays(folder: Path, done: Mapping[str, TimeHistory], reference_m: np.nda
         if all(h is not None for h in pair.values()):
             out.append((fp.plot_overlay, (
                 {k: v for k, v in pair.items() if v is not None}, signals,
-                folder / f"overlay-{controller}-linear-vs-jsbsim.png"),
-                {"reference_points_m": reference_m,
-                 "title": f"{controller}: linear vs JSBSim"}))
+                folder / f"overlay-{controller}-linear-vs-jsbsim{suffix}"),
+                {**common, "title": f"{controller}: linear vs JSBSim"}))
     empc = next((c for c, kind in controllers if kind == "empc"), None)
     impc = next((c for c, kind in controllers if kind == "impc"), None)
     if empc is None or impc is None:
@@ -275,7 +306,6 @@ def _overlays(folder: Path, done: Mapping[str, TimeHistory], reference_m: np.nda
         if a is not None and b is not None:
             out.append((fp.plot_overlay, (
                 {empc: a, impc: b}, signals,
-                folder / f"overlay-{plant}-{empc}-vs-{impc}.png"),
-                {"reference_points_m": reference_m,
-                 "title": f"{plant}: {empc} vs {impc}"}))
+                folder / f"overlay-{plant}-{empc}-vs-{impc}{suffix}"),
+                {**common, "title": f"{plant}: {empc} vs {impc}"}))
     return out
