@@ -520,17 +520,17 @@ def _input_panels(axes: Sequence[Axes], h: HistoryLike, s: str,
                   lim: tuple[float, float, float] | None, span: tuple[float, float]) -> None:
     """Draw one surface: the whole run (band where it chatters) and a full-resolution detail.
 
-    The command ``u_`` is solid (a shaded band where it chatters), the surface position
-    ``pos_`` dashed (a dashed pair of edges where it chatters): two styles that stay apart
+    The command ``u_`` is solid (with its shaded range where it chatters), the surface
+    position ``pos_`` dashed (its mean only where it chatters): two styles that stay apart
     where the two coincide. The detail shows every sample, the command as the steps it is.
     """
     whole, detail = axes
     u, pos = f"u_{s}", f"pos_{s}"
     scale = display_scale(u)
-    _signal(whole, h, u, label="command $u$ (solid)", color="tab:blue", band="fill")
+    _signal(whole, h, u, label="command $u$ (solid)", color="tab:blue")
     if pos in h:
         _signal(whole, h, pos, label="surface position (dashed)", color="tab:orange",
-                band="edges", linestyle="--", linewidth=1.0)
+                band=False, linestyle="--", linewidth=1.2)
     whole.axvspan(*span, color="0.85", alpha=0.5, linewidth=0, label="detail span")
     t = np.asarray(h.t_s, dtype=float)
     inside = (t >= span[0]) & (t <= span[1])
@@ -546,8 +546,9 @@ def _input_panels(axes: Sequence[Axes], h: HistoryLike, s: str,
         ax.set_ylabel(axis_label(u))
     if lim is not None:
         unit = display_unit(u)
-        whole.set_title(f"limits {lim[0] * scale:.3g} … {lim[1] * scale:.3g} {unit}, rate "
-                        f"{lim[2] * scale:.3g} {unit}/s", fontsize="small", loc="left")
+        unit = "" if unit == "-" else f" {unit}"
+        whole.set_title(f"limits {lim[0] * scale:.3g} … {lim[1] * scale:.3g}{unit}, rate "
+                        f"{lim[2] * scale:.3g}{unit}/s", fontsize="small", loc="left")
     detail.set_title(f"detail {span[0]:.1f}–{span[1]:.1f} s, every sample",
                      fontsize="small", loc="left")
 
@@ -560,13 +561,14 @@ def _increment_panel(ax: Axes, h: HistoryLike, s: str, lim: tuple[float, float, 
         _note(ax, f"no {du} column")
         return
     _signal(ax, h, du, label=r"increment per step $\Delta u$", color="tab:green",
-            linewidth=1.0)
+            linewidth=1.0, mean=False)
     dt = dt_s.get(s) if isinstance(dt_s, Mapping) else dt_s
     if lim is not None and dt is not None:
         step = lim[2] * dt * display_scale(du)
         ax.axhline(step, label="±rate·dT", **_LIMIT)
         ax.axhline(-step, **_LIMIT)
-        ax.set_title(f"rate·dT = ±{step:.3g} {display_unit(du)} (dT = {dt:g} s)",
+        unit = "" if display_unit(du) == "-" else f" {display_unit(du)}"
+        ax.set_title(f"rate·dT = ±{step:.3g}{unit} (dT = {dt:g} s)",
                      fontsize="small", loc="left")
     ax.set_ylabel(axis_label(du))
 

@@ -68,7 +68,7 @@ def _input_panel(ax: Axes, h: TimeHistory, surface: str, limits: ActuatorLimits)
     draw_signal(ax, h.t_s, _shown(h, u), label="command $u$ (solid)", color="tab:blue")
     if f"pos_{surface}" in h:
         draw_signal(ax, h.t_s, _shown(h, f"pos_{surface}"), label="surface position (dashed)",
-                    color="tab:orange", linestyle="--", band="edges", linewidth=1.0)
+                    color="tab:orange", linestyle="--", band=False, linewidth=1.0)
     ax.axhline(lo, color="r", linestyle="--", linewidth=0.8, label="position limits")
     ax.axhline(hi, color="r", linestyle="--", linewidth=0.8)
     ax.set_ylabel(axis_label(u))

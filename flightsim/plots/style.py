@@ -5,8 +5,9 @@ through every sample of a signal that oscillates at 10 Hz (the aileron of the he
 a solid band in which two lines cannot be told apart. :func:`draw_signal` therefore draws a
 signal whose spread within a pixel-sized time bucket is a visible share of its range as what it
 is, a band (the minimum and maximum of each bucket) with its bucket mean as a line; a smooth
-signal stays one line (thinned keeping its peaks). Two styles keep two bands apart: ``"fill"``
-(a shaded band) and ``"edges"`` (its two edges as dashed lines).
+signal stays one line (thinned keeping its peaks). Two signals that chatter together (a
+command and the surface position following it) are told apart by drawing one as its band and
+solid mean, the other as its dashed mean only.
 
 :func:`mark_faults` draws a vertical line at each fault time with a small label;
 :func:`figure_legend` collects every labelled artist of a figure into one legend below the
@@ -18,7 +19,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Iterable, Sequence
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -27,7 +28,7 @@ from matplotlib.lines import Line2D
 from matplotlib.transforms import blended_transform_factory
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["BAND_EDGES", "BAND_FILL", "BUCKETS", "CHATTER_SHARE", "FAULT_STYLE", "FaultMark",
+__all__ = ["BAND_FILL", "BUCKETS", "CHATTER_SHARE", "FAULT_STYLE", "FaultMark",
            "chatters", "draw_signal", "envelope", "fault_marks", "figure_legend", "mark_faults"]
 
 #: Time buckets of a band across a panel (about one per pixel column of a 10-inch panel).
@@ -38,9 +39,9 @@ CHATTER_SHARE = 0.04
 FAULT_STYLE: dict[str, Any] = {"color": "tab:red", "linestyle": "-.", "linewidth": 0.9,
                                "alpha": 0.85}
 
-#: Legend entries of the two band styles (one each per figure, whatever the panel).
-BAND_FILL = "shaded: min–max within each time bucket (faster than the panel resolves)"
-BAND_EDGES = "thin dashed pair: min–max within each bucket (of the dashed signal)"
+#: Legend entry of a band (once per figure, whatever the panel).
+BAND_FILL = ("shaded: min–max within each time bucket of a signal oscillating faster than "
+             "the panel resolves (its line: the bucket mean)")
 
 #: One fault mark: its time, s, and its label (``"fault: elevator, aileron"``).
 FaultMark = tuple[float, str]
@@ -91,10 +92,10 @@ def chatters(t: ArrayLike, y: ArrayLike, buckets: int = BUCKETS) -> bool:
 
 
 def draw_signal(ax: Axes, t: ArrayLike, y: ArrayLike, *, label: str | None = None,
-                color: str | None = None, band: Literal["fill", "edges"] = "fill",
+                color: str | None = None, band: bool = True, mean: bool = True,
                 linestyle: str = "-", linewidth: float = 1.2,
-                thin: Any = None) -> Line2D:
-    """Draw one signal: a line, or a band and its mean where it chatters; return the line.
+                thin: Any = None) -> Any:
+    """Draw one signal: a line, or where it chatters its band and/or its mean; return the artist.
 
     Parameters
     ----------
@@ -103,12 +104,13 @@ def draw_signal(ax: Axes, t: ArrayLike, y: ArrayLike, *, label: str | None = Non
     t, y
         Time, s, and the values (already in the units the axis shows).
     label
-        Legend label (on the line).
+        Legend label (on the line, or on the band when the mean is not drawn).
     color
         Colour (default: the panel's next).
     band
-        How a chattering signal's band is drawn: shaded (``"fill"``) or its two edges as thin
-        dashed lines (``"edges"``).
+        Where it chatters, shade its range (the minimum and maximum of each time bucket).
+    mean
+        Where it chatters, draw the mean of each bucket as the line.
     linestyle, linewidth
         Style of the line (the signal, or the band's mean).
     thin
@@ -116,22 +118,25 @@ def draw_signal(ax: Axes, t: ArrayLike, y: ArrayLike, *, label: str | None = Non
 
     Returns
     -------
-    matplotlib.lines.Line2D
-        The line, carrying ``label``.
+    matplotlib.artist.Artist
+        The line (or the band) carrying ``label``.
     """
     if not chatters(t, y):
         tt, yy = thin(t, y) if thin is not None else (np.asarray(t), np.asarray(y))
         (line,) = ax.plot(tt, yy, linestyle, color=color, linewidth=linewidth, label=label)
         return line
-    mid, low, high, mean = envelope(t, y)
-    (line,) = ax.plot(mid, mean, linestyle, color=color, linewidth=linewidth, label=label)
-    colour = line.get_color()
-    if band == "fill":
-        ax.fill_between(mid, low, high, color=colour, alpha=0.25, linewidth=0, label=BAND_FILL)
-    else:
-        ax.plot(mid, low, "--", color=colour, linewidth=0.7, label=BAND_EDGES)
-        ax.plot(mid, high, "--", color=colour, linewidth=0.7)
-    return line
+    mid, low, high, average = envelope(t, y)
+    artist: Any = None
+    if mean:
+        (artist,) = ax.plot(mid, average, linestyle, color=color, linewidth=linewidth,
+                            label=label)
+        color = artist.get_color()
+    if band:
+        shade = ax.fill_between(mid, low, high, color=color, alpha=0.3 if mean else 0.55,
+                                linewidth=0, label=label if artist is None else None)
+        artist = artist if artist is not None else shade
+        ax.fill_between([], [], [], color="0.5", alpha=0.4, label=BAND_FILL)  # legend note
+    return artist
 
 
 def fault_marks(faults: Iterable[tuple[float, str]]) -> list[FaultMark]:
@@ -172,9 +177,8 @@ def figure_legend(fig: Figure, *, faults: bool = False, ncols: int | None = None
             handles.setdefault(label, handle)
     if faults:
         handles.setdefault("fault time", Line2D([], [], **FAULT_STYLE))
-    for band in (BAND_FILL, BAND_EDGES):  # last: the notes after the signals
-        if band in handles:
-            handles[band] = handles.pop(band)
+    if BAND_FILL in handles:  # last: the note after the signals
+        handles[BAND_FILL] = handles.pop(BAND_FILL)
     if not handles:
         return
     n = ncols or min(len(handles), 4)
