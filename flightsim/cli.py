@@ -200,8 +200,8 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     if args.plot:
         from flightsim.plots.poles import plot_poles
 
-        plot_poles(results, Path(args.plot),
-                   title=f"{load_scenario(path).name}: open vs closed loop")
+        name = load_scenario(path).name if path.is_file() else path.stem  # the title, not the path
+        plot_poles(results, Path(args.plot), title=f"{name}: open vs closed loop")
     if args.json:
         print(json.dumps({"loops": [r.to_json() for r in results],
                           "plot": args.plot or None}, indent=2))

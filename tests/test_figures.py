@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -54,11 +55,11 @@ CASES: dict[str, tuple[Any, dict[str, Any], int]] = {
     "run": (synthetic_flight, {}, 4 + 4 + 3),  # CVs, inputs, alt/alpha/q
     "overview": (synthetic_flight, {"cvs": ["theta_rad"], "limits": F16_LIMITS}, 1 + 4 + 4),
     "cvs": (synthetic_flight, {"cv_limits": {"phi_rad": (-0.5, 0.5)}}, 4),
-    "inputs": (synthetic_flight, {"dt_s": 0.01, "limits": F16_LIMITS}, 8),
+    "inputs": (synthetic_flight, {"dt_s": 0.01, "limits": F16_LIMITS}, 12),  # +detail
     "loe": (synthetic_flight, {}, 4),
     "filtered-inputs": (filtered_flight, {}, 1),
-    "path": (synthetic_flight, {"reference_points_m": reference()}, 1),
-    "ground-track": (synthetic_flight, {"reference_points_m": reference()}, 1),
+    "path": (synthetic_flight, {"reference_points_m": reference()}, 3),  # + 2 error panels
+    "ground-track": (synthetic_flight, {"reference_points_m": reference()}, 2),  # + error
     "altitude": (synthetic_flight, {"reference_points_m": reference()}, 2),
 }
 
@@ -85,25 +86,30 @@ def test_lines_are_labelled(tmp_path, monkeypatch):
     h = synthetic_flight()
     cvs = visible_axes(figure("cvs", h, cv_limits={"phi_rad": (-0.5, 0.5)}))
     assert [ax.get_ylabel() for ax in cvs] == [fp.axis_label(c) for c in CVS]
-    assert line_labels(cvs[0])[:2] == ["airspeed_mps", "setpoint"]
+    assert line_labels(cvs[0])[:2] == ["flown", "setpoint"]
     assert "limit" in line_labels(cvs[3])
+    # angles in degrees: φ's limit line of ±0.5 rad is drawn at ±28.6°
+    limit_y = sorted(line.get_ydata()[0] for line in cvs[3].get_lines()
+                     if line.get_color() == "tab:red")
+    np.testing.assert_allclose(limit_y, [-np.degrees(0.5), np.degrees(0.5)], rtol=1e-12)
 
     run = visible_axes(figure("run", h))
-    assert [ax.get_ylabel() for ax in run[:4]] == ["airspeed_mps [m/s]", "theta_rad [rad]",
-                                                   "beta_rad [rad]", "phi_rad [rad]"]
-    assert line_labels(run[4])[:2] == ["u_throttle (applied)", "surface position"]
+    assert [ax.get_ylabel() for ax in run[:4]] == [r"$V_T$ [m/s]", r"$\theta$ [deg]",
+                                                   r"$\beta$ [deg]", r"$\phi$ [deg]"]
+    assert line_labels(run[4])[:2] == ["command $u$ (solid)", "surface position (dashed)"]
     assert run[-1].get_xlabel() == "time [s]"
 
     inputs = visible_axes(figure("inputs", h, dt_s=0.01))
-    assert line_labels(inputs[0])[:3] == ["applied", "surface position", "limits 0 .. 1"]
-    assert line_labels(inputs[1])[0] == "increment per step"
+    assert line_labels(inputs[0])[:2] == ["command $u$ (solid)", "surface position (dashed)"]
+    assert "position limits" in line_labels(inputs[0])
+    assert inputs[2].get_legend_handles_labels()[1][0] == r"increment per step $\Delta u$"
 
     path = figure("path", h, reference_points_m=reference()).axes[0]
     assert {"aircraft", "reference"} <= set(line_labels(path))
     track = figure("ground-track", h, reference_points_m=reference()).axes[0]
     assert {"aircraft", "reference", "start", "last waypoint"} <= set(line_labels(track))
     alt = visible_axes(figure("altitude", h, reference_points_m=reference()))
-    assert alt[1].get_ylabel() == "altitude error [m]"
+    assert alt[1].get_ylabel() == "$e_h$ [m] (altitude error)"
     loe = visible_axes(figure("loe", h))
     assert r"estimate $\hat{f}$" in line_labels(loe[1])
     assert list(tmp_path.iterdir()) == []
@@ -164,13 +170,13 @@ def test_save_figure_refuses_an_unknown_suffix(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_png_is_90_dpi_and_the_wrappers_write_the_same_picture(tmp_path):
+def test_png_is_150_dpi_and_the_wrappers_write_the_same_picture(tmp_path):
     h = synthetic_flight()
     a = fp.plot_cvs(h, tmp_path / "a.png", title="t")
     b = save_figure(fp.cvs_figure(h, title="t"), tmp_path / "b.png")
     assert a.read_bytes() == b.read_bytes()
     fig = fp.cvs_figure(h)
-    width, height = (fig.get_size_inches() * 90).round().astype(int)
+    width, height = (fig.get_size_inches() * 150).round().astype(int)
     png = a.read_bytes()
     assert int.from_bytes(png[16:20], "big") == width
     assert int.from_bytes(png[20:24], "big") == height
@@ -195,7 +201,16 @@ def test_poles_figure_and_plot(tmp_path):
                              (Pole(0.999 + 0.0j, 0.01), Pole(0.5 + 0.2j, 0.01)),
                              (Pole(0.98 + 0.01j, 0.01), Pole(0.98 - 0.01j, 0.01)))]
     fig = poles_figure(results, "poles")
-    assert len(visible_axes(fig)) == 2 and suptitle(fig) == "poles"
+    assert len(visible_axes(fig)) == 1 and suptitle(fig) == "poles"
+    assert len(fig.axes[0].child_axes) == 1  # the whole unit circle as an inset
+    two = [results[0], replace(results[0], controller="impc")]
+    axes = visible_axes(poles_figure(two))
+    assert len(axes) == 2  # one panel per loop, not every controller on one
+    for ax in axes:  # the zoom is square in data units and on the page
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        assert x1 - x0 == pytest.approx(y1 - y0, rel=1e-12)
+        assert ax.get_aspect() == 1.0
+    assert "impc" in axes[1].get_title() and "0.9801, stable" in axes[1].get_title()
     assert list(tmp_path.iterdir()) == []
     path = plot_poles(results, tmp_path / "p.png", title="poles")
     assert path.read_bytes().startswith(MAGIC[".png"])
@@ -205,7 +220,8 @@ def _scenario() -> SimpleNamespace:
     controllers = (SimpleNamespace(name="empc", type="empc", dt_s=0.01),
                    SimpleNamespace(name="impc", type="impc", dt_s=0.05))
     return SimpleNamespace(name="s", guidance=object(), controllers=controllers,
-                           plants=("jsbsim", "linear"), limits=F16_LIMITS)
+                           plants=("jsbsim", "linear"), limits=F16_LIMITS,
+                           faults=(SimpleNamespace(t_s=5.0, surface="elevator"),))
 
 
 def test_scenario_tasks_take_plain_data(tmp_path):

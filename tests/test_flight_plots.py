@@ -118,10 +118,10 @@ def test_plots_of_a_bare_history_skip_what_is_absent(tmp_path: Path, name: str):
 def test_cv_and_input_panels_follow_the_columns():
     h = synthetic_flight()
     assert fp.setpoint_cvs(h) == ["airspeed_mps", "theta_rad", "beta_rad", "phi_rad"]
-    assert fp.axis_label("du_throttle") == "du_throttle [-]"
-    assert fp.axis_label("du_elevator") == "du_elevator [rad]"
-    assert fp.axis_label("q_radps") == "q_radps [rad/s]"
-    assert fp.axis_label("loe_est_aileron") == "loe_est_aileron [-]"
+    assert fp.axis_label("du_throttle") == r"$\Delta \delta_t$ [-]"
+    assert fp.axis_label("du_elevator") == r"$\Delta \delta_e$ [deg]"
+    assert fp.axis_label("q_radps") == "$q$ [deg/s]"
+    assert fp.axis_label("loe_est_aileron") == "LOE aileron [-]"
 
 
 def test_thinning_keeps_the_envelope_and_the_ends():
