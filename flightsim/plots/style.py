@@ -31,8 +31,9 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = ["BAND_FILL", "BUCKETS", "CHATTER_SHARE", "FAULT_STYLE", "FaultMark",
            "chatters", "draw_signal", "envelope", "fault_marks", "figure_legend", "mark_faults"]
 
-#: Time buckets of a band across a panel (about one per pixel column of a 10-inch panel).
-BUCKETS = 700
+#: Time buckets of a band across a panel: ~0.8 s each over the 195 s helix job, longer than
+#: the ~0.7 s period of its lateral inputs' oscillation, so the mean line is its mean, not itself.
+BUCKETS = 250
 #: A signal whose median spread within a bucket exceeds this share of its range is a band.
 CHATTER_SHARE = 0.04
 #: Style of the fault-time lines.

@@ -7,9 +7,10 @@ browser, so the page embeds each as a download link and says so. It is written l
 figure files in the folder; with ``--no-plots`` it holds the table and says no figures were drawn.
 
 Per run: status (and the reason of a run that stopped), path and altitude error (RMS and
-maximum), the fault estimates' settling time and detection delay (the slowest surface that had a
-fault), the QP solves and fallbacks, and the fault decisions (declared surface, type and time)
-when the run made any.
+maximum), the fault estimate error (max |f̂ − f| after settling, as in the printed table), the
+fault estimates' settling time and detection delay (the slowest surface that had a fault;
+"never" when one did not settle), the QP solves and fallbacks, and the fault decisions
+(declared surface, type and time) when the run made any.
 """
 
 from __future__ import annotations
@@ -82,6 +83,11 @@ def _fault_timing(row: Mapping[str, Any]) -> tuple[Any, Any]:
     return worst(settle), worst(delay)
 
 
+def _fault_error(row: Mapping[str, Any]) -> Any:
+    value = row.get("fault_estimate_error")
+    return value.get("max") if isinstance(value, Mapping) else value
+
+
 def _decisions(row: Mapping[str, Any]) -> str:
     parts = []
     for surface, d in (row.get("fault_decisions") or {}).items():
@@ -91,8 +97,8 @@ def _decisions(row: Mapping[str, Any]) -> str:
 
 
 _HEADER = ("run", "status", "path error RMS / max [m]", "altitude error RMS / max [m]",
-           "fault estimate settling [s]", "fault detection delay [s]", "QP solves",
-           "QP fallbacks", "fault decisions")
+           "fault estimate error (max after settling)", "fault estimate settling [s]",
+           "fault detection delay [s]", "QP solves", "QP fallbacks", "fault decisions")
 
 
 def _pair(row: Mapping[str, Any], key: str) -> str:
@@ -107,6 +113,7 @@ def _row(row: Mapping[str, Any]) -> str:
     cells = [
         ("text", row.get("name", "")), (f"text {row.get('status', '')}", status),
         ("", _pair(row, "path_error_m")), ("", _pair(row, "altitude_error_m")),
+        ("", _num(_fault_error(row), ".3f")),
         ("", settle if isinstance(settle, str) else _num(settle, ".2f")),
         ("", delay if isinstance(delay, str) else _num(delay, ".2f")),
         ("", _num(_qp(row, "solves"), "d")), ("", _num(_qp(row, "fallbacks"), "d")),
