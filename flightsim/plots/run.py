@@ -72,9 +72,9 @@ def _input_panel(ax: Axes, h: TimeHistory, surface: str, limits: ActuatorLimits)
     ax.axhline(lo, color="r", linestyle="--", linewidth=0.8, label="position limits")
     ax.axhline(hi, color="r", linestyle="--", linewidth=0.8)
     ax.set_ylabel(axis_label(u))
-    unit = display_unit(u)
-    ax.set_title(f"limits {lo:.3g} … {hi:.3g} {unit}, rate "
-                 f"{limits.rate_max_per_s[j] * scale:.3g} {unit}/s", fontsize="small", loc="left")
+    unit = "" if display_unit(u) == "-" else f" {display_unit(u)}"
+    ax.set_title(f"limits {lo:.3g} … {hi:.3g}{unit}, rate "
+                 f"{limits.rate_max_per_s[j] * scale:.3g}{unit}/s", fontsize="small", loc="left")
 
 
 def _limit_set(history: TimeHistory, limits: ActuatorLimits | None) -> ActuatorLimits:
