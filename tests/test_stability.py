@@ -192,3 +192,73 @@ def test_poles_are_sorted_and_complete():
     p = poles(eig, 0.01)
     assert [abs(q.z) for q in p] == sorted((abs(z) for z in eig), reverse=True)
     assert p[0].z.imag > 0 > p[1].z.imag  # conjugates together, positive first
+
+
+# --- marginal or unstable: integrators at z = 1 against real divergence -----------------------
+
+LATERAL = ("beta_rad", "phi_rad", "p_radps", "r_radps", "psi_rad")
+
+
+def heading_loop(psi_pole: float) -> np.ndarray:
+    """A lateral closed loop with stable modes and the heading ψ (last state) at ``psi_pole``.
+
+    ψ integrates r and feeds weakly back into β (the ~4e-7 a linearisation leaves), as in the
+    helix job's lateral loops, whose heading pole sits at 1 + 4.2e-9.
+    """
+    A = np.diag([0.99, 0.98, 0.95, 0.97, psi_pole])
+    A[0, 1], A[1, 2], A[4, 3] = 0.01, 0.01, 0.01
+    A[0, 4] = 4e-9
+    return A
+
+
+@pytest.mark.parametrize("excess", [4e-9, 1e-8, 0.0])
+def test_an_integrator_pole_just_above_one_on_a_state_that_is_not_a_cv_is_marginal(excess):
+    findings = stability.classify(heading_loop(1.0 + excess), 0.01, states=LATERAL,
+                                  cvs=("beta_rad", "phi_rad"))
+    assert [f.verdict for f in findings] == ["marginal"]
+    assert findings[0].state == "psi_rad"
+    assert "integrator of psi_rad" in findings[0].reason or "rounding" in findings[0].reason
+
+
+@pytest.mark.parametrize("pole", [1.0003, 1.000018])
+def test_a_genuinely_unstable_pole_is_never_called_marginal(pole):
+    # on the same non-CV integrator state: beyond the model's precision, so unstable
+    findings = stability.classify(heading_loop(pole), 0.01, states=LATERAL,
+                                  cvs=("beta_rad", "phi_rad"))
+    assert [f.verdict for f in findings] == ["unstable"]
+    sigma = math.log(pole) / 0.01
+    assert f"sigma = {sigma:.3g} 1/s" in findings[0].reason
+    assert f"doubling in {math.log(2.0) / sigma:.4g} s" in findings[0].reason
+
+
+def test_an_integrator_of_a_cv_that_the_loop_leaves_above_one_is_unstable():
+    # ψ a CV: the controller regulates it, so a pole at 1 + 4e-9 on it is not left alone
+    findings = stability.classify(heading_loop(1.0 + 4e-9), 0.01, states=LATERAL,
+                                  cvs=("phi_rad", "psi_rad"))
+    assert [f.verdict for f in findings] == ["unstable"] and "(a CV)" in findings[0].reason
+
+
+def test_the_verdict_follows_the_findings_and_the_radius_shows_its_digits():
+    lat = to_si(load_model("f16_lateral"))
+    mpc = EfficientMPC(lat.A, lat.B, lat.C, lat.H, horizons_s=[2.0, 0.15], Q=np.diag([150, 10]),
+                       R=np.eye(2), dT=0.01)
+    result = analyse(mpc, controller="c", loop="loop", states=lat.states, cvs=lat.cvs)
+    assert result.verdict == "marginal" and not result.stable and result.reasons
+    assert result.to_json()["findings"][0]["verdict"] == "marginal"
+    assert stability.radius_text(1.000018) == "1.000018"
+    assert stability.radius_text(1.0 + 4.2e-9) == "1.0000000042"
+    assert stability.radius_text(0.98712) == "0.9871"
+
+
+def test_stability_plot_writes_the_format_of_its_suffix(results, monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(stability, "scenario_stability", lambda path: results)
+    pdf, svg = tmp_path / "z.pdf", tmp_path / "z.svg"
+    assert cli.main(["stability", "x.yaml", "--plot", str(pdf)]) == 0
+    assert pdf.read_bytes().startswith(b"%PDF-")
+    assert cli.main(["stability", "x.yaml", "--plot", str(svg)]) == 0
+    assert svg.read_text().lstrip().startswith("<?xml") and "<svg" in svg.read_text()
+    capsys.readouterr()
+    assert cli.main(["stability", "x.yaml", "--plot", str(tmp_path / "z.gif")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'.gif'" in err[0] and "Traceback" not in err[0]
+    assert not (tmp_path / "z.gif").exists()
