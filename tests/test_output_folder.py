@@ -95,7 +95,7 @@ def test_two_forced_runs_into_one_folder_one_is_refused(tmp_path: Path) -> None:
     assert first.wait(timeout=300) == 0, first.communicate()[1]
     names = sorted(p.name for p in (out / "shared").iterdir())
     assert names == sorted([MARKER_NAME, "linear-lqi.csv", "linear-lqr.csv",
-                            "scenario.resolved.yaml", "summary.json"])
+                            "report.html", "scenario.resolved.yaml", "summary.json"])
     summary = json.loads((out / "shared" / "summary.json").read_text())
     assert summary["source"].endswith("a.yaml")
     assert sorted(p.name for p in out.iterdir()) == [".shared.lock", "shared"]  # no leftovers
