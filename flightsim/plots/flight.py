@@ -522,7 +522,8 @@ def _input_panels(axes: Sequence[Axes], h: HistoryLike, s: str,
 
     The command ``u_`` is solid (with its shaded range where it chatters), the surface
     position ``pos_`` dashed (its mean only where it chatters): two styles that stay apart
-    where the two coincide. The detail shows every sample, the command as the steps it is.
+    where the two coincide. The detail shows every sample, the command as the steps it is, on
+    the range of the data (the limits are on the whole-run panel).
     """
     whole, detail = axes
     u, pos = f"u_{s}", f"pos_{s}"
@@ -539,11 +540,18 @@ def _input_panels(axes: Sequence[Axes], h: HistoryLike, s: str,
     if pos in h:
         detail.plot(t[inside], _shown(h, pos)[inside], "--", color="tab:orange", linewidth=1.2)
     detail.set_xlim(*span)
+    seen = [_shown(h, c)[inside] for c in (u, pos) if c in h]
+    values = np.concatenate(seen) if seen else np.array([])
+    values = values[np.isfinite(values)]
     for ax in axes:
         if lim is not None:
             ax.axhline(lim[0] * scale, label="position limits", **_LIMIT)
             ax.axhline(lim[1] * scale, **_LIMIT)
         ax.set_ylabel(axis_label(u))
+    if values.size:  # a detail: the data's own range, not the limits'
+        low, high = float(values.min()), float(values.max())
+        pad = max(0.1 * (high - low), 1e-3 * max(1.0, abs(high)))
+        detail.set_ylim(low - pad, high + pad)
     if lim is not None:
         unit = display_unit(u)
         unit = "" if unit == "-" else f" {unit}"
