@@ -263,3 +263,25 @@ def test_plots_import_neither_the_scenario_package_nor_the_controller():
 def test_importing_the_package_does_not_import_matplotlib():
     code = "import sys, flightsim.plots\nassert 'matplotlib' not in sys.modules\n"
     subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True)
+
+
+def _fault_lines(ax: Any) -> list[float]:
+    return [float(line.get_xdata()[0]) for line in ax.get_lines()
+            if line.get_linestyle() == "-." and line.get_color() == "tab:red"]
+
+
+@pytest.mark.parametrize("kind", ["run", "cvs", "inputs", "loe", "altitude"])
+def test_the_fault_time_is_marked_on_every_time_axis(kind):
+    h = synthetic_flight()  # elevator and aileron lose half their effectiveness at 97.5 s
+    fig = figure(kind, h, reference_points_m=reference()) if kind == "altitude" \
+        else figure(kind, h)
+    panels = [ax for ax in visible_axes(fig) if ax.get_xlabel() == "time [s]"
+              or ax.get_shared_x_axes().get_siblings(ax)]
+    assert panels and all(_fault_lines(ax) == [97.5] for ax in panels)
+    texts = [t.get_text() for ax in panels for t in ax.texts]
+    assert " fault: elevator, aileron" in texts
+    assert len(fig.legends) == 1  # one legend for the figure, below its panels
+    assert not any(ax.get_legend() for ax in fig.axes)
+    fig.canvas.draw()  # the legend sits below every panel: it covers no data
+    top_of_legend = fig.legends[0].get_window_extent().y1
+    assert all(top_of_legend <= ax.get_window_extent().y0 for ax in visible_axes(fig))

@@ -156,7 +156,8 @@ def figure(kind: str, history: HistoryLike, **options: Any) -> Figure:
         for ``"run"`` (default: the history's CVs with setpoints, the F-16's limits);
         ``cvs``, ``cv_limits`` for ``"cvs"``; ``dt_s``, ``limits`` for ``"inputs"``; ``band``
         for ``"loe"``; ``reference_points_m`` for ``"path"``, ``"ground-track"`` and
-        ``"altitude"``.
+        ``"altitude"``; ``faults`` for every kind, ``[(t_s, label), ...]`` marked on the time
+        axes (default: where the history's ``loe_true_<surface>`` columns change).
 
     Returns
     -------
@@ -174,6 +175,10 @@ def figure(kind: str, history: HistoryLike, **options: Any) -> Figure:
     if missing:
         raise ValueError(f"figure kind {kind!r} needs columns the history lacks: "
                          f"{', '.join(missing)}")
+    if "faults" not in options:  # the fault times the history shows (its LOE truth)
+        from flightsim.plots.flight import fault_times_of
+
+        options["faults"] = fault_times_of(history)
     return _drawers()[name](history, **options)
 
 
@@ -182,9 +187,9 @@ def _drawers() -> dict[str, Callable[..., Figure]]:
     from flightsim.plots.run import run_figure
 
     def run(history: Any, *, cvs: Sequence[str] | None = None, limits: Any = None,
-            title: str | None = None) -> Figure:
+            title: str | None = None, faults: Any = None) -> Figure:
         tracked = _cv_pairs(history) if cvs is None else list(cvs)
-        return run_figure(history, tracked, limits, title=title)
+        return run_figure(history, tracked, limits, title=title, faults=faults)
 
     return {
         "run": run,

@@ -733,7 +733,6 @@ def filtered_inputs_figure(history: HistoryLike, *, title: str | None = None,
     if not surfaces:
         _note(axes[0, 0], "no moving-average columns (ma_u_<surface>, ma_uf_<surface>)")
         return _finished(fig, title)
-    t = np.asarray(history.t_s, dtype=float)
     marks = faults if faults is not None else fault_times_of(history)
     for ax, s in zip(axes.ravel(), surfaces, strict=False):
         _signal(ax, history, f"ma_u_{s}", color="k", linewidth=1.2, label="averaged $U$")
@@ -742,7 +741,6 @@ def filtered_inputs_figure(history: HistoryLike, *, title: str | None = None,
                     label=r"averaged $\hat{U}_f$")
         ax.set_ylabel(axis_label(f"u_{s}"))
     _finish_time_axes(axes, len(surfaces), marks)
-    del t
     return _finished(fig, title, faults=marks)
 
 
