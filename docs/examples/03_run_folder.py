@@ -92,7 +92,8 @@ assert runs.exit_status == 0 and again.exit_status == 0
 assert runs.names == ("jsbsim-lqr", "linear-lqr") == scenario.run_names
 assert runs.folder == out / "lqr_step_12s"
 assert {p.name for p in runs.folder.iterdir()} == {  # .flightsim-run: made by flightsim
-    ".flightsim-run", "summary.json", "scenario.resolved.yaml", "jsbsim-lqr.csv", "linear-lqr.csv"}
+    ".flightsim-run", "summary.json", "scenario.resolved.yaml", "jsbsim-lqr.csv", "linear-lqr.csv",
+    "report.html"}  # the one-page report: the table (plots=False: no figures)
 assert list(table["run"]) == list(runs.names) and set(table["status"]) == {"completed"}
 assert jsbsim.name == "jsbsim-lqr" and jsbsim.status is flightsim.RunStatus.COMPLETED
 header = (runs.folder / "jsbsim-lqr.csv").read_text(encoding="utf-8").splitlines()[0]
