@@ -252,11 +252,9 @@ def test_the_verdict_follows_the_findings_and_the_radius_shows_its_digits():
 
 def test_stability_plot_writes_the_format_of_its_suffix(results, monkeypatch, tmp_path, capsys):
     monkeypatch.setattr(stability, "scenario_stability", lambda path: results)
-    pdf, svg = tmp_path / "z.pdf", tmp_path / "z.svg"
+    pdf = tmp_path / "z.pdf"  # (SVG goes through the same save_figure: tests/test_figures.py)
     assert cli.main(["stability", "x.yaml", "--plot", str(pdf)]) == 0
     assert pdf.read_bytes().startswith(b"%PDF-")
-    assert cli.main(["stability", "x.yaml", "--plot", str(svg)]) == 0
-    assert svg.read_text().lstrip().startswith("<?xml") and "<svg" in svg.read_text()
     capsys.readouterr()
     assert cli.main(["stability", "x.yaml", "--plot", str(tmp_path / "z.gif")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
