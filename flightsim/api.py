@@ -342,7 +342,8 @@ class RunSet:
 
 def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 1,
         plots: bool = True, force: bool = False, quiet: bool = False,
-        fig_format: str = "png", dpi: float | None = None) -> RunSet:
+        fig_format: str = "png", dpi: float | None = None,
+        progress: bool | None = None) -> RunSet:
     """Fly every plant × controller (× seed) of a scenario into ``out/<name>/``, as the CLI does.
 
     Parameters
@@ -359,7 +360,11 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     force
         Replace an existing run folder of the same name.
     quiet
-        Print nothing (the command line prints a line per run and the table of runs).
+        Print nothing (the command line prints a line per run and the table of runs) and draw
+        no progress bars.
+    progress
+        Draw progress bars with an ETA, per run and over the runs (workers' runs included);
+        None: on a terminal or in Jupyter, or as ``FLIGHTSIM_PROGRESS`` (0 / 1) says.
     fig_format
         File format of the figures: ``"png"``, ``"pdf"`` or ``"svg"``.
     dpi
@@ -390,13 +395,13 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     with claimed_output_folder(folder, force=force) as target, (
             contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext()):
         runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers,
-                            style=style)
+                            style=style, progress=False if quiet else progress)
     return RunSet(folder=folder, runs=tuple(runs), scenario=sc)
 
 
 def run_scenario_file(path: str | Path, out_dir: str | Path, plots: bool, force: bool = False,
                       jobs: int | None = 1, fig_format: str = "png",
-                      dpi: float | None = None) -> int:
+                      dpi: float | None = None, progress: bool | None = None) -> int:
     """Fly a scenario file as ``flightsim run`` does and return the exit status.
 
     0 when every run completed, 1 when any diverged or failed, 2 for bad input (an invalid
@@ -404,7 +409,7 @@ def run_scenario_file(path: str | Path, out_dir: str | Path, plots: bool, force:
     """
     try:
         runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force,
-                   fig_format=fig_format, dpi=dpi)
+                   fig_format=fig_format, dpi=dpi, progress=progress)
     except FlightsimError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -43,14 +43,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     return run_scenario_file(_scenario_path(args.file), Path(args.out),
                              plots=not args.no_plots, force=args.force, jobs=args.jobs,
-                             fig_format=args.fig_format, dpi=args.dpi)
+                             fig_format=args.fig_format, dpi=args.dpi,
+                             progress=args.progress)
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from flightsim.campaign import sweep
 
     table = sweep(args.file, args.out, executor=args.executor, workers=args.workers,
-                  scheduler=args.scheduler, force=args.force, plots=not args.no_plots)
+                  scheduler=args.scheduler, force=args.force, plots=not args.no_plots,
+                  progress=args.progress)
     stats = table.attrs["stats"]
     print(stats.line())
     print(f"wrote {Path(table.attrs['folder']) / 'campaign.parquet'} ({len(table)} rows)")
@@ -231,6 +233,12 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _add_progress(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="progress bars with an ETA on stderr (default: only on a terminal; "
+                        "FLIGHTSIM_PROGRESS=0 or 1 sets the default)")
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -241,13 +249,46 @@ def _positive_int(text: str) -> int:
     return value
 
 
+_DESCRIPTION = """\
+Fly model predictive controllers with actuator fault diagnosis on JSBSim's nonlinear F-16 and
+on its linear models, and study the results.
+
+Start with:  flightsim run helix_faults     (the main job; results in runs/helix_faults/)
+             flightsim scenarios            (the shipped scenarios, by name)"""
+
+_EPILOG = """\
+Every COMMAND has its own help: flightsim COMMAND --help.
+Exit status: 0 success; 1 a run diverged or failed; 2 bad input (one line on stderr);
+130 / 143 when stopped by Ctrl-C / SIGTERM (finished runs are kept)."""
+
+
+def _prog() -> str:
+    """Return how the user called us: ``flightsim`` (console script) or ``python -m flightsim``."""
+    return "python -m flightsim" if Path(sys.argv[0]).name == "__main__.py" else "flightsim"
+
+
+class _Subcommands:
+    """``add_subparsers`` whose subcommands show their one-line help as their description."""
+
+    def __init__(self, action: Any) -> None:
+        self._action = action
+
+    def add_parser(self, name: str, *, help: str) -> argparse.ArgumentParser:
+        text = help[0].upper() + help[1:] + "."
+        parser: argparse.ArgumentParser = self._action.add_parser(name, help=help,
+                                                                  description=text)
+        return parser
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every subcommand."""
     from flightsim import __version__
 
-    parser = argparse.ArgumentParser(prog="flightsim", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog=_prog(), description=_DESCRIPTION, epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"flightsim {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = _Subcommands(parser.add_subparsers(dest="command", required=True, metavar="COMMAND"))
 
     run = sub.add_parser("run", help="fly every plant x controller of a scenario file")
     run.add_argument("file", help="scenario YAML, or the name of a shipped scenario")
@@ -260,7 +301,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--force", action="store_true", help="replace an existing output folder")
     run.add_argument("--jobs", type=_positive_int, default=None,
                      help="worker processes for the runs and figures (default: one per core, "
-                          "at most one per run; 1 flies in this process with a progress bar)")
+                          "at most one per run; 1 flies them in this process)")
+    _add_progress(run)
     run.set_defaults(func=_cmd_run)
 
     sw = sub.add_parser("sweep", help="fly a campaign (axes over scenario keys) into one table")
@@ -275,6 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--force", action="store_true",
                     help="start afresh instead of resuming an existing campaign folder")
     sw.add_argument("--no-plots", action="store_true", help="skip the envelope figures")
+    _add_progress(sw)
     sw.set_defaults(func=_cmd_sweep)
 
     scen = sub.add_parser("scenarios", help="list the shipped scenarios, or copy them")

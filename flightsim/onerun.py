@@ -18,7 +18,6 @@ import numpy as np
 from flightsim.errors import FlightsimError
 from flightsim.ids import RunId
 from flightsim.plots.save import DEFAULT_STYLE, FigureStyle
-from flightsim.progress import ProgressBar
 from flightsim.results.csv import write_history_csv
 from flightsim.results.summarise import summarise
 from flightsim.results.summary import RunSummary
@@ -121,11 +120,12 @@ def summary_of(scenario: Scenario, flown: FlownRun, csv_name: str | None = None,
 
 def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
                 spec: ControllerSpec, folder: Path, *, seed: int | None = None, plots: bool,
-                progress: bool = True, style: FigureStyle = DEFAULT_STYLE
+                progress: Progress | None = None, style: FigureStyle = DEFAULT_STYLE
                 ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
     """Fly one run (``seed`` as for :func:`fly_run`) and write its CSV and figures into ``folder``.
 
-    ``style`` is the figures' file format and resolution.
+    ``progress`` is called with the simulated time at every controller step (a progress bar's
+    reporter, :mod:`flightsim.progress`); ``style`` is the figures' file format and resolution.
 
     Returns
     -------
@@ -135,9 +135,7 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
         guidance).
     """
     name = RunId(kind.value, spec.name, seed=seed).name
-    with ProgressBar(scenario.duration_s, name, enabled=None if progress else False) as bar:
-        flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=bar.update)
-        bar.close(flown.summary.status.value)
+    flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=progress)
     record, controller, limits = flown.record, flown.controller, flown.limits
     if record is None or controller is None or limits is None:
         return flown.summary, None, None
@@ -154,10 +152,12 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
     fraction = summary.path_fraction_flown
     if summary.status is RunStatus.COMPLETED and fraction is not None and fraction < 1.0 \
             and flown.path is not None:
-        print(f"warning: {name}: the flight ended before the path's end: "
-              f"{100.0 * fraction:.1f} % of the path flown "
-              f"({fraction * flown.path.length_m / 1000.0:.1f} of "
-              f"{flown.path.length_m / 1000.0:.1f} km)", file=sys.stderr)
+        from tqdm.auto import tqdm
+
+        tqdm.write(f"warning: {name}: the flight ended before the path's end: "  # bars kept whole
+                   f"{100.0 * fraction:.1f} % of the path flown "
+                   f"({fraction * flown.path.length_m / 1000.0:.1f} of "
+                   f"{flown.path.length_m / 1000.0:.1f} km)", file=sys.stderr)
     return summary, record.history.select(_kept_columns(scenario)), flown.reference_m
 
 

@@ -90,7 +90,7 @@ def test_lines_are_labelled(tmp_path, monkeypatch):
     assert "limit" in line_labels(cvs[3])
     # angles in degrees: φ's limit line of ±0.5 rad is drawn at ±28.6°
     limit_y = sorted(line.get_ydata()[0] for line in cvs[3].get_lines()
-                     if line.get_color() == "tab:red")
+                     if line.get_color() == "tab:red" and line.get_linestyle() == "--")
     np.testing.assert_allclose(limit_y, [-np.degrees(0.5), np.degrees(0.5)], rtol=1e-12)
 
     run = visible_axes(figure("run", h))
