@@ -342,6 +342,7 @@ class RunSet:
 
 def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 1,
         plots: bool = True, force: bool = False, quiet: bool = False,
+        fig_format: str = "png", dpi: float | None = None,
         progress: bool | None = None) -> RunSet:
     """Fly every plant × controller (× seed) of a scenario into ``out/<name>/``, as the CLI does.
 
@@ -364,6 +365,11 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     progress
         Draw progress bars with an ETA, per run and over the runs (workers' runs included);
         None: on a terminal or in Jupyter, or as ``FLIGHTSIM_PROGRESS`` (0 / 1) says.
+    fig_format
+        File format of the figures: ``"png"``, ``"pdf"`` or ``"svg"``.
+    dpi
+        Resolution of the figures, dots per inch (None: 150,
+        :data:`flightsim.plots.save.DPI`).
 
     Returns
     -------
@@ -373,8 +379,15 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     Raises
     ------
     FlightsimError
-        For an invalid scenario or an output folder that cannot be used (nothing is written).
+        For an invalid scenario, figure format or dpi, or an output folder that cannot be used
+        (nothing is written).
     """
+    from flightsim.plots.save import DPI, FigureStyle
+
+    try:
+        style = FigureStyle(fig_format, DPI if dpi is None else dpi)
+    except ValueError as exc:
+        raise FlightsimError(str(exc)) from None
     sc = as_scenario(scenario)
     folder = Path(out) / sc.name
     workers = default_jobs(len(sc.run_names)) if jobs is None else jobs
@@ -382,19 +395,21 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     with claimed_output_folder(folder, force=force) as target, (
             contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext()):
         runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers,
-                            progress=False if quiet else progress)
+                            style=style, progress=False if quiet else progress)
     return RunSet(folder=folder, runs=tuple(runs), scenario=sc)
 
 
 def run_scenario_file(path: str | Path, out_dir: str | Path, plots: bool, force: bool = False,
-                      jobs: int | None = 1, progress: bool | None = None) -> int:
+                      jobs: int | None = 1, fig_format: str = "png",
+                      dpi: float | None = None, progress: bool | None = None) -> int:
     """Fly a scenario file as ``flightsim run`` does and return the exit status.
 
     0 when every run completed, 1 when any diverged or failed, 2 for bad input (an invalid
     scenario or an unusable output folder: one line on stderr, nothing written).
     """
     try:
-        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force, progress=progress)
+        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force,
+                   fig_format=fig_format, dpi=dpi, progress=progress)
     except FlightsimError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -155,10 +155,11 @@ def _new_pool(jobs: int, progress: Any = None) -> ProcessPoolExecutor:
 
 
 def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: bool,
-            seed: int | None = None) -> Any:
+            seed: int | None = None, style: Any = None) -> Any:
     """Worker task: fly run (``plant``, ``controllers[controller]``, ``seed``), write its files.
 
-    ``seed`` is the run's (one of the scenario's ``seeds``; None for a single ``seed``).
+    ``seed`` is the run's (one of the scenario's ``seeds``; None for a single ``seed``);
+    ``style`` the figures' :class:`flightsim.plots.save.FigureStyle` (None: the default).
 
     Returns what :func:`flightsim.onerun.fly_or_fail` returns.
     """
@@ -176,11 +177,13 @@ def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: boo
     key = (scenario.name, plant, scenario.aircraft, scenario.model, scenario.plant_dt_s)
     if key not in _SETUPS:
         _SETUPS[key] = build_setups(replace(scenario, plants=(kind,)))[kind]
+    from flightsim.plots.save import DEFAULT_STYLE
+
     spec = scenario.controllers[controller]
     report = None if _PROGRESS is None else queue_reporter(
         _PROGRESS, RunId(plant, spec.name, seed=seed).name)
     return fly_or_fail(scenario, _SETUPS[key], kind, spec, folder, seed=seed, plots=plots,
-                       progress=report)
+                       progress=report, style=style or DEFAULT_STYLE)
 
 
 def remove_temporaries(folder: Path) -> None:
