@@ -175,13 +175,27 @@ def _print_linearization(data: dict[str, Any]) -> None:
 
 
 def _cmd_qp_check(args: argparse.Namespace) -> int:
-    from flightsim.tools.qpcheck import check_scenario, format_report
+    from flightsim.tools.qpcheck import check_qps, format_report, scenario_records
 
-    report = check_scenario(_scenario_path(args.file))
-    if args.json:
-        print(json.dumps(report.to_json(), indent=2))
-    else:
-        print(format_report(report, args.file))
+    records = scenario_records(_scenario_path(args.file))
+    report = check_qps(records)
+    data: dict[str, Any] = report.to_json()
+    text = format_report(report, args.file)
+    if args.iterations:  # thesis Fig. B.1: Hildreth and PQP per QP, cold and warm
+        from flightsim.plots.qp_iterations import plot_iterations
+        from flightsim.tools.qpiterations import (
+            format_iterations,
+            iteration_traces,
+            loop_diagnostics,
+        )
+
+        traces, diagnostics = iteration_traces(records), loop_diagnostics(records)
+        plot_iterations(traces, Path(args.iterations), title=f"{args.file}: QP iterations")
+        data["iterations"] = [t.row() for t in traces]
+        data["iteration_diagnostics"] = [d.to_json() for d in diagnostics]
+        text += "\n" + format_iterations(traces, diagnostics)
+        text += f"\nwrote {args.iterations}"
+    print(json.dumps(data, indent=2) if args.json else text)
     return 0
 
 
@@ -278,6 +292,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "and compare with OSQP")
     qp.add_argument("file", help="scenario YAML, or the name of a shipped scenario")
     qp.add_argument("--json", action="store_true", help="print JSON")
+    qp.add_argument("--iterations", metavar="FIG",
+                    help="also re-solve with Hildreth and PQP cold and warm, print their "
+                         "iterations and write them per QP to FIG (thesis Fig. B.1)")
     qp.set_defaults(func=_cmd_qp_check)
 
     stab = sub.add_parser("stability", help="open- and closed-loop poles of a scenario's MPC "

@@ -561,8 +561,8 @@ def fly_efficient_mpc(mpc: Any, setpoints: Sequence[npt.ArrayLike], *, u0: npt.A
     return records
 
 
-def check_scenario(path: Path) -> QPCheckReport:
-    """Fly a scenario recording every QP (``flightsim.onerun.record_qps``) and check them all.
+def scenario_records(path: Path) -> list[RecordedQP]:
+    """Fly a scenario recording every QP (``flightsim.onerun.record_qps``); return them all.
 
     The runner's progress lines go to stderr, so that stdout holds only the report.
 
@@ -580,4 +580,15 @@ def check_scenario(path: Path) -> QPCheckReport:
     records = [qp for run in recorded.values() for qp in run]
     if not records:
         raise FlightsimError(f"{path}: no QP recorded (the scenario has no constrained MPC)")
-    return check_qps(records)
+    return records
+
+
+def check_scenario(path: Path) -> QPCheckReport:
+    """Fly a scenario recording every QP (:func:`scenario_records`) and check them all.
+
+    Raises
+    ------
+    FlightsimError
+        For an invalid scenario (exit status 2), or when no QP was recorded.
+    """
+    return check_qps(scenario_records(path))
