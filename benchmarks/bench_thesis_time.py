@@ -10,7 +10,8 @@ reads both as 45 s; both readings are printed). This script flies the named runs
 observer bank, the efficient MPC with eq. 58 and its bank) in this process, ``--repeats`` times
 each, interleaved (run A, run B, run A, …, so that a change of machine load hits both), and
 prints the median wall time of a whole flight (set-up included), per second of flight, and the
-controller's own share (laws and estimators, without the plant) per controller step. The QP
+controller's own share (laws and estimators, without the plant): its total and its mean per
+controller step. The QP
 kernels are compiled and cached by a warm-up flight first.
 
 It times; it asserts nothing (a benchmark, not a test). Quote the machine (``lscpu``) and its
@@ -49,7 +50,11 @@ def cpu_model() -> str:
 
 
 def fly_once(path: Path, name: str) -> tuple[float, float, int, float]:
-    """Fly run ``name`` once; return (wall s, flight s, controller steps, controller µs/step)."""
+    """Fly run ``name`` once; return (wall s, flight s, controller steps, controller s).
+
+    The controller's time is the sum over its steps (laws and estimators): a mean, not a
+    median, since the bank's FFT and a slow QP make a few steps far dearer than the rest.
+    """
     scenario = load_scenario(path)
     spec = next(s for s in scenario.controllers if s.name == name)
     kind = scenario.plants[0]
@@ -60,7 +65,7 @@ def fly_once(path: Path, name: str) -> tuple[float, float, int, float]:
     if flown.record is None:
         raise SystemExit(f"{name}: {flown.summary.reason}")
     ns = flown.record.controller_ns
-    return wall, scenario.duration_s, int(ns.size), float(np.median(ns)) / 1000.0
+    return wall, scenario.duration_s, int(ns.size), float(np.sum(ns)) / 1e9
 
 
 def main() -> None:
@@ -83,16 +88,18 @@ def main() -> None:
     print(f"machine: {cpu_model()}, {os.cpu_count()} CPUs; load average "
           f"{os.getloadavg()[0]:.2f} at the end; {args.repeats} repeats, medians")
     print(f"{'run':<16}{'flight s':>9}{'steps':>7}{'wall s':>9}{'s per flight s':>16}"
-          f"{'ctrl us/step':>14}{'thesis s':>10}{'thesis s/flight s':>19}{'x faster':>10}")
+          f"{'ctrl s':>8}{'ctrl us/step':>14}{'thesis s':>10}{'thesis s/flight s':>19}"
+          f"{'x faster':>10}")
     for name in args.runs:
         walls = [s[0] for s in samples[name]]
         flight_s, steps = samples[name][0][1], samples[name][0][2]
         wall = float(np.median(walls))
-        ctrl = float(np.median([s[3] for s in samples[name]]))
+        ctrl = float(np.median([s[3] for s in samples[name]]))  # controller seconds
         thesis_s, thesis_flight = THESIS_S.get(types[name], (float("nan"), float("nan")))
         per = wall / flight_s
         thesis_per = thesis_s / thesis_flight
-        print(f"{name:<16}{flight_s:>9.1f}{steps:>7d}{wall:>9.2f}{per:>16.3f}{ctrl:>14.1f}"
+        print(f"{name:<16}{flight_s:>9.1f}{steps:>7d}{wall:>9.2f}{per:>16.3f}{ctrl:>8.2f}"
+              f"{ctrl / steps * 1e6:>14.1f}"
               f"{thesis_s:>10.0f}{thesis_per:>19.2f}{thesis_per / per:>10.0f}")
     print("thesis s/flight s: 1175 s / 20 s (Table 5.10's I-MPC time) and 180 s / 45 s; "
           f"read as 45 s both, the I-MPC's is {1175.0 / 45.0:.2f}")

@@ -63,8 +63,10 @@
 #    with the default "nonzero" f̂ is taken from a near-empty bin: the impc's elevator f̂ ends
 #    0.24 short of the fault and never settles, the empc's takes 67 s to settle.
 # 4. feed: measurement (the law sees the measured state; the bank only diagnoses), not the
-#    thesis's observer feed: with `estimate` the impc's faulted path error is 985 / 2895 m
-#    (RMS / max) against 458 / 1357 m; the empc's is the same either way (88.8 / 142.3 m).
+#    thesis's observer feed, as in helix_faults.yaml. Measured when chosen, `estimate` gave the
+#    impc 985 / 2895 m of faulted path error (RMS / max) against 458 / 1357 m; re-measured with
+#    the current code (issue 19) it gives 439.9 / 1356.0 m against 456.7 / 1353.3 m, and the
+#    empc 88.8 / 142.3 m against 89.0 / 142.3 m: no longer a reason, kept for the results' sake.
 # 5. reconfigure_inputs [elevator] and [aileron] (as helix_faults.yaml): the bank assumes the
 #    other actuator delivers its command (others: commanded, the thesis's bank), so after the
 #    fault the elevator's and aileron's shortfall shows up in the throttle's and rudder's Û_f

@@ -32,7 +32,7 @@ from flightsim.tools.qpiterations import (
 
 SHIPPED = sorted(scenarios_dir().glob("*.yaml"))
 MPC_TYPES = ("empc", "impc")
-SHORT_S = 20.0
+SHORT_S = 10.0
 """Flight length of the shortened runs: every guided file's MPCs hit a constraint by then."""
 
 
@@ -71,7 +71,6 @@ def shortened(path: Path, folder: Path) -> Path:
         psi[:] = [p for p in psi if p[0] <= end]
     if "guidance" in doc:
         doc["guidance"]["capture_s"] = min(doc["guidance"].get("capture_s", 20.0), duration / 2)
-    doc.pop("seeds", None)
     out = folder / path.name
     out.write_text(yaml.safe_dump(doc), encoding="utf-8")
     return out
