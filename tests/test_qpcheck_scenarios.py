@@ -69,6 +69,13 @@ def shortened(path: Path, folder: Path) -> Path:
     if "heading_loop" in doc:
         psi = doc["heading_loop"]["psi_setpoints"]
         psi[:] = [p for p in psi if p[0] <= end]
+    # the exact solver: this checks what is recorded, and Hildreth's 50,000-sweep stalls on
+    # some files (thesis_reduced_setpoints_faults) cost seconds without changing that
+    for spec in doc["controllers"]:
+        for key in ("loop", "longitudinal", "lateral"):
+            if key in spec:
+                spec[key]["solver"] = "active_set"
+                spec[key].pop("solver_options", None)
     if "guidance" in doc:
         doc["guidance"]["capture_s"] = min(doc["guidance"].get("capture_s", 20.0), duration / 2)
     out = folder / path.name
