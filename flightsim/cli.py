@@ -175,8 +175,12 @@ def _print_linearization(data: dict[str, Any]) -> None:
 
 
 def _cmd_qp_check(args: argparse.Namespace) -> int:
+    from flightsim.plots.save import FORMATS
     from flightsim.tools.qpcheck import check_qps, format_report, scenario_records
 
+    if args.iterations and Path(args.iterations).suffix.lower() not in FORMATS:
+        raise FlightsimError(f"--iterations {args.iterations}: the figure must end in one of "
+                             f"{', '.join(FORMATS)}")
     records = scenario_records(_scenario_path(args.file))
     report = check_qps(records)
     data: dict[str, Any] = report.to_json()

@@ -186,3 +186,20 @@ def test_qp_check_iterations_writes_the_figure(waypoint_qps: list[Any], tmp_path
     out = capsys.readouterr().out
     assert figure.stat().st_size > 10_000
     assert "thesis-stop" in out and "rho_GS" in out
+
+
+def test_an_unknown_figure_suffix_is_refused_before_flying(tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch,
+                                                          capsys: pytest.CaptureFixture[str]
+                                                          ) -> None:
+    import flightsim.tools.qpcheck as qpcheck
+
+    def no_flight(path: Path) -> list[Any]:
+        raise AssertionError("flew before checking --iterations")
+
+    monkeypatch.setattr(qpcheck, "scenario_records", no_flight)
+    bad = tmp_path / "figb1.txt"
+    assert cli.main(["qp-check", "thesis_waypoint_impc_qp", "--iterations", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: --iterations") and err.count("\n") == 1
+    assert not bad.exists()
