@@ -36,17 +36,19 @@ _EXPORTS = {
     "RunStatus": "flightsim.sim.status",
     "TimeHistory": "flightsim.sim.history",
     "FlightsimError": "flightsim.errors",
+    "Live": "flightsim.flightgear.live",
     "ScenarioError": "flightsim.errors",
 }
 
-__all__ = ["Flight", "FlightsimError", "RunId", "RunSet", "RunStatus", "RunSummary", "Scenario",
-           "ScenarioError", "TimeHistory", "__version__", "load_campaign", "load_scenario", "run",
-           "simulate", "sweep"]
+__all__ = ["Flight", "FlightsimError", "Live", "RunId", "RunSet", "RunStatus", "RunSummary",
+           "Scenario", "ScenarioError", "TimeHistory", "__version__", "load_campaign",
+           "load_scenario", "run", "simulate", "sweep"]
 
 if TYPE_CHECKING:
     from flightsim.api import Flight, RunSet, run, simulate
     from flightsim.campaign import load_campaign, sweep
     from flightsim.errors import FlightsimError, ScenarioError
+    from flightsim.flightgear.live import Live
     from flightsim.ids import RunId
     from flightsim.results.summary import RunSummary
     from flightsim.scenario import Scenario, load_scenario
@@ -55,7 +57,7 @@ if TYPE_CHECKING:
 
 
 #: Subpackages reachable as attributes after ``import flightsim`` (``flightsim.plots``).
-_SUBPACKAGES = ("campaign", "plants", "plots", "results", "scenario", "sim", "tools")
+_SUBPACKAGES = ("campaign", "flightgear", "plants", "plots", "results", "scenario", "sim", "tools")
 
 
 def __getattr__(name: str) -> Any:

@@ -44,6 +44,8 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
+    from flightsim.flightgear.live import Live
+
 #: What the API accepts as a scenario.
 ScenarioLike = Scenario | Mapping[str, Any] | str | Path
 
@@ -193,7 +195,8 @@ def _seed(scenario: Scenario, seed: int | None) -> int | None:
 
 
 def simulate(scenario: ScenarioLike, plant: str | PlantKind | None = None,
-             controller: str | None = None, seed: int | None = None) -> Flight:
+             controller: str | None = None, seed: int | None = None, *,
+             live: Live | None = None) -> Flight:
     """Fly one run of a scenario in memory and return it; nothing is written.
 
     Parameters
@@ -209,6 +212,9 @@ def simulate(scenario: ScenarioLike, plant: str | PlantKind | None = None,
         run is then named ``<plant>-<controller>-s<seed>``. Default: the first of the
         scenario's ``seeds``, or (without ``seeds``) its ``seed``, the run named as in a run
         folder.
+    live
+        Stream the flight to FlightGear and/or hold it to wall-clock time
+        (:class:`flightsim.flightgear.Live`, ``docs/flightgear.md``).
 
     Returns
     -------
@@ -224,9 +230,11 @@ def simulate(scenario: ScenarioLike, plant: str | PlantKind | None = None,
     """
     sc = as_scenario(scenario)
     kind, spec = _pick(sc, plant, controller)
+    if live is not None:
+        live.check()
     run_seed = _seed(sc, seed)
     setup = build_setups(_only(sc, kind))[kind]
-    flown = fly_run(sc, setup, spec, kind, seed=run_seed)
+    flown = fly_run(sc, setup, spec, kind, seed=run_seed, live=live)
     summary = summary_of(sc, flown)
     history = (flown.record.history if flown.record is not None
                else TimeHistory(np.zeros(0), (), np.zeros((0, 0))))
@@ -341,7 +349,8 @@ class RunSet:
 
 
 def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 1,
-        plots: bool = True, force: bool = False, quiet: bool = False) -> RunSet:
+        plots: bool = True, force: bool = False, quiet: bool = False,
+        live: Live | None = None) -> RunSet:
     """Fly every plant × controller (× seed) of a scenario into ``out/<name>/``, as the CLI does.
 
     Parameters
@@ -359,6 +368,10 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
         Replace an existing run folder of the same name.
     quiet
         Print nothing (the command line prints a line per run and the table of runs).
+    live
+        Stream every run to FlightGear and/or hold it to wall-clock time
+        (:class:`flightsim.flightgear.Live`): the runs are then flown one after another in
+        this process (``jobs`` must be 1 or None).
 
     Returns
     -------
@@ -368,27 +381,34 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     Raises
     ------
     FlightsimError
-        For an invalid scenario or an output folder that cannot be used (nothing is written).
+        For an invalid scenario or an output folder that cannot be used (nothing is written),
+        or ``live`` with ``jobs`` > 1.
     """
     sc = as_scenario(scenario)
     folder = Path(out) / sc.name
+    if live is not None and jobs not in (None, 1):
+        raise FlightsimError(f"--jobs {jobs} with --flightgear or --realtime: live runs are "
+                             "flown one after another in one process (leave --jobs out)")
+    if live is not None:
+        live.check()  # an unknown host: refused before anything is written
     workers = default_jobs(len(sc.run_names)) if jobs is None else jobs
     # Held for the whole run; with force the old results stay until the new ones are in.
     with claimed_output_folder(folder, force=force) as target, (
             contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext()):
-        runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers)
+        runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers,
+                            live=live)
     return RunSet(folder=folder, runs=tuple(runs), scenario=sc)
 
 
 def run_scenario_file(path: str | Path, out_dir: str | Path, plots: bool, force: bool = False,
-                      jobs: int | None = 1) -> int:
+                      jobs: int | None = 1, live: Live | None = None) -> int:
     """Fly a scenario file as ``flightsim run`` does and return the exit status.
 
     0 when every run completed, 1 when any diverged or failed, 2 for bad input (an invalid
     scenario or an unusable output folder: one line on stderr, nothing written).
     """
     try:
-        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force)
+        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force, live=live)
     except FlightsimError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -42,7 +42,39 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from flightsim.api import run_scenario_file
 
     return run_scenario_file(_scenario_path(args.file), Path(args.out),
-                             plots=not args.no_plots, force=args.force, jobs=args.jobs)
+                             plots=not args.no_plots, force=args.force, jobs=args.jobs,
+                             live=_live(args))
+
+
+def _live(args: argparse.Namespace) -> Any:
+    """Return the run's :class:`~flightsim.flightgear.live.Live` options (None: none given)."""
+    if args.flightgear is None and not args.realtime:
+        if args.fg_rate is not None:
+            raise FlightsimError("--fg-rate: needs --flightgear HOST:PORT")
+        return None
+    from flightsim.flightgear.live import DEFAULT_RATE_HZ, Live, check_rate
+
+    rate = DEFAULT_RATE_HZ if args.fg_rate is None else check_rate(_number(args.fg_rate,
+                                                                           "--fg-rate"))
+    return Live(flightgear=args.flightgear, rate_hz=rate, realtime=args.realtime)
+
+
+def _number(text: str, what: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise FlightsimError(f"{what}: expected a number, got {text!r}") from None
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from flightsim.flightgear.live import parse_endpoint
+    from flightsim.flightgear.replay import replay
+
+    endpoint = parse_endpoint(args.flightgear)
+    stats = replay(Path(args.csv), endpoint, speed=_number(args.speed, "--speed"),
+                   rate_hz=_number(args.rate, "--rate"))
+    print(f"sent {stats.packets} packets ({stats.duration_s:.2f} s of flight) to {endpoint}")
+    return 0
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
@@ -238,7 +270,27 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--jobs", type=_positive_int, default=None,
                      help="worker processes for the runs and figures (default: one per core, "
                           "at most one per run; 1 flies in this process with a progress bar)")
+    run.add_argument("--flightgear", metavar="HOST:PORT", default=None,
+                     help="stream each run live to FlightGear over UDP (FGNetFDM packets; "
+                          "JSBSim runs through JSBSim's own FlightGear output); the runs are "
+                          "then flown one after another in this process (no --jobs); see "
+                          "docs/flightgear.md")
+    run.add_argument("--fg-rate", metavar="HZ", default=None,
+                     help="packets per simulated second for --flightgear (default 30)")
+    run.add_argument("--realtime", action="store_true",
+                     help="hold each flight to wall-clock time (with or without --flightgear; "
+                          "the runs one after another)")
     run.set_defaults(func=_cmd_run)
+
+    rep = sub.add_parser("replay", help="replay a recorded run's CSV to FlightGear")
+    rep.add_argument("csv", metavar="RUN_CSV", help="a run's CSV (runs/<scenario>/<run>.csv)")
+    rep.add_argument("--flightgear", metavar="HOST:PORT", required=True,
+                     help="where FlightGear listens (fgfs --native-fdm=socket,in,30,,PORT,udp)")
+    rep.add_argument("--speed", metavar="X", default="1",
+                     help="simulated seconds per wall second (default 1: as flown)")
+    rep.add_argument("--rate", metavar="HZ", default="30",
+                     help="packets per simulated second (default 30)")
+    rep.set_defaults(func=_cmd_replay)
 
     sw = sub.add_parser("sweep", help="fly a campaign (axes over scenario keys) into one table")
     sw.add_argument("file", help="campaign YAML, or the name of a shipped campaign")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -36,6 +36,9 @@ from flightsim.sim.loop import FlightRecord, Progress, fly
 from flightsim.sim.qprecord import RecordedQP
 from flightsim.sim.status import RunStatus
 from guidance.paths import Path as ReferencePath
+
+if TYPE_CHECKING:
+    from flightsim.flightgear.live import Live
 
 
 @dataclass
@@ -82,13 +85,15 @@ def failed(run: RunSummary, reason: str) -> RunSummary:
 
 
 def fly_run(scenario: Scenario, setup: PlantSetup | str, spec: ControllerSpec, kind: PlantKind,
-            *, seed: int | None = None, progress: Progress | None = None) -> FlownRun:
+            *, seed: int | None = None, progress: Progress | None = None,
+            live: Live | None = None) -> FlownRun:
     """Fly one run in memory; a run that cannot be set up comes back failed with the reason.
 
     ``setup`` is what :func:`flightsim.scenario.build.build_setups` gave for ``kind``: the
     setup, or why it failed. ``seed`` is the run's (:attr:`RunId.seed`: one of the scenario's
     ``seeds``; None for a scenario with a single ``seed``): it seeds every random draw of the
-    run and names it ``<plant>-<controller>-s<seed>``.
+    run and names it ``<plant>-<controller>-s<seed>``. ``live`` streams it to FlightGear
+    and/or holds it to wall-clock time (:class:`flightsim.flightgear.live.Live`).
     """
     run = RunId(kind.value, spec.name, seed=seed)
     base = pending(run, spec)
@@ -99,9 +104,10 @@ def fly_run(scenario: Scenario, setup: PlantSetup | str, spec: ControllerSpec, k
         guided = build_guidance(scenario, plant, controller)
     except Exception as exc:  # a plant that will not build, a design that fails
         return FlownRun(run, failed(base, f"setting up the run failed: {exc}"))
+    pace = live.attach(plant, run.name) if live is not None else None
     plan = build_plan(scenario, plant.signal_names, seed)
     try:
-        record = fly(plant, controller, plan, guided, progress)
+        record = fly(plant, controller, plan, guided, progress, pace)
     except FlightsimError as exc:  # a history too large to hold: refused before flying
         return FlownRun(run, failed(base, str(exc)))
     reference = guided.law.waypoints_m if guided is not None else None
@@ -120,9 +126,9 @@ def summary_of(scenario: Scenario, flown: FlownRun, csv_name: str | None = None,
 
 def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
                 spec: ControllerSpec, folder: Path, *, seed: int | None = None, plots: bool,
-                progress: bool = True
+                progress: bool = True, live: Live | None = None
                 ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
-    """Fly one run (``seed`` as for :func:`fly_run`) and write its CSV and figures into ``folder``.
+    """Fly one run (``seed``, ``live`` as for :func:`fly_run`); write its CSV and figures.
 
     Returns
     -------
@@ -133,7 +139,7 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
     """
     name = RunId(kind.value, spec.name, seed=seed).name
     with ProgressBar(scenario.duration_s, name, enabled=None if progress else False) as bar:
-        flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=bar.update)
+        flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=bar.update, live=live)
         bar.close(flown.summary.status.value)
     record, controller, limits = flown.record, flown.controller, flown.limits
     if record is None or controller is None or limits is None:

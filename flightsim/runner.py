@@ -37,13 +37,14 @@ from flightsim.sim.history import TimeHistory
 from flightsim.sim.status import RunStatus
 
 if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
+    from flightsim.flightgear.live import Live
     from flightsim.plots.scenario import FigureTask
 
 __all__ = ["run_scenario"]
 
 
-def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
-                 ) -> list[RunSummary]:
+def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1,
+                 live: Live | None = None) -> list[RunSummary]:
     """Fly every run of ``scenario`` and write its files into the (empty) ``folder``.
 
     After the runs: with guidance, ``reference.csv`` (the waypoint polyline); with both plants,
@@ -51,7 +52,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
     summary.json; with seeds, the statistics over seeds (``over_seeds``,
     :mod:`flightsim.results.seeds`); the figures; and the table of runs (and of the statistics
     over seeds) on stdout. ``jobs`` > 1 flies the runs and draws the figures in that many
-    worker processes (:mod:`flightsim.parallel`; the files are the same).
+    worker processes (:mod:`flightsim.parallel`; the files are the same). ``live`` (a
+    FlightGear stream, real-time pacing) flies the runs one after another in this process.
     """
     atomic_write_text(folder / RESOLVED_NAME, dump_resolved(scenario))
     seeds = {"seeds": list(scenario.seeds)} if scenario.seeds else {"seed": scenario.seed}
@@ -68,7 +70,7 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
     out = _Outcome(runs, scenario)
     write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=False, extra=extra)
     try:
-        jobs = min(jobs, len(todo))  # a worker per run at most: --jobs 1000 starts no more
+        jobs = 1 if live is not None else min(jobs, len(todo))  # a worker per run at most
         if jobs > 1:
             _run_parallel(scenario, folder, todo, out, extra, plots=plots, jobs=jobs)
         else:
@@ -77,7 +79,7 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
             for i in _flight_order(todo):
                 kind, spec, seed = todo[i]
                 out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder,
-                                          seed=seed, plots=plots))
+                                          seed=seed, plots=plots, live=live))
                 _written(scenario, folder, out, extra, i)
             extra.update(_scenario_results(scenario, folder, out))
             if plots:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -82,6 +83,52 @@ def _new_fdm(dt_s: float, stock: bool, aircraft: AircraftData) -> Any:
                              f"{aircraft.name}")
     fdm.disable_output()
     return fdm
+
+
+class _QuietSendErrors(jsbsim.FGLogger):
+    """JSBSim's log with its UDP send errors dropped; every other record passed on.
+
+    With no FlightGear listening yet, the kernel answers a datagram with "port unreachable"
+    and JSBSim logs "Socket error in Send" for the next packet — dozens a second. A stream to
+    a viewer that is not up yet is normal (UDP), so those lines are dropped.
+    """
+
+    def __init__(self, previous: Any) -> None:
+        super().__init__()
+        self.previous = previous
+        self.level: Any = None
+        self.parts: list[str] = []
+
+    def set_level(self, level: Any) -> None:
+        self.level, self.parts = level, []
+
+    def file_location(self, filename: str, line: int) -> None:
+        self.parts.append(f"{filename}:{line}: ")
+
+    def message(self, message: str) -> None:
+        self.parts.append(message)
+
+    def format(self, format: Any) -> None:  # noqa: A002 (jsbsim's name)
+        pass  # colours are dropped
+
+    def flush(self) -> None:
+        text = "".join(self.parts)
+        if text.startswith("Socket error in Send"):
+            return
+        self.previous.set_level(self.level)
+        self.previous.message(text)
+        self.previous.flush()
+
+
+_quiet_logger: _QuietSendErrors | None = None
+
+
+def _quiet_send_errors() -> None:
+    """Install :class:`_QuietSendErrors` once (JSBSim's logger is per process)."""
+    global _quiet_logger
+    if _quiet_logger is None:
+        _quiet_logger = _QuietSendErrors(jsbsim.get_logger())
+        jsbsim.set_logger(_quiet_logger)
 
 
 def _body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
@@ -451,6 +498,48 @@ class JSBSimPlant:
         """Return the actuator's clip ``(min, max)`` (the aircraft data's; KeyError if unknown)."""
         data = self.aircraft.surface(surface)
         return (data.min, data.max)
+
+    # --- JSBSim's own FlightGear output ---------------------------------------------------------
+    def stream_flightgear(self, address: str, port: int, rate_hz: float) -> float:
+        """Send JSBSim's own FGNetFDM packets (its FLIGHTGEAR output) to ``address:port``, UDP.
+
+        An output directive of type FLIGHTGEAR is written to a temporary file and given to
+        ``set_output_directive``; JSBSim opens its socket when it next initialises, so the
+        plant is reset here (the flight is unchanged: a reset before any flight is the
+        initialisation the plant was made with). The packets carry the simulated time in ms
+        in ``cur_time`` (the directive's ``<time type="simulation">``; FlightGear ignores it).
+
+        Parameters
+        ----------
+        address
+            A numeric IPv4 address (JSBSim resolves no names quietly; the caller resolves).
+        port
+            UDP port, 1..65535.
+        rate_hz
+            Packets per simulated second, 0 < rate ≤ 1 / ``dt_s``; JSBSim sends every
+            round(1 / (rate · dt)) frames.
+
+        Returns
+        -------
+        float
+            The rate JSBSim sends at (the frame interval's inverse).
+        """
+        frames = int(0.5 + 1.0 / (self.dt_s * rate_hz)) if rate_hz > 0.0 else 0
+        if not (math.isfinite(rate_hz) and 1 <= frames and rate_hz <= 1000.0):
+            raise FlightsimError(f"FlightGear rate must be a number in (0, "
+                                 f"{min(1000.0, 1.0 / self.dt_s):g}] Hz, got {rate_hz}")
+        directive = (f'<?xml version="1.0"?>\n<output name="{address}" type="FLIGHTGEAR" '
+                     f'protocol="UDP" port="{int(port)}" rate="{rate_hz!r}">\n'
+                     '  <time type="simulation" resolution="0.001"/>\n</output>\n')
+        with tempfile.TemporaryDirectory(prefix="flightsim-fg-") as folder:
+            path = Path(folder) / "flightgear.xml"
+            path.write_text(directive, encoding="utf-8")
+            if not self._fdm.set_output_directive(str(path)):
+                raise FlightsimError(f"jsbsim refused the FlightGear output to {address}:{port}")
+        _quiet_send_errors()
+        self._fdm.enable_output()
+        self.reset()
+        return 1.0 / (frames * self.dt_s)
 
     # --- JSBSim's own linearisation (independent reference) ---------------------------------
     def fg_linearization(self) -> dict[str, Any]:

@@ -88,8 +88,8 @@ class FlightRecord:
 
 
 def fly(plant: Plant, controller: Controller, plan: FlightPlan,
-        guided: GuidedSetpoints | None = None, progress: Progress | None = None
-        ) -> FlightRecord:
+        guided: GuidedSetpoints | None = None, progress: Progress | None = None,
+        pace: Callable[[float], object] | None = None) -> FlightRecord:
     """Fly one run from the plant's current (trim) state; see the module notes for a step.
 
     Parameters
@@ -105,6 +105,9 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
         follow the plan's schedules.
     progress
         Told the simulated time at every controller step.
+    pace
+        Told the time of every plant step before it is flown, and the end time (real-time
+        pacing and live streams, :mod:`flightsim.flightgear.live`; may sleep).
 
     Returns
     -------
@@ -147,6 +150,8 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
     try:
         for k in range(n_steps + 1):
             t = k * dt
+            if pace is not None:
+                pace(t)
             if timeline.due(t, TIME_EPS_S):
                 timeline.advance(plant, t, TIME_EPS_S)
                 loe = np.array([*(plant.get_effectiveness(s) - 1.0 for s in inputs),
