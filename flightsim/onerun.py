@@ -101,10 +101,10 @@ def fly_run(scenario: Scenario, setup: PlantSetup | str, spec: ControllerSpec, k
         return FlownRun(run, failed(base, setup))
     try:
         plant, controller, limits = setup_run(scenario, setup, spec, seed)
+        plant, pace = live.attach(plant, run.name) if live is not None else (plant, None)
         guided = build_guidance(scenario, plant, controller)
     except Exception as exc:  # a plant that will not build, a design that fails
         return FlownRun(run, failed(base, f"setting up the run failed: {exc}"))
-    pace = live.attach(plant, run.name) if live is not None else None
     plan = build_plan(scenario, plant.signal_names, seed)
     try:
         record = fly(plant, controller, plan, guided, progress, pace)

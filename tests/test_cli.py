@@ -12,7 +12,7 @@ from flightsim import cli
 from flightsim.resources import scenarios_dir
 
 SUBCOMMANDS = ("run", "sweep", "scenarios", "trim", "linearize", "qp-check", "stability",
-               "validate")
+               "validate", "replay")
 LQR_ONLY = scenarios_dir() / "lqr_linear_thesis.yaml"
 
 

@@ -6,7 +6,7 @@
 the live stream and real-time pacing of ``flightsim run --flightgear/--realtime``
 (:class:`~flightsim.flightgear.live.Live`); :mod:`~flightsim.flightgear.replay`
 ``flightsim replay``. JSBSim's own FLIGHTGEAR output is set up in
-:meth:`flightsim.plants.jsbsim.JSBSimPlant.stream_flightgear` (the one jsbsim importer).
+:meth:`flightsim.plants.jsbsim.JSBSimPlant.streaming` (the one jsbsim importer).
 """
 
 from flightsim.flightgear.live import Live

@@ -5,7 +5,7 @@
 to every run; :meth:`Live.attach` sets it up on the run's plant:
 
 * a JSBSim plant streams through JSBSim's own FLIGHTGEAR output
-  (:meth:`flightsim.plants.jsbsim.JSBSimPlant.stream_flightgear`);
+  (:meth:`flightsim.plants.jsbsim.JSBSimPlant.streaming`);
 * any other aircraft plant (the linear one) is streamed by flightsim's own encoder
   (:mod:`flightsim.flightgear.frames`) from its signals, at the same rate;
 * a plant without position and attitude signals (a thesis model) is not streamed (one note);
@@ -138,30 +138,33 @@ class Live:
         if self.endpoint is not None:
             self.endpoint.address()
 
-    def attach(self, plant: Plant, run_name: str) -> Pace | None:
-        """Set the stream and the pacing up on ``plant``; return the loop's pacing hook.
+    def attach(self, plant: Plant, run_name: str) -> tuple[Plant, Pace | None]:
+        """Set the stream and the pacing up for a run on ``plant`` (at its trim point).
 
-        The hook (None when there is nothing to do per step) is what
-        :func:`flightsim.sim.loop.fly` calls with the time of every plant step.
+        Returns
+        -------
+        tuple
+            The plant to fly (a JSBSim plant is replaced by one loaded with JSBSim's FlightGear
+            output, :meth:`~flightsim.plants.jsbsim.JSBSimPlant.streaming`: the same flight),
+            and the hook :func:`flightsim.sim.loop.fly` calls with the time of every plant step
+            (None when there is nothing to do per step).
         """
         hooks: list[Pace] = []
         if self.realtime:
             hooks.append(RealTimePacer())
         endpoint = self.endpoint
         if endpoint is not None:
-            stream = getattr(plant, "stream_flightgear", None)
-            if stream is not None:
-                stream(endpoint.address(), endpoint.port, self.rate_hz)
+            streaming = getattr(plant, "streaming", None)
+            if streaming is not None:
+                plant = streaming(endpoint.address(), endpoint.port, self.rate_hz)
             elif missing_columns(plant.signal_names):
                 print(f"note: {run_name}: not streamed to FlightGear (the plant has no "
                       f"{', '.join(missing_columns(plant.signal_names))})", file=sys.stderr)
             else:
                 hooks.append(SignalStream(plant, UdpSender(endpoint), self.rate_hz))
         if not hooks:
-            return None
-        if len(hooks) == 1:
-            return hooks[0]
-        return _Both(hooks)
+            return plant, None
+        return plant, hooks[0] if len(hooks) == 1 else _Both(hooks)
 
 
 class _Both:

@@ -154,12 +154,16 @@ class JSBSimPlant:
         surface commands or effectiveness properties, so only :meth:`run_steps` works).
     aircraft
         The aircraft's data (:func:`flightsim.plants.aircraft.load_aircraft`); default the F-16.
+    flightgear
+        ``(address, port, rate_hz)``: stream to FlightGear (see :meth:`streaming`); default
+        no output at all.
     """
 
     name = "jsbsim"
 
     def __init__(self, dt_s: float = 0.01, *, stock: bool = False,
-                 aircraft: AircraftData | None = None) -> None:
+                 aircraft: AircraftData | None = None,
+                 flightgear: tuple[str, int, float] | None = None) -> None:
         if not (math.isfinite(dt_s) and dt_s > 0.0):
             raise FlightsimError(f"plant dt_s must be a positive number of seconds, got {dt_s}")
         self.aircraft = F16 if aircraft is None else aircraft
@@ -168,6 +172,9 @@ class JSBSimPlant:
         self.dt_s = float(dt_s)
         self.stock = stock
         self._fdm = _new_fdm(self.dt_s, stock, self.aircraft)
+        self.flightgear_rate_hz: float | None = None  # packets per second JSBSim sends
+        if flightgear is not None:
+            self._add_flightgear_output(*flightgear)
         self._time0_s = 0.0
         self._initial: tuple[FlightState, np.ndarray] | None = None
         self._initial_effectiveness = dict.fromkeys(self.input_names, 1.0)
@@ -500,32 +507,38 @@ class JSBSimPlant:
         return (data.min, data.max)
 
     # --- JSBSim's own FlightGear output ---------------------------------------------------------
-    def stream_flightgear(self, address: str, port: int, rate_hz: float) -> float:
-        """Send JSBSim's own FGNetFDM packets (its FLIGHTGEAR output) to ``address:port``, UDP.
+    def streaming(self, address: str, port: int, rate_hz: float) -> JSBSimPlant:
+        """Return a newly loaded plant like :meth:`fresh` (in this one's air) that streams.
 
-        An output directive of type FLIGHTGEAR is written to a temporary file and given to
-        ``set_output_directive``; JSBSim opens its socket when it next initialises, so the
-        plant is reset here (the flight is unchanged: a reset before any flight is the
-        initialisation the plant was made with). The packets carry the simulated time in ms
-        in ``cur_time`` (the directive's ``<time type="simulation">``; FlightGear ignores it).
+        It sends JSBSim's own FGNetFDM packets (its FLIGHTGEAR output) to ``address:port``
+        over UDP, ``rate_hz`` per simulated second (JSBSim sends every round(1 / (rate · dt))
+        frames). The output is added before the model is first initialised (JSBSim opens its
+        socket then), so the new plant goes through the same initialisations as this one and
+        flies the same flight to the bit. The packets carry the simulated time in ms in
+        ``cur_time`` (the directive's ``<time type="simulation">``; FlightGear ignores it).
 
         Parameters
         ----------
         address
-            A numeric IPv4 address (JSBSim resolves no names quietly; the caller resolves).
+            A numeric IPv4 address (the caller resolves names).
         port
             UDP port, 1..65535.
         rate_hz
-            Packets per simulated second, 0 < rate ≤ 1 / ``dt_s``; JSBSim sends every
-            round(1 / (rate · dt)) frames.
-
-        Returns
-        -------
-        float
-            The rate JSBSim sends at (the frame interval's inverse).
+            Packets per simulated second, 0 < rate ≤ min(1000, 1 / ``dt_s``).
         """
+        if self._initial is None:
+            raise FlightsimError("JSBSimPlant.streaming before initialize: trim the plant first")
+        plant = JSBSimPlant(self.dt_s, stock=self.stock, aircraft=self.aircraft,
+                            flightgear=(address, port, rate_hz))
+        plant.initialize(*self._initial)
+        if self._air is not None:
+            plant.set_atmosphere(self._air)
+        return plant
+
+    def _add_flightgear_output(self, address: str, port: int, rate_hz: float) -> None:
+        """Give JSBSim an output directive of type FLIGHTGEAR (written to a temporary file)."""
         frames = int(0.5 + 1.0 / (self.dt_s * rate_hz)) if rate_hz > 0.0 else 0
-        if not (math.isfinite(rate_hz) and 1 <= frames and rate_hz <= 1000.0):
+        if not (math.isfinite(rate_hz) and frames >= 1 and rate_hz <= 1000.0):
             raise FlightsimError(f"FlightGear rate must be a number in (0, "
                                  f"{min(1000.0, 1.0 / self.dt_s):g}] Hz, got {rate_hz}")
         directive = (f'<?xml version="1.0"?>\n<output name="{address}" type="FLIGHTGEAR" '
@@ -538,8 +551,7 @@ class JSBSimPlant:
                 raise FlightsimError(f"jsbsim refused the FlightGear output to {address}:{port}")
         _quiet_send_errors()
         self._fdm.enable_output()
-        self.reset()
-        return 1.0 / (frames * self.dt_s)
+        self.flightgear_rate_hz = 1.0 / (frames * self.dt_s)
 
     # --- JSBSim's own linearisation (independent reference) ---------------------------------
     def fg_linearization(self) -> dict[str, Any]:
