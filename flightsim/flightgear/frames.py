@@ -18,6 +18,7 @@ import numpy as np
 from flightsim.errors import FlightsimError
 from flightsim.flightgear.fdm import FdmPacket
 from flightsim.flightgear.geodesy import local_to_geodetic
+from flightsim.plants.jsbsim import body_to_ned
 from flightsim.sim.history import TimeHistory
 from flightsim.units import M_TO_FT
 
@@ -76,16 +77,6 @@ def _euler_rates(phi: float, theta: float, p: float, q: float, r: float
     return p + (q * sf + r * cf) * tt, q * cf - r * sf, (q * sf + r * cf) / ct
 
 
-def _ned_velocity(phi: float, theta: float, psi: float, body: np.ndarray) -> np.ndarray:
-    """Return the north-east-down components of a body-axis vector."""
-    cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
-                              math.cos(psi), math.sin(psi))
-    rot = np.array([[ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
-                    [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
-                    [-st, sf * ct, cf * ct]])
-    return np.asarray(rot @ body)
-
-
 def packets(history: TimeHistory, rows: Sequence[int] | np.ndarray, lat0_rad: float,
             lon0_rad: float, full_deflection: dict[str, float] | None = None
             ) -> list[FdmPacket]:
@@ -128,7 +119,7 @@ def packets(history: TimeHistory, rows: Sequence[int] | np.ndarray, lat0_rad: fl
         v = float(col["airspeed_mps"][j]) * M_TO_FT
         body = v * np.array([math.cos(alpha) * math.cos(beta), math.sin(beta),
                              math.sin(alpha) * math.cos(beta)])
-        ned = _ned_velocity(phi, theta, psi, body)
+        ned = body_to_ned(phi, theta, psi) @ body
         rates = _euler_rates(phi, theta, *(float(get[c][j])
                                            for c in ("p_radps", "q_radps", "r_radps")))
         surfaces: dict[str, float] = {}

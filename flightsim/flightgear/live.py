@@ -27,7 +27,9 @@ import numpy as np
 from flightsim.errors import FlightsimError
 from flightsim.flightgear.fdm import encode
 from flightsim.flightgear.frames import missing_columns, packets
-from flightsim.plants.base import Plant
+from flightsim.plants.aircraft import AircraftData
+from flightsim.plants.base import F16, Plant
+from flightsim.plants.jsbsim import START_LAT_RAD, START_LON_RAD
 from flightsim.sim.history import TimeHistory
 from flightsim.sim.realtime import Pace, RealTimePacer
 
@@ -186,15 +188,10 @@ class SignalStream:
     """
 
     def __init__(self, plant: Plant, sender: UdpSender, rate_hz: float) -> None:
-        from flightsim.plants.base import F16
-        from flightsim.plants.jsbsim import START_LAT_RAD, START_LON_RAD
-
         self.plant = plant
         self.sender = sender
         self.every = max(1, int(0.5 + 1.0 / (plant.dt_s * rate_hz)))
         self._start = (START_LAT_RAD, START_LON_RAD)
-        from flightsim.plants.aircraft import AircraftData
-
         aircraft = getattr(plant, "aircraft", None)  # LinearPlant.aircraft is a classmethod
         aircraft = aircraft if isinstance(aircraft, AircraftData) else F16
         self._scale = {s.name: s.full_deflection for s in aircraft.surfaces}

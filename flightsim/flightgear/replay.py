@@ -21,6 +21,8 @@ from flightsim.errors import FlightsimError
 from flightsim.flightgear.fdm import encode
 from flightsim.flightgear.frames import missing_columns, packets
 from flightsim.flightgear.live import Endpoint, UdpSender
+from flightsim.plants.base import F16
+from flightsim.plants.jsbsim import START_LAT_RAD, START_LON_RAD
 from flightsim.sim.history import TimeHistory
 from flightsim.sim.realtime import RealTimePacer
 
@@ -93,9 +95,6 @@ def replay(path: Path, endpoint: Endpoint, *, speed: float = 1.0, rate_hz: float
         raise FlightsimError(f"--speed: expected a number > 0, got {speed}")
     if not (math.isfinite(rate_hz) and 0.0 < rate_hz <= 1000.0):
         raise FlightsimError(f"--rate: expected a rate in (0, 1000] Hz, got {rate_hz}")
-    from flightsim.plants.base import F16
-    from flightsim.plants.jsbsim import START_LAT_RAD, START_LON_RAD
-
     history = read_run_csv(Path(path))
     rows = replay_rows(history.t_s, rate_hz)
     frames = packets(history, rows, START_LAT_RAD, START_LON_RAD,

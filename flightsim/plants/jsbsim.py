@@ -131,8 +131,11 @@ def _quiet_send_errors() -> None:
         jsbsim.set_logger(_quiet_logger)
 
 
-def _body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
-    """Return the rotation from body to north-east-down axes (3-2-1 Euler angles, rad)."""
+def body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
+    """Return the rotation from body to north-east-down axes (3-2-1 Euler angles, rad).
+
+    Also the FlightGear encoder's (:mod:`flightsim.flightgear.frames`): one copy.
+    """
     cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
                               math.cos(psi), math.sin(psi))
     return np.array([
@@ -263,7 +266,7 @@ class JSBSimPlant:
         ca, sa, cb, sb = (math.cos(s.alpha_rad), math.sin(s.alpha_rad), math.cos(s.beta_rad),
                           math.sin(s.beta_rad))
         body = s.airspeed_mps * np.array([ca * cb, sb, sa * cb])
-        ned = _body_to_ned(s.phi_rad, s.theta_rad, s.psi_rad) @ body + np.asarray(wind_ned_mps)
+        ned = body_to_ned(s.phi_rad, s.theta_rad, s.psi_rad) @ body + np.asarray(wind_ned_mps)
         self._write_wind(props.IC_VELOCITY, ned)
         self._ic_moved = True
 
