@@ -71,6 +71,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     from flightsim.flightgear.replay import replay
 
     endpoint = parse_endpoint(args.flightgear)
+    print(f"replaying {args.csv} to {endpoint} (Ctrl-C stops)", flush=True)
     stats = replay(Path(args.csv), endpoint, speed=_number(args.speed, "--speed"),
                    rate_hz=_number(args.rate, "--rate"))
     print(f"sent {stats.packets} packets ({stats.duration_s:.2f} s of flight) to {endpoint}")
@@ -285,7 +286,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("replay", help="replay a recorded run's CSV to FlightGear")
     rep.add_argument("csv", metavar="RUN_CSV", help="a run's CSV (runs/<scenario>/<run>.csv)")
     rep.add_argument("--flightgear", metavar="HOST:PORT", required=True,
-                     help="where FlightGear listens (fgfs --native-fdm=socket,in,30,,PORT,udp)")
+                     help="where FlightGear listens (fgfs --fdm=null "
+                          "--native-fdm=socket,in,60,,PORT,udp)")
     rep.add_argument("--speed", metavar="X", default="1",
                      help="simulated seconds per wall second (default 1: as flown)")
     rep.add_argument("--rate", metavar="HZ", default="30",
