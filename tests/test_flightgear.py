@@ -107,7 +107,7 @@ def _check_against_csv(packets: list[FdmPacket], history: TimeHistory) -> np.nda
     np.testing.assert_allclose(speed_mps, col("airspeed_mps"), rtol=0, atol=1e-3)
     np.testing.assert_allclose(got("vcas_kt"), calibrated_airspeed_kt(col("airspeed_mps"),
                                                                       col("alt_m")),
-                               rtol=0, atol=0.05)
+                               rtol=0, atol=1e-3)  # ISA as JSBSim's: 2e-4 kt apart
     assert np.max(np.abs(col("phi_rad"))) > 0.4  # the flight banks: the checks see motion
     return rows
 

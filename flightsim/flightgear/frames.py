@@ -27,23 +27,25 @@ REQUIRED = ("north_m", "east_m", "alt_m", "phi_rad", "theta_rad", "psi_rad", "ai
 
 #: Surface position columns sent when present, with the packet field each goes to (the
 #: aileron's right side is the opposite deflection, as FlightGear's models expect).
-SURFACES = {"pos_elevator": ("elevator_norm",), "pos_aileron": ("left_aileron_norm",),
-            "pos_rudder": ("rudder_norm",)}
+SURFACES = {"pos_elevator": "elevator_norm", "pos_aileron": "left_aileron_norm",
+            "pos_rudder": "rudder_norm"}
 
 _MPS_TO_KT = 3600.0 / 1852.0
 # ISA sea level and troposphere (the standard atmosphere JSBSim's calibrated airspeed uses)
 _P0_PA, _T0_K, _LAPSE_KPM, _R_JPKGK, _GAMMA, _G_MPS2 = 101325.0, 288.15, 0.0065, 287.053, 1.4, \
     9.80665
 _A0_MPS = math.sqrt(_GAMMA * _R_JPKGK * _T0_K)
+_R_GEOPOTENTIAL_M = 6356766.0  # the standard atmosphere's earth radius for geopotential height
 
 
 def isa_pressure_temperature(alt_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Return the ISA static pressure (Pa) and temperature (K) up to 20 km geometric-ish height.
+    """Return the ISA static pressure (Pa) and temperature (K) at a height (m), up to 20 km.
 
-    Geopotential and geometric height are taken as equal (0.15 % apart at 10 km: a small
-    fraction of a knot in the calibrated airspeed).
+    The tables are in geopotential height, as JSBSim's standard atmosphere: the geometric
+    height is converted first (3048 m is 3046.5 m geopotential).
     """
-    h = np.asarray(alt_m, float)
+    geometric = np.asarray(alt_m, float)
+    h = _R_GEOPOTENTIAL_M * geometric / (_R_GEOPOTENTIAL_M + geometric)
     t_trop = _T0_K - _LAPSE_KPM * np.minimum(h, 11000.0)
     p_trop = _P0_PA * (t_trop / _T0_K) ** (_G_MPS2 / (_LAPSE_KPM * _R_JPKGK))
     above = np.maximum(h - 11000.0, 0.0)
@@ -123,7 +125,7 @@ def packets(history: TimeHistory, rows: Sequence[int] | np.ndarray, lat0_rad: fl
         rates = _euler_rates(phi, theta, *(float(get[c][j])
                                            for c in ("p_radps", "q_radps", "r_radps")))
         surfaces: dict[str, float] = {}
-        for column, (target,) in SURFACES.items():
+        for column, target in SURFACES.items():
             name = column.removeprefix("pos_")
             if column in col and name in scale:
                 surfaces[target] = float(np.clip(col[column][j] / scale[name], -1.0, 1.0))
