@@ -154,7 +154,7 @@ def test_mutated_scenarios_exit_2_and_nothing_else(tmp_path: Path,
     from flightsim import api
 
     accepted: list[str] = []  # a valid document reaches run_scenario, which here flies nothing
-    monkeypatch.setattr(api, "run_scenario", lambda scenario, folder, plots, jobs=1:
+    monkeypatch.setattr(api, "run_scenario", lambda scenario, folder, plots, jobs=1, live=None:
                         accepted.append(scenario.name) or [])
     refused: set[str] = set()
     still_valid: Counter[str] = Counter()
