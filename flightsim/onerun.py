@@ -17,7 +17,6 @@ import numpy as np
 
 from flightsim.errors import FlightsimError
 from flightsim.ids import RunId
-from flightsim.progress import ProgressBar
 from flightsim.results.csv import write_history_csv
 from flightsim.results.summarise import summarise
 from flightsim.results.summary import RunSummary
@@ -126,9 +125,12 @@ def summary_of(scenario: Scenario, flown: FlownRun, csv_name: str | None = None,
 
 def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
                 spec: ControllerSpec, folder: Path, *, seed: int | None = None, plots: bool,
-                progress: bool = True, live: Live | None = None
+                progress: Progress | None = None, live: Live | None = None
                 ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
     """Fly one run (``seed``, ``live`` as for :func:`fly_run`); write its CSV and figures.
+
+    ``progress`` is called with the simulated time at every controller step (a progress bar's
+    reporter, :mod:`flightsim.progress`).
 
     Returns
     -------
@@ -138,9 +140,7 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
         guidance).
     """
     name = RunId(kind.value, spec.name, seed=seed).name
-    with ProgressBar(scenario.duration_s, name, enabled=None if progress else False) as bar:
-        flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=bar.update, live=live)
-        bar.close(flown.summary.status.value)
+    flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=progress, live=live)
     record, controller, limits = flown.record, flown.controller, flown.limits
     if record is None or controller is None or limits is None:
         return flown.summary, None, None
@@ -157,10 +157,12 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
     fraction = summary.path_fraction_flown
     if summary.status is RunStatus.COMPLETED and fraction is not None and fraction < 1.0 \
             and flown.path is not None:
-        print(f"warning: {name}: the flight ended before the path's end: "
-              f"{100.0 * fraction:.1f} % of the path flown "
-              f"({fraction * flown.path.length_m / 1000.0:.1f} of "
-              f"{flown.path.length_m / 1000.0:.1f} km)", file=sys.stderr)
+        from tqdm.auto import tqdm
+
+        tqdm.write(f"warning: {name}: the flight ended before the path's end: "  # bars kept whole
+                   f"{100.0 * fraction:.1f} % of the path flown "
+                   f"({fraction * flown.path.length_m / 1000.0:.1f} of "
+                   f"{flown.path.length_m / 1000.0:.1f} km)", file=sys.stderr)
     return summary, record.history.select(_kept_columns(scenario)), flown.reference_m
 
 
