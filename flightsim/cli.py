@@ -71,10 +71,15 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     from flightsim.flightgear.replay import replay
 
     endpoint = parse_endpoint(args.flightgear)
-    print(f"replaying {args.csv} to {endpoint} (Ctrl-C stops)", flush=True)
-    stats = replay(Path(args.csv), endpoint, speed=_number(args.speed, "--speed"),
-                   rate_hz=_number(args.rate, "--rate"))
-    print(f"sent {stats.packets} packets ({stats.duration_s:.2f} s of flight) to {endpoint}")
+    speed = _number(args.speed, "--speed")
+
+    def started(stats: Any) -> None:
+        print(f"replaying {args.csv} to {endpoint}: {stats.packets} packets, "
+              f"{stats.duration_s:.2f} s of flight at {speed:g}x (Ctrl-C stops)", flush=True)
+
+    stats = replay(Path(args.csv), endpoint, speed=speed, rate_hz=_number(args.rate, "--rate"),
+                   on_start=started)
+    print(f"sent {stats.packets} packets to {endpoint}")
     return 0
 
 

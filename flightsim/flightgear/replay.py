@@ -20,7 +20,7 @@ import numpy as np
 from flightsim.errors import FlightsimError
 from flightsim.flightgear.fdm import encode
 from flightsim.flightgear.frames import missing_columns, packets
-from flightsim.flightgear.live import Endpoint, UdpSender
+from flightsim.flightgear.live import Endpoint, UdpSender, check_rate
 from flightsim.plants.base import F16
 from flightsim.plants.jsbsim import START_LAT_RAD, START_LON_RAD
 from flightsim.sim.history import TimeHistory
@@ -75,7 +75,8 @@ def replay_rows(t_s: np.ndarray, rate_hz: float) -> np.ndarray:
 
 def replay(path: Path, endpoint: Endpoint, *, speed: float = 1.0, rate_hz: float = 30.0,
            clock: Callable[[], float] | None = None,
-           sleep: Callable[[float], object] | None = None) -> ReplayStats:
+           sleep: Callable[[float], object] | None = None,
+           on_start: Callable[[ReplayStats], object] | None = None) -> ReplayStats:
     """Send the run in ``path`` to ``endpoint`` as FGNetFDM packets, paced to wall time.
 
     Parameters
@@ -90,15 +91,19 @@ def replay(path: Path, endpoint: Endpoint, *, speed: float = 1.0, rate_hz: float
         Packets per simulated second.
     clock, sleep
         Wall clock and sleep for the pacing (tests inject them).
+    on_start
+        Told what will be sent once the file is read, before the first packet.
     """
     if not (math.isfinite(speed) and speed > 0.0):
         raise FlightsimError(f"--speed: expected a number > 0, got {speed}")
-    if not (math.isfinite(rate_hz) and 0.0 < rate_hz <= 1000.0):
-        raise FlightsimError(f"--rate: expected a rate in (0, 1000] Hz, got {rate_hz}")
+    rate_hz = check_rate(rate_hz, "--rate")
     history = read_run_csv(Path(path))
     rows = replay_rows(history.t_s, rate_hz)
     frames = packets(history, rows, START_LAT_RAD, START_LON_RAD,
                      {s.name: s.full_deflection for s in F16.surfaces})
+    stats = ReplayStats(len(frames), float(history.t_s[rows[-1]] - history.t_s[rows[0]]))
+    if on_start is not None:
+        on_start(stats)
     pacer = RealTimePacer(speed, clock=clock or time.monotonic, sleep=sleep or time.sleep)
     sender = UdpSender(endpoint)
     try:
@@ -107,4 +112,4 @@ def replay(path: Path, endpoint: Endpoint, *, speed: float = 1.0, rate_hz: float
             sender.send(encode(frame))
     finally:
         sender.close()
-    return ReplayStats(len(frames), float(history.t_s[rows[-1]] - history.t_s[rows[0]]))
+    return stats
