@@ -350,6 +350,7 @@ class RunSet:
 
 def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 1,
         plots: bool = True, force: bool = False, quiet: bool = False,
+        fig_format: str = "png", dpi: float | None = None,
         progress: bool | None = None, live: Live | None = None) -> RunSet:
     """Fly every plant × controller (× seed) of a scenario into ``out/<name>/``, as the CLI does.
 
@@ -372,6 +373,11 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     progress
         Draw progress bars with an ETA, per run and over the runs (workers' runs included);
         None: on a terminal or in Jupyter, or as ``FLIGHTSIM_PROGRESS`` (0 / 1) says.
+    fig_format
+        File format of the figures: ``"png"``, ``"pdf"`` or ``"svg"``.
+    dpi
+        Resolution of the figures, dots per inch (None: 150,
+        :data:`flightsim.plots.save.DPI`).
     live
         Stream every run to FlightGear and/or hold it to wall-clock time
         (:class:`flightsim.flightgear.Live`): the runs are then flown one after another in
@@ -385,9 +391,15 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     Raises
     ------
     FlightsimError
-        For an invalid scenario or an output folder that cannot be used (nothing is written),
-        or ``live`` with ``jobs`` > 1.
+        For an invalid scenario, figure format or dpi, or an output folder that cannot be used
+        (nothing is written), or ``live`` with ``jobs`` > 1.
     """
+    from flightsim.plots.save import DPI, FigureStyle
+
+    try:
+        style = FigureStyle(fig_format, DPI if dpi is None else dpi)
+    except ValueError as exc:
+        raise FlightsimError(str(exc)) from None
     sc = as_scenario(scenario)
     folder = Path(out) / sc.name
     if live is not None and jobs not in (None, 1):
@@ -400,12 +412,13 @@ def run(scenario: ScenarioLike, out: str | Path = "runs", *, jobs: int | None = 
     with claimed_output_folder(folder, force=force) as target, (
             contextlib.redirect_stdout(io.StringIO()) if quiet else contextlib.nullcontext()):
         runs = run_scenario(sc, target, plots=plots and sc.outputs.plots, jobs=workers,
-                            progress=False if quiet else progress, live=live)
+                            style=style, progress=False if quiet else progress, live=live)
     return RunSet(folder=folder, runs=tuple(runs), scenario=sc)
 
 
 def run_scenario_file(path: str | Path, out_dir: str | Path, plots: bool, force: bool = False,
-                      jobs: int | None = 1, progress: bool | None = None,
+                      jobs: int | None = 1, fig_format: str = "png",
+                      dpi: float | None = None, progress: bool | None = None,
                       live: Live | None = None) -> int:
     """Fly a scenario file as ``flightsim run`` does and return the exit status.
 
@@ -413,8 +426,8 @@ def run_scenario_file(path: str | Path, out_dir: str | Path, plots: bool, force:
     scenario or an unusable output folder: one line on stderr, nothing written).
     """
     try:
-        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force, progress=progress,
-                   live=live)
+        runs = run(Path(path), out_dir, jobs=jobs, plots=plots, force=force,
+                   fig_format=fig_format, dpi=dpi, progress=progress, live=live)
     except FlightsimError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
