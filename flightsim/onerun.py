@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -36,6 +36,9 @@ from flightsim.sim.loop import FlightRecord, Progress, fly
 from flightsim.sim.qprecord import RecordedQP
 from flightsim.sim.status import RunStatus
 from guidance.paths import Path as ReferencePath
+
+if TYPE_CHECKING:
+    from flightsim.flightgear.live import Live
 
 
 @dataclass
@@ -82,13 +85,15 @@ def failed(run: RunSummary, reason: str) -> RunSummary:
 
 
 def fly_run(scenario: Scenario, setup: PlantSetup | str, spec: ControllerSpec, kind: PlantKind,
-            *, seed: int | None = None, progress: Progress | None = None) -> FlownRun:
+            *, seed: int | None = None, progress: Progress | None = None,
+            live: Live | None = None) -> FlownRun:
     """Fly one run in memory; a run that cannot be set up comes back failed with the reason.
 
     ``setup`` is what :func:`flightsim.scenario.build.build_setups` gave for ``kind``: the
     setup, or why it failed. ``seed`` is the run's (:attr:`RunId.seed`: one of the scenario's
     ``seeds``; None for a scenario with a single ``seed``): it seeds every random draw of the
-    run and names it ``<plant>-<controller>-s<seed>``.
+    run and names it ``<plant>-<controller>-s<seed>``. ``live`` streams it to FlightGear
+    and/or holds it to wall-clock time (:class:`flightsim.flightgear.live.Live`).
     """
     run = RunId(kind.value, spec.name, seed=seed)
     base = pending(run, spec)
@@ -96,12 +101,13 @@ def fly_run(scenario: Scenario, setup: PlantSetup | str, spec: ControllerSpec, k
         return FlownRun(run, failed(base, setup))
     try:
         plant, controller, limits = setup_run(scenario, setup, spec, seed)
+        plant, pace = live.attach(plant, run.name) if live is not None else (plant, None)
         guided = build_guidance(scenario, plant, controller)
     except Exception as exc:  # a plant that will not build, a design that fails
         return FlownRun(run, failed(base, f"setting up the run failed: {exc}"))
     plan = build_plan(scenario, plant.signal_names, seed)
     try:
-        record = fly(plant, controller, plan, guided, progress)
+        record = fly(plant, controller, plan, guided, progress, pace)
     except FlightsimError as exc:  # a history too large to hold: refused before flying
         return FlownRun(run, failed(base, str(exc)))
     reference = guided.law.waypoints_m if guided is not None else None
@@ -120,9 +126,10 @@ def summary_of(scenario: Scenario, flown: FlownRun, csv_name: str | None = None,
 
 def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
                 spec: ControllerSpec, folder: Path, *, seed: int | None = None, plots: bool,
-                progress: Progress | None = None, style: FigureStyle = DEFAULT_STYLE
+                progress: Progress | None = None, style: FigureStyle = DEFAULT_STYLE,
+                live: Live | None = None
                 ) -> tuple[RunSummary, TimeHistory | None, np.ndarray | None]:
-    """Fly one run (``seed`` as for :func:`fly_run`) and write its CSV and figures into ``folder``.
+    """Fly one run (``seed``, ``live`` as for :func:`fly_run`); write its CSV and figures.
 
     ``progress`` is called with the simulated time at every controller step (a progress bar's
     reporter, :mod:`flightsim.progress`); ``style`` is the figures' file format and resolution.
@@ -135,7 +142,7 @@ def fly_or_fail(scenario: Scenario, setup: PlantSetup | str, kind: PlantKind,
         guidance).
     """
     name = RunId(kind.value, spec.name, seed=seed).name
-    flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=progress)
+    flown = fly_run(scenario, setup, spec, kind, seed=seed, progress=progress, live=live)
     record, controller, limits = flown.record, flown.controller, flown.limits
     if record is None or controller is None or limits is None:
         return flown.summary, None, None

@@ -41,13 +41,15 @@ from flightsim.sim.loop import Progress
 from flightsim.sim.status import RunStatus
 
 if TYPE_CHECKING:  # matplotlib is imported only when figures are drawn
+    from flightsim.flightgear.live import Live
     from flightsim.plots.scenario import FigureTask
 
 __all__ = ["run_scenario"]
 
 
 def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1,
-                 progress: bool | None = None, style: FigureStyle = DEFAULT_STYLE
+                 progress: bool | None = None, style: FigureStyle = DEFAULT_STYLE,
+                 live: Live | None = None
                  ) -> list[RunSummary]:
     """Fly every run of ``scenario`` and write its files into the (empty) ``folder``.
 
@@ -60,6 +62,7 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
     progress bars (:class:`flightsim.progress.RunBoard`; None: on a terminal or in Jupyter).
     ``style`` is the figures' file format and resolution. Last, ``report.html``
     (:mod:`flightsim.results.report`).
+    ``live`` (a FlightGear stream, real-time pacing) flies the runs one after another here.
     """
     atomic_write_text(folder / RESOLVED_NAME, dump_resolved(scenario))
     seeds = {"seeds": list(scenario.seeds)} if scenario.seeds else {"seed": scenario.seed}
@@ -77,7 +80,7 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
                                             enabled=progress))
     write_summary(folder / SUMMARY_NAME, scenario.name, runs, finished=False, extra=extra)
     try:
-        jobs = min(jobs, len(todo))  # a worker per run at most: --jobs 1000 starts no more
+        jobs = 1 if live is not None else min(jobs, len(todo))  # a worker per run at most
         if jobs > 1:
             _run_parallel(scenario, folder, todo, out, extra, plots=plots, jobs=jobs,
                           style=style)
@@ -87,7 +90,8 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
             for i in _flight_order(todo):
                 kind, spec, seed = todo[i]
                 out.record(i, fly_or_fail(scenario, setups[kind], kind, spec, folder, seed=seed,
-                                          plots=plots, progress=out.reporter(i), style=style))
+                                          plots=plots, progress=out.reporter(i), style=style,
+                                          live=live))
                 _written(scenario, folder, out, extra, i)
             extra.update(_scenario_results(scenario, folder, out))
             if plots:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -84,8 +85,57 @@ def _new_fdm(dt_s: float, stock: bool, aircraft: AircraftData) -> Any:
     return fdm
 
 
-def _body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
-    """Return the rotation from body to north-east-down axes (3-2-1 Euler angles, rad)."""
+class _QuietSendErrors(jsbsim.FGLogger):
+    """JSBSim's log with its UDP send errors dropped; every other record passed on.
+
+    With no FlightGear listening yet, the kernel answers a datagram with "port unreachable"
+    and JSBSim logs "Socket error in Send" for the next packet — dozens a second. A stream to
+    a viewer that is not up yet is normal (UDP), so those lines are dropped.
+    """
+
+    def __init__(self, previous: Any) -> None:
+        super().__init__()
+        self.previous = previous
+        self.level: Any = None
+        self.parts: list[str] = []
+
+    def set_level(self, level: Any) -> None:
+        self.level, self.parts = level, []
+
+    def file_location(self, filename: str, line: int) -> None:
+        self.parts.append(f"{filename}:{line}: ")
+
+    def message(self, message: str) -> None:
+        self.parts.append(message)
+
+    def format(self, format: Any) -> None:  # noqa: A002 (jsbsim's name)
+        pass  # colours are dropped
+
+    def flush(self) -> None:
+        text = "".join(self.parts)
+        if text.startswith("Socket error in Send"):
+            return
+        self.previous.set_level(self.level)
+        self.previous.message(text)
+        self.previous.flush()
+
+
+_quiet_logger: _QuietSendErrors | None = None
+
+
+def _quiet_send_errors() -> None:
+    """Install :class:`_QuietSendErrors` once (JSBSim's logger is per process)."""
+    global _quiet_logger
+    if _quiet_logger is None:
+        _quiet_logger = _QuietSendErrors(jsbsim.get_logger())
+        jsbsim.set_logger(_quiet_logger)
+
+
+def body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
+    """Return the rotation from body to north-east-down axes (3-2-1 Euler angles, rad).
+
+    Also the FlightGear encoder's (:mod:`flightsim.flightgear.frames`): one copy.
+    """
     cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
                               math.cos(psi), math.sin(psi))
     return np.array([
@@ -107,12 +157,16 @@ class JSBSimPlant:
         surface commands or effectiveness properties, so only :meth:`run_steps` works).
     aircraft
         The aircraft's data (:func:`flightsim.plants.aircraft.load_aircraft`); default the F-16.
+    flightgear
+        ``(address, port, rate_hz)``: stream to FlightGear (see :meth:`streaming`); default
+        no output at all.
     """
 
     name = "jsbsim"
 
     def __init__(self, dt_s: float = 0.01, *, stock: bool = False,
-                 aircraft: AircraftData | None = None) -> None:
+                 aircraft: AircraftData | None = None,
+                 flightgear: tuple[str, int, float] | None = None) -> None:
         if not (math.isfinite(dt_s) and dt_s > 0.0):
             raise FlightsimError(f"plant dt_s must be a positive number of seconds, got {dt_s}")
         self.aircraft = F16 if aircraft is None else aircraft
@@ -121,6 +175,9 @@ class JSBSimPlant:
         self.dt_s = float(dt_s)
         self.stock = stock
         self._fdm = _new_fdm(self.dt_s, stock, self.aircraft)
+        self.flightgear_rate_hz: float | None = None  # packets per second JSBSim sends
+        if flightgear is not None:
+            self._add_flightgear_output(*flightgear)
         self._time0_s = 0.0
         self._initial: tuple[FlightState, np.ndarray] | None = None
         self._initial_effectiveness = dict.fromkeys(self.input_names, 1.0)
@@ -209,7 +266,7 @@ class JSBSimPlant:
         ca, sa, cb, sb = (math.cos(s.alpha_rad), math.sin(s.alpha_rad), math.cos(s.beta_rad),
                           math.sin(s.beta_rad))
         body = s.airspeed_mps * np.array([ca * cb, sb, sa * cb])
-        ned = _body_to_ned(s.phi_rad, s.theta_rad, s.psi_rad) @ body + np.asarray(wind_ned_mps)
+        ned = body_to_ned(s.phi_rad, s.theta_rad, s.psi_rad) @ body + np.asarray(wind_ned_mps)
         self._write_wind(props.IC_VELOCITY, ned)
         self._ic_moved = True
 
@@ -451,6 +508,53 @@ class JSBSimPlant:
         """Return the actuator's clip ``(min, max)`` (the aircraft data's; KeyError if unknown)."""
         data = self.aircraft.surface(surface)
         return (data.min, data.max)
+
+    # --- JSBSim's own FlightGear output ---------------------------------------------------------
+    def streaming(self, address: str, port: int, rate_hz: float) -> JSBSimPlant:
+        """Return a newly loaded plant like :meth:`fresh` (in this one's air) that streams.
+
+        It sends JSBSim's own FGNetFDM packets (its FLIGHTGEAR output) to ``address:port``
+        over UDP, ``rate_hz`` per simulated second (JSBSim sends every round(1 / (rate · dt))
+        frames). The output is added before the model is first initialised (JSBSim opens its
+        socket then), so the new plant goes through the same initialisations as this one and
+        flies the same flight to the bit. The packets carry the simulated time in ms in
+        ``cur_time`` (the directive's ``<time type="simulation">``; FlightGear ignores it).
+
+        Parameters
+        ----------
+        address
+            A numeric IPv4 address (the caller resolves names).
+        port
+            UDP port, 1..65535.
+        rate_hz
+            Packets per simulated second, 0 < rate ≤ min(1000, 1 / ``dt_s``).
+        """
+        if self._initial is None:
+            raise FlightsimError("JSBSimPlant.streaming before initialize: trim the plant first")
+        plant = JSBSimPlant(self.dt_s, stock=self.stock, aircraft=self.aircraft,
+                            flightgear=(address, port, rate_hz))
+        plant.initialize(*self._initial)
+        if self._air is not None:
+            plant.set_atmosphere(self._air)
+        return plant
+
+    def _add_flightgear_output(self, address: str, port: int, rate_hz: float) -> None:
+        """Give JSBSim an output directive of type FLIGHTGEAR (written to a temporary file)."""
+        frames = int(0.5 + 1.0 / (self.dt_s * rate_hz)) if rate_hz > 0.0 else 0
+        if not (math.isfinite(rate_hz) and frames >= 1 and rate_hz <= 1000.0):
+            raise FlightsimError(f"FlightGear rate must be a number in (0, "
+                                 f"{min(1000.0, 1.0 / self.dt_s):g}] Hz, got {rate_hz}")
+        directive = (f'<?xml version="1.0"?>\n<output name="{address}" type="FLIGHTGEAR" '
+                     f'protocol="UDP" port="{int(port)}" rate="{rate_hz!r}">\n'
+                     '  <time type="simulation" resolution="0.001"/>\n</output>\n')
+        with tempfile.TemporaryDirectory(prefix="flightsim-fg-") as folder:
+            path = Path(folder) / "flightgear.xml"
+            path.write_text(directive, encoding="utf-8")
+            if not self._fdm.set_output_directive(str(path)):
+                raise FlightsimError(f"jsbsim refused the FlightGear output to {address}:{port}")
+        _quiet_send_errors()
+        self._fdm.enable_output()
+        self.flightgear_rate_hz = 1.0 / (frames * self.dt_s)
 
     # --- JSBSim's own linearisation (independent reference) ---------------------------------
     def fg_linearization(self) -> dict[str, Any]:
