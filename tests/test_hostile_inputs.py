@@ -134,9 +134,9 @@ def test_jobs_are_capped_at_the_number_of_runs(tmp_path: Path, monkeypatch: pyte
     real = parallel.WorkerFeed
 
     class RecordingFeed(real):  # the real feed, its worker count noted
-        def __init__(self, jobs: int, *args: object) -> None:
+        def __init__(self, jobs: int, *args: object, **kwargs: object) -> None:
             asked.append(jobs)
-            super().__init__(jobs, *args)
+            super().__init__(jobs, *args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(parallel, "WorkerFeed", RecordingFeed)
     path = tmp_path / "short.yaml"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
@@ -78,6 +78,15 @@ def dare_by_doubling(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
     raise AssertionError("doubling did not converge")
 
 
+def _residual_bound(P: np.ndarray) -> float:
+    """Backward-error bound of a random problem: RESIDUAL_RTOL, or ~4.5 eps·cond(P) if larger.
+
+    An ill-conditioned random problem (seed 50029, n 5, m 1: cond(P) 3.9e7) leaves a relative
+    residual of 1.56e-9 with this solver and with scipy's solve_continuous_are alike.
+    """
+    return max(RESIDUAL_RTOL, 1e-15 * float(np.linalg.cond(P)))
+
+
 def _reference_rtol(P: np.ndarray) -> float:
     """Forward-error tolerance: backward error ~1e-14 amplified by the conditioning of P."""
     return 1e-14 * float(np.linalg.cond(P)) + 1e-11
@@ -129,10 +138,11 @@ def _random_problem(seed: int, n: int, m: int) -> tuple[np.ndarray, ...]:
 
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 6), m=st.integers(1, 3))
+@example(seed=50029, n=5, m=1)  # ill conditioned: the case that failed a fixed 1e-10
 def test_random_continuous_riccati(seed: int, n: int, m: int) -> None:
     A, B, Q, R = _random_problem(seed, n, m)
     K, P = lqr_continuous(A, B, Q, R)
-    assert _care_residual(A, B, Q, R, P) < RESIDUAL_RTOL
+    assert _care_residual(A, B, Q, R, P) < _residual_bound(P)
     assert np.linalg.eigvals(A - B @ K).real.max() < 0.0
     P_ref = care_by_sign_function(A, B, Q, R)
     rtol = _reference_rtol(P)
@@ -145,7 +155,7 @@ def test_random_discrete_riccati(seed: int, n: int, m: int) -> None:
     A, B, Q, R = _random_problem(seed, n, m)
     A = A / max(1.0, 0.8 * np.abs(np.linalg.eigvals(A)).max())  # some stable, some not
     K, P = lqr_discrete(A, B, Q, R)
-    assert _dare_residual(A, B, Q, R, P) < RESIDUAL_RTOL
+    assert _dare_residual(A, B, Q, R, P) < _residual_bound(P)
     assert np.abs(np.linalg.eigvals(A - B @ K)).max() < 1.0
     P_ref = dare_by_doubling(A, B, Q, R)
     rtol = _reference_rtol(P)
