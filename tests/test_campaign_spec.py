@@ -188,7 +188,8 @@ def test_shipped_campaigns_are_package_data():
     text = (Path(__file__).parents[1] / "pyproject.toml").read_text()
     assert '"campaigns/*.yaml"' in text and '"flightsim.campaign"' in text
     assert sorted(p.name for p in (scenarios_dir() / "campaigns").glob("*.yaml")) == [
-        "fault_envelope.yaml", "monte_carlo_linear.yaml"]
+        "fault_envelope.yaml", "monte_carlo_linear.yaml", "thesis_bank_vs_tskf.yaml",
+        "thesis_fault_magnitude.yaml"]
 
 
 def test_the_issues_minimal_campaign_resolves_a_fault_after_the_flight_left_out():
