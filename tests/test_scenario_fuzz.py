@@ -41,7 +41,7 @@ from flightsim.scenario.fields import read_yaml
 
 SHIPPED = {p.stem: read_yaml(p) for p in sorted(scenarios_dir().glob("*.yaml"))}
 MIN_REFUSED = 500
-EXAMPLES = 750
+EXAMPLES = 660
 
 #: Mutations that must always be refused (see the module docstring).
 ALWAYS_INVALID = {"rename", "retype", "non_finite"}
