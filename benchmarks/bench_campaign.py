@@ -31,7 +31,7 @@ from typing import Any
 
 import flightsim
 from flightsim.campaign.cases import resolve_cases
-from flightsim.campaign.executors import single_threaded_children
+from flightsim.campaign.executors import single_threaded_children, warm
 from flightsim.campaign.spec import load_campaign
 from flightsim.campaign.task import CaseTask, fly_case
 from flightsim.parallel import start_worker
@@ -53,11 +53,6 @@ def campaign(cases: int, duration_s: float) -> dict[str, Any]:
                       "count": cases}]}
 
 
-def _warm() -> None:
-    """Import what a case needs, so that the clock starts with the workers ready."""
-    import flightsim.campaign.task  # noqa: F401
-
-
 def bare(doc: dict[str, Any], workers: int) -> float:
     """Fly the campaign's cases in ``workers`` bare processes; return the wall time, s."""
     spec = load_campaign(doc)
@@ -66,17 +61,12 @@ def bare(doc: dict[str, Any], workers: int) -> float:
     with single_threaded_children(), ProcessPoolExecutor(
             workers, mp_context=multiprocessing.get_context("spawn"),
             initializer=start_worker) as pool:
-        list(pool.map(_warm_and_wait, range(workers)))  # every worker up and importing done
+        list(pool.map(warm, [0.5] * workers))  # every worker up and importing done
         start = time.perf_counter()
         results = list(pool.map(fly_case, tasks))
         wall = time.perf_counter() - start
     assert len(results) == len(tasks)
     return wall
-
-
-def _warm_and_wait(_: int) -> None:
-    _warm()
-    time.sleep(0.5)  # so that each worker takes one of these, not one worker all
 
 
 def swept(doc: dict[str, Any], folder: Path, executor: str, workers: int) -> float:

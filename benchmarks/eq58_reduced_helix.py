@@ -86,12 +86,13 @@ def fly(name: str) -> dict[str, Any]:
     """Fly one variant and return its row of the table."""
     import flightsim
 
-    flight = flightsim.simulate(_variant(name), plant="linear", controller="empc")
+    doc = _variant(name)
+    flight = flightsim.simulate(doc, plant="linear", controller="empc")
     s = flight.summary
     t = flight.t_s
     after = t >= FAULT_S
     pos = flight["pos_elevator"] if "pos_elevator" in flight else flight["u_elevator"]
-    limit = float(_variant(name)["limits"]["elevator"]["max"])  # symmetric limits
+    limit = float(doc["limits"]["elevator"]["max"])  # symmetric limits
     theta_err = flight["theta_rad"][after] - flight["sp_theta_rad"][after]
     late = t >= FAULT_S + 20.0
     est, true = flight["loe_est_elevator"][late], flight["loe_true_elevator"][late]

@@ -70,12 +70,13 @@ def progress_wanted(requested: bool | None = None, stream: TextIO | None = None)
 def _throttled(send: Callable[[float], None], min_interval_s: float,
                clock: Callable[[], float]) -> Reporter:
     """Return a reporter that forwards to ``send`` at most every ``min_interval_s``."""
-    next_send = [clock()]
+    next_send = clock()
 
     def report(done_s: float) -> None:
+        nonlocal next_send
         now = clock()
-        if now >= next_send[0]:
-            next_send[0] = now + min_interval_s
+        if now >= next_send:
+            next_send = now + min_interval_s
             send(done_s)
 
     return report

@@ -159,7 +159,6 @@ class _Outcome:
             self._compare(summary.run_id)
         if reference is not None and self.reference is None:
             self.reference = reference
-        self.board.finish(summary.name)
 
     def reporter(self, i: int) -> Progress | None:
         """Return run ``i``'s progress reporter (None when no bars are drawn)."""
@@ -194,7 +193,7 @@ _SUMMARY_SPACING = 20.0
 
 def _written(scenario: Scenario, folder: Path, out: _Outcome, extra: dict[str, object],
              i: int) -> None:
-    out.board.finish(out.runs[i].name)  # a worker's failure too
+    out.board.finish(out.runs[i].name)  # every run ends here, a worker's failure too
     out.board.write(_one_line(out.runs[i]))
     now = time.perf_counter()
     if now - out.summary_written_at < _SUMMARY_SPACING * out.summary_write_s:

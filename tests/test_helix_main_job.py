@@ -127,17 +127,10 @@ def test_the_run_table_quoted_in_the_results_is_what_this_flight_prints(
         main_job: tuple[dict[str, Any], Path]) -> None:
     # docs/results.md quotes the main job's run table (a `main-job` block): the same flight,
     # made here once for every test of this module, must print the same figures
-    import importlib.util
-    import sys
+    from test_results_doc import CHECK as check
 
     from flightsim.results.table import format_run_table
 
-    spec = importlib.util.spec_from_file_location(
-        "check_results", ROOT / "benchmarks" / "check_results.py")
-    assert spec is not None and spec.loader is not None
-    check = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = check
-    spec.loader.exec_module(check)
     (block,) = [b for b in check.blocks(check.RESULTS.read_text(encoding="utf-8"))
                 if b.kind == "main-job"]
     lines = block.expected.splitlines()
