@@ -10,10 +10,10 @@
 # K_p = 1, so the loop banks at 0.3 rad for heading errors above 0.04 rad (2.3 deg). How N is read
 # is documented in controllers/heading.py.
 #
-# Without the disturbance observer (it arrives with the fault-diagnosis issue) the thesis's
-# disturbance w = N(-0.05, 0.002) and noise v are left out. beta is regulated at 0, not at the
-# -0.0523 rad (-3 deg) of the text: there the sideslip sits near -3 deg because of the mean
-# disturbance. Measured on this model, a -0.0523 setpoint moves nothing: with N_p2 = 0.15 s the
+# The thesis's disturbance w = N(-0.05, 0.002) and noise v, and the disturbance observer, are
+# in thesis_f16_lateral_disturbance.yaml; this file is the noise-free run. beta is regulated at
+# 0, not at the -0.0523 rad (-3 deg) of the text: there the sideslip sits near -3 deg because
+# of the mean disturbance. Measured on this model, a -0.0523 setpoint moves nothing: with N_p2 = 0.15 s the
 # efficient MPC has almost no steady-state authority over beta (final beta ~ 0 either way).
 #
 # Units: the model's only ft-based state is v (v_mps after to_si, decoupled, not a CV); phi, psi,

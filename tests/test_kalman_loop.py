@@ -227,7 +227,7 @@ def test_the_input_shift_hands_the_efficient_mpc_minus_the_input_disturbance() -
         def reset(self) -> None:
             pass
 
-    law = EstimatedLaw(Law(), kf, shift_input=True, leading_disturbances=2)
+    law = EstimatedLaw(Law(), kf, input_gain=np.eye(2, kf.n_d))
     for k in range(5):
         law.step(np.full(3, 0.1 * k), np.zeros(1), np.zeros(2))
     assert law.last is not None and np.any(law.last.d_hat != 0.0)

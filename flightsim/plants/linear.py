@@ -38,7 +38,7 @@ from flightsim.plants.atmosphere import Atmosphere
 from flightsim.plants.base import F16
 from flightsim.plants.linear_air import LinearAir
 from flightsim.plants.linearize import WindInputs
-from flightsim.plants.models import DiscreteModel, LinearModel
+from flightsim.plants.models import DiscreteModel, LinearModel, zero_order_hold
 
 #: States an aircraft plant needs from its longitudinal and lateral models (SI, radians): the
 #: F-16's loop states without their pure integrators (``alt_m``, ``psi_rad`` are optional).
@@ -171,6 +171,7 @@ class LinearPlant:
         self._seed = seed
         self._wind = wind
         self._air: LinearAir | None = None
+        self._gamma: np.ndarray | None = None  # ∫₀^dt e^{As} ds, on the first rate disturbance
         self.reset()
 
     @classmethod
@@ -276,6 +277,7 @@ class LinearPlant:
         self._effectiveness = np.ones(len(self.input_names))
         self._b_discrete = self.discrete.B.copy()
         self._fault_offset = np.zeros(self.model.n_states)
+        self._rate_offset = np.zeros(self.model.n_states)  # Γ d of the state-rate disturbance
         self._held: dict[int, float] = {}  # input index -> position its actuator drives to
         kin = self._kinematics
         # north_m, east_m, alt_m, psi_rad: the integrated kinematic signals.
@@ -346,7 +348,8 @@ class LinearPlant:
             u_abs = self._actuate_held(u_abs)
         du = np.empty(self.model.n_inputs)
         du[self._input_map] = u_abs - self.trim_inputs()
-        x_next = self.discrete.A @ self._x + self._b_discrete @ du + self._fault_offset
+        x_next = (self.discrete.A @ self._x + self._b_discrete @ du + self._fault_offset
+                  + self._rate_offset)
         wind_ned = None
         if self._air is not None:
             wind_ned = self._air.next_ned(self.time_s)
@@ -367,6 +370,25 @@ class LinearPlant:
         self._u = u_abs.copy()
         self._steps += 1
         self._draw_measurement_noise()
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """The model's states, in the order :meth:`set_state_rate_disturbance` takes them."""
+        return self.model.states
+
+    def set_state_rate_disturbance(self, rates: np.ndarray) -> None:
+        """Add ``rates`` (n,) to the state derivatives from now on, held over each step.
+
+        ``rates[i]`` is in state i's unit per second; the step integrates it exactly with
+        the model (ZOH: ``x[k+1] += Γ d``, ``Γ = ∫₀^dt e^{As} ds``). Zeros remove it.
+        """
+        d = np.asarray(rates, dtype=float).reshape(self.model.n_states)
+        if not np.all(np.isfinite(d)):
+            raise ValueError(f"non-finite state-rate disturbance: {d}")
+        if self._gamma is None:
+            n = self.model.n_states
+            self._gamma = zero_order_hold(self.model.A, np.eye(n), self.dt_s)[1]
+        self._rate_offset = self._gamma @ d
 
     def signals(self) -> np.ndarray:
         """Return the absolute signals (plus measurement noise), ordered as ``signal_names``."""

@@ -2,8 +2,9 @@
 
 Per run (:func:`run_figure_tasks`, drawn right after the run by the process that flew it): with
 guidance, its CVs against the setpoints and its inputs and increments against the limits; with
-estimates, f̂ against the truth (without guidance the per-run PNG of :mod:`flightsim.plots.run`
-covers CVs and inputs). After all runs (:func:`figure_tasks`, with guidance): the 3-D path, the
+estimates, f̂ against the truth; with disturbances or a filter's disturbance states, w and ŵ
+(without guidance the per-run PNG of :mod:`flightsim.plots.run` covers CVs and inputs). After
+all runs (:func:`figure_tasks`, with guidance): the 3-D path, the
 ground track and the altitude of every run against the reference, the linear-versus-JSBSim
 overlay of each controller and the efficient-versus-integral-action overlay on each plant.
 
@@ -23,6 +24,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from flightsim.plots import flight as fp
+from flightsim.plots.disturbance import disturbance_targets, plot_disturbances
 from flightsim.plots.save import DEFAULT_STYLE, FigureStyle
 from flightsim.plots.style import FaultMark, fault_marks
 from flightsim.results.flight_metrics import OVERLAY_SIGNALS, loe_surfaces
@@ -150,6 +152,9 @@ def run_tasks(folder: Path, run: str, h: TimeHistory, *, guided: bool,
     if any(n.startswith("ma_u_") for n in h.names):
         tasks.append(task(fp.plot_filtered_inputs, "filtered-inputs",
                           title=f"{run}: moving-average-filtered inputs"))
+    if disturbance_targets(h):
+        tasks.append(task(plot_disturbances, "disturbances",
+                          title=f"{run}: disturbances and their estimates"))
     return tasks
 
 

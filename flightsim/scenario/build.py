@@ -220,7 +220,7 @@ def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, L
     kalman = getattr(loop_spec, "state_estimator", None)
     if kalman is not None:
         try:
-            estimated = _estimated(law, kalman, model, loop_spec.cvs, spec.dt_s,
+            estimated = _estimated(law, kalman, model, loop_spec, spec.dt_s,
                                    input_latency_s, noise)
         except (ValueError, np.linalg.LinAlgError) as exc:
             raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} Kalman filter "
@@ -246,22 +246,19 @@ def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, L
 
 
 def _estimated(law: LoopLaw, spec: state_estimator.KalmanSpec, model: LinearModel,
-               cvs: Sequence[str], dt_s: float, input_latency_s: float,
+               loop_spec: LoopSpec, dt_s: float, input_latency_s: float,
                noise: state_estimator.NoiseContext | None) -> EstimatedLaw:
     """Put a loop's Kalman filter in front of its law (``flightsim.sim.estimated``)."""
+    cvs = loop_spec.cvs
     kf = state_estimator.design(spec, model, cvs, dt_s,
                                 noise or state_estimator.NoiseContext(measurement_std={}))
     given = spec.input_delay_samples
     delay = int(round(input_latency_s / dt_s)) if given is None else given
-    offset = spec.offset_free
+    G_u, G_r = state_estimator.law_gains(spec, model, cvs, loop_spec)
     return EstimatedLaw(
-        law, kf, delay_samples=delay,
-        shift_input=offset and spec.disturbance is state_estimator.DisturbanceModel.INPUT,
-        shift_setpoint=offset and spec.disturbance is state_estimator.DisturbanceModel.OUTPUT,
+        law, kf, delay_samples=delay, input_gain=G_u, setpoint_gain=G_r,
         diagnosis_sees_estimate=spec.diagnosis is state_estimator.DiagnosisSignal.ESTIMATE,
-        leading_disturbances={state_estimator.DisturbanceModel.INPUT: model.n_inputs,
-                              state_estimator.DisturbanceModel.OUTPUT: len(cvs),
-                              state_estimator.DisturbanceModel.NONE: 0}[spec.disturbance])
+        disturbance_names=state_estimator.disturbance_names(spec, model, cvs))
 
 
 def noise_context(scenario: Scenario, setup: PlantSetup) -> state_estimator.NoiseContext:
@@ -390,7 +387,8 @@ def build_plan(scenario: Scenario, signal_names: Sequence[str], seed: int | None
         setpoints={sp.cv: sp.schedule for sp in scenario.setpoints},
         faults=tuple(FAULTS.of(f).build(f) for f in scenario.faults),
         sensors=SENSORS.of(scenario.noise).build(scenario.noise, signal_names, seed),
-        divergence=scenario.divergence)
+        divergence=scenario.divergence,
+        disturbances=scenario.disturbances, disturbance_seed=seed)
 
 
 def build_guidance(scenario: Scenario, plant: Plant, controller: Controller

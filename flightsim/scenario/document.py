@@ -30,6 +30,7 @@ from flightsim.scenario.schema import (
     SetpointSchedule,
 )
 from flightsim.scenario.sensors.white import WhiteNoiseSpec
+from flightsim.sim.disturbances import Disturbance
 from flightsim.sim.limits import ActuatorLimits
 from flightsim.sim.plan import DivergenceLimits
 
@@ -71,6 +72,8 @@ class Scenario:
         of the CVs it commands, or None.
     faults
         Fault specs (``flightsim.scenario.faults``), in time order.
+    disturbances
+        Process disturbances on inputs or state rates (``flightsim.scenario.disturbances``).
     noise
         The sensor model's spec (``flightsim.scenario.sensors``), read from the ``noise``
         block (white noise) or the ``sensors`` block (the sensor suite, docs/sensors.md); the
@@ -105,6 +108,7 @@ class Scenario:
     heading_loop: HeadingLoopSpec | None = None
     guidance: Any = None
     faults: tuple[FaultSpec, ...] = ()
+    disturbances: tuple[Disturbance, ...] = ()
     noise: Any = field(default_factory=WhiteNoiseSpec)
     atmosphere: Atmosphere | None = None
     limits: ActuatorLimits = field(default_factory=lambda: ActuatorLimits.symmetric((), [], [], []))

@@ -19,7 +19,7 @@ from flightsim.plants.atmosphere import Atmosphere
 from flightsim.plants.base import AIRCRAFT_SIGNALS
 from flightsim.plants.linear import LAT_INPUTS, LON_INPUTS
 from flightsim.plants.models import LinearModel
-from flightsim.scenario import atmosphere
+from flightsim.scenario import atmosphere, disturbances
 from flightsim.scenario.context import (
     PlantContext,
     aircraft_context,
@@ -61,7 +61,7 @@ from flightsim.sim.plan import DivergenceLimits
 _REQUIRED = ("name", "duration_s", "plants", "controllers")
 _OPTIONAL = ("description", "seed", "seeds", "plant_dt_s", "aircraft", "model", "setpoints",
              "heading_loop", "guidance", "faults", "noise", "sensors", "limits", "divergence",
-             "linear_plant", "outputs", "atmosphere")
+             "linear_plant", "outputs", "atmosphere", "disturbances")
 
 #: Most plant steps a run may take (duration_s / plant_dt_s): the recorder holds every one.
 MAX_PLANT_STEPS = 5 * 10**6
@@ -129,6 +129,8 @@ def parse_fields(doc: Any, at: KeyPath) -> dict[str, Any]:
         heading_loop=heading,
         guidance=guidance,
         faults=_faults(m.get("faults", []), at.key("faults"), context, duration_s),
+        disturbances=disturbances.parse(m.get("disturbances", []), at.key("disturbances"),
+                                        context, duration_s, PlantKind.JSBSIM in plants),
         noise=_sensors(m, at, SensorContext(context.signals, duration_s, tuple(
             (c.name, c.dt_s) for c in controllers))),
         atmosphere=_atmosphere(m, at, duration_s),

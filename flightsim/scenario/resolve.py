@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from flightsim.scenario import atmosphere
+from flightsim.scenario import atmosphere, disturbances
 from flightsim.scenario.names import LoopName
 from flightsim.scenario.registry import CONTROLLERS, FAULTS, GUIDANCE, SENSORS
 from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec
@@ -74,6 +74,8 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
         law = GUIDANCE.of(s.guidance)
         out["guidance"] = {"law": law.name, **law.dump(s.guidance)}
     out["faults"] = [_kinded(FAULTS.of(f).name, FAULTS.of(f).dump(f)) for f in s.faults]
+    if s.disturbances:  # only when given: the resolved form (and a case's hash) is unchanged
+        out["disturbances"] = disturbances.dump(s.disturbances)
     sensors = SENSORS.of(s.noise)  # under the key its kind reads from: noise or sensors
     out[sensors.traits.get("block", "noise")] = _kinded(sensors.name, sensors.dump(s.noise))
     if s.atmosphere is not None:

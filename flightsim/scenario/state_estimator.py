@@ -7,7 +7,8 @@
       state_estimator:
         type: kalman                      # the only kind so far
         disturbance: input                # input (B_d = B) | output (C_d on the CVs) | none
-        offset_free: false                # use d̂: efficient MPC input shift / setpoint R − d̂
+        offset_free: false                # use d̂: input shift / setpoint R − d̂ (law_gains)
+        input_target: false               # with state_disturbances: the steady input too
         disturbance_std_per_sqrt_s: 1.0e-3   # random walk of each disturbance (scalar or list)
         model_error_std_per_sqrt_s: 1.0e-3   # white input-referred model error (scalar or list)
         process_std_per_sqrt_s: {}        # white model error on named states' rows, unit/√s
@@ -59,6 +60,7 @@ from typing import Any
 import numpy as np
 
 from controllers.estimation import SteadyStateKalmanFilter, discrete_process_noise
+from controllers.mpc.model import transition
 from flightsim.plants.dryden import Intensity, psd
 from flightsim.plants.linearize import WindInputs
 from flightsim.plants.models import LinearModel
@@ -74,7 +76,7 @@ from flightsim.scenario.fields import (
 )
 
 #: Keys of a ``state_estimator`` block.
-KEYS = ("type", "disturbance", "offset_free", "disturbance_std_per_sqrt_s",
+KEYS = ("type", "disturbance", "offset_free", "input_target", "disturbance_std_per_sqrt_s",
         "model_error_std_per_sqrt_s", "process_std_per_sqrt_s", "state_disturbances",
         "state_disturbance_std_per_sqrt_s", "turbulence", "min_measurement_std", "diagnosis",
         "input_delay_samples")
@@ -133,7 +135,13 @@ class KalmanSpec:
         The disturbance states.
     offset_free
         Use d̂ in the law: the efficient MPC's unconstrained optimum shifted by −d̂ (input
-        disturbance), or the setpoint R − d̂ (output disturbance, any MPC).
+        disturbance), the setpoint R − d̂ (output disturbance, any MPC), and with
+        ``state_disturbances`` (efficient MPC) the setpoint R − G d̂, G their predicted effect
+        on each CV at its horizon (:func:`law_gains`).
+    input_target
+        With ``offset_free`` and ``state_disturbances``: the efficient MPC's input weight acts
+        on U − U_t, U_t the steady input that holds the CVs at their setpoints against the
+        estimated state disturbances (:func:`law_gains`).
     disturbance_std_per_sqrt_s
         Random-walk intensity of each disturbance, its unit per √s (one per disturbance).
     model_error_std_per_sqrt_s
@@ -159,6 +167,7 @@ class KalmanSpec:
     type: StateEstimatorType = StateEstimatorType.KALMAN
     disturbance: DisturbanceModel = DisturbanceModel.INPUT
     offset_free: bool = False
+    input_target: bool = False
     disturbance_std_per_sqrt_s: tuple[float, ...] = (1e-3,)
     model_error_std_per_sqrt_s: tuple[float, ...] = (1e-3,)
     process_std_per_sqrt_s: tuple[tuple[str, float], ...] = ()
@@ -211,8 +220,20 @@ def parse(value: Any, at: KeyPath, *, states: Sequence[str], inputs: Sequence[st
                   DisturbanceModel)
     offset_free = boolean(m.get("offset_free", False), at.key("offset_free"))
     of_at = at.key("offset_free")
-    if offset_free and dist is DisturbanceModel.NONE:
-        raise of_at.error("needs disturbance states: give disturbance input or output")
+    sd_states = names_list(m.get("state_disturbances", []), at.key("state_disturbances"),
+                           states, "state of this loop's model")
+    input_target = boolean(m.get("input_target", False), at.key("input_target"))
+    if input_target and not (offset_free and sd_states):
+        raise at.key("input_target").error("needs offset_free: true and state_disturbances "
+                                           "(it is the steady input their estimate needs)")
+    if offset_free and dist is DisturbanceModel.NONE and not sd_states:
+        raise of_at.error("needs disturbance states: give disturbance input or output, or "
+                          "state_disturbances")
+    if offset_free and sd_states and not efficient:
+        raise of_at.error("the setpoint correction for state_disturbances is the efficient "
+                          "MPC's (their predicted effect at each CV's horizon); the "
+                          "integral-action MPC is offset-free by its own integral action: "
+                          "use false")
     if offset_free and dist is DisturbanceModel.INPUT and not efficient:
         raise of_at.error("the integral-action MPC is offset-free by its own integral action "
                           "(x̂ is unbiased with input disturbance states): use false, or "
@@ -228,10 +249,8 @@ def parse(value: Any, at: KeyPath, *, states: Sequence[str], inputs: Sequence[st
     delay = m.get("input_delay_samples", "auto")
     p_at = at.key("process_std_per_sqrt_s")
     process = mapping(m.get("process_std_per_sqrt_s", {}), p_at, (), tuple(states))
-    sd_states = names_list(m.get("state_disturbances", []), at.key("state_disturbances"),
-                           states, "state of this loop's model")
     return KalmanSpec(
-        type=kind, disturbance=dist, offset_free=offset_free,
+        type=kind, disturbance=dist, offset_free=offset_free, input_target=input_target,
         disturbance_std_per_sqrt_s=_stds(m.get("disturbance_std_per_sqrt_s", 1e-3),
                                          at.key("disturbance_std_per_sqrt_s"), n_dist,
                                          "disturbance"),
@@ -259,7 +278,7 @@ def parse(value: Any, at: KeyPath, *, states: Sequence[str], inputs: Sequence[st
 def dump(spec: KalmanSpec) -> dict[str, Any]:
     """Return the block with every default filled in."""
     return {"type": spec.type.value, "disturbance": spec.disturbance.value,
-            "offset_free": spec.offset_free,
+            "offset_free": spec.offset_free, "input_target": spec.input_target,
             "disturbance_std_per_sqrt_s": list(spec.disturbance_std_per_sqrt_s),
             "model_error_std_per_sqrt_s": list(spec.model_error_std_per_sqrt_s),
             "process_std_per_sqrt_s": dict(spec.process_std_per_sqrt_s),
@@ -384,3 +403,119 @@ def design(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str], dt_s: float
     return SteadyStateKalmanFilter(
         disc.A, disc.B, np.eye(n), B_d, C_d, Q=Q, Q_d=np.diag(sd**2 * dt_s), R=R,
         angle_outputs=[s.startswith("psi") for s in model.states])
+
+
+def disturbance_names(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str]
+                      ) -> tuple[str, ...]:
+    """Return the time-history column of each of the filter's disturbance states, d̂ order.
+
+    ``dhat_input_<input>``, ``dhat_output_<cv>``, then ``dhat_rate_<state>`` (unit/s).
+    """
+    lead: tuple[str, ...] = {
+        DisturbanceModel.INPUT: tuple(f"dhat_input_{u}" for u in model.inputs),
+        DisturbanceModel.OUTPUT: tuple(f"dhat_output_{cv}" for cv in cvs),
+        DisturbanceModel.NONE: ()}[spec.disturbance]
+    return lead + tuple(f"dhat_rate_{st}" for st in spec.state_disturbances)
+
+
+def law_gains(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str], mpc: Any = None
+              ) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Return (G_u, G_r): how d̂ shifts the law's input and setpoint (thesis eq. 49).
+
+    Without ``offset_free`` both are None. An input disturbance shifts the efficient MPC's
+    unconstrained optimum by −d̂ (G_u picks the inputs' entries); an output disturbance moves
+    the setpoint to R − d̂ (G_r picks the CVs' entries). A state-rate disturbance dⱼ (unit/s on
+    state j) moves CV i at the efficient MPC's prediction point by ``eᵢᵀ Γ(N_pi) eⱼ dⱼ``
+    (Γ(τ) = ∫₀^τ e^{A s} ds on the loop's continuous model): the MPC's prediction of CV i is
+    F x̂ + G U + that, so subtracting it from the setpoint is the same as predicting with it.
+
+    That alone leaves the efficient MPC's input-weight offset: it minimises
+    |E − G U|²_Q + |U|²_R, and the input a disturbance needs is paid for with a CV error.
+    With ``input_target`` the law aims at the steady target (x_t, U_t) = (X d̂, M d̂) instead
+    (offset-free target calculation): the equilibrium ``A x + B U + E d̂ = 0`` of the loop's
+    model (every row, so a pure integrator's rate, such as ψ̇ = r, is held at zero too) whose
+    CVs are nearest their setpoints in Q's norm (:func:`steady_target`). Its CVs are offset by
+    Z_t d̂ = S X d̂ — zero when the inputs can hold every CV against d̂ — so the setpoint is
+    R − G_Γ d̂ + Z_t d̂ and the input weight acts on U − U_t: the optimum K E + H⁻¹ R U_t is
+    the unconstrained one shifted by ``H⁻¹ R M d̂`` (H = GᵀQG + R). At a steady state on the
+    model the law then sits at the target. ``mpc`` is the efficient MPC's loop spec (horizons,
+    Q, R), needed with ``state_disturbances``.
+
+    Raises
+    ------
+    ValueError
+        Without the MPC's horizons, or when no steady input holds the CVs against a state
+        disturbance (``input_target``).
+    """
+    if not spec.offset_free:
+        return None, None
+    names = disturbance_names(spec, model, cvs)
+    n_d, n_lead = len(names), len(names) - len(spec.state_disturbances)
+    G_u = G_r = None
+    if spec.disturbance is DisturbanceModel.INPUT:
+        G_u = np.eye(model.n_inputs, n_d)
+    if spec.disturbance is DisturbanceModel.OUTPUT or spec.state_disturbances:
+        G_r = np.zeros((len(cvs), n_d))
+        if spec.disturbance is DisturbanceModel.OUTPUT:
+            G_r[:, :n_lead] = np.eye(len(cvs))
+    if not spec.state_disturbances:
+        return G_u, G_r
+    horizons = getattr(mpc, "horizons_s", None)
+    if horizons is None or len(horizons) != len(cvs):
+        raise ValueError("the setpoint correction for state disturbances needs the "
+                         "efficient MPC's horizon of every CV")
+    assert G_r is not None
+    E = np.zeros((model.n_states, len(spec.state_disturbances)))
+    for j, st in enumerate(spec.state_disturbances):
+        E[model.state_index(st), j] = 1.0
+    cv_rows = [model.state_index(cv) for cv in cvs]
+    G = np.zeros((len(cvs), model.n_inputs))
+    for i, (row, tau) in enumerate(zip(cv_rows, horizons, strict=True)):
+        G_r[i, n_lead:] = transition(model.A, E, float(tau))[1][row]
+        G[i] = transition(model.A, model.B, float(tau))[1][row]
+    if spec.input_target:
+        Q = np.asarray(mpc.Q, dtype=float)
+        Z_t, M = steady_target(model, cv_rows, Q, E)
+        G_r[:, n_lead:] -= Z_t
+        R = np.diag(np.asarray(mpc.R, dtype=float))
+        H = G.T @ np.diag(Q) @ G + R
+        shift = np.zeros((model.n_inputs, n_d))
+        shift[:, n_lead:] = np.linalg.solve(H, R @ M)
+        G_u = -shift if G_u is None else G_u - shift  # the law is handed −G_u d̂
+    return G_u, G_r
+
+
+#: Largest relative residual of the target's optimality system accepted (it is consistent
+#: whenever the model has an equilibrium for the disturbance).
+STEADY_RESIDUAL = 1e-8
+
+
+def steady_target(model: LinearModel, cv_rows: Sequence[int], Q: np.ndarray, E: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Return (Z_t, M): the CV offsets and inputs of the steady target per unit disturbance.
+
+    For each column e of ``E`` (a unit rate disturbance), the equilibrium ``A x + B u + e = 0``
+    whose CVs ``S x`` minimise ``(S x)ᵀ diag(Q) (S x)``: the optimality (KKT) system
+    ``[[W, Aₑᵀ], [Aₑ, 0]] [v; λ] = [0; −e]``, ``Aₑ = [A, B]``, ``W = blkdiag(SᵀQS, 0)``,
+    solved by least squares (directions that change neither the CVs nor the equilibrium, a
+    pure integrator's state, take the minimum norm). Z_t = S x (r×k), M = u (m×k).
+
+    Raises
+    ------
+    ValueError
+        When the model has no equilibrium for the disturbance (the system is inconsistent).
+    """
+    n, m = model.n_states, model.n_inputs
+    S = np.zeros((len(cv_rows), n))
+    S[np.arange(len(cv_rows)), cv_rows] = 1.0
+    W = np.zeros((n + m, n + m))
+    W[:n, :n] = S.T @ np.diag(Q) @ S
+    A_eq = np.hstack([model.A, model.B])
+    kkt = np.block([[W, A_eq.T], [A_eq, np.zeros((n, n))]])
+    rhs = np.vstack([np.zeros((n + m, E.shape[1])), -E])
+    sol = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+    residual = float(np.linalg.norm(kkt @ sol - rhs)) / max(float(np.linalg.norm(rhs)), 1e-300)
+    if residual > STEADY_RESIDUAL:
+        raise ValueError(f"input_target: the loop's model has no equilibrium for these state "
+                         f"disturbances (relative residual {residual:.2g})")
+    return S @ sol[:n], sol[n:n + m]

@@ -6,10 +6,12 @@ fault diagnosis, :class:`~flightsim.sim.diagnosed.DiagnosedLaw`). At every contr
 1. gives the filter the measured state deviation y[k] (C = I) and the input applied d samples
    before the latest one (d = ``input_delay_samples``: JSBSim's one-frame input latency, as the
    fault estimators), and counts the innovation's NIS;
-2. with ``offset_free`` uses the disturbance estimate d̂: an output disturbance (one per CV)
-   moves the setpoint to R − d̂ (thesis eq. 49); an input disturbance shifts the efficient
-   MPC's unconstrained optimum by −d̂ before its constraints (as eq. 58 shifts it by the
-   estimated shortfall), so the plant receives u + d − d̂;
+2. with ``offset_free`` uses the disturbance estimate d̂ (thesis eq. 49, ERRATA: what is
+   subtracted is d̂'s effect on the CVs): the setpoint moves to R − G_r d̂ — an output
+   disturbance's own value (G_r picks it), or a state-rate disturbance's predicted effect on
+   each CV at its horizon (the efficient MPC's H C Γ(N_p) eᵢ) — and an input disturbance
+   shifts the efficient MPC's unconstrained optimum by −G_u d̂ before its constraints (as
+   eq. 58 shifts it by the estimated shortfall), so the plant receives u + d − d̂;
 3. runs the law on x̂[k|k]. A fault-diagnosed law gets x̂ as the state its law sees, and its
    estimator (observer bank, TSKF) gets x̂ too (``diagnosis: estimate``) or the raw y[k]
    (``diagnosis: measurement``).
@@ -40,15 +42,15 @@ class EstimatedLaw:
         The loop's filter (on the loop model, all states measured).
     delay_samples
         Samples by which the input given to the filter lags the applied one.
-    shift_input
-        Shift the (efficient MPC's) unconstrained optimum by −d̂ (input disturbance states).
-    shift_setpoint
-        Move the setpoint to R − d̂ (output disturbance states, one per CV in CV order).
+    input_gain
+        G_u (m×n_d): the (efficient MPC's) unconstrained optimum is shifted by −G_u d̂; None:
+        no shift.
+    setpoint_gain
+        G_r (r×n_d): the setpoint moves to R − G_r d̂; None: no correction.
     diagnosis_sees_estimate
         A diagnosed law's estimator is given x̂ (True) or the measurement.
-    leading_disturbances
-        How many of d̂'s leading entries are the input (m) or output (r, CV order)
-        disturbances the shifts use; state disturbances follow them and are not used.
+    disturbance_names
+        The time-history column of each disturbance state (``dhat_…``), d̂ order.
 
     Attributes
     ----------
@@ -61,18 +63,26 @@ class EstimatedLaw:
     """
 
     def __init__(self, law: Any, kalman: SteadyStateKalmanFilter, *, delay_samples: int = 0,
-                 shift_input: bool = False, shift_setpoint: bool = False,
-                 diagnosis_sees_estimate: bool = True, leading_disturbances: int = 0) -> None:
-        if shift_input and shift_setpoint:
-            raise ValueError("shift the input or the setpoint by d̂, not both")
+                 input_gain: np.ndarray | None = None, setpoint_gain: np.ndarray | None = None,
+                 diagnosis_sees_estimate: bool = True,
+                 disturbance_names: tuple[str, ...] = ()) -> None:
+        n_d = kalman.n_d
+        for gain, rows, what in ((input_gain, kalman.m, "input_gain"),
+                                 (setpoint_gain, None, "setpoint_gain")):
+            if gain is not None and (gain.ndim != 2 or gain.shape[1] != n_d
+                                     or (rows is not None and gain.shape[0] != rows)):
+                raise ValueError(f"{what} has shape {gain.shape}; it needs {n_d} columns "
+                                 "(one per disturbance state)")
+        if disturbance_names and len(disturbance_names) != n_d:
+            raise ValueError(f"{len(disturbance_names)} disturbance names for {n_d} states")
         self.law = law
         self.kalman = kalman
         self.m = kalman.m
         self._delay = int(delay_samples)
         self._past: deque[np.ndarray] = deque(maxlen=self._delay + 1)
-        self._shift_input = shift_input
-        self._shift_setpoint = shift_setpoint
-        self._n_lead = int(leading_disturbances)
+        self._input_gain = input_gain
+        self._setpoint_gain = setpoint_gain
+        self.disturbance_names = tuple(disturbance_names)
         self._diag_estimate = diagnosis_sees_estimate
         self.nis = NISTally(kalman.p)
         self.last: KalmanEstimate | None = None
@@ -99,14 +109,14 @@ class EstimatedLaw:
             raise FloatingPointError("the Kalman filter returned a non-finite estimate")
         self.nis.add(est.nis)
         self.last = est
-        lead = est.d_hat[:self._n_lead]  # the input or output disturbances (state ones follow)
-        z_ref = z_ref_dev - lead if self._shift_setpoint else z_ref_dev
+        z_ref = (z_ref_dev if self._setpoint_gain is None
+                 else z_ref_dev - self._setpoint_gain @ est.d_hat)
+        shift = None if self._input_gain is None else -(self._input_gain @ est.d_hat)
         if isinstance(self.law, DiagnosedLaw):
             x_diag = est.x_hat if self._diag_estimate else x_dev
-            return self.law.step(x_diag, z_ref, u_prev_dev, x_law=est.x_hat,
-                                 u_shift=-lead if self._shift_input else None)
-        if self._shift_input:
-            u, info = self.law.step(est.x_hat, z_ref, u_prev_dev, u_reconf=-lead)
+            return self.law.step(x_diag, z_ref, u_prev_dev, x_law=est.x_hat, u_shift=shift)
+        if shift is not None:
+            u, info = self.law.step(est.x_hat, z_ref, u_prev_dev, u_reconf=shift)
         else:
             u, info = self.law.step(est.x_hat, z_ref, u_prev_dev)
         return u, info

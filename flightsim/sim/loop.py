@@ -25,6 +25,7 @@ import numpy as np
 from controllers.mpc import StepInfo
 from flightsim.plants.base import Plant
 from flightsim.sim.controller import Controller
+from flightsim.sim.disturbances import DisturbanceSchedule
 from flightsim.sim.divergence import DivergenceCheck
 from flightsim.sim.faults import FaultTimeline
 from flightsim.sim.guided import GuidedSetpoints
@@ -33,6 +34,8 @@ from flightsim.sim.plan import TIME_EPS_S, FlightPlan
 from flightsim.sim.status import RunStatus
 from flightsim.sim.tally import (
     Tally,
+    dhat_columns,
+    dhat_values,
     estimated_inputs,
     estimator_ns,
     fdd_row,
@@ -119,8 +122,12 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
     every = int(round(controller.dt_s / dt))
     names, inputs = plant.signal_names, plant.input_names
     timeline = FaultTimeline(plan.faults, inputs)
+    disturb = _schedule(plan, plant)
+    with_dhat = bool(dhat_columns(controller))
     recorder = Recorder(history_columns(plant, controller, guided=guided is not None,
-                                        fault_codes=timeline.codes.size > 0), n_steps + 1)
+                                        fault_codes=timeline.codes.size > 0,
+                                        disturbances=disturb.columns if disturb else ()),
+                        n_steps + 1)
     check = DivergenceCheck(names, plan.divergence)
     schedules = [plan.setpoint(cv) for cv in controller.cvs]
     guided_slots = ([(i, cv) for i, cv in enumerate(controller.cvs) if cv in guided.commands]
@@ -157,11 +164,14 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
                 loe = np.array([*(plant.get_effectiveness(s) - 1.0 for s in inputs),
                                 *timeline.codes])
             y = plant.signals()
+            if disturb is not None:  # the disturbance over the step from t (recorded with it)
+                d_input, d_state, d_row = disturb.sample(t)
             why = check.reason(y)
             if why is not None:
                 status, reason, event_t = RunStatus.DIVERGED, why, t
                 if np.all(np.isfinite(y)):
-                    recorder.append(t, row(y, sp, ref, u, du, plant, loe, fdd, tally.diagnostics))
+                    recorder.append(t, row(y, sp, ref, u, du, plant, loe, fdd,
+                                           _tail(tally, d_row if disturb else None, with_dhat)))
                 break
             if k % every == 0 and k < n_steps:
                 y_meas = sensors.measure(t, y)
@@ -187,11 +197,17 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
                     fdd = fdd_row(controller, estimated, fdd)
                 if progress is not None:
                     progress(t)
-            recorder.append(t, row(y, sp, ref, u, du, plant, loe, fdd, tally.diagnostics))
+            recorder.append(t, row(y, sp, ref, u, du, plant, loe, fdd,
+                                   _tail(tally, d_row if disturb else None, with_dhat)))
             if k == n_steps or (guided is not None and guided.passed_end(y)):
                 break
             p0 = time.perf_counter_ns()
-            plant.step(u)
+            if disturb is None:
+                plant.step(u)
+            else:
+                if disturb.has_state_rates:
+                    plant.set_state_rate_disturbance(d_state)  # type: ignore[attr-defined]
+                plant.step(u + d_input)
             plant_ns[k] = time.perf_counter_ns() - p0
     except Exception as exc:  # a plant or controller error ends this flight only
         status, reason, event_t = RunStatus.FAILED, f"{type(exc).__name__}: {exc}", t
@@ -202,3 +218,24 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
         estimator_ns=estimator_ns(controller), guidance_ns=np.array(guidance_ns, dtype=np.int64),
         position_violations=tally.position, rate_violations=tally.rate, clips=tally.clips,
         qp=tally.qp_infos(), unconstrained=tally.unconstrained(inputs) or None)
+
+
+def _schedule(plan: FlightPlan, plant: Plant) -> DisturbanceSchedule | None:
+    """Return the flight's disturbance schedule on ``plant`` (None without disturbances)."""
+    if not plan.disturbances:
+        return None
+    states = tuple(getattr(plant, "state_names", ()))
+    return DisturbanceSchedule(plan.disturbances, plant.input_names, states,
+                               plan.disturbance_seed)
+
+
+def _tail(tally: Tally, disturbance_row: np.ndarray | None, dhat: bool) -> np.ndarray:
+    """Return the row's tail: MPC diagnostics, the disturbances acting, the estimates d̂."""
+    if disturbance_row is None and not dhat:
+        return tally.diagnostics
+    parts = [tally.diagnostics]
+    if disturbance_row is not None:
+        parts.append(disturbance_row)
+    if dhat:
+        parts.append(dhat_values(tally.controller))
+    return np.concatenate(parts)

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from flightsim.sim.disturbances import Disturbance
 from flightsim.sim.faults import Fault
 from flightsim.sim.sensors import PerfectSensors, Sensors
 
@@ -92,6 +93,10 @@ class FlightPlan:
         What the controller sees of the plant's signals (noise, seeded).
     divergence
         When the flight is stopped as diverged.
+    disturbances
+        Process disturbances on inputs or state rates (:mod:`flightsim.sim.disturbances`).
+    disturbance_seed
+        Seed of the disturbances' noise (the run's seed).
     """
 
     duration_s: float
@@ -99,6 +104,8 @@ class FlightPlan:
     faults: tuple[Fault, ...] = ()
     sensors: Sensors = field(default_factory=PerfectSensors)
     divergence: DivergenceLimits = field(default_factory=DivergenceLimits)
+    disturbances: tuple[Disturbance, ...] = ()
+    disturbance_seed: int = 0
 
     def setpoint(self, cv: str) -> Schedule:
         """Return the schedule of ``cv`` (an empty one, i.e. 0, if there is none)."""

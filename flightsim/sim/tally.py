@@ -35,7 +35,8 @@ def initial_fdd_row(controller: Controller) -> np.ndarray:
 
 
 def history_columns(plant: Plant, controller: Controller, *, guided: bool = False,
-                    fault_codes: bool = False) -> tuple[str, ...]:
+                    fault_codes: bool = False, disturbances: tuple[str, ...] = ()
+                    ) -> tuple[str, ...]:
     """Return the CSV columns after ``t_s``.
 
     Signals, setpoints (``sp_psi_rad`` too with a heading loop), the active waypoint
@@ -54,7 +55,10 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
     DECISION_CODES``, 0 none); then for each
     MPC loop ``qp_mode_<loop>`` (0 unconstrained optimum, 1 QP, 2 fallback),
     ``qp_iter_<loop>`` (dual iterations) and ``unc_<input>`` (the unconstrained optimum,
-    absolute), held like the command between controller steps.
+    absolute), held like the command between controller steps; then the ``disturbances``
+    columns (``dist_input_<input>``, ``dist_rate_<state>``: what acts over the step from the
+    row's time) and, for each loop with a Kalman filter that has disturbance states, its
+    estimates (:func:`dhat_columns`).
     """
     inputs = plant.input_names
     heading = ("sp_psi_rad",) if controller.heading is not None else ()
@@ -72,7 +76,30 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
             *(f"loe_est_{s}" for s in est), *(f"loe_held_{s}" for s in est),
             *(f"ma_u_{s}" for s in est), *(f"ma_uf_{s}" for s in est),
             *(f"loe_conf_{s}" for s in dec), *(f"loe_reason_{s}" for s in dec),
-            *(f"fdd_decision_{s}" for s in dec), *qp, *unc)
+            *(f"fdd_decision_{s}" for s in dec), *qp, *unc, *disturbances,
+            *dhat_columns(controller))
+
+
+def dhat_columns(controller: Controller) -> tuple[str, ...]:
+    """Return the columns of the loops' disturbance estimates d̂, loop order.
+
+    ``dhat_input_<input>`` (input unit), ``dhat_output_<cv>`` (the CV's unit) and
+    ``dhat_rate_<state>`` (the state's unit per second), as the filters name them.
+    """
+    return tuple(name for loop in controller.loops if loop.estimated is not None
+                 for name in loop.estimated.disturbance_names)
+
+
+def dhat_values(controller: Controller) -> np.ndarray:
+    """Return the loops' latest d̂ (zeros before a filter's first step), :func:`dhat_columns`."""
+    out = []
+    for loop in controller.loops:
+        est = loop.estimated
+        if est is None or not est.disturbance_names:
+            continue
+        n = len(est.disturbance_names)
+        out.append(np.zeros(n) if est.last is None else est.last.d_hat[:n])
+    return np.concatenate(out) if out else _NO_WIND
 
 
 @dataclass
