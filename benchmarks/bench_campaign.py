@@ -6,9 +6,11 @@ banks, a random elevator and aileron loss per case) is flown with the local exec
 Dask LocalCluster, each with 1 and 2 workers, and the same cases are flown by 1 and 2 bare
 worker processes (``ProcessPoolExecutor`` calling the campaign's own ``fly_case``: no campaign
 bookkeeping, no Dask) — the machine's own two-process scaling, the ceiling any executor can
-reach here. The six configurations are interleaved and repeated ``--repeats`` times, so a slow
-spell of the machine hits every configuration alike; the table gives the median and the range
-of each speed-up, and each executor's speed-up as a share of the bare processes'.
+reach here. The six configurations are interleaved and repeated ``--repeats`` times, each
+repeat in its own order (shuffled, seeded: ``--order-seed``), so a slow spell of the machine
+and a configuration's place in the sequence hit every configuration alike; the table gives the
+median and the range of each speed-up (a repeat's one-worker wall over its two-worker wall),
+and each executor's speed-up as a share of the bare processes'.
 
 The clock of each starts once the workers are up and have imported flightsim (a LocalCluster's
 start-up, ~3-5 s, is left out) and stops at the last result. The machine's load
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import os
+import random
 import statistics
 import tempfile
 import time
@@ -84,24 +87,28 @@ def main() -> None:
     parser.add_argument("--cases", type=int, default=40)
     parser.add_argument("--duration-s", type=float, default=20.0)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--order-seed", type=int, default=0,
+                        help="seed of each repeat's shuffled order of the six configurations")
     args = parser.parse_args()
     doc = campaign(args.cases, args.duration_s)
     load_before = os.getloadavg()
     walls: dict[tuple[str, int], list[float]] = defaultdict(list)
+    order = random.Random(args.order_seed)
+    configurations = [(kind, workers) for kind in ("bare", "local", "dask") for workers in (1, 2)]
     with tempfile.TemporaryDirectory() as tmp:
         for repeat in range(args.repeats):
-            for kind in ("bare", "local", "dask"):
-                for workers in (1, 2):
-                    folder = Path(tmp) / f"{kind}{workers}-{repeat}"
-                    wall = bare(doc, workers) if kind == "bare" else \
-                        swept(doc, folder, kind, workers)
-                    walls[(kind, workers)].append(wall)
-                    print(f"  repeat {repeat + 1}: {kind} x{workers}: {wall:.1f} s", flush=True)
+            order.shuffle(configurations)
+            for kind, workers in configurations:
+                folder = Path(tmp) / f"{kind}{workers}-{repeat}"
+                wall = bare(doc, workers) if kind == "bare" else \
+                    swept(doc, folder, kind, workers)
+                walls[(kind, workers)].append(wall)
+                print(f"  repeat {repeat + 1}: {kind} x{workers}: {wall:.1f} s", flush=True)
     load_after = os.getloadavg()
     print()
     print(f"{args.cases} cases of {args.duration_s:g} s (linear plant, impc), {args.repeats} "
-          f"repeats interleaved; load average before {load_before[0]:.2f} / after "
-          f"{load_after[0]:.2f} on {os.cpu_count()} cores")
+          f"repeats interleaved in shuffled orders; load average before {load_before[0]:.2f} / "
+          f"after {load_after[0]:.2f} on {os.cpu_count()} cores")
     print()
     print(_table(walls, args.cases))
 
