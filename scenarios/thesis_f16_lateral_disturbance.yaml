@@ -14,8 +14,8 @@
 # measurement noise of std sqrt(5e-5) = 0.00707 on the six measured states.
 #
 # The observer is the loop's state_estimator: the steady-state Kalman filter of eq. 42-48 with
-# the two rate disturbances as states (B_d = dT e_i), Q from the noise above (the rate noise's
-# per-sample std sqrt(dT) as process_std_per_sqrt_s), R from the sensor noise. offset_free
+# the two rate disturbances as states (B_d = Gamma(dT) e_i, ZOH), Q from the noise above (the
+# rate noise's per-sample std sqrt(dT) as process_std_per_sqrt_s), R from the sensor noise. offset_free
 # applies eq. 49: the setpoint moves by the disturbance estimate's predicted effect on each CV
 # at its horizon (ERRATA (49); flightsim/scenario/state_estimator.py law_gains).
 #   empc      the thesis's efficient MPC on the raw measurement, no observer (the offset)

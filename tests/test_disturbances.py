@@ -191,3 +191,22 @@ def test_an_input_disturbance_reaches_jsbsim() -> None:
     assert 0.0 < given[t >= 1.0 - 1e-9][0] < 0.02
     assert_allclose(given[t >= 1.01 - 1e-9], 0.02, atol=1e-9)
     assert_allclose(given[t < 1.0 - 1e-9], 0.0, atol=1e-9)
+
+
+def test_a_rate_disturbance_on_the_aircraft_plant_is_estimated_without_bias() -> None:
+    """An untuned case: the helix's linear plant, noise-free (the filter's R at its 1e-6 floor,
+    so its gains are large), −0.02 rad/s² on p from 30 s. The filter's B_d is the ZOH integral
+    Γ(dt) e_p; with the Euler dt e_p the one-sample effect on φ it leaves out biased d̂ to
+    −0.0056."""
+    doc = scenario_to_dict(load_scenario("scenarios/helix.yaml"))
+    doc.update(duration_s=40.0, plants=["linear"],
+               disturbances=[{"state": "p_radps", "value": -0.02, "t_s": 30.0}])
+    doc["controllers"] = [c for c in doc["controllers"] if c["type"] == "empc"]
+    doc["controllers"][0]["lateral"]["state_estimator"] = {
+        "type": "kalman", "disturbance": "none", "state_disturbances": ["p_radps"],
+        "state_disturbance_std_per_sqrt_s": 0.02, "offset_free": True}
+    h = flightsim.simulate(doc, "linear", doc["controllers"][0]["name"]).history
+    d_hat = np.asarray(h["dhat_rate_p_radps"])
+    # before it: nothing seen (1.6e-5 measured: the turn's residual, under 0.1 % of it)
+    assert np.max(np.abs(d_hat[h.t_s < 30.0 - 1e-9])) < 1e-4
+    assert d_hat[-1] == pytest.approx(-0.02, rel=0.01)

@@ -111,10 +111,10 @@ def _psi_offset_deg(h: flightsim.TimeHistory) -> float:
 
 def test_the_observer_removes_the_steady_heading_offset() -> None:
     """Noise-free, w's mean only: the heading offset without an observer, with eq. 49, and with
-    the steady input target (the benchmark's 120 s flights: −0.236°, −0.041°, −0.003°)."""
+    the steady input target (the benchmark's 120 s flights: −0.236°, −0.038°, +0.000°)."""
     doc = _doc(True, 90.0)
     offsets = {c: _psi_offset_deg(flightsim.simulate(doc, "linear", c).history)
                for c in ("empc", "empc-dob", "empc-dob-target")}
     assert offsets["empc"] < -0.2
     assert -0.06 < offsets["empc-dob"] < -0.02
-    assert abs(offsets["empc-dob-target"]) < 0.01
+    assert abs(offsets["empc-dob-target"]) < 0.005

@@ -45,7 +45,8 @@ its states measured (C = I). Its covariances (docs/estimation.md derives them):
   ``process_std_per_sqrt_s`` adds a white model error σ² dt on named states' rows (the
   decoupled models' neglected kinematic coupling shows on θ and φ in a turn).
 - **Q_d** = σ_d² dt I: the disturbances' random walk. ``state_disturbances`` add one
-  disturbance per named state, entering its row as a constant rate (B_d = dt eᵢ, unit/s):
+  disturbance per named state, entering its row as a constant rate held over the sample
+  (B_d = Γ(dt) eᵢ, Γ(dt) = ∫₀^dt e^{As} ds: the ZOH integral, ≈ dt eᵢ; unit/s):
   a slowly varying model error of that row, such as θ̇ ≠ q in a banked turn.
 """
 
@@ -394,9 +395,13 @@ def design(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str], dt_s: float
     sd = _per(spec.disturbance_std_per_sqrt_s, n_d) if n_d else np.zeros(0)
     if spec.state_disturbances:  # a constant rate on each named state's row, unit/s
         k = len(spec.state_disturbances)
-        extra = np.zeros((n, k))
+        E = np.zeros((n, k))
         for j, st in enumerate(spec.state_disturbances):
-            extra[model.state_index(st), j] = dt_s
+            E[model.state_index(st), j] = 1.0
+        # Held over the sample and integrated with the model (ZOH, as the plant does): dt eᵢ
+        # alone misses what the rate moves in the other states within one sample, and with
+        # precise sensors that mismatch biases d̂ (72 % low on the helix's p row).
+        extra = transition(model.A, E, dt_s)[1]
         B_d, C_d = np.hstack([B_d, extra]), np.hstack([C_d, np.zeros((n, k))])
         sd = np.concatenate([sd, _per(spec.state_disturbance_std_per_sqrt_s, k)])
         n_d += k
