@@ -12,6 +12,7 @@ import scipy.integrate
 from numpy.testing import assert_allclose
 
 import flightsim
+from controllers.mpc import EfficientMPC
 from flightsim.errors import ScenarioError
 from flightsim.plants.library import load_model, to_si
 from flightsim.plants.linear import LinearPlant
@@ -131,10 +132,10 @@ def test_the_setpoint_correction_is_the_disturbance_s_predicted_effect_on_each_c
     cvs, horizons = ("phi_rad", "beta_rad"), (2.0, 0.15)
     spec = KalmanSpec(offset_free=True, state_disturbances=("p_radps", "v_mps"))
 
-    class MPC:
-        horizons_s, Q, R = horizons, (150.0, 10.0), (1.0, 1.0)
-
-    G_u, G_r = law_gains(spec, model, cvs, MPC())
+    mpc = EfficientMPC(model.A, model.B, np.eye(model.n_states),
+                       np.eye(model.n_states)[[model.state_index(cv) for cv in cvs]],
+                       horizons_s=horizons, Q=np.diag([150.0, 10.0]), R=np.eye(2), dT=0.01)
+    G_u, G_r = law_gains(spec, model, cvs, mpc)
     assert G_r is not None and G_r.shape == (2, 2 + 2)  # the input disturbances first
     e = np.zeros(model.n_states)
     e[model.state_index("p_radps")] = 1.0

@@ -92,6 +92,7 @@ class EfficientMPC:
         self.horizons_s = horizons
         self.Q = symmetric_positive_definite("Q", Q, r)
         self.R = symmetric_positive_definite("R", R, m)
+        self._A_c, self._HC = np.array(A_c, dtype=np.float64).reshape(n, n), HC
         self.F = np.empty((r, n))
         self.G = np.empty((r, m))
         for i, tau in enumerate(horizons):
@@ -109,6 +110,18 @@ class EfficientMPC:
         if self.constraints is not None:
             self._qp = WarmQP(self.H_qp, self.constraints.M, solver, solver_options)
         self.fallback_count = 0
+
+    def prediction_gain(self, E_c: npt.ArrayLike) -> FloatArray:
+        """Return HᵢC Γ(N_pi) E_c per CV: how constant columns E_c move each CV at its horizon.
+
+        With E_c = B_c this is G (eq. 13); with a disturbance's columns (a constant rate on
+        some states) it is the disturbance's predicted effect, shape (r, k).
+        """
+        E = np.array(E_c, dtype=np.float64).reshape(self._A_c.shape[0], -1)
+        out = np.empty((self._HC.shape[0], E.shape[1]))
+        for i, tau in enumerate(self.horizons_s):
+            out[i] = self._HC[i] @ transition(self._A_c, E, float(tau))[1]
+        return out
 
     @property
     def closed_loop_eigenvalues(self) -> npt.NDArray[np.complex128]:

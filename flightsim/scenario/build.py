@@ -16,6 +16,7 @@ import numpy as np
 from controllers.fdd.decision import DecisionSettings, FaultDecider
 from controllers.fdd.loe import LOEEstimator
 from controllers.heading import HeadingLoop
+from controllers.mpc import EfficientMPC
 from flightsim.errors import FlightsimError
 from flightsim.plants.aircraft import load_aircraft
 from flightsim.plants.base import Plant
@@ -254,7 +255,9 @@ def _estimated(law: LoopLaw, spec: state_estimator.KalmanSpec, model: LinearMode
                                 noise or state_estimator.NoiseContext(measurement_std={}))
     given = spec.input_delay_samples
     delay = int(round(input_latency_s / dt_s)) if given is None else given
-    G_u, G_r = state_estimator.law_gains(spec, model, cvs, loop_spec)
+    mpc = law.law if isinstance(law, DiagnosedLaw) else law
+    G_u, G_r = state_estimator.law_gains(
+        spec, model, cvs, mpc if isinstance(mpc, EfficientMPC) else None)
     return EstimatedLaw(
         law, kf, delay_samples=delay, input_gain=G_u, setpoint_gain=G_r,
         diagnosis_sees_estimate=spec.diagnosis is state_estimator.DiagnosisSignal.ESTIMATE,

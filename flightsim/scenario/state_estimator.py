@@ -61,6 +61,7 @@ from typing import Any
 import numpy as np
 
 from controllers.estimation import SteadyStateKalmanFilter, discrete_process_noise
+from controllers.mpc import EfficientMPC
 from controllers.mpc.model import transition
 from flightsim.plants.dryden import Intensity, psd
 from flightsim.plants.linearize import WindInputs
@@ -423,16 +424,17 @@ def disturbance_names(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str]
     return lead + tuple(f"dhat_rate_{st}" for st in spec.state_disturbances)
 
 
-def law_gains(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str], mpc: Any = None
-              ) -> tuple[np.ndarray | None, np.ndarray | None]:
+def law_gains(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str],
+              mpc: EfficientMPC | None = None) -> tuple[np.ndarray | None, np.ndarray | None]:
     """Return (G_u, G_r): how d̂ shifts the law's input and setpoint (thesis eq. 49).
 
     Without ``offset_free`` both are None. An input disturbance shifts the efficient MPC's
     unconstrained optimum by −d̂ (G_u picks the inputs' entries); an output disturbance moves
     the setpoint to R − d̂ (G_r picks the CVs' entries). A state-rate disturbance dⱼ (unit/s on
     state j) moves CV i at the efficient MPC's prediction point by ``eᵢᵀ Γ(N_pi) eⱼ dⱼ``
-    (Γ(τ) = ∫₀^τ e^{A s} ds on the loop's continuous model): the MPC's prediction of CV i is
-    F x̂ + G U + that, so subtracting it from the setpoint is the same as predicting with it.
+    (Γ(τ) = ∫₀^τ e^{A s} ds on the loop's continuous model, ``EfficientMPC.prediction_gain``):
+    the MPC's prediction of CV i is F x̂ + G U + that, so subtracting it from the setpoint is
+    the same as predicting with it.
 
     That alone leaves the efficient MPC's input-weight offset: it minimises
     |E − G U|²_Q + |U|²_R, and the input a disturbance needs is paid for with a CV error.
@@ -443,13 +445,13 @@ def law_gains(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str], mpc: Any
     Z_t d̂ = S X d̂ — zero when the inputs can hold every CV against d̂ — so the setpoint is
     R − G_Γ d̂ + Z_t d̂ and the input weight acts on U − U_t: the optimum K E + H⁻¹ R U_t is
     the unconstrained one shifted by ``H⁻¹ R M d̂`` (H = GᵀQG + R). At a steady state on the
-    model the law then sits at the target. ``mpc`` is the efficient MPC's loop spec (horizons,
-    Q, R), needed with ``state_disturbances``.
+    model the law then sits at the target. ``mpc`` is the loop's efficient MPC (its prediction
+    gain, Q, R and H), needed with ``state_disturbances``.
 
     Raises
     ------
     ValueError
-        Without the MPC's horizons, or when no steady input holds the CVs against a state
+        Without the efficient MPC, or when the model has no equilibrium for a state
         disturbance (``input_target``).
     """
     if not spec.offset_free:
@@ -465,27 +467,19 @@ def law_gains(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str], mpc: Any
             G_r[:, :n_lead] = np.eye(len(cvs))
     if not spec.state_disturbances:
         return G_u, G_r
-    horizons = getattr(mpc, "horizons_s", None)
-    if horizons is None or len(horizons) != len(cvs):
-        raise ValueError("the setpoint correction for state disturbances needs the "
-                         "efficient MPC's horizon of every CV")
+    if mpc is None:
+        raise ValueError("the setpoint correction for state disturbances needs the loop's "
+                         "efficient MPC")
     assert G_r is not None
     E = np.zeros((model.n_states, len(spec.state_disturbances)))
     for j, st in enumerate(spec.state_disturbances):
         E[model.state_index(st), j] = 1.0
-    cv_rows = [model.state_index(cv) for cv in cvs]
-    G = np.zeros((len(cvs), model.n_inputs))
-    for i, (row, tau) in enumerate(zip(cv_rows, horizons, strict=True)):
-        G_r[i, n_lead:] = transition(model.A, E, float(tau))[1][row]
-        G[i] = transition(model.A, model.B, float(tau))[1][row]
+    G_r[:, n_lead:] = mpc.prediction_gain(E)
     if spec.input_target:
-        Q = np.asarray(mpc.Q, dtype=float)
-        Z_t, M = steady_target(model, cv_rows, Q, E)
+        Z_t, M = steady_target(model, [model.state_index(cv) for cv in cvs], np.diag(mpc.Q), E)
         G_r[:, n_lead:] -= Z_t
-        R = np.diag(np.asarray(mpc.R, dtype=float))
-        H = G.T @ np.diag(Q) @ G + R
         shift = np.zeros((model.n_inputs, n_d))
-        shift[:, n_lead:] = np.linalg.solve(H, R @ M)
+        shift[:, n_lead:] = np.linalg.solve(mpc.H_qp, mpc.R @ M)
         G_u = -shift if G_u is None else G_u - shift  # the law is handed −G_u d̂
     return G_u, G_r
 

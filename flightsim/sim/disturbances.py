@@ -151,10 +151,9 @@ class DisturbanceSchedule:
         Draws one noise value per term (a term that does not act draws too, so a term's noise
         does not depend on the others' timing).
         """
-        values = np.array([d.deterministic(t_s) for d in self.terms])
         noise = self._rng.standard_normal(len(self.terms)) * self._std
-        acting = np.array([d.active(t_s) for d in self.terms], dtype=bool)
-        values = values + np.where(acting, noise, 0.0)
+        values = np.array([d.deterministic(t_s) + n if d.active(t_s) else 0.0
+                           for d, n in zip(self.terms, noise, strict=True)])
         d_input, d_state = np.zeros(self._n_inputs), np.zeros(self._n_states)
         per_column = np.zeros(len(self.columns))
         np.add.at(per_column, self._slot, values)

@@ -99,7 +99,7 @@ def dhat_values(controller: Controller) -> np.ndarray:
             continue
         n = len(est.disturbance_names)
         out.append(np.zeros(n) if est.last is None else est.last.d_hat[:n])
-    return np.concatenate(out) if out else _NO_WIND
+    return np.concatenate(out) if out else np.zeros(0)
 
 
 @dataclass
