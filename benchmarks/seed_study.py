@@ -9,7 +9,10 @@ prints per plant × controller: runs completed, path error RMS and altitude erro
 capture (median and range), QP fallbacks as a share of the solves, constraint violations, the
 faulty surfaces' f̂ within ±0.1 of the truth from 5 s after the fault to the end, and — when
 the scenario has a fault-decision layer (summary.json ``fault_decisions``) — declarations on
-the right surface within 3 s, their type and delay, and false alarms. It saves
+the right surface within 3 s, their type and delay, and false alarms; then per faulty surface
+the seeds in which it was declared within 3 s, isolated with the true fault's type, and its
+estimates within the band: the observer bank's f̂ (``loe_est_<surface>``) and the declared
+fault's estimate (``loe_fault_<surface>``: mean f̂ since the declaration). It saves
 ``DIR/<name>/seed_spread.png``: per controller the spread of path RMS, altitude error and
 detection delay over the seeds. ``--replace`` changes a top-level key for the study (e.g.
 ``--replace faults=[]`` for the same flight without faults, or
@@ -51,6 +54,7 @@ class Group:
     delays: list[float] = field(default_factory=list)
     false_alarms: int = 0
     surface_flights: int = 0
+    surfaces: dict[str, dict[str, int]] = field(default_factory=dict)
 
 
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
@@ -91,19 +95,26 @@ def fault_truth(folder: Path, doc: dict[str, Any]) -> dict[str, tuple[float, flo
     return {f["surface"]: (float(f["t_s"]), float(f.get("loe", math.nan))) for f in faults}
 
 
-def band_ok(folder: Path, run: dict[str, Any], truth: dict[str, tuple[float, float]]) -> bool:
-    """Whether every faulty surface's f̂ stays within BAND of its LOE from SETTLE_S on."""
+def band_ok(folder: Path, run: dict[str, Any], truth: dict[str, tuple[float, float]]
+            ) -> dict[str, tuple[bool, bool]]:
+    """Per faulty surface: whether f̂ and the declared fault's estimate stay within BAND.
+
+    From SETTLE_S after the fault to the end, of its LOE (``loe_est_<surface>``,
+    ``loe_fault_<surface>``; False without the column or for a fault that is no LOE).
+    """
     from flightsim.results.csv import read_history_csv
 
     history = read_history_csv(folder / run["timeseries"])
+    out = {}
     for surface, (t_s, loe) in truth.items():
-        column = f"loe_est_{surface}"
-        if column not in history.columns or math.isnan(loe):
-            return False
         after = history.t_s >= t_s + SETTLE_S - 1e-9
-        if not np.any(after) or np.max(np.abs(history[column][after] - loe)) > BAND:
-            return False
-    return True
+        inside = []
+        for column in (f"loe_est_{surface}", f"loe_fault_{surface}"):
+            inside.append(column in history.columns and not math.isnan(loe)
+                          and bool(np.any(after))
+                          and float(np.max(np.abs(history[column][after] - loe))) <= BAND)
+        out[surface] = (inside[0], inside[1])
+    return out
 
 
 def tally(folder: Path, doc: dict[str, Any]) -> dict[str, Group]:
@@ -115,9 +126,16 @@ def tally(folder: Path, doc: dict[str, Any]) -> dict[str, Group]:
         group = groups.setdefault(key, Group(key))
         group.runs.append(run)
         completed = run["status"] == "completed"
-        group.in_band.append(completed and bool(truth) and band_ok(folder, run, truth))
+        bands = band_ok(folder, run, truth) if completed and truth else {}
+        group.in_band.append(bool(bands) and all(raw for raw, _ in bands.values()))
         decisions = run.get("fault_decisions") or {}
         right = bool(truth)
+        for surface in truth:
+            counts = group.surfaces.setdefault(surface, dict.fromkeys(
+                ("declared", "isolated", "raw", "fault"), 0))
+            raw, fault = bands.get(surface, (False, False))
+            counts["raw"] += raw
+            counts["fault"] += fault
         for surface, decision in decisions.items():
             group.surface_flights += 1
             group.false_alarms += int(decision.get("false_alarms") or 0)
@@ -127,6 +145,9 @@ def tally(folder: Path, doc: dict[str, Any]) -> dict[str, Group]:
                     group.delays.append(float(delay))
                 if delay is None or delay > DECLARE_WITHIN_S:
                     right = False
+                else:
+                    group.surfaces[surface]["declared"] += 1
+                group.surfaces[surface]["isolated"] += bool(decision.get("isolated"))
         for surface in truth:
             if surface not in decisions:
                 right = False
@@ -162,6 +183,18 @@ def report(groups: dict[str, Group], has_decisions: bool, faulty: bool) -> None:
         print(f"{group.name:<14}{len(done):>7}/{n:<2}  {_spread(rms):<18}{_spread(alt):<18}"
               f"{share:>11}{violations:>11}{band:>11}{declared:>14}"
               f"{_spread(group.delays, '{:.2f}'):>20}{alarms:>14}")
+    if not faulty:
+        return
+    print(f"{'run':<14}{'surface':<10}{'declared ≤3 s':>14}{'isolated':>10}"
+          f"{'f̂ in band':>11}{'declared fault f̂ in band':>26}")
+    for group in groups.values():
+        n = len(group.runs)
+        for surface, c in group.surfaces.items():
+            dec = f"{c['declared']}/{n}" if has_decisions else "—"
+            iso = f"{c['isolated']}/{n}" if has_decisions else "—"
+            fault = f"{c['fault']}/{n}" if has_decisions else "—"
+            print(f"{group.name:<14}{surface:<10}{dec:>14}{iso:>10}{c['raw']:>8}/{n:<2}"
+                  f"{fault:>26}")
 
 
 def figure(groups: dict[str, Group], path: Path, title: str) -> None:

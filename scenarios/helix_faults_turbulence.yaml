@@ -52,7 +52,7 @@
 # ≤ 5 % (efficient, throttle) and ≤ 3 % (integral-action, throttle) on every surface and seed.
 # A constraint is active (QP solved) on 1.6–4.4 % of the efficient MPC's loop steps and
 # 5.2–8.4 % of the integral-action MPC's (seeds 1–3 before the retune: 51–53 % and 68–70 %).
-# The LOE estimates are not yet good enough (issue 11 items 3–4): f̂ in ±0.1 of −0.5 from 5 s
+# The bank's own f̂ (before 5–6; the declared fault's estimate of 5 is in band): f̂ in ±0.1 of −0.5 from 5 s
 # after the fault 0 / 20; largest |f̂ − f| after settling, elevator 0.23–0.36 (efficient) and
 # 0.31–0.57 (integral-action), aileron 0.92–1.0 and 0.31–0.84, rudder 0.99–1.0.
 # Seeds 1–10 only (machine time; seed_study.py --replace faults=[] and --replace
@@ -62,18 +62,29 @@
 # rate ≤ 11 % (efficient MPC's throttle, its applied throttle never at the limit) and ≤ 8 %; 0
 # fallbacks, 0 violations in both. Without faults every surface's f̂ still leaves ±0.05 on
 # every run (the banks are items 3–4's).
-# 5. Fault decisions on every MPC loop with the measured-noise calibration (decisions:
-#    {calibrate_s: 60}, docs/fault-diagnosis.md): for 60 s after start_s (10 s) the decider
-#    measures each surface's healthy noise RMS(1 − ĝ) and flags a surface it cannot judge
-#    (too_noisy: never declared) instead of false-declaring it; without it every loop declared
-#    the throttle between 13 and 48 s. Over 20 seeds (seed_study.py, JSBSim): integral-action
-#    MPC both faults declared `loe` within 3 s in 15 / 20 (1.3–2.9 s), 1 false declaration in
-#    80 surface-flights (aileron, 2.3 s before the fault, seed 18); efficient MPC the elevator
-#    in 11 / 20 (1.3–3.7 s), the aileron in none (its bank's f̂ wanders −0.3 … −0.9: flagged),
-#    0 false declarations in 80. Without faults (--replace faults=[]): 3 false declarations
-#    in 160 surface-flights (efficient MPC elevator, seeds 15 and 20; integral-action MPC
-#    aileron, seed 18; all at 95–106 s, where the helix turns from climb to descent). The
-#    flights are unchanged (reconfigure: always).
+# 5. Fault decisions on every MPC loop (docs/fault-diagnosis.md, "The shipped noisy main job's
+#    decisions"; chosen with benchmarks/decision_sweep.py over 20 seeds): calibrate_s 60 (each
+#    surface's healthy noise RMS(1 − ĝ) measured over 10–70 s, a surface it cannot judge flagged
+#    too_noisy: the rudder); watch: [elevator] on the longitudinal loops — the throttle's fit
+#    misreads the engine's spool lag (healthy RMS(1 − ĝ) 0.15–0.44, 1.6 s means up to 0.8) and
+#    false-declares at every min_loss tried; min_loss 0.2 → 0.5 — in turbulence a healthy
+#    elevator reads a loss of 0.21–0.32 for 4 s where the helix turns from climb to descent
+#    (efficient MPC, seed 20), which δ 0.2 and 0.3 declare. The flights do not depend on the
+#    decisions (reconfigure: always). loe_fault_<surface> is the declared fault's estimate
+#    (mean f̂ since the change, 0 before a declaration).
+# 6. Efficient MPC: an aileron dither, 0.04 rad at 0.625 Hz (one cycle per 1.6 s bank window):
+#    its aileron moves 0.7° RMS here, its window fit's residual is 0.2–0.9 and the aileron was
+#    declared within 3 s in 0–4 of 20 seeds without a dither; with 0.02 rad in 10 of 20, with
+#    0.04 rad in 18 of 20. Cost: none measurable over 20 seeds (path RMS median 90 m as
+#    without; seed 1: 90.5 m against 89.4 m).
+# After 5–6, over 20 seeds (seed_study.py, JSBSim): both faults declared `loe` within 3 s in
+#    17 / 20 seeds by the efficient MPC (elevator 19, aileron 18; delays 1.3–5.3 s) and 20 / 20
+#    by the integral-action MPC (0.9–2.9 s); the declared fault's estimate within ±0.1 of −0.5
+#    from 5 s after the fault in 19 / 20 (both surfaces, efficient) and 20 / 20; 0 false
+#    declarations in 160 surface-flights with the faults and 0 in 160 without; path RMS
+#    88–92 m (efficient, median 90) and 85–89 m (87), altitude error max 22–43 m and 14–34 m.
+#    Stuck and hard-over surfaces are declared but mostly not isolated as such
+#    (docs/results.md).
 name: helix_faults_turbulence
 description: >-
   The main job (helix_faults) with the standard sensor suite, light turbulence and three seeds:
@@ -96,7 +107,7 @@ controllers:
     type: empc
     dt_s: 0.01
     longitudinal:
-      decisions: {calibrate_s: 60}   # fault decisions, noise measured over 10–70 s (below)
+      decisions: &dec_lon {calibrate_s: 60, min_loss: 0.5, watch: [elevator]}   # item 5 below
       cvs: [airspeed_mps, theta_rad]
       horizons_s: [3.5, 3.5]
       Q: [150.0, 150.0]
@@ -122,7 +133,7 @@ controllers:
       reconfiguration: eq58_loe
       reconfigure_inputs: [elevator]
     lateral:
-      decisions: {calibrate_s: 60}
+      decisions: &dec_lat {calibrate_s: 60, min_loss: 0.5}
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -138,13 +149,14 @@ controllers:
         <<: *bank_lon_empc
         epsilon: [50.0, 100.0]
         others: commanded
+      excitation: [{input: aileron, amplitude: 0.04, frequency_hz: 0.625}]   # item 6 below
       reconfiguration: eq58_loe
       reconfigure_inputs: [aileron]
   - name: impc
     type: impc
     dt_s: 0.05
     longitudinal:
-      decisions: {calibrate_s: 60}   # fault decisions, noise measured over 10–70 s (below)
+      decisions: *dec_lon
       cvs: [airspeed_mps, theta_rad]
       n_p: 15
       n_c: 1
@@ -159,7 +171,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
-      decisions: {calibrate_s: 60}
+      decisions: *dec_lat
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

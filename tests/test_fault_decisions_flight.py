@@ -65,8 +65,14 @@ def test_the_faults_are_declared_and_isolated(flights: dict[str, Any]) -> None:
         # 2.0 s (elevator) and 3.6 s (aileron: at 30 s it moves 6.5 mrad RMS, so its estimate's
         # noise floor min_amplitude / RMS(U) is 0.15 and the CUSUM needs four samples)
         assert 0.0 < d["detection_delay_s"] <= 4.0
+        # the declared fault's estimate: 0 until the declaration, then the mean f̂ since it
+        fault, t = h[f"loe_fault_{surface}"], h.t_s
+        assert np.all(fault[t < d["declared_at_s"] - 1e-9] == 0.0)
+        assert fault[-1] == pytest.approx(d["loe_estimate"])
+        assert abs(d["loe_estimate"] + 0.5) <= 0.01  # −0.497 / −0.498 noise-free (2026-12)
     for surface in ("throttle", "rudder"):
         assert fd[surface]["declared_at_s"] is None and fd[surface]["false_alarms"] == 0
+        assert fd[surface]["loe_estimate"] == 0.0
     for s in fd:
         conf = h[f"loe_conf_{s}"]
         assert np.all(np.isfinite(conf)) and conf.min() >= 0.0 and conf.max() <= 1.0
@@ -102,6 +108,9 @@ def test_decisions_need_an_observer_bank_and_a_reconfiguration_to_wait_for() -> 
     doc = _doc(None)
     doc["controllers"][0]["lateral"]["decisions"] = {"min_los": 0.1}
     with pytest.raises(FlightsimError, match="min_loss"):
+        load_scenario(copy.deepcopy(doc))
+    doc["controllers"][0]["lateral"]["decisions"] = {"watch": ["elevator"]}
+    with pytest.raises(FlightsimError, match=r"lateral\.decisions\.watch.*elevator"):
         load_scenario(doc)
 
 
@@ -117,7 +126,8 @@ def test_over_seeds_counts_the_decision_events() -> None:
                           isolated=declared is not None and declared >= 10.0,
                           detection_delay_s=None if declared is None else declared - 10.0,
                           false_alarms=int(declared is not None and declared < 10.0),
-                          missed=int(declared is None or declared < 10.0), known_share=0.5)
+                          missed=int(declared is None or declared < 10.0), known_share=0.5,
+                          loe_estimate=None if declared is None else -0.5)
         return RunSummary(name=f"linear-empc-s{seed}", plant="linear", controller="empc",
                           controller_type="empc", status=status, seed=seed,
                           fault_decisions={"elevator": d})
@@ -134,7 +144,8 @@ def test_decisions_round_trip_through_the_resolved_scenario(tmp_path: Path) -> N
     from flightsim.scenario import dump_resolved
 
     doc = _doc("declared")
-    doc["controllers"][0]["lateral"]["decisions"] = {"min_loss": 0.3, "exclusive": False}
+    doc["controllers"][0]["lateral"]["decisions"] = {"min_loss": 0.3, "exclusive": False,
+                                                      "watch": ["aileron"]}
     s = load_scenario(doc)
     path = tmp_path / "resolved.yaml"
     path.write_text(dump_resolved(s))
@@ -143,3 +154,4 @@ def test_decisions_round_trip_through_the_resolved_scenario(tmp_path: Path) -> N
     lon, lat = (loop.fdd.decisions for loop in again.controllers[0].loops)
     assert lon is not None and lon.reconfigure.value == "declared"
     assert lat is not None and lat.min_loss == 0.3 and not lat.exclusive
+    assert lat.watch == ("aileron",) and lon.watch == ()

@@ -295,3 +295,38 @@ def test_calibration_declares_nothing_and_an_unmeasured_input_is_unreliable() ->
         d.update(k * DT, gain=np.array([0.5]), residual=np.zeros(1), held=np.array([False]),
                  mean_effective=np.full(1, 0.3), rms_effective=np.full(1, 0.3))
     assert d.unreliable[0] and d.code[0] == 0  # held all calibration long: not known, never watched
+
+
+def test_an_unwatched_input_is_never_declared() -> None:
+    """The same loss on two inputs: only the watched one is declared (``watch``)."""
+    d = _decider(2, watch=(False, True), exclusive=False)
+    _feed(d, 20, gain=np.array([0.5, 0.5]), residual=np.full(2, 0.01))
+    assert d.watched.tolist() == [False, True]
+    assert d.code.tolist() == [0, DECISION_CODES["loe"]]
+    with pytest.raises(ValueError, match="watch"):
+        _decider(2, watch=(True,))
+
+
+def test_the_fault_estimate_is_the_mean_since_the_declaration() -> None:
+    """0 before a declaration; then the mean of the f̂ given since (the declaring sample on).
+
+    f̂ alternates −0.3 / −0.7 after a loss: each sample is 0.2 off, their mean −0.5 is not.
+    """
+    d = _decider(2, exclusive=False)
+    healthy = dict(gain=np.ones(2), residual=np.full(2, 0.01), held=np.zeros(2, bool),
+                   mean_effective=np.full(2, 0.3), rms_effective=np.full(2, 0.3))
+    for k in range(10):
+        d.update(k * DT, **healthy, loe=np.array([-0.1, -0.1]))  # type: ignore[arg-type]
+    assert d.loe_estimate.tolist() == [0.0, 0.0]
+    given = []
+    for k in range(10, 60):
+        f_hat = -0.3 if k % 2 else -0.7
+        lost = dict(healthy, gain=np.array([0.5, 1.0]))
+        d.update(k * DT, **lost, loe=np.array([f_hat, -0.1]))  # type: ignore[arg-type]
+        if d.code[0]:
+            given.append(f_hat)
+    assert d.code.tolist() == [DECISION_CODES["loe"], 0]
+    assert 40 <= len(given) <= 50
+    assert d.loe_estimate[0] == pytest.approx(np.mean(given), abs=1e-12)
+    assert abs(d.loe_estimate[0] + 0.5) <= 0.2 / len(given) + 1e-12
+    assert d.loe_estimate[1] == 0.0  # never declared: healthy as declared

@@ -109,7 +109,8 @@ def test_csvs_equal_the_checked_in_reference_run(main_job: tuple[dict[str, Any],
     # Every 100th row (1 s) of the main job's CSVs as flown with the shipped default QP solver,
     # the dual active set (issue 12; against the Hildreth reference it replaced, states within
     # 1e-9 of each column's scale, only the QP iteration and mode columns differ), with the
-    # fault decisions on (issue 11: 12 more columns, every other one bit-equal): the same
+    # fault decisions on (issue 11: 12 more columns, every other one bit-equal; then the
+    # 4 loe_fault_<surface> columns, the others equal to the CSV's last digit): the same
     # columns in the same order, every value equal to 1e-9 (the CSVs carry 10 significant
     # digits, so a last-digit flip is the most a refactor may cause). Regenerate with
     # tests/data/reference/make_reference.py (its docstring).

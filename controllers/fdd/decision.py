@@ -66,7 +66,23 @@ Isolation. The declared type follows the latest usable window (codes as
 - ``loe`` (1) otherwise, with f̂ = ĝ_i − 1.
 
 A declaration latches (one per actuator and flight; its time stays, its type may be refined), and
-with ``exclusive`` it ends the watch on the bank's other actuators. Plain numpy; see
+with ``exclusive`` it ends the watch on the bank's other actuators.
+
+The fault's estimate. The window estimate f̂ (the FFT ratio, given to :meth:`FaultDecider.update`
+as ``loe``) is unbiased after a loss but noisy from window to window. Once an actuator is
+declared, :attr:`FaultDecider.loe_estimate` is the mean of f̂ over the decision samples since the
+declaration that lie at least ``window_s`` (the estimator's window) after the change point, the
+last sample whose statistic was 0 — the magnitude estimate of a change-point detector, which
+knows the change has happened and from when (B&N §2.4: the GLR's magnitude is the mean since
+the change time), without the windows that straddle the change; until such a sample has come
+it is the latest f̂, and before a declaration 0 (healthy, as declared). Under the helix's
+sensor noise and turbulence f̂ scatters 0.05–0.2 from window to window; the mean since the
+change stays within ±0.1 of the true loss (docs/fault-diagnosis.md).
+
+Watched actuators (``watch``). An actuator left out of ``watch`` is never declared and reads
+``not_watched``: for an input whose window fit is known to misread healthy behaviour (the
+engine's spool lag makes the throttle's Û_f lag its command) rather than leaving it to the
+calibration's noise test, whose margin is then a matter of seeds. Plain numpy; see
 docs/fault-diagnosis.md for the settings the scenarios use and what was measured.
 """
 
@@ -160,6 +176,11 @@ class DecisionSettings:
     calibrate_s
         Seconds ≥ 0 from ``start_s`` during which the decider only measures the healthy noise of
         each actuator's loss ℓ = 1 − ĝ (module docstring, *Measured noise*); 0: none.
+    watch
+        Per actuator, whether it is watched (empty: all); an unwatched one is never declared.
+    window_s
+        Span of the estimator's window, seconds ≥ 0: the fault's estimate averages only the
+        samples at least this long after the change point, whose windows hold no healthy part.
     """
 
     false_alarms_per_h: float = 0.01
@@ -172,6 +193,8 @@ class DecisionSettings:
     exclusive: bool = False
     memory_s: float = 5.0
     calibrate_s: float = 0.0
+    watch: tuple[bool, ...] = ()
+    window_s: float = 0.0
 
 
 class Decision(NamedTuple):
@@ -218,13 +241,18 @@ class FaultDecider:
             raise ValueError(f"need n_inputs ≥ 1 and dt_s > 0, got {n_inputs}, {dt_s}")
         if not (s.false_alarms_per_h > 0.0 and 0.0 < s.min_loss <= 1.0
                 and s.sigma_floor > 0.0 and s.max_residual > 0.0 and s.every >= 1
-                and s.start_s >= 0.0 and s.calibrate_s >= 0.0):
+                and s.start_s >= 0.0 and s.calibrate_s >= 0.0
+                and s.window_s >= 0.0):
             raise ValueError(f"invalid decision settings {s}")
         tol = np.asarray(s.position_tolerance, dtype=float)
         if tol.shape != (m,) or np.any(tol < 0.0) or not np.all(np.isfinite(tol)):
             raise ValueError(f"position_tolerance must be {m} finite values ≥ 0, got {tol}")
+        if s.watch and len(s.watch) != m:
+            raise ValueError(f"watch must have {m} entries, got {len(s.watch)}")
         self.m, self.dt_s, self.settings = m, float(dt_s), s
         self._tol = tol
+        #: (m,) bool: the actuators the decider watches (``watch``; all by default).
+        self.watched = np.array(s.watch, dtype=bool) if s.watch else np.ones(m, dtype=bool)
         self.arl0_samples = 3600.0 / (s.false_alarms_per_h * s.every * self.dt_s)
         # three CUSUMs per actuator (loss, motion loss, excess): each gets a third of the rate
         self.threshold = cusum_threshold(3.0 * self.arl0_samples)
@@ -242,6 +270,20 @@ class FaultDecider:
         self._cal_n = np.zeros(self.m)
         self.measured_noise = np.zeros(self.m)  # σ_cal, 0 until the calibration ends
         self.unreliable = np.zeros(self.m, dtype=bool)
+        self._loe_sum = np.zeros(self.m)  # Σ f̂ over the samples averaged into the estimate
+        self._loe_n = np.zeros(self.m)
+        self._loe_last = np.zeros(self.m)  # the latest f̂ given after the declaration
+        self._change_at = np.full(self.m, -np.inf)  # last watched sample with S = 0
+
+    @property
+    def loe_estimate(self) -> FloatArray:
+        """(m,) the fault's LOE estimate (module docstring), 0 before a declaration.
+
+        The mean of f̂ over the decision samples since the declaration and at least
+        ``window_s`` after the change point; the latest f̂ until such a sample has come.
+        """
+        mean = self._loe_sum / np.maximum(self._loe_n, 1.0)
+        return np.where(self._loe_n > 0, mean, np.where(self._code != 0, self._loe_last, 0.0))
 
     @property
     def code(self) -> npt.NDArray[np.int_]:
@@ -251,7 +293,8 @@ class FaultDecider:
     def update(self, t_s: float, *, gain: FloatArray, residual: FloatArray,
                held: npt.NDArray[np.bool_], mean_effective: FloatArray,
                rms_effective: FloatArray, ac_gain: FloatArray | None = None,
-               ac_residual: FloatArray | None = None) -> Decision:
+               ac_residual: FloatArray | None = None, loe: FloatArray | None = None
+               ) -> Decision:
         """Take one sample of the LOE window fit and return the declarations.
 
         Parameters
@@ -268,6 +311,9 @@ class FaultDecider:
         ac_gain, ac_residual
             ĝ and its noise of the fit of the window's varying parts (means removed;
             ``LOEEstimator.ac_gain``, ``.ac_noise``), or None: no motion test.
+        loe
+            (m,) the window estimate f̂ of this sample, averaged into :attr:`loe_estimate` once
+            an actuator is declared; None: the estimate stays 0.
         """
         s = self.settings
         k = self._k
@@ -291,7 +337,7 @@ class FaultDecider:
         recent = t_s - self._known_at <= s.memory_s + 1e-9
         moving = ((~held_) & (ac_residual <= s.max_residual) & np.isfinite(ac_gain) & ~usable
                   & recent)
-        watching = (self._code == 0) & ~self.unreliable
+        watching = (self._code == 0) & ~self.unreliable & self.watched
         if s.exclusive and np.any(self._code):
             watching[:] = False
         delta = s.min_loss
@@ -307,6 +353,7 @@ class FaultDecider:
             S[j] = np.where(w, np.maximum(0.0, S[j] + llr), S[j])
         restart = watching & (usable | moving) & (S.max(axis=0) == 0.0)
         self._anchor = np.where(restart, mean_effective, self._anchor)
+        self._change_at = np.where(restart, t_s, self._change_at)
         self._known_at = np.where(watching & usable & (S[0] == 0.0), t_s, self._known_at)
         # a declaration's type follows the latest usable window: the windows that straddle the
         # onset mix the two regimes (a loss of effectiveness with eq. 58's reconfiguration reads
@@ -320,6 +367,12 @@ class FaultDecider:
                                   mean_effective, rms_effective)
             self.declared_at_s = np.where(pick & fresh, t_s, self.declared_at_s)
             self._code = np.where(pick, code, self._code)
+        if loe is not None:
+            declared = self._code != 0
+            clean = declared & (t_s >= self._change_at + s.window_s - 1e-9)
+            self._loe_sum += np.where(clean, loe, 0.0)
+            self._loe_n += clean
+            self._loe_last = np.where(declared, loe, self._loe_last)
         return Decision(self._code.copy(), self._S.max(axis=0))
 
     def _calibrate(self, loss: FloatArray, usable: npt.NDArray[np.bool_]) -> None:

@@ -83,6 +83,7 @@ UNKNOWN_REASONS: dict[int, str] = {
     3: "out_of_range",  # ĝ_i < −2σ_i or > 1 + max_residual: no LOE explains it
     4: "disagree",  # |f̂_i − (ĝ_i − 1)| > max_residual: FFT ratio and window fit differ
     5: "too_noisy",  # set by the fault decider: healthy scatter of ĝ ≥ min_loss / 2 (calibrate_s)
+    6: "not_watched",  # set by the fault decider: the input is not in its ``watch`` list
 }
 
 

@@ -184,9 +184,13 @@ def fault_decisions(h: TimeHistory, surfaces: list[str]) -> dict[str, FaultDecis
             hit = np.flatnonzero(h[f"loe_true_{s}"] != 0.0)
             if hit.size:
                 onset, kind = float(h.t_s[hit[0]]), "loe"
-        out[s] = FaultDecision.from_json(decision_metrics(
+        metrics = decision_metrics(
             h.t_s, h[f"fdd_decision_{s}"], onset, kind, codes=DECISION_CODES,
-            known=(h[f"loe_reason_{s}"] == 0) if f"loe_reason_{s}" in h.names else None))
+            known=(h[f"loe_reason_{s}"] == 0) if f"loe_reason_{s}" in h.names else None)
+        fault = h[f"loe_fault_{s}"] if f"loe_fault_{s}" in h.names else None
+        metrics["loe_estimate"] = (None if fault is None or not np.size(fault)
+                                   else float(fault[-1]))
+        out[s] = FaultDecision.from_json(metrics)
     return out
 
 

@@ -547,6 +547,9 @@ class FaultDecision(FlatRecord):
         1 when the surface had a fault and no declaration followed it, else 0.
     known_share
         Share of the run's samples at which the surface's f̂ was known (``loe_reason`` 0).
+    loe_estimate
+        The declared fault's LOE estimate at the end of the run (``loe_fault_<surface>``: mean
+        f̂ since the declaration; 0 undeclared; None without the column).
     """
 
     declared_at_s: float | None
@@ -558,6 +561,7 @@ class FaultDecision(FlatRecord):
     false_alarms: int
     missed: int
     known_share: float | None
+    loe_estimate: float | None
 
 
 def _optional(read: Callable[[_T], _U], value: _T | None) -> _U | None:

@@ -145,23 +145,26 @@ def loop_model(spec: LoopSpec, models: Mapping[LoopName, LinearModel]) -> Linear
     return model if spec.integrator_states else without_integrators(model)
 
 
-def _decider(fdd: LoopFDDSpec, estimator: object, dt_s: float, travel: np.ndarray
-             ) -> FaultDecider | None:
+def _decider(fdd: LoopFDDSpec, estimator: object, dt_s: float, travel: np.ndarray,
+             inputs: Sequence[str]) -> FaultDecider | None:
     """Return the loop's fault decider (``decisions`` block), or None."""
     d = fdd.decisions
     if d is None:
         return None
     loe = getattr(estimator, "loe", None)
+    window_s = 0.0
     if isinstance(loe, LOEEstimator):  # fit the windows, with the same residual bound
         loe.max_residual = d.max_residual
         loe.fit_window = True
+        window_s = (loe.fft_length + loe.ma_length) * dt_s  # the span one f̂ is taken over
     settings = DecisionSettings(
         false_alarms_per_h=d.false_alarms_per_h, min_loss=d.min_loss,
         sigma_floor=d.sigma_floor, max_residual=d.max_residual,
         every=max(1, int(round(d.interval_s / dt_s))),
         position_tolerance=tuple(float(x) for x in d.position_tolerance * travel),
         start_s=d.start_s, exclusive=d.exclusive, memory_s=d.memory_s,
-        calibrate_s=d.calibrate_s)
+        calibrate_s=d.calibrate_s,
+        watch=tuple(name in d.watch for name in inputs) if d.watch else (), window_s=window_s)
     return FaultDecider(travel.size, dt_s, settings)
 
 
@@ -170,7 +173,7 @@ def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
     """Wrap a loop's law with its estimator, reconfiguration, dither and fault decisions."""
     est = fdd.estimator
     estimator = None if est is None else ESTIMATORS[est.type].build(est, model, dt_s)
-    decider = _decider(fdd, estimator, dt_s, travel)
+    decider = _decider(fdd, estimator, dt_s, travel, model.inputs)
     delay = 0
     if est is not None:
         given = est.input_delay_samples

@@ -143,6 +143,9 @@ class DecisionsSpec:
     reconfigure
         When the reconfiguration acts (``always``, or on an input after a fault is
         ``declared`` on it).
+    watch
+        The loop inputs the decider watches (empty: all); the others are never declared and
+        their f̂ reads ``not_watched``.
     """
 
     false_alarms_per_h: float = 0.01
@@ -156,11 +159,12 @@ class DecisionsSpec:
     memory_s: float = 5.0
     calibrate_s: float = 0.0
     reconfigure: ReconfigureWhen = ReconfigureWhen.ALWAYS
+    watch: tuple[str, ...] = ()
 
 
 DECISION_KEYS = ("false_alarms_per_h", "min_loss", "sigma_floor", "max_residual", "interval_s",
                  "position_tolerance", "start_s", "exclusive", "memory_s", "calibrate_s",
-                 "reconfigure")
+                 "reconfigure", "watch")
 
 
 @dataclass(frozen=True)
@@ -227,16 +231,19 @@ def parse_loop_fdd(m: Mapping[str, Any], at: KeyPath, *, states: Sequence[str],
         d_at = at.key("decisions")
         if estimator is None or estimator.type != "observer_bank":
             raise d_at.error("needs an observer_bank estimator (its LOE window fit)")
-        decisions = _decisions(m["decisions"], d_at)
+        decisions = _decisions(m["decisions"], d_at, inputs)
         if decisions.reconfigure is ReconfigureWhen.DECLARED and reconf == "off":
             raise d_at.key("reconfigure").error("declared needs a reconfiguration other than off")
     return LoopFDDSpec(estimator=estimator, reconfiguration=reconf, excitation=excitation,
                        reconfigure_inputs=chosen, decisions=decisions)
 
 
-def _decisions(value: Any, at: KeyPath) -> DecisionsSpec:
+def _decisions(value: Any, at: KeyPath, inputs: Sequence[str]) -> DecisionsSpec:
     m = mapping(value, at, (), DECISION_KEYS)
     d = DecisionsSpec()
+    watch: tuple[str, ...] = ()
+    if "watch" in m:
+        watch = names_list(m["watch"], at.key("watch"), inputs, "loop input", min_len=1)
     return DecisionsSpec(
         false_alarms_per_h=number(m.get("false_alarms_per_h", d.false_alarms_per_h),
                                   at.key("false_alarms_per_h"), gt=0.0, le=3600.0),
@@ -256,6 +263,7 @@ def _decisions(value: Any, at: KeyPath) -> DecisionsSpec:
                            unit="s"),
         reconfigure=choice(m.get("reconfigure", d.reconfigure.value), at.key("reconfigure"),
                            ReconfigureWhen),
+        watch=watch,
     )
 
 
@@ -266,7 +274,7 @@ def dump_decisions(d: DecisionsSpec) -> dict[str, Any]:
             "interval_s": d.interval_s, "position_tolerance": d.position_tolerance,
             "start_s": d.start_s, "exclusive": d.exclusive, "memory_s": d.memory_s,
             "calibrate_s": d.calibrate_s,
-            "reconfigure": d.reconfigure.value}
+            "reconfigure": d.reconfigure.value, **({"watch": list(d.watch)} if d.watch else {})}
 
 
 def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[str]

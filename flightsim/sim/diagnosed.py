@@ -9,7 +9,8 @@ step it
 2. runs the law on x̂ (or on the measurement, ``feed: measurement``), with the efficient MPC's
    unconstrained optimum shifted by the reconfiguration term before its constraints (eq. 58:
    u_prev − Û_f; or −f̂ u_prev; or (1/(1 + f̂) − 1)·u_unc);
-3. adds the dither, if any (the actuator clip comes after, in the controller).
+3. adds the dither, if any (the actuator clip comes after, in the controller); the law's
+   previous input is then its own previous command, the applied one minus that dither.
 
 With a ``decider`` (``controllers.fdd.decision.FaultDecider``, the loop's ``decisions`` block)
 step 1 is followed by the fault decision on the LOE estimator's window fit (ĝ, ρ), and with
@@ -121,6 +122,8 @@ class DiagnosedLaw:
         self.last_input = np.zeros(self.m)
         self.estimator_ns: list[int] = []
         self._k = 0
+        self._last_dither = np.zeros(self.m)  # the dither added at the previous step
+        self.previous_dither = self._last_dither
         if decider is not None and not isinstance(getattr(estimator, "loe", None), LOEEstimator):
             raise ValueError("fault decisions need the observer bank's LOE window fit")
         if reconfigure_after_declaration and decider is None:
@@ -137,6 +140,7 @@ class DiagnosedLaw:
         self.last = None
         self.estimator_ns = []
         self._k = 0
+        self._last_dither = self.previous_dither = np.zeros(self.m)
         self._past.clear()
         if self.decider is not None:
             self.decider.reset()
@@ -177,16 +181,25 @@ class DiagnosedLaw:
         if u_shift is not None:
             shift = u_shift if shift is None else shift + u_shift
         law = self.law
+        # the law's previous input is its own command: without the dither it added, which the
+        # rate constraints would otherwise try to take back at every step (a 0.02 rad dither
+        # against a 0.0138 rad rate step put the efficient MPC's lateral optimum over the rate
+        # limit on 91 % of the steps); the estimator and eq. 58 keep the applied input
+        #: The dither the previous applied input carried, taken off the law's previous input.
+        self.previous_dither = self._last_dither
+        u_prev_law = u_prev_dev - self._last_dither if self._dither else u_prev_dev
         if shift is None:
-            u, info = law.step(x_ctrl, z_ref_dev, u_prev_dev)  # type: ignore[attr-defined]
+            u, info = law.step(x_ctrl, z_ref_dev, u_prev_law)  # type: ignore[attr-defined]
         else:
-            u, info = law.step(x_ctrl, z_ref_dev, u_prev_dev,  # type: ignore[attr-defined]
+            u, info = law.step(x_ctrl, z_ref_dev, u_prev_law,  # type: ignore[attr-defined]
                                u_reconf=shift)
         if self._dither:
-            u = np.array(u, dtype=float)
+            dither = np.zeros(self.m)
             t = self._k * self.dt_s
             for j, amplitude, omega in self._dither:
-                u[j] += amplitude * math.sin(omega * t)
+                dither[j] += amplitude * math.sin(omega * t)
+            u = np.asarray(u, dtype=float) + dither
+            self._last_dither = dither
         self._k += 1
         return u, info
 
@@ -197,7 +210,7 @@ class DiagnosedLaw:
         return self.decider.update(self._k * self.dt_s, gain=loe.gain, residual=loe.noise,
                                    held=est.held, mean_effective=loe.mean_effective,
                                    rms_effective=loe.rms_effective, ac_gain=loe.ac_gain,
-                                   ac_residual=loe.ac_noise)
+                                   ac_residual=loe.ac_noise, loe=est.loe)
 
     def _reconfiguration(self, x: np.ndarray, z_ref: np.ndarray, u_prev: np.ndarray
                          ) -> np.ndarray | None:

@@ -77,7 +77,7 @@ class TimeHistory:
 INPUT_PREFIXES = ("u_", "du_", "pos_", "unc_", "ma_u_", "ma_uf_")
 #: Column prefixes of dimensionless per-step diagnostics (QP, LOE truth and estimate).
 QP_PREFIXES = ("qp_mode_", "qp_iter_", "loe_true_", "loe_est_", "loe_held_", "loe_conf_",
-               "loe_reason_", "fdd_decision_")
+               "loe_reason_", "fdd_decision_", "loe_fault_")
 
 
 def input_unit(column: str) -> str:

@@ -31,7 +31,7 @@ def initial_fdd_row(controller: Controller) -> np.ndarray:
     n_est = sum(len(idx) for _, idx in estimated_inputs(controller))
     n_dec = sum(len(idx) for _, idx in decided_inputs(controller))
     return np.concatenate([np.zeros(n_est), np.ones(n_est), np.zeros(2 * n_est),
-                           np.zeros(n_dec), np.ones(n_dec), np.zeros(n_dec)])
+                           np.zeros(n_dec), np.ones(n_dec), np.zeros(2 * n_dec)])
 
 
 def history_columns(plant: Plant, controller: Controller, *, guided: bool = False,
@@ -51,8 +51,9 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
     observer bank's ratio is taken from (the TSKF: U and its Û_f, unfiltered), and for every
     input of a loop with fault decisions ``loe_conf_<input>`` (confidence of f̂ in [0, 1], 0:
     unknown), ``loe_reason_<input>`` (0 known, else ``controllers.fdd.loe.UNKNOWN_REASONS``)
-    and ``fdd_decision_<input>`` (the declared fault type, ``controllers.fdd.decision.
-    DECISION_CODES``, 0 none); then for each
+    , ``fdd_decision_<input>`` (the declared fault type, ``controllers.fdd.decision.
+    DECISION_CODES``, 0 none) and ``loe_fault_<input>`` (the declared fault's LOE estimate,
+    ``FaultDecider.loe_estimate``: mean f̂ since the declaration, 0 before it); then for each
     MPC loop ``qp_mode_<loop>`` (0 unconstrained optimum, 1 QP, 2 fallback),
     ``qp_iter_<loop>`` (dual iterations) and ``unc_<input>`` (the unconstrained optimum,
     absolute), held like the command between controller steps; then the ``disturbances``
@@ -76,7 +77,8 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
             *(f"loe_est_{s}" for s in est), *(f"loe_held_{s}" for s in est),
             *(f"ma_u_{s}" for s in est), *(f"ma_uf_{s}" for s in est),
             *(f"loe_conf_{s}" for s in dec), *(f"loe_reason_{s}" for s in dec),
-            *(f"fdd_decision_{s}" for s in dec), *qp, *unc, *disturbances,
+            *(f"fdd_decision_{s}" for s in dec), *(f"loe_fault_{s}" for s in dec),
+            *qp, *unc, *disturbances,
             *dhat_columns(controller))
 
 
@@ -174,7 +176,12 @@ class Tally:
         self._unc_max = np.maximum(self._unc_max, u_unc)
         self._outside += ((u_unc < lim.position_min[j] - LIMIT_TOLERANCE)
                           | (u_unc > lim.position_max[j] + LIMIT_TOLERANCE))
-        rate = np.abs(u_unc - u_prev[j]) / controller.dt_s
+        # against the law's own previous command: the applied input minus a loop's dither
+        own = u_prev[j] - np.concatenate([
+            controller.loops[i].diagnosed.previous_dither  # type: ignore[union-attr]
+            if controller.loops[i].diagnosed is not None
+            else np.zeros(controller.loops[i].input_index.size) for i in self._qp_index])
+        rate = np.abs(u_unc - own) / controller.dt_s
         self._rate_max = np.maximum(self._rate_max, rate)
         self._over_rate += rate > lim.rate_max_per_s[j] + LIMIT_TOLERANCE / controller.dt_s
 
@@ -203,12 +210,14 @@ def fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
              previous: np.ndarray) -> np.ndarray:
     """Return [f̂, held, averaged U, averaged Û_f] of every estimated input, then more.
 
-    After those: [confidence, reason, declared type] of every input of a loop with decisions.
+    After those: [confidence, reason, declared type, fault's LOE estimate] of every input of a
+    loop with decisions.
     """
     loe, held, ma_u, ma_uf = [], [], [], []
     conf: list[np.ndarray] = []
     reason: list[np.ndarray] = []
     code: list[np.ndarray] = []
+    fault: list[np.ndarray] = []
     for i, _ in estimated:
         diag = controller.loops[i].diagnosed
         last = diag.last if diag is not None else None
@@ -226,11 +235,14 @@ def fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
             ma_uf.append(np.asarray(last.u_f_hat, dtype=float))
         if diag.decider is not None:
             fit = getattr(diag.estimator, "loe")  # noqa: B009 (an LOEEstimator with a decider)
-            flagged = diag.decider.unreliable  # too noisy to decide on (calibrate_s)
+            decider = diag.decider
+            flagged = decider.unreliable | ~decider.watched  # not decided on: too noisy, unwatched
             conf.append(np.where(flagged, 0.0, np.asarray(fit.confidence, dtype=float)))
-            reason.append(np.where(flagged, 5.0, np.asarray(fit.reason, dtype=float)))
-            code.append(diag.decider.code.astype(float))
-    return np.concatenate(loe + held + ma_u + ma_uf + conf + reason + code)
+            reason.append(np.where(~decider.watched, 6.0, np.where(
+                decider.unreliable, 5.0, np.asarray(fit.reason, dtype=float))))
+            code.append(decider.code.astype(float))
+            fault.append(decider.loe_estimate)
+    return np.concatenate(loe + held + ma_u + ma_uf + conf + reason + code + fault)
 
 
 def estimator_ns(controller: Controller) -> np.ndarray:
