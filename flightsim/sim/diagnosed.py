@@ -123,6 +123,7 @@ class DiagnosedLaw:
         self.estimator_ns: list[int] = []
         self._k = 0
         self._last_dither = np.zeros(self.m)  # the dither added at the previous step
+        #: The dither the previous applied input carried, taken off the law's previous input.
         self.previous_dither = self._last_dither
         if decider is not None and not isinstance(getattr(estimator, "loe", None), LOEEstimator):
             raise ValueError("fault decisions need the observer bank's LOE window fit")
@@ -185,7 +186,6 @@ class DiagnosedLaw:
         # rate constraints would otherwise try to take back at every step (a 0.02 rad dither
         # against a 0.0138 rad rate step put the efficient MPC's lateral optimum over the rate
         # limit on 91 % of the steps); the estimator and eq. 58 keep the applied input
-        #: The dither the previous applied input carried, taken off the law's previous input.
         self.previous_dither = self._last_dither
         u_prev_law = u_prev_dev - self._last_dither if self._dither else u_prev_dev
         if shift is None:

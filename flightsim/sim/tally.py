@@ -50,8 +50,8 @@ def history_columns(plant: Plant, controller: Controller, *, guided: bool = Fals
     estimates, and ``ma_u_<input>``, ``ma_uf_<input>``: the moving averages of U and Û_f the
     observer bank's ratio is taken from (the TSKF: U and its Û_f, unfiltered), and for every
     input of a loop with fault decisions ``loe_conf_<input>`` (confidence of f̂ in [0, 1], 0:
-    unknown), ``loe_reason_<input>`` (0 known, else ``controllers.fdd.loe.UNKNOWN_REASONS``)
-    , ``fdd_decision_<input>`` (the declared fault type, ``controllers.fdd.decision.
+    unknown), ``loe_reason_<input>`` (0 known, else ``controllers.fdd.loe.UNKNOWN_REASONS``),
+    ``fdd_decision_<input>`` (the declared fault type, ``controllers.fdd.decision.
     DECISION_CODES``, 0 none) and ``loe_fault_<input>`` (the declared fault's LOE estimate,
     ``FaultDecider.loe_estimate``: mean f̂ since the declaration, 0 before it); then for each
     MPC loop ``qp_mode_<loop>`` (0 unconstrained optimum, 1 QP, 2 fallback),
