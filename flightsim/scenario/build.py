@@ -258,7 +258,7 @@ def _estimated(law: LoopLaw, spec: state_estimator.KalmanSpec, model: LinearMode
                                 noise or state_estimator.NoiseContext(measurement_std={}))
     given = spec.input_delay_samples
     delay = int(round(input_latency_s / dt_s)) if given is None else given
-    mpc = law.law if isinstance(law, DiagnosedLaw) else law
+    mpc = law.mpc if isinstance(law, DiagnosedLaw) else law
     G_u, G_r = state_estimator.law_gains(
         spec, model, cvs, mpc if isinstance(mpc, EfficientMPC) else None)
     return EstimatedLaw(

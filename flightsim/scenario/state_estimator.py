@@ -396,9 +396,7 @@ def design(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str], dt_s: float
     sd = _per(spec.disturbance_std_per_sqrt_s, n_d) if n_d else np.zeros(0)
     if spec.state_disturbances:  # a constant rate on each named state's row, unit/s
         k = len(spec.state_disturbances)
-        E = np.zeros((n, k))
-        for j, st in enumerate(spec.state_disturbances):
-            E[model.state_index(st), j] = 1.0
+        E = _rate_columns(spec, model)
         # Held over the sample and integrated with the model (ZOH, as the plant does): dt eᵢ
         # alone misses what the rate moves in the other states within one sample, and with
         # precise sensors that mismatch biases d̂ (72 % low on the helix's p row).
@@ -422,6 +420,14 @@ def disturbance_names(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str]
         DisturbanceModel.OUTPUT: tuple(f"dhat_output_{cv}" for cv in cvs),
         DisturbanceModel.NONE: ()}[spec.disturbance]
     return lead + tuple(f"dhat_rate_{st}" for st in spec.state_disturbances)
+
+
+def _rate_columns(spec: KalmanSpec, model: LinearModel) -> np.ndarray:
+    """Return E (n_states, k): column j the unit rate on ``state_disturbances[j]``'s row."""
+    E = np.zeros((model.n_states, len(spec.state_disturbances)))
+    for j, st in enumerate(spec.state_disturbances):
+        E[model.state_index(st), j] = 1.0
+    return E
 
 
 def law_gains(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str],
@@ -471,9 +477,7 @@ def law_gains(spec: KalmanSpec, model: LinearModel, cvs: Sequence[str],
         raise ValueError("the setpoint correction for state disturbances needs the loop's "
                          "efficient MPC")
     assert G_r is not None
-    E = np.zeros((model.n_states, len(spec.state_disturbances)))
-    for j, st in enumerate(spec.state_disturbances):
-        E[model.state_index(st), j] = 1.0
+    E = _rate_columns(spec, model)
     G_r[:, n_lead:] = mpc.prediction_gain(E)
     if spec.input_target:
         Z_t, M = steady_target(model, [model.state_index(cv) for cv in cvs], np.diag(mpc.Q), E)

@@ -122,9 +122,8 @@ class DiagnosedLaw:
         self.last_input = np.zeros(self.m)
         self.estimator_ns: list[int] = []
         self._k = 0
-        self._last_dither = np.zeros(self.m)  # the dither added at the previous step
         #: The dither the previous applied input carried, taken off the law's previous input.
-        self.previous_dither = self._last_dither
+        self.previous_dither = np.zeros(self.m)
         if decider is not None and not isinstance(getattr(estimator, "loe", None), LOEEstimator):
             raise ValueError("fault decisions need the observer bank's LOE window fit")
         if reconfigure_after_declaration and decider is None:
@@ -141,7 +140,7 @@ class DiagnosedLaw:
         self.last = None
         self.estimator_ns = []
         self._k = 0
-        self._last_dither = self.previous_dither = np.zeros(self.m)
+        self.previous_dither = np.zeros(self.m)
         self._past.clear()
         if self.decider is not None:
             self.decider.reset()
@@ -186,22 +185,32 @@ class DiagnosedLaw:
         # rate constraints would otherwise try to take back at every step (a 0.02 rad dither
         # against a 0.0138 rad rate step put the efficient MPC's lateral optimum over the rate
         # limit on 91 % of the steps); the estimator and eq. 58 keep the applied input
-        self.previous_dither = self._last_dither
-        u_prev_law = u_prev_dev - self._last_dither if self._dither else u_prev_dev
+        u_prev_law = u_prev_dev
+        if self._dither:
+            self.previous_dither = self.dither_at(self._k - 1)
+            u_prev_law = u_prev_dev - self.previous_dither
         if shift is None:
             u, info = law.step(x_ctrl, z_ref_dev, u_prev_law)  # type: ignore[attr-defined]
         else:
             u, info = law.step(x_ctrl, z_ref_dev, u_prev_law,  # type: ignore[attr-defined]
                                u_reconf=shift)
         if self._dither:
-            dither = np.zeros(self.m)
-            t = self._k * self.dt_s
-            for j, amplitude, omega in self._dither:
-                dither[j] += amplitude * math.sin(omega * t)
-            u = np.asarray(u, dtype=float) + dither
-            self._last_dither = dither
+            u = np.asarray(u, dtype=float) + self.dither_at(self._k)
         self._k += 1
         return u, info
+
+    @property
+    def has_dither(self) -> bool:
+        """Whether the loop adds a dither to its law's command."""
+        return bool(self._dither)
+
+    def dither_at(self, k: int) -> np.ndarray:
+        """Return the dither added at controller step ``k`` (m,; zeros before step 0)."""
+        out = np.zeros(self.m)
+        if k >= 0:
+            for j, amplitude, omega in self._dither:
+                out[j] += amplitude * math.sin(omega * (k * self.dt_s))
+        return out
 
     def _decide(self, est: FaultEstimate) -> Decision:
         """Feed the decider the LOE estimator's window fit of this step."""

@@ -129,6 +129,8 @@ class Tally:
         self.infos = {loop.name: [] for loop in loops}
         self._qp_index = [self.controller.loops.index(loop) for loop in loops]
         self._unc_index = np.array([j for loop in loops for j in loop.input_index], dtype=int)
+        self._dithered = any(loop.diagnosed is not None and loop.diagnosed.has_dither
+                             for loop in loops)
         n_unc = self._unc_index.size
         self._unc_min = np.full(n_unc, np.inf)
         self._unc_max = np.full(n_unc, -np.inf)
@@ -157,6 +159,16 @@ class Tally:
             self._diagnose(controller, u_prev)
         return u
 
+    def _law_previous(self, controller: Controller, u_prev: np.ndarray) -> np.ndarray:
+        """Return the MPC loops' own previous commands: the applied input minus any dither."""
+        own = u_prev[self._unc_index]
+        if not self._dithered:
+            return own
+        return own - np.concatenate([
+            loop.diagnosed.previous_dither if loop.diagnosed is not None
+            else np.zeros(loop.input_index.size)
+            for loop in (controller.loops[i] for i in self._qp_index)])
+
     def _diagnose(self, controller: Controller, u_prev: np.ndarray) -> None:
         unc = []
         for slot, i in enumerate(self._qp_index):
@@ -176,12 +188,7 @@ class Tally:
         self._unc_max = np.maximum(self._unc_max, u_unc)
         self._outside += ((u_unc < lim.position_min[j] - LIMIT_TOLERANCE)
                           | (u_unc > lim.position_max[j] + LIMIT_TOLERANCE))
-        # against the law's own previous command: the applied input minus a loop's dither
-        own = u_prev[j] - np.concatenate([
-            controller.loops[i].diagnosed.previous_dither  # type: ignore[union-attr]
-            if controller.loops[i].diagnosed is not None
-            else np.zeros(controller.loops[i].input_index.size) for i in self._qp_index])
-        rate = np.abs(u_unc - own) / controller.dt_s
+        rate = np.abs(u_unc - self._law_previous(controller, u_prev)) / controller.dt_s
         self._rate_max = np.maximum(self._rate_max, rate)
         self._over_rate += rate > lim.rate_max_per_s[j] + LIMIT_TOLERANCE / controller.dt_s
 
