@@ -1,7 +1,7 @@
 """A scenario flown over many seeds: the seed-to-seed spread of tracking and fault decisions.
 
-    python benchmarks/seed_study.py SCENARIO [--seeds N] [--plants jsbsim ...] [--out DIR]
-                                             [--jobs J] [--replace KEY=YAML ...]
+    python benchmarks/seed_study.py SCENARIO [--seeds N] [--first-seed S] [--plants jsbsim ...]
+                                             [--out DIR] [--jobs J] [--replace KEY=YAML ...]
 
 Flies SCENARIO (a file or a shipped name) with ``seeds: [1 … N]`` on the chosen plants
 (default: JSBSim only), writes the runs under ``DIR/<name>/`` as ``flightsim run`` does, and
@@ -61,7 +61,9 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     """Return the command-line options (module notes)."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("scenario")
-    parser.add_argument("--seeds", type=int, default=20, help="seeds 1..N (default 20)")
+    parser.add_argument("--seeds", type=int, default=20, help="N seeds (default 20)")
+    parser.add_argument("--first-seed", type=int, default=1,
+                        help="the first seed (default 1: seeds 1..N)")
     parser.add_argument("--plants", nargs="+", default=["jsbsim"])
     parser.add_argument("--out", default="runs/seed_study")
     parser.add_argument("--jobs", type=int, default=None)
@@ -73,17 +75,19 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
 
 
 def build(args: argparse.Namespace) -> Any:
-    """Return the scenario of the study: seeds 1..N, the plants, the replaced keys, no plots."""
+    """Return the study's scenario: N seeds from ``--first-seed``, the plants, the keys."""
     import flightsim
 
     scenario = flightsim.load_scenario(args.scenario)
-    changes: dict[str, Any] = {"seeds": list(range(1, args.seeds + 1)), "seed": None,
+    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
+    changes: dict[str, Any] = {"seeds": seeds, "seed": None,
                                "plants": list(args.plants)}
     for item in args.replace:
         key, _, text = item.partition("=")
         changes[key] = yaml.safe_load(text)
     scenario = scenario.replace(**changes)
-    name = args.name or f"{scenario.name}_{args.seeds}seeds"
+    first = "" if args.first_seed == 1 else f"_from{args.first_seed}"
+    name = args.name or f"{scenario.name}_{args.seeds}seeds{first}"
     return scenario.replace(name=name, outputs={**scenario.to_dict().get("outputs", {}),
                                                 "plots": False})
 
@@ -246,7 +250,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     doc = json.loads((folder / "summary.json").read_text())
     groups = tally(folder, doc)
     has_decisions = any(r.get("fault_decisions") for r in doc["runs"])
-    print(f"{scenario.name}: {args.scenario} over seeds 1..{args.seeds}, plants "
+    last = args.first_seed + args.seeds - 1
+    print(f"{scenario.name}: {args.scenario} over seeds {args.first_seed}..{last}, plants "
           f"{', '.join(args.plants)}" + (f", replaced {', '.join(args.replace)}"
                                          if args.replace else ""))
     report(groups, has_decisions, bool(fault_truth(folder, doc)))
