@@ -5,6 +5,10 @@
 # end (202 s at 152.4 m/s), as in helix_faults, so the run says so with a warning line and
 # path_fraction_flown. The gains below are the law's defaults, tuned on this scenario (JSBSim,
 # both controllers; docs/results.md "Guidance: Algorithm 2 and path following").
+# The lateral loops' fault decisions watch the aileron only (watch: [aileron]): their banks
+# assume the other surface delivers its command (others: commanded), so the rudder's window fit
+# carries the aileron's loss — it was declared falsely in 5 flights of helix_faults_path,
+# helix_path_low and helix_stuck_elevator (docs/fault-diagnosis.md).
 name: helix_faults_path
 description: >-
   Semi-helix (8 km, 220°, ±500 m) under path-following guidance on the JSBSim F-16 and on its
@@ -43,7 +47,7 @@ controllers:
       reconfiguration: eq58
       reconfigure_inputs: [elevator]
     lateral:
-      decisions: {}
+      decisions: {watch: [aileron]}   # rudder not watched: docs/fault-diagnosis.md
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -73,7 +77,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
-      decisions: {}
+      decisions: {watch: [aileron]}   # rudder not watched: docs/fault-diagnosis.md
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

@@ -107,7 +107,8 @@ controllers:
     type: empc
     dt_s: 0.01
     longitudinal:
-      decisions: &dec_lon {calibrate_s: 60, min_loss: 0.5, watch: [elevator]}   # item 5 below
+      decisions: &dec_lon {calibrate_s: 60, min_loss: 0.5, watch: [elevator],
+                             position_monitor: true}   # items 5 and 7 below
       cvs: [airspeed_mps, theta_rad]
       horizons_s: [3.5, 3.5]
       Q: [150.0, 150.0]
@@ -133,7 +134,7 @@ controllers:
       reconfiguration: eq58_loe
       reconfigure_inputs: [elevator]
     lateral:
-      decisions: &dec_lat {calibrate_s: 60, min_loss: 0.5}
+      decisions: &dec_lat {calibrate_s: 60, min_loss: 0.5, position_monitor: true}
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -149,7 +150,7 @@ controllers:
         <<: *bank_lon_empc
         epsilon: [50.0, 100.0]
         others: commanded
-      excitation: [{input: aileron, amplitude: 0.04, frequency_hz: 0.625}]   # item 6 below
+      excitation: [{input: aileron, amplitude: 0.08, frequency_hz: 0.625}]   # item 6 below
       reconfiguration: eq58_loe
       reconfigure_inputs: [aileron]
   - name: impc

@@ -6,6 +6,10 @@
 # when the aircraft passes the path's end (end_on_complete, the default), within duration_s.
 # The faults strike at half the path's time, 132.9 s. Results: docs/results.md "Guidance: Algorithm 2 and path
 # following".
+# The lateral loops' fault decisions watch the aileron only (watch: [aileron]): their banks
+# assume the other surface delivers its command (others: commanded), so the rudder's window fit
+# carries the aileron's loss — it was declared falsely in 5 flights of helix_faults_path,
+# helix_path_low and helix_stuck_elevator (docs/fault-diagnosis.md).
 name: helix_path_high
 description: >-
   Semi-helix (220°, ±500 m, radius auto: 14538 m for a 0.3 rad steady bank) under path-following
@@ -44,7 +48,7 @@ controllers:
       reconfiguration: eq58
       reconfigure_inputs: [elevator]
     lateral:
-      decisions: {}
+      decisions: {watch: [aileron]}   # rudder not watched: docs/fault-diagnosis.md
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -74,7 +78,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
-      decisions: {}
+      decisions: {watch: [aileron]}   # rudder not watched: docs/fault-diagnosis.md
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

@@ -9,6 +9,10 @@
 # Fault decisions (issue 11): `decisions: {}` on every MPC loop, the CUSUM detection and
 # isolation layer with its defaults (docs/fault-diagnosis.md, "Fault decisions"); the
 # reconfiguration still acts from the start (reconfigure: always), so the flight is unchanged.
+# The lateral loops watch the aileron only (watch: [aileron]): their banks assume the other
+# surface delivers its command (others: commanded), so the rudder's window fit carries the
+# aileron's loss and a lost flight's departures: it was declared falsely in 5 flights of
+# helix_faults_path, helix_path_low and helix_stuck_elevator (docs/fault-diagnosis.md).
 name: helix_stuck_elevator
 description: >-
   The main job (semi-helix, both plants, efficient and integral-action MPC with observer banks)
@@ -46,7 +50,7 @@ controllers:
       reconfiguration: eq58
       reconfigure_inputs: [elevator]
     lateral:
-      decisions: {}
+      decisions: {watch: [aileron]}   # rudder not watched: docs/fault-diagnosis.md
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -76,7 +80,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
-      decisions: {}
+      decisions: {watch: [aileron]}   # rudder not watched: docs/fault-diagnosis.md
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

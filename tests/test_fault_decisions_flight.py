@@ -111,6 +111,9 @@ def test_decisions_need_an_observer_bank_and_a_reconfiguration_to_wait_for() -> 
         load_scenario(copy.deepcopy(doc))
     doc["controllers"][0]["lateral"]["decisions"] = {"watch": ["elevator"]}
     with pytest.raises(FlightsimError, match=r"lateral\.decisions\.watch.*elevator"):
+        load_scenario(copy.deepcopy(doc))
+    doc["controllers"][0]["lateral"]["decisions"] = {"position_monitor": "yes"}
+    with pytest.raises(FlightsimError, match=r"lateral\.decisions\.position_monitor"):
         load_scenario(doc)
 
 
@@ -145,7 +148,8 @@ def test_decisions_round_trip_through_the_resolved_scenario(tmp_path: Path) -> N
 
     doc = _doc("declared")
     doc["controllers"][0]["lateral"]["decisions"] = {"min_loss": 0.3, "exclusive": False,
-                                                      "watch": ["aileron"]}
+                                                      "watch": ["aileron"],
+                                                      "position_monitor": True}
     s = load_scenario(doc)
     path = tmp_path / "resolved.yaml"
     path.write_text(dump_resolved(s))
@@ -155,3 +159,4 @@ def test_decisions_round_trip_through_the_resolved_scenario(tmp_path: Path) -> N
     assert lon is not None and lon.reconfigure.value == "declared"
     assert lat is not None and lat.min_loss == 0.3 and not lat.exclusive
     assert lat.watch == ("aileron",) and lon.watch == ()
+    assert lat.position_monitor and not lon.position_monitor

@@ -278,6 +278,35 @@ def test_a_preset_and_signal_overrides_compose_key_by_key() -> None:
     assert spec["north_m"].noise_std == 2.0
 
 
+INPUTS = ("throttle", "elevator", "aileron", "rudder")
+WITH_INPUTS = SensorContext(SIGNALS, duration_s=1000.0, controller_dt_s=(("c", DT_S),),
+                            inputs=INPUTS)
+
+
+def test_the_standard_preset_measures_the_surface_positions() -> None:
+    spec = suite.parse(STANDARD, KeyPath("t"), WITH_INPUTS)
+    deg = np.pi / 180.0
+    assert dict(spec.actuators) == pytest.approx({"throttle": 1e-3, "elevator": 0.1 * deg,
+                                                  "aileron": 0.1 * deg, "rudder": 0.1 * deg})
+    block = {"preset": "standard", "actuators": {"rudder": {"noise_std": 0.0}}}
+    given = dict(suite.parse(block, KeyPath("t"), WITH_INPUTS).actuators)
+    assert given["rudder"] == 0.0 and given["elevator"] == pytest.approx(0.1 * deg)
+    assert suite.parse({}, KeyPath("t"), WITH_INPUTS).actuators == ()
+
+
+def test_the_position_sensors_draw_from_their_own_stream() -> None:
+    from flightsim.sim.plan import ACTUATOR_STREAM, FlightPlan
+
+    plan = FlightPlan(duration_s=1.0, actuator_noise_std={"elevator": 0.5}, actuator_seed=9)
+    model = plan.actuator_sensors(INPUTS)
+    assert isinstance(model, WhiteNoise)
+    draws = np.random.default_rng((9, ACTUATOR_STREAM)).standard_normal(len(INPUTS))
+    np.testing.assert_array_equal(model.measure(0.0, np.zeros(4)), [0.0, 0.5 * draws[1], 0, 0])
+    signals = np.random.default_rng(9).standard_normal(len(INPUTS))
+    assert not np.any(np.isclose(draws, signals))  # not the signals' stream
+    assert isinstance(FlightPlan(duration_s=1.0).actuator_sensors(INPUTS), PerfectSensors)
+
+
 def test_no_errors_build_perfect_sensors() -> None:
     assert isinstance(sensors({}), PerfectSensors)
     assert isinstance(sensors({"preset": "none", "signals": {"alt_m": {}}}), PerfectSensors)
@@ -351,10 +380,14 @@ def test_the_noise_block_still_builds_white_noise() -> None:
     ({"sensors": {"signals": {"alt_m": {"latency_samples": 1.5}}}},
      "sensors.signals.alt_m.latency_samples: expected an integer, got a number 1.5"),
     ({"sensors": {"type": "gauss"}}, "sensors.type: 'gauss': expected one of suite, white"),
+    ({"sensors": {"actuators": {"elevator": {"noise_std": -1.0}}}},
+     "sensors.actuators.elevator.noise_std: must be >= 0, got -1"),
+    ({"sensors": {"actuators": {"flaps": {"noise_std": 1.0}}}},
+     "sensors.actuators.flaps: unknown key"),
 ], ids=["unknown-signal", "negative-sigma", "noise-and-sensors", "unknown-fault-type",
         "fault-after-duration", "end-before-start", "bias-without-value", "stuck-with-value",
         "fault-on-unknown-signal", "unknown-preset", "rate-above-controller",
-        "fractional-latency", "unknown-model"])
+        "fractional-latency", "unknown-model", "negative-actuator-noise", "unknown-actuator"])
 def test_bad_sensor_blocks_give_one_line_naming_the_key(keys: dict[str, Any],
                                                         message: str) -> None:
     doc = {**flightsim.load_scenario(LQR).to_dict(), **keys}

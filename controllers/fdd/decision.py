@@ -65,6 +65,16 @@ Isolation. The declared type follows the latest usable window (codes as
   moved away from it;
 - ``loe`` (1) otherwise, with f̂ = ĝ_i − 1.
 
+Actuator monitor (``position_monitor``). Frozen surfaces are actuator failures, and under sensor
+noise and turbulence the bank's Û_f after a jam drifts with the aircraft's departure from trim
+(docs/fault-diagnosis.md), so the window fit above cannot tell them from a loss. With the
+measured surface positions, :class:`~controllers.fdd.actuator_monitor.ActuatorMonitor` compares
+each position with the command it was given (shift ``position_tolerance``, noise
+``position_noise``) at every call; a surface it finds frozen is declared ``stuck`` or
+``hard_over`` by it (the first declaration's time kept if the CUSUMs above came first), and the
+window fit's frozen readings then count as ``loe``: a surface that follows its command has not
+jammed.
+
 A declaration latches (one per actuator and flight; its time stays, its type may be refined), and
 with ``exclusive`` it ends the watch on the bank's other actuators.
 
@@ -96,6 +106,7 @@ import numpy as np
 import numpy.typing as npt
 
 from controllers.fdd._common import FloatArray
+from controllers.fdd.actuator_monitor import ActuatorMonitor
 
 #: Declared fault types and their codes (the numbers of ``flightsim.sim.faults.FAULT_CODES``).
 DECISION_CODES: Final[dict[str, int]] = {"none": 0, "loe": 1, "floating": 3, "stuck": 4,
@@ -181,6 +192,14 @@ class DecisionSettings:
     window_s
         Span of the estimator's window, seconds ≥ 0: the fault's estimate averages only the
         samples at least this long after the change point, whose windows hold no healthy part.
+    position_monitor
+        Also compare each surface's measured position with its command
+        (:class:`~controllers.fdd.actuator_monitor.ActuatorMonitor`, shift
+        ``position_tolerance``): frozen surfaces (``stuck``, ``hard_over``) are then declared
+        by it alone (module docstring, *Actuator monitor*).
+    position_noise
+        Per actuator, the position sensor's white-noise standard deviation, input units (empty:
+        0 each, the monitor's floor applies).
     """
 
     false_alarms_per_h: float = 0.01
@@ -195,6 +214,8 @@ class DecisionSettings:
     calibrate_s: float = 0.0
     watch: tuple[bool, ...] = ()
     window_s: float = 0.0
+    position_monitor: bool = False
+    position_noise: tuple[float, ...] = ()
 
 
 class Decision(NamedTuple):
@@ -249,6 +270,14 @@ class FaultDecider:
             raise ValueError(f"position_tolerance must be {m} finite values ≥ 0, got {tol}")
         if s.watch and len(s.watch) != m:
             raise ValueError(f"watch must have {m} entries, got {len(s.watch)}")
+        #: The actuator monitor (``position_monitor``), or None.
+        self.monitor: ActuatorMonitor | None = None
+        if s.position_monitor:
+            noise = np.asarray(s.position_noise or (0.0,) * m, dtype=float)
+            if noise.shape != (m,) or not np.all(tol > 0.0):
+                raise ValueError(f"the position monitor needs {m} position_noise values and "
+                                 f"position_tolerance > 0, got {noise}, {tol}")
+            self.monitor = ActuatorMonitor(tol, noise, dt_s, s.false_alarms_per_h)
         self.m, self.dt_s, self.settings = m, float(dt_s), s
         self._tol = tol
         #: (m,) bool: the actuators the decider watches (``watch``; all by default).
@@ -274,6 +303,8 @@ class FaultDecider:
         self._loe_n = np.zeros(self.m)
         self._loe_last = np.zeros(self.m)  # the latest f̂ given after the declaration
         self._change_at = np.full(self.m, -np.inf)  # last watched sample with S = 0
+        if self.monitor is not None:
+            self.monitor.reset()
 
     @property
     def loe_estimate(self) -> FloatArray:
@@ -293,7 +324,8 @@ class FaultDecider:
     def update(self, t_s: float, *, gain: FloatArray, residual: FloatArray,
                held: npt.NDArray[np.bool_], mean_effective: FloatArray,
                rms_effective: FloatArray, ac_gain: FloatArray | None = None,
-               ac_residual: FloatArray | None = None, loe: FloatArray | None = None
+               ac_residual: FloatArray | None = None, loe: FloatArray | None = None,
+               position: FloatArray | None = None, command: FloatArray | None = None
                ) -> Decision:
         """Take one sample of the LOE window fit and return the declarations.
 
@@ -314,10 +346,17 @@ class FaultDecider:
         loe
             (m,) the window estimate f̂ of this sample, averaged into :attr:`loe_estimate` once
             an actuator is declared; None: the estimate stays 0.
+        position, command
+            (m,) the measured surface positions now and the command they were given at the
+            previous call (deviations), for the actuator monitor (every call, not only every
+            ``every``); None: no monitor sample.
         """
         s = self.settings
         k = self._k
         self._k += 1
+        if (self.monitor is not None and position is not None and command is not None
+                and t_s >= s.start_s - 1e-9):
+            self._monitor(t_s, position, command)
         if k % s.every or t_s < s.start_s - 1e-9:
             return Decision(self._code.copy(), self._S.max(axis=0))
         held_ = np.asarray(held, dtype=bool)
@@ -361,6 +400,8 @@ class FaultDecider:
         # shows only once they have passed)
         fresh = (self._code == 0) & (S.max(axis=0) >= self.threshold)
         pick = (usable | moving) & (fresh | (self._code != 0))
+        if self.monitor is not None:  # a frozen surface's type is the monitor's
+            pick &= self.monitor.code == 0
         if np.any(pick):
             code = self._classify(np.where(usable, gain, np.nan), sigma,
                                   np.where(moving, ac_gain, np.nan), sigma_ac,
@@ -374,6 +415,15 @@ class FaultDecider:
             self._loe_n += clean
             self._loe_last = np.where(declared, loe, self._loe_last)
         return Decision(self._code.copy(), self._S.max(axis=0))
+
+    def _monitor(self, t_s: float, position: FloatArray, command: FloatArray) -> None:
+        """Run the actuator monitor; its frozen surfaces take its type (first time kept)."""
+        assert self.monitor is not None
+        frozen = self.monitor.update(t_s, position, command, watched=self.watched)
+        hit = frozen != 0
+        self.declared_at_s = np.where(hit & np.isnan(self.declared_at_s), t_s,
+                                      self.declared_at_s)
+        self._code = np.where(hit, frozen, self._code)
 
     def _calibrate(self, loss: FloatArray, usable: npt.NDArray[np.bool_]) -> None:
         """Add one calibration sample: ℓ² of the usable windows."""
@@ -409,5 +459,7 @@ class FaultDecider:
         moved = np.abs(mean_eff - self._anchor) > tol
         code = np.where(frozen, np.where(moved, DECISION_CODES["hard_over"],
                                          DECISION_CODES["stuck"]), DECISION_CODES["loe"])
+        if self.monitor is not None:  # frozen surfaces are the monitor's to declare
+            code = np.where(frozen, DECISION_CODES["loe"], code)
         floating = (rms_eff <= tol) & ((np.abs(gain) <= 2.0 * sigma) | no_motion)
         return np.where(floating, DECISION_CODES["floating"], code).astype(int)

@@ -31,6 +31,7 @@ from flightsim.scenario.guidance._feasibility import TrimContext
 from flightsim.scenario.names import LoopName, PlantKind
 from flightsim.scenario.registry import CONTROLLERS, ESTIMATORS, FAULTS, GUIDANCE, SENSORS
 from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec
+from flightsim.scenario.sensors.suite import actuator_noise_std
 from flightsim.sim.controller import (
     Controller,
     ControlLoop,
@@ -146,8 +147,11 @@ def loop_model(spec: LoopSpec, models: Mapping[LoopName, LinearModel]) -> Linear
 
 
 def _decider(fdd: LoopFDDSpec, estimator: object, dt_s: float, travel: np.ndarray,
-             inputs: Sequence[str]) -> FaultDecider | None:
-    """Return the loop's fault decider (``decisions`` block), or None."""
+             inputs: Sequence[str], actuator_std: Mapping[str, float]) -> FaultDecider | None:
+    """Return the loop's fault decider (``decisions`` block), or None.
+
+    ``actuator_std``: the surfaces' position-sensor noise (input → std), the monitor's σ_p.
+    """
     d = fdd.decisions
     if d is None:
         return None
@@ -164,16 +168,19 @@ def _decider(fdd: LoopFDDSpec, estimator: object, dt_s: float, travel: np.ndarra
         position_tolerance=tuple(float(x) for x in d.position_tolerance * travel),
         start_s=d.start_s, exclusive=d.exclusive, memory_s=d.memory_s,
         calibrate_s=d.calibrate_s,
-        watch=tuple(name in d.watch for name in inputs) if d.watch else (), window_s=window_s)
+        watch=tuple(name in d.watch for name in inputs) if d.watch else (), window_s=window_s,
+        position_monitor=d.position_monitor,
+        position_noise=tuple(float(actuator_std.get(name, 0.0)) for name in inputs))
     return FaultDecider(travel.size, dt_s, settings)
 
 
 def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
-               input_latency_s: float, travel: np.ndarray) -> DiagnosedLaw:
+               input_latency_s: float, travel: np.ndarray,
+               actuator_std: Mapping[str, float]) -> DiagnosedLaw:
     """Wrap a loop's law with its estimator, reconfiguration, dither and fault decisions."""
     est = fdd.estimator
     estimator = None if est is None else ESTIMATORS[est.type].build(est, model, dt_s)
-    decider = _decider(fdd, estimator, dt_s, travel, model.inputs)
+    decider = _decider(fdd, estimator, dt_s, travel, model.inputs, actuator_std)
     delay = 0
     if est is not None:
         given = est.input_delay_samples
@@ -215,7 +222,7 @@ def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, L
         try:
             travel = np.asarray(limits_dev.position_max - limits_dev.position_min, dtype=float)
             diagnosed = _diagnosed(law, loop_spec.fdd, model, spec.dt_s, input_latency_s,
-                                   travel)
+                                   travel, noise.actuator_std if noise is not None else {})
         except (ValueError, np.linalg.LinAlgError) as exc:
             raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} estimator design "
                                     f"failed: {exc}") from exc
@@ -276,7 +283,8 @@ def noise_context(scenario: Scenario, setup: PlantSetup) -> state_estimator.Nois
         turbulence, airspeed = air.turbulence.intensity(trim.altitude_m), trim.airspeed_mps
     return state_estimator.NoiseContext(
         measurement_std=state_estimator.measurement_std(scenario.noise),
-        turbulence=turbulence, airspeed_mps=airspeed, wind=setup.wind)
+        turbulence=turbulence, airspeed_mps=airspeed, wind=setup.wind,
+        actuator_std=actuator_noise_std(scenario.noise))
 
 
 def build_controller(spec: ControllerSpec, models: Mapping[LoopName, LinearModel],
@@ -394,7 +402,8 @@ def build_plan(scenario: Scenario, signal_names: Sequence[str], seed: int | None
         faults=tuple(FAULTS.of(f).build(f) for f in scenario.faults),
         sensors=SENSORS.of(scenario.noise).build(scenario.noise, signal_names, seed),
         divergence=scenario.divergence,
-        disturbances=scenario.disturbances, disturbance_seed=seed)
+        disturbances=scenario.disturbances, disturbance_seed=seed,
+        actuator_noise_std=actuator_noise_std(scenario.noise), actuator_seed=seed)
 
 
 def build_guidance(scenario: Scenario, plant: Plant, controller: Controller

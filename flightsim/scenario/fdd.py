@@ -146,6 +146,11 @@ class DecisionsSpec:
     watch
         The loop inputs the decider watches (empty: all); the others are never declared and
         their f̂ reads ``not_watched``.
+    position_monitor
+        Also compare each surface's measured position (the ``sensors`` block's ``actuators``
+        noise) with the command it was given: frozen surfaces (``stuck``, ``hard_over``) are
+        then declared by this actuator monitor alone
+        (``controllers.fdd.actuator_monitor``).
     """
 
     false_alarms_per_h: float = 0.01
@@ -160,11 +165,12 @@ class DecisionsSpec:
     calibrate_s: float = 0.0
     reconfigure: ReconfigureWhen = ReconfigureWhen.ALWAYS
     watch: tuple[str, ...] = ()
+    position_monitor: bool = False
 
 
 DECISION_KEYS = ("false_alarms_per_h", "min_loss", "sigma_floor", "max_residual", "interval_s",
                  "position_tolerance", "start_s", "exclusive", "memory_s", "calibrate_s",
-                 "reconfigure", "watch")
+                 "reconfigure", "watch", "position_monitor")
 
 
 @dataclass(frozen=True)
@@ -264,6 +270,8 @@ def _decisions(value: Any, at: KeyPath, inputs: Sequence[str]) -> DecisionsSpec:
         reconfigure=choice(m.get("reconfigure", d.reconfigure.value), at.key("reconfigure"),
                            ReconfigureWhen),
         watch=watch,
+        position_monitor=boolean(m.get("position_monitor", d.position_monitor),
+                                 at.key("position_monitor")),
     )
 
 
@@ -274,7 +282,8 @@ def dump_decisions(d: DecisionsSpec) -> dict[str, Any]:
             "interval_s": d.interval_s, "position_tolerance": d.position_tolerance,
             "start_s": d.start_s, "exclusive": d.exclusive, "memory_s": d.memory_s,
             "calibrate_s": d.calibrate_s,
-            "reconfigure": d.reconfigure.value, **({"watch": list(d.watch)} if d.watch else {})}
+            "reconfigure": d.reconfigure.value, **({"watch": list(d.watch)} if d.watch else {}),
+            **({"position_monitor": True} if d.position_monitor else {})}
 
 
 def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[str]

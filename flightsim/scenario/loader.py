@@ -132,7 +132,7 @@ def parse_fields(doc: Any, at: KeyPath) -> dict[str, Any]:
         disturbances=disturbances.parse(m.get("disturbances", []), at.key("disturbances"),
                                         context, duration_s, PlantKind.JSBSIM in plants),
         noise=_sensors(m, at, SensorContext(context.signals, duration_s, tuple(
-            (c.name, c.dt_s) for c in controllers))),
+            (c.name, c.dt_s) for c in controllers), inputs=context.inputs)),
         atmosphere=_atmosphere(m, at, duration_s),
         limits=limits,
         divergence=_divergence(m.get("divergence", {}), at.key("divergence")),

@@ -54,7 +54,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
@@ -195,12 +195,16 @@ class NoiseContext:
         Trim airspeed the turbulence is flown through at, m/s.
     wind
         The linearisation's wind columns (None: a plant without them).
+    actuator_std
+        White noise of each surface's position sensor (plant input → input units; absent: 0),
+        for the fault decisions' actuator monitor.
     """
 
     measurement_std: Mapping[str, float]
     turbulence: Intensity | None = None
     airspeed_mps: float = 0.0
     wind: WindInputs | None = None
+    actuator_std: Mapping[str, float] = field(default_factory=dict)
 
 
 def _stds(value: Any, at: KeyPath, count: int, what: str) -> tuple[float, ...]:

@@ -162,12 +162,16 @@ class ControlLoop:
             dx[self.wrap] = wrap_angle(dx[self.wrap])
         return dx
 
-    def command(self, signals: np.ndarray, z_ref_dev: np.ndarray, u_applied: np.ndarray
-                ) -> tuple[np.ndarray, StepInfo | None]:
+    def command(self, signals: np.ndarray, z_ref_dev: np.ndarray, u_applied: np.ndarray,
+                positions: np.ndarray | None = None) -> tuple[np.ndarray, StepInfo | None]:
         """Return the loop's absolute input command (model input order) and its diagnostics.
 
-        ``u_applied`` is the plant's previous applied input vector (absolute, plant order).
+        ``u_applied`` is the plant's previous applied input vector (absolute, plant order);
+        ``positions`` the measured surface positions (absolute, plant order) for a loop whose
+        decisions monitor them, or None.
         """
+        if positions is not None and self.diagnosed is not None:
+            self.diagnosed.observe_positions(positions[self.input_index] - self.u0)
         u_prev_dev = u_applied[self.input_index] - self.u0
         u_dev, info = self.law.step(self.state_deviation(signals), z_ref_dev, u_prev_dev)
         return self.u0 + u_dev, info
@@ -284,8 +288,14 @@ class Controller:
         z_ref[self.heading.phi_cv] = self.heading.phi_setpoint(t_s, signals)
         return z_ref
 
-    def command(self, signals: np.ndarray, z_ref_dev: np.ndarray, t_s: float = 0.0
-                ) -> np.ndarray:
+    @property
+    def monitors_positions(self) -> bool:
+        """Whether a loop's fault decisions compare measured surface positions with commands."""
+        return any(loop.diagnosed is not None and loop.diagnosed.monitors_positions
+                   for loop in self.loops)
+
+    def command(self, signals: np.ndarray, z_ref_dev: np.ndarray, t_s: float = 0.0,
+                positions: np.ndarray | None = None) -> np.ndarray:
         """Return the raw (unclipped) absolute command for all plant inputs.
 
         Parameters
@@ -296,6 +306,9 @@ class Controller:
             Setpoint deviations of :attr:`cvs`, in order.
         t_s
             Simulated time (only used to label recorded QPs).
+        positions
+            Measured surface positions (absolute, plant input order) when
+            :attr:`monitors_positions`, else None.
         """
         if self._recorder is not None:
             self._recorder.t_s = t_s
@@ -304,7 +317,7 @@ class Controller:
         for i, loop in enumerate(self.loops):
             r = len(loop.cvs)
             u[loop.input_index], self.infos[i] = loop.command(
-                signals, z_ref_dev[start:start + r], self.u_applied)
+                signals, z_ref_dev[start:start + r], self.u_applied, positions)
             start += r
         return u
 

@@ -13,7 +13,9 @@ step it
    previous input is then its own previous command, the applied one minus that dither.
 
 With a ``decider`` (``controllers.fdd.decision.FaultDecider``, the loop's ``decisions`` block)
-step 1 is followed by the fault decision on the LOE estimator's window fit (ĝ, ρ), and with
+step 1 is followed by the fault decision on the LOE estimator's window fit (ĝ, ρ) — and, with its
+actuator monitor, on the surface positions measured at this step (:meth:`observe_positions`,
+told by the loop before the step) against the previous applied command —, and with
 ``reconfigure_after_declaration`` the reconfiguration of step 2 acts on an input only once a fault
 has been declared on it (of any type: on a frozen surface eq. 58 drives the command to its limit,
 which takes the surface out of the MPC's optimum and leaves the manoeuvre to the others; without
@@ -131,6 +133,18 @@ class DiagnosedLaw:
         self.decider = decider
         self._gate = reconfigure_after_declaration
         self.decision: Decision | None = None
+        #: The measured surface positions of this step (deviations, m,), for the decider's
+        #: actuator monitor; None until :meth:`observe_positions` is told them.
+        self.positions: np.ndarray | None = None
+
+    @property
+    def monitors_positions(self) -> bool:
+        """Whether the loop's decider compares measured surface positions with the commands."""
+        return self.decider is not None and self.decider.monitor is not None
+
+    def observe_positions(self, positions_dev: np.ndarray) -> None:
+        """Take this step's measured surface positions (deviations from u₀, m,)."""
+        self.positions = np.asarray(positions_dev, dtype=float)
 
     def reset(self) -> None:
         """Reset the law, the estimator and the dither clock."""
@@ -145,6 +159,7 @@ class DiagnosedLaw:
         if self.decider is not None:
             self.decider.reset()
         self.decision = None
+        self.positions = None
 
     def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /, *,
              x_law: np.ndarray | None = None, u_shift: np.ndarray | None = None
@@ -170,7 +185,7 @@ class DiagnosedLaw:
             if self._feed_estimate:
                 x_ctrl = est.x_hat
             if self.decider is not None:
-                self.decision = self._decide(est)
+                self.decision = self._decide(est, u_prev_dev)
         if x_law is not None:
             x_ctrl = x_law
         shift = self._reconfiguration(x_ctrl, z_ref_dev, u_est)
@@ -212,14 +227,19 @@ class DiagnosedLaw:
                 out[j] += amplitude * math.sin(omega * (k * self.dt_s))
         return out
 
-    def _decide(self, est: FaultEstimate) -> Decision:
-        """Feed the decider the LOE estimator's window fit of this step."""
+    def _decide(self, est: FaultEstimate, u_prev_dev: np.ndarray) -> Decision:
+        """Feed the decider the LOE estimator's window fit of this step.
+
+        With an actuator monitor, also the measured positions and the previous applied command
+        ``u_prev_dev``: the clipped command reaches a healthy surface within one step.
+        """
         assert self.decider is not None
         loe = getattr(self.estimator, "loe")  # noqa: B009 (an LOEEstimator: see __init__)
         return self.decider.update(self._k * self.dt_s, gain=loe.gain, residual=loe.noise,
                                    held=est.held, mean_effective=loe.mean_effective,
                                    rms_effective=loe.rms_effective, ac_gain=loe.ac_gain,
-                                   ac_residual=loe.ac_noise, loe=est.loe)
+                                   ac_residual=loe.ac_noise, loe=est.loe,
+                                   position=self.positions, command=u_prev_dev)
 
     def _reconfiguration(self, x: np.ndarray, z_ref: np.ndarray, u_prev: np.ndarray
                          ) -> np.ndarray | None:

@@ -3,9 +3,10 @@
 At every plant step :func:`fly` applies the faults that are due, reads the signals, stops the
 flight if they diverged, and when a controller step is due: measures the signals (the plan's
 sensor model), runs the guidance (when its own step is due; setpoints are held in between), the
-controller (its loops' estimators and laws) and the actuator clip; then it records one row and
-steps the plant with the held command. A flight that diverges or fails stops with its reason and
-time. Nothing non-finite is ever sent to a plant.
+controller (its loops' estimators and laws; with the measured surface positions when a loop's
+fault decisions monitor them, ``FlightPlan.actuator_noise_std``) and the actuator clip; then it
+records one row and steps the plant with the held command. A flight that diverges or fails
+stops with its reason and time. Nothing non-finite is ever sent to a plant.
 
 Faults under way (a ramp) are updated at every plant step too
 (:class:`~flightsim.sim.faults.FaultTimeline`); otherwise a step only checks the next time.
@@ -134,6 +135,10 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
                     if guided is not None else [])
     sensors = plan.sensors
     sensors.reset()
+    # the surfaces' position sensors, read only for loops whose decisions monitor them
+    actuator_sensors = (plan.actuator_sensors(inputs) if controller.monitors_positions
+                        else None)
+    positions = None
     loe = np.zeros(len(inputs) + timeline.codes.size)  # loe_true_<s>, then fault_<s>
     plant_ns = np.zeros(n_steps, dtype=np.int64)
     guidance_ns: list[int] = []
@@ -187,7 +192,9 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
                 sp = controller.cv_trim + z_ref
                 if heading is not None:
                     sp = np.append(sp, heading.psi_trim_rad + heading.psi_ref_dev(t))
-                applied = tally.control(controller, y_meas, z_ref, inputs, t)
+                if actuator_sensors is not None:
+                    positions = actuator_sensors.measure(t, plant.surface_positions())
+                applied = tally.control(controller, y_meas, z_ref, inputs, t, positions)
                 if isinstance(applied, str):
                     status, reason, event_t = RunStatus.FAILED, applied, t
                     break

@@ -7,17 +7,19 @@ never sees the scenario schema.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from flightsim.sim.disturbances import Disturbance
 from flightsim.sim.faults import Fault
-from flightsim.sim.sensors import PerfectSensors, Sensors
+from flightsim.sim.sensors import PerfectSensors, Sensors, WhiteNoise
 
 #: Tolerance when comparing a simulated time with a scheduled time, seconds.
 TIME_EPS_S = 1e-9
+#: The random stream of the surfaces' position sensors (the signals' sensors draw from 0).
+ACTUATOR_STREAM = 1
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,11 @@ class FlightPlan:
         Process disturbances on inputs or state rates (:mod:`flightsim.sim.disturbances`).
     disturbance_seed
         Seed of the disturbances' noise (the run's seed).
+    actuator_noise_std
+        White-noise standard deviation of each surface's position sensor (plant input name →
+        input units; absent: 0), read only by loops whose fault decisions monitor positions.
+    actuator_seed
+        Seed of that noise (the run's seed; its own stream, so the signals' draws are unchanged).
     """
 
     duration_s: float
@@ -106,6 +113,15 @@ class FlightPlan:
     divergence: DivergenceLimits = field(default_factory=DivergenceLimits)
     disturbances: tuple[Disturbance, ...] = ()
     disturbance_seed: int = 0
+    actuator_noise_std: Mapping[str, float] = field(default_factory=dict)
+    actuator_seed: int = 0
+
+    def actuator_sensors(self, inputs: Sequence[str]) -> Sensors:
+        """Return the position sensors of the plant inputs ``inputs`` (reset, seeded)."""
+        std = np.array([self.actuator_noise_std.get(name, 0.0) for name in inputs])
+        if not np.any(std):
+            return PerfectSensors()
+        return WhiteNoise(std, self.actuator_seed, stream=ACTUATOR_STREAM)
 
     def setpoint(self, cv: str) -> Schedule:
         """Return the schedule of ``cv`` (an empty one, i.e. 0, if there is none)."""

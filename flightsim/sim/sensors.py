@@ -45,16 +45,21 @@ class WhiteNoise:
         Standard deviation per signal, in the signal's unit (0 for a noise-free signal).
     seed
         Seed of the generator; :meth:`reset` starts it again.
+    stream
+        0: ``default_rng(seed)``; k > 0: ``default_rng((seed, k))``, an independent stream of
+        the same seed (a second set of sensors whose draws leave the first's unchanged).
     """
 
-    def __init__(self, std: np.ndarray, seed: int) -> None:
+    def __init__(self, std: np.ndarray, seed: int, stream: int = 0) -> None:
         self.std = np.asarray(std, dtype=float)
         self.seed = int(seed)
+        self.stream = int(stream)
         self.reset()
 
     def reset(self) -> None:
         """Re-seed the generator (the same noise sequence again)."""
-        self._rng = np.random.default_rng(self.seed)
+        self._rng = np.random.default_rng(self.seed if self.stream == 0
+                                          else (self.seed, self.stream))
 
     def measure(self, t_s: float, signals: np.ndarray) -> np.ndarray:
         """Return ``signals`` plus one draw of the noise (the same at any ``t_s``)."""

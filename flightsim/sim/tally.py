@@ -141,10 +141,14 @@ class Tally:
         self.diagnostics = np.concatenate([np.zeros(2 * len(loops)), trim])
 
     def control(self, controller: Controller, y_meas: np.ndarray, z_ref: np.ndarray,
-                input_names: tuple[str, ...], t_s: float) -> np.ndarray | str:
-        """Run one controller step; return the applied command, or why it failed."""
+                input_names: tuple[str, ...], t_s: float,
+                positions: np.ndarray | None = None) -> np.ndarray | str:
+        """Run one controller step; return the applied command, or why it failed.
+
+        ``positions``: the measured surface positions, for loops that monitor them.
+        """
         c0 = time.perf_counter_ns()
-        u_cmd = controller.command(y_meas, z_ref, t_s)
+        u_cmd = controller.command(y_meas, z_ref, t_s, positions)
         if not np.all(np.isfinite(u_cmd)):
             bad = [s for s, v in zip(input_names, u_cmd, strict=True) if not np.isfinite(v)]
             return f"controller returned a non-finite input for {', '.join(bad)}"

@@ -18,8 +18,11 @@ class SensorContext:
     controller_dt_s
         ``(name, dt_s)`` of every controller: the loop reads the plant once per controller
         step, so no sensor can sample faster than the slowest controller.
+    inputs
+        The plant's input names (the surfaces whose position sensors ``actuators`` may name).
     """
 
     signals: tuple[str, ...]
     duration_s: float
     controller_dt_s: tuple[tuple[str, float], ...] = ()
+    inputs: tuple[str, ...] = ()

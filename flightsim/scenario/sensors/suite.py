@@ -111,11 +111,16 @@ class SensorSuiteSpec:
         The composed errors of every signal the preset or the block names, in plant order.
     faults
         Sensor faults, in time order.
+    actuators
+        ``(input, noise_std)``: the white noise of each surface's position sensor (input units),
+        the preset's and the ``actuators`` block's, in plant input order; read only by loops
+        whose fault decisions monitor positions (``decisions.position_monitor``).
     """
 
     preset: str = "none"
     signals: tuple[SignalSensorSpec, ...] = ()
     faults: tuple[SensorFaultSpec, ...] = ()
+    actuators: tuple[tuple[str, float], ...] = ()
 
 
 _DEG = math.pi / 180.0
@@ -138,6 +143,15 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
         "north_m": {"noise_std": 2.0},
         "east_m": {"noise_std": 2.0},
     },
+}
+
+#: The surfaces' position sensors of each preset (white noise, input units): a fly-by-wire
+#: actuator's ram position transducer, 0.1° on the surfaces and 0.1 % of the throttle's travel
+#: (docs/sensors.md).
+ACTUATOR_PRESETS: dict[str, dict[str, float]] = {
+    "none": {},
+    "standard": {"throttle": 1e-3, "elevator": 0.1 * _DEG, "aileron": 0.1 * _DEG,
+                 "rudder": 0.1 * _DEG},
 }
 
 _SIGNAL_KEYS = tuple(f.name for f in fields(SignalSensorSpec) if f.name != "signal")
@@ -163,7 +177,24 @@ def parse(m: Mapping[str, Any], at: KeyPath, context: SensorContext) -> SensorSu
     faults = tuple(_fault(item, at.key("faults").index(i), context)
                    for i, item in enumerate(sequence(m.get("faults", []), at.key("faults"))))
     return SensorSuiteSpec(preset=preset, signals=tuple(out),
-                           faults=tuple(sorted(faults, key=lambda f: f.t_s)))
+                           faults=tuple(sorted(faults, key=lambda f: f.t_s)),
+                           actuators=_actuators(m.get("actuators", {}), at.key("actuators"),
+                                                ACTUATOR_PRESETS[preset], context))
+
+
+def _actuators(value: Any, at: KeyPath, base: Mapping[str, float], context: SensorContext
+               ) -> tuple[tuple[str, float], ...]:
+    """Read ``actuators`` (input → {noise_std}) over the preset's; plant input order."""
+    given = mapping(value, at, (), context.inputs)
+    out = []
+    for name in context.inputs:
+        std = base.get(name)
+        if name in given:
+            block = mapping(given[name], at.key(name), ("noise_std",), ())
+            std = number(block["noise_std"], at.key(name).key("noise_std"), ge=0.0)
+        if std is not None:
+            out.append((name, float(std)))
+    return tuple(out)
 
 
 def _signal(value: Any, at: KeyPath, start: SignalSensorSpec, context: SensorContext
@@ -226,7 +257,14 @@ def dump(spec: SensorSuiteSpec) -> dict[str, Any]:
                                 "end_s": f.end_s}
         item.update({key: getattr(f, key) for key in _FAULT_KEYS[f.type]})
         faults.append(item)
-    return {"preset": spec.preset, "signals": signals, "faults": faults}
+    actuators = {name: {"noise_std": std} for name, std in spec.actuators}
+    return {"preset": spec.preset, "signals": signals, "faults": faults,
+            **({"actuators": actuators} if actuators else {})}
+
+
+def actuator_noise_std(spec: object) -> dict[str, float]:
+    """Return the surfaces' position-sensor noise of a scenario's sensor model (input → std)."""
+    return dict(spec.actuators) if isinstance(spec, SensorSuiteSpec) else {}
 
 
 def build(spec: SensorSuiteSpec, signal_names: Sequence[str], seed: int) -> Sensors:
@@ -255,4 +293,5 @@ def build(spec: SensorSuiteSpec, signal_names: Sequence[str], seed: int) -> Sens
 
 
 SENSORS.register(Kind(name="suite", spec=SensorSuiteSpec, parse=parse, dump=dump, build=build,
-                      traits={"keys": ("preset", "signals", "faults"), "block": "sensors"}))
+                      traits={"keys": ("preset", "signals", "faults", "actuators"),
+                              "block": "sensors"}))

@@ -1,0 +1,41 @@
+"""Jammed surfaces in the shipped noisy main job, isolated by the actuator monitor (issue 11).
+
+``scenarios/helix_faults_turbulence.yaml`` (standard sensors with their surface position
+sensors, light turbulence, ``decisions.position_monitor``) on JSBSim, seed 1, both controllers,
+with its faults replaced by a stuck elevator or an aileron hard-over to 0.03 rad at 75 s (after
+the calibration, 10–70 s) and flown to 85 s: the jammed surface is declared with its type
+(``stuck`` / ``hard_over``) and ``isolated``, and nothing is declared before the jam. The
+20-seed figures (jam at 97.5 s, flights to the end) are ``benchmarks/seed_study.py``'s
+(docs/results.md). The integral-action MPC loses the aircraft a few seconds after either jam
+(as in calm air); its decisions up to then are what is checked.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import flightsim
+
+ROOT = Path(__file__).resolve().parents[1]
+NOISY = ROOT / "scenarios" / "helix_faults_turbulence.yaml"
+SEED, JAM_S, END_S = 1, 75.0, 85.0
+JAMS = {"stuck": {"type": "stuck", "t_s": JAM_S, "surface": "elevator"},
+        "hard_over": {"type": "hard_over", "t_s": JAM_S, "surface": "aileron", "to": 0.03}}
+
+
+@pytest.mark.parametrize("controller", ["empc", "impc"])
+@pytest.mark.parametrize("kind", ["stuck", "hard_over"])
+def test_a_jammed_surface_is_isolated_with_its_type(kind: str, controller: str) -> None:
+    jam = JAMS[kind]
+    scenario = flightsim.load_scenario(NOISY).replace(duration_s=END_S, faults=[jam])
+    flight = flightsim.simulate(scenario, plant="jsbsim", controller=controller, seed=SEED)
+    assert flight.summary.status.value in ("completed", "diverged"), flight.message
+    decisions: dict[str, Any] = dict(flight.summary.fault_decisions or {})
+    d = decisions[str(jam["surface"])]
+    assert d.type == kind and d.isolated, (kind, controller, d)
+    assert JAM_S <= d.declared_at_s <= END_S
+    for surface, other in decisions.items():  # nothing before the jam
+        assert other.declared_at_s is None or other.declared_at_s >= JAM_S, (surface, other)
