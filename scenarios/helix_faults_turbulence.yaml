@@ -72,19 +72,25 @@
 #    (efficient MPC, seed 20), which δ 0.2 and 0.3 declare. The flights do not depend on the
 #    decisions (reconfigure: always). loe_fault_<surface> is the declared fault's estimate
 #    (mean f̂ since the change, 0 before a declaration).
-# 6. Efficient MPC: an aileron dither, 0.04 rad at 0.625 Hz (one cycle per 1.6 s bank window):
+# 6. Efficient MPC: an aileron dither, 0.08 rad at 0.625 Hz (one cycle per 1.6 s bank window):
 #    its aileron moves 0.7° RMS here, its window fit's residual is 0.2–0.9 and the aileron was
-#    declared within 3 s in 0–4 of 20 seeds without a dither; with 0.02 rad in 10 of 20, with
-#    0.04 rad in 18 of 20. Cost: none measurable over 20 seeds (path RMS median 90 m as
-#    without; seed 1: 90.5 m against 89.4 m).
-# After 5–6, over 20 seeds (seed_study.py, JSBSim): both faults declared `loe` within 3 s in
-#    17 / 20 seeds by the efficient MPC (elevator 19, aileron 18; delays 1.3–5.3 s) and 20 / 20
-#    by the integral-action MPC (0.9–2.9 s); the declared fault's estimate within ±0.1 of −0.5
-#    from 5 s after the fault in 19 / 20 (both surfaces, efficient) and 20 / 20; 0 false
-#    declarations in 160 surface-flights with the faults and 0 in 160 without; path RMS
-#    88–92 m (efficient, median 90) and 85–89 m (87), altitude error max 22–43 m and 14–34 m.
-#    Stuck and hard-over surfaces are declared but mostly not isolated as such
-#    (docs/results.md).
+#    declared within 3 s in 0–4 of 20 seeds without a dither; with 0.02 rad in 10 of 20,
+#    0.04 rad in 18 (both faults in 17), 0.06 rad in 19 (18), 0.08 rad in 20 (19). Cost, 20-seed
+#    medians (0.04 / 0.08 rad): φ error RMS 0.041 / 0.048 rad, roll rate RMS 0.070 / 0.117
+#    rad/s (the wings rock); path RMS (median 90 m) and rate-limit shares unchanged. Take 0.04
+#    for ride quality over detection delay.
+# 7. decisions.position_monitor on every loop: the surfaces' measured positions (sensors
+#    preset standard: 0.1°) against their commands (controllers/fdd/actuator_monitor.py) declare
+#    stuck and hard-over surfaces; the window fit alone typed them right in 0–12 of 20 seeds.
+#    It changes no flight (own random stream) and declared nothing on the loss-of-effectiveness
+#    flights.
+# After 5–7, over 20 seeds (seed_study.py, JSBSim): both faults declared `loe` within 3 s in
+#    19 / 20 seeds by the efficient MPC (seed 12's elevator at 3.3 s; delays 1.3–3.3 s) and
+#    20 / 20 by the integral-action MPC (0.9–2.9 s); the declared fault's estimate within ±0.1
+#    of −0.5 from 5 s after the fault in 19 / 20 (efficient: seed 11's elevator at 0.106) and
+#    20 / 20; 0 false declarations in 160 surface-flights with the faults and 0 in 160 without;
+#    path RMS 88–92 m (efficient, median 90) and 85–89 m (87), altitude error max 23–43 m and
+#    14–34 m. A stuck elevator or an aileron hard-over: docs/results.md.
 name: helix_faults_turbulence
 description: >-
   The main job (helix_faults) with the standard sensor suite, light turbulence and three seeds:

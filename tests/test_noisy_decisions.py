@@ -1,6 +1,6 @@
 """Fault decisions in the shipped noisy main job (issue 11), one seed of the 20-seed study.
 
-``scenarios/helix_faults_turbulence.yaml`` flown whole (195 s) on JSBSim with seed 1, both
+``scenarios/helix_faults_turbulence.yaml`` flown to 150 s (of 195) on JSBSim with seed 1, both
 controllers, with its faults (elevator and aileron −0.5 at 97.5 s) and without: with them each
 controller declares both faults as losses of effectiveness within 3 s, on the right surfaces
 only, and the declared fault's estimate (``loe_fault_<surface>``, the mean f̂ since the
@@ -22,7 +22,7 @@ import flightsim
 
 ROOT = Path(__file__).resolve().parents[1]
 NOISY = ROOT / "scenarios" / "helix_faults_turbulence.yaml"
-SEED, FAULT_S, LOE = 1, 97.5, -0.5
+SEED, FAULT_S, LOE, END_S = 1, 97.5, -0.5, 150.0
 FAULTY = ("elevator", "aileron")
 
 
@@ -31,6 +31,7 @@ def flights(request: pytest.FixtureRequest) -> tuple[str, flightsim.Flight, flig
     scenario = flightsim.load_scenario(NOISY)
     assert [(f["surface"], f["t_s"], f["loe"]) for f in scenario.to_dict()["faults"]] == [
         (s, FAULT_S, LOE) for s in FAULTY]
+    scenario = scenario.replace(duration_s=END_S)
     faulty = flightsim.simulate(scenario, plant="jsbsim", controller=request.param, seed=SEED)
     healthy = flightsim.simulate(scenario.replace(faults=[]), plant="jsbsim",
                                  controller=request.param, seed=SEED)

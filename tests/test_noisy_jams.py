@@ -2,11 +2,12 @@
 
 ``scenarios/helix_faults_turbulence.yaml`` (standard sensors with their surface position
 sensors, light turbulence, ``decisions.position_monitor``) on JSBSim, seed 1, both controllers,
-with its faults replaced by a stuck elevator or an aileron hard-over to 0.03 rad at 75 s (after
-the calibration, 10–70 s) and flown to 85 s: the jammed surface is declared with its type
-(``stuck`` / ``hard_over``) and ``isolated``, and nothing is declared before the jam. The
-20-seed figures (jam at 97.5 s, flights to the end) are ``benchmarks/seed_study.py``'s
-(docs/results.md). The integral-action MPC loses the aircraft a few seconds after either jam
+with its faults replaced by a stuck elevator or an aileron hard-over to 0.03 rad at 97.5 s, as
+in the 20-seed study (``benchmarks/seed_study.py``, docs/results.md), and flown to 110 s: the
+jammed surface is declared with its type (``stuck`` / ``hard_over``) and ``isolated``, and
+nothing is declared before the jam. Seed 1 is the study's first, not a chosen one. (A jam the
+command never moves away from is not seen, and a hard-over to a deflection the command was
+passing through reads as stuck there: docs/fault-diagnosis.md.) The integral-action MPC loses the aircraft a few seconds after either jam
 (as in calm air); its decisions up to then are what is checked.
 """
 
@@ -21,7 +22,7 @@ import flightsim
 
 ROOT = Path(__file__).resolve().parents[1]
 NOISY = ROOT / "scenarios" / "helix_faults_turbulence.yaml"
-SEED, JAM_S, END_S = 1, 75.0, 85.0
+SEED, JAM_S, END_S = 1, 97.5, 110.0
 JAMS = {"stuck": {"type": "stuck", "t_s": JAM_S, "surface": "elevator"},
         "hard_over": {"type": "hard_over", "t_s": JAM_S, "surface": "aileron", "to": 0.03}}
 
