@@ -7,8 +7,9 @@ in the 20-seed study (``benchmarks/seed_study.py``, docs/results.md), and flown 
 jammed surface is declared with its type (``stuck`` / ``hard_over``) and ``isolated``, and
 nothing is declared before the jam. Seed 1 is the study's first, not a chosen one. (A jam the
 command never moves away from is not seen, and a hard-over to a deflection the command was
-passing through reads as stuck there: docs/fault-diagnosis.md.) The integral-action MPC loses the aircraft a few seconds after either jam
-(as in calm air); its decisions up to then are what is checked.
+passing through reads as stuck there: docs/fault-diagnosis.md.) The integral-action MPC loses
+the aircraft a few seconds after either jam (as in calm air); its decisions up to then are what
+is checked.
 """
 
 from __future__ import annotations
