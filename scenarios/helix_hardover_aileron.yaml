@@ -15,7 +15,9 @@
 # The lateral loops watch the aileron only (watch: [aileron]): their banks assume the other
 # surface delivers its command (others: commanded), so the rudder's window fit carries the
 # aileron's loss and a lost flight's departures: it was declared falsely in 5 flights of
-# helix_faults_path, helix_path_low and helix_stuck_elevator (docs/fault-diagnosis.md).
+# helix_faults_path, helix_path_low and helix_stuck_elevator (docs/fault-diagnosis.md). Every
+# loop's window-fit decisions hold while the aircraft is far from its trim (valid_within: θ
+# ±0.3 rad, airspeed ±20 m/s, altitude ±1000 m), where the models no longer hold.
 name: helix_hardover_aileron
 description: >-
   The main job (semi-helix, both plants, efficient and integral-action MPC with observer banks)
@@ -33,7 +35,8 @@ controllers:
     type: empc
     dt_s: 0.01
     longitudinal:
-      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
+      decisions:   # valid_within: docs/fault-diagnosis.md
+        valid_within: &envelope {theta_rad: 0.3, airspeed_mps: 20.0, alt_m: 1000.0}
       cvs: [airspeed_mps, theta_rad]
       horizons_s: [3.5, 3.5]
       Q: [150.0, 150.0]
@@ -53,7 +56,7 @@ controllers:
       reconfiguration: eq58
       reconfigure_inputs: [elevator]
     lateral:
-      decisions: {watch: [aileron]}   # rudder not watched: docs/fault-diagnosis.md
+      decisions: {watch: [aileron], valid_within: *envelope}
       cvs: [beta_rad, phi_rad]
       horizons_s: [1.0, 1.0]
       Q: [150.0, 150.0]
@@ -69,7 +72,7 @@ controllers:
     type: impc
     dt_s: 0.05
     longitudinal:
-      decisions: {}             # fault detection and isolation (docs/fault-diagnosis.md)
+      decisions: {valid_within: *envelope}
       cvs: [airspeed_mps, theta_rad]
       n_p: 15
       n_c: 1
@@ -83,7 +86,7 @@ controllers:
         fft_length: 32
         update_every: 2
     lateral:
-      decisions: {watch: [aileron]}   # rudder not watched: docs/fault-diagnosis.md
+      decisions: {watch: [aileron], valid_within: *envelope}
       cvs: [beta_rad, phi_rad]
       n_p: 10
       n_c: 1

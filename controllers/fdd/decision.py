@@ -26,7 +26,10 @@ s = (δ / σ²)(ℓ − δ / 2), and
   jammed one whose command moves towards zero. No loss of effectiveness does that; twice the
   shift keeps the healthy scatter of ĝ above 1 (model mismatch) out.
 
-An unusable sample leaves a statistic as it is.
+An unusable sample leaves a statistic as it is, and so does every sample taken while the aircraft
+is outside the neighbourhood of its trim where the loop's linear models hold (``valid=False``;
+the scenario's ``valid_within``): far from the trim — a flight lost after a jam — the window fit
+reads the models' error as losses of effectiveness on healthy surfaces.
 
 Measured noise (``calibrate_s`` > 0). The window fit's residual is the noise *within* a window;
 under sensor noise and turbulence the gain itself wanders from window to window (a gust the model
@@ -289,6 +292,9 @@ class FaultDecider:
 
     def reset(self) -> None:
         """Clear the statistics and the declarations."""
+        #: Whether the last sample came while the aircraft was outside the models' validity
+        #: (``update(valid=False)``): the window fit's statistics were held.
+        self.off_model = False
         self._k = 0
         self._S = np.zeros((3, self.m))  # full-window loss, motion loss, full-window excess
         self._code = np.zeros(self.m, dtype=int)
@@ -325,8 +331,8 @@ class FaultDecider:
                held: npt.NDArray[np.bool_], mean_effective: FloatArray,
                rms_effective: FloatArray, ac_gain: FloatArray | None = None,
                ac_residual: FloatArray | None = None, loe: FloatArray | None = None,
-               position: FloatArray | None = None, command: FloatArray | None = None
-               ) -> Decision:
+               position: FloatArray | None = None, command: FloatArray | None = None,
+               valid: bool = True) -> Decision:
         """Take one sample of the LOE window fit and return the declarations.
 
         Parameters
@@ -350,6 +356,11 @@ class FaultDecider:
             (m,) the measured surface positions now and the command they were given at the
             previous call (deviations), for the actuator monitor (every call, not only every
             ``every``); None: no monitor sample.
+        valid
+            False while the aircraft is outside the neighbourhood of the trim where the loop's
+            linear models hold (the loop's ``valid_within``): the window fit is then no evidence,
+            so its statistics are held and nothing is declared from it (the actuator monitor,
+            which needs no model, still runs).
         """
         s = self.settings
         k = self._k
@@ -357,7 +368,8 @@ class FaultDecider:
         if (self.monitor is not None and position is not None and command is not None
                 and t_s >= s.start_s - 1e-9):
             self._monitor(t_s, position, command)
-        if k % s.every or t_s < s.start_s - 1e-9:
+        self.off_model = not valid
+        if k % s.every or t_s < s.start_s - 1e-9 or not valid:
             return Decision(self._code.copy(), self._S.max(axis=0))
         held_ = np.asarray(held, dtype=bool)
         usable = (~held_) & (residual <= s.max_residual) & np.isfinite(gain)

@@ -84,6 +84,7 @@ UNKNOWN_REASONS: dict[int, str] = {
     4: "disagree",  # |f̂_i − (ĝ_i − 1)| > max_residual: FFT ratio and window fit differ
     5: "too_noisy",  # set by the fault decider: healthy scatter of ĝ ≥ min_loss / 2 (calibrate_s)
     6: "not_watched",  # set by the fault decider: the input is not in its ``watch`` list
+    7: "off_model",  # set by the fault decider: the aircraft is outside ``valid_within``
 }
 
 

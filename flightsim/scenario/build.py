@@ -174,6 +174,17 @@ def _decider(fdd: LoopFDDSpec, estimator: object, dt_s: float, travel: np.ndarra
     return FaultDecider(travel.size, dt_s, settings)
 
 
+def _envelope(fdd: LoopFDDSpec, signal_names: Sequence[str]
+              ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Return the decisions' ``valid_within`` as (signal indices, limits), or None."""
+    d = fdd.decisions
+    if d is None or not d.valid_within:
+        return None
+    names = list(signal_names)
+    return (np.array([names.index(s) for s, _ in d.valid_within], dtype=int),
+            np.array([limit for _, limit in d.valid_within], dtype=float))
+
+
 def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
                input_latency_s: float, travel: np.ndarray,
                actuator_std: Mapping[str, float]) -> DiagnosedLaw:
@@ -223,6 +234,7 @@ def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, L
             travel = np.asarray(limits_dev.position_max - limits_dev.position_min, dtype=float)
             diagnosed = _diagnosed(law, loop_spec.fdd, model, spec.dt_s, input_latency_s,
                                    travel, noise.actuator_std if noise is not None else {})
+            diagnosed.envelope = _envelope(loop_spec.fdd, signal_names)
         except (ValueError, np.linalg.LinAlgError) as exc:
             raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} estimator design "
                                     f"failed: {exc}") from exc

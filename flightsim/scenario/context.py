@@ -26,11 +26,15 @@ class LoopInfo:
         State and input names of the loop's linear model (units in the names).
     default_cvs
         CVs used when the scenario names none.
+    signals
+        The plant's signal names (what a loop's ``decisions.valid_within`` may name; empty:
+        the loop's states).
     """
 
     states: tuple[str, ...]
     inputs: tuple[str, ...]
     default_cvs: tuple[str, ...]
+    signals: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -64,7 +68,8 @@ class PlantContext:
 def aircraft_context(aircraft: AircraftData) -> PlantContext:
     """Return what a scenario flying ``aircraft`` may name: its signals, surfaces and loops."""
     loops = {LoopName(loop.name): LoopInfo(states=loop.states, inputs=loop.inputs,
-                                           default_cvs=loop.cvs) for loop in aircraft.loops}
+                                           default_cvs=loop.cvs, signals=aircraft.signals)
+             for loop in aircraft.loops}
     return PlantContext(signals=aircraft.signals, inputs=aircraft.surface_names, loops=loops,
                         default_limits=aircraft_limits(aircraft))
 
@@ -80,6 +85,6 @@ def aircraft_model_context(lon: LinearModel, lat: LinearModel) -> PlantContext:
     speed = (float(lon.x0[lon.states.index("airspeed_mps")]) if "airspeed_mps" in lon.states
              else None)
     return PlantContext(signals=AIRCRAFT_SIGNALS, inputs=F16_SURFACES, loops={
-        LoopName.LONGITUDINAL: LoopInfo(lon.states, lon.inputs, lon.cvs),
-        LoopName.LATERAL: LoopInfo(lat.states, lat.inputs, lat.cvs),
+        LoopName.LONGITUDINAL: LoopInfo(lon.states, lon.inputs, lon.cvs, AIRCRAFT_SIGNALS),
+        LoopName.LATERAL: LoopInfo(lat.states, lat.inputs, lat.cvs, AIRCRAFT_SIGNALS),
     }, trim_airspeed_mps=speed)

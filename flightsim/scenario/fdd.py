@@ -151,6 +151,10 @@ class DecisionsSpec:
         noise) with the command it was given: frozen surfaces (``stuck``, ``hard_over``) are
         then declared by this actuator monitor alone
         (``controllers.fdd.actuator_monitor``).
+    valid_within
+        ``(plant signal, largest |deviation from trim|)`` pairs (signal units): while a measured
+        signal is farther from its trim value the loop's models are not trusted, the window
+        fit's statistics are held and its f̂ reads ``off_model`` (empty: always trusted).
     """
 
     false_alarms_per_h: float = 0.01
@@ -166,11 +170,12 @@ class DecisionsSpec:
     reconfigure: ReconfigureWhen = ReconfigureWhen.ALWAYS
     watch: tuple[str, ...] = ()
     position_monitor: bool = False
+    valid_within: tuple[tuple[str, float], ...] = ()
 
 
 DECISION_KEYS = ("false_alarms_per_h", "min_loss", "sigma_floor", "max_residual", "interval_s",
                  "position_tolerance", "start_s", "exclusive", "memory_s", "calibrate_s",
-                 "reconfigure", "watch", "position_monitor")
+                 "reconfigure", "watch", "position_monitor", "valid_within")
 
 
 @dataclass(frozen=True)
@@ -207,7 +212,8 @@ class LoopFDDSpec:
 
 
 def parse_loop_fdd(m: Mapping[str, Any], at: KeyPath, *, states: Sequence[str],
-                   inputs: Sequence[str], efficient: bool) -> LoopFDDSpec:
+                   inputs: Sequence[str], efficient: bool, signals: Sequence[str] = ()
+                   ) -> LoopFDDSpec:
     """Return a loop's fault-diagnosis settings from its block ``m`` (keys :data:`FDD_KEYS`)."""
     estimator = None
     if "estimator" in m:
@@ -237,15 +243,20 @@ def parse_loop_fdd(m: Mapping[str, Any], at: KeyPath, *, states: Sequence[str],
         d_at = at.key("decisions")
         if estimator is None or estimator.type != "observer_bank":
             raise d_at.error("needs an observer_bank estimator (its LOE window fit)")
-        decisions = _decisions(m["decisions"], d_at, inputs)
+        decisions = _decisions(m["decisions"], d_at, inputs, signals or states)
         if decisions.reconfigure is ReconfigureWhen.DECLARED and reconf == "off":
             raise d_at.key("reconfigure").error("declared needs a reconfiguration other than off")
     return LoopFDDSpec(estimator=estimator, reconfiguration=reconf, excitation=excitation,
                        reconfigure_inputs=chosen, decisions=decisions)
 
 
-def _decisions(value: Any, at: KeyPath, inputs: Sequence[str]) -> DecisionsSpec:
+def _decisions(value: Any, at: KeyPath, inputs: Sequence[str], signals: Sequence[str]
+               ) -> DecisionsSpec:
     m = mapping(value, at, (), DECISION_KEYS)
+    v_at = at.key("valid_within")
+    within = mapping(m.get("valid_within", {}), v_at, (), tuple(signals))
+    valid = tuple((name, number(within[name], v_at.key(name), gt=0.0))
+                  for name in signals if name in within)
     d = DecisionsSpec()
     watch: tuple[str, ...] = ()
     if "watch" in m:
@@ -272,6 +283,7 @@ def _decisions(value: Any, at: KeyPath, inputs: Sequence[str]) -> DecisionsSpec:
         watch=watch,
         position_monitor=boolean(m.get("position_monitor", d.position_monitor),
                                  at.key("position_monitor")),
+        valid_within=valid,
     )
 
 
@@ -283,7 +295,8 @@ def dump_decisions(d: DecisionsSpec) -> dict[str, Any]:
             "start_s": d.start_s, "exclusive": d.exclusive, "memory_s": d.memory_s,
             "calibrate_s": d.calibrate_s,
             "reconfigure": d.reconfigure.value, **({"watch": list(d.watch)} if d.watch else {}),
-            **({"position_monitor": True} if d.position_monitor else {})}
+            **({"position_monitor": True} if d.position_monitor else {}),
+            **({"valid_within": dict(d.valid_within)} if d.valid_within else {})}
 
 
 def _estimator(value: Any, at: KeyPath, states: Sequence[str], inputs: Sequence[str]

@@ -170,8 +170,10 @@ class ControlLoop:
         ``positions`` the measured surface positions (absolute, plant order) for a loop whose
         decisions monitor them, or None.
         """
-        if positions is not None and self.diagnosed is not None:
-            self.diagnosed.observe_positions(positions[self.input_index] - self.u0)
+        if self.diagnosed is not None:
+            if positions is not None:
+                self.diagnosed.observe_positions(positions[self.input_index] - self.u0)
+            self.diagnosed.observe_signals(signals)
         u_prev_dev = u_applied[self.input_index] - self.u0
         u_dev, info = self.law.step(self.state_deviation(signals), z_ref_dev, u_prev_dev)
         return self.u0 + u_dev, info
@@ -273,6 +275,8 @@ class Controller:
         """
         for loop in self.loops:
             loop.law.reset()
+            if loop.diagnosed is not None and trim_signals is not None:
+                loop.diagnosed.set_trim_signals(trim_signals)
         self.u_applied = self.u_trim.copy()
         self.infos = [None] * len(self.loops)
         if self.heading is not None:

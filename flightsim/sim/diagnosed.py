@@ -136,6 +136,24 @@ class DiagnosedLaw:
         #: The measured surface positions of this step (deviations, m,), for the decider's
         #: actuator monitor; None until :meth:`observe_positions` is told them.
         self.positions: np.ndarray | None = None
+        #: The decisions' validity region: (plant signal indices, largest |deviation| from the
+        #: trim signals), or None (the models always trusted); see :meth:`observe_signals`.
+        self.envelope: tuple[np.ndarray, np.ndarray] | None = None
+        self._trim_signals: np.ndarray | None = None
+        #: Whether the last measured signals were within :attr:`envelope`.
+        self.within_envelope = True
+
+    def set_trim_signals(self, signals: np.ndarray) -> None:
+        """Take the plant's signals at trim, the centre of :attr:`envelope`."""
+        self._trim_signals = np.asarray(signals, dtype=float).copy()
+
+    def observe_signals(self, signals: np.ndarray) -> None:
+        """Take this step's measured plant signals: inside :attr:`envelope` or not."""
+        if self.envelope is None or self._trim_signals is None:
+            return
+        idx, limit = self.envelope
+        self.within_envelope = bool(np.all(np.abs(signals[idx] - self._trim_signals[idx])
+                                           <= limit))
 
     @property
     def monitors_positions(self) -> bool:
@@ -160,6 +178,7 @@ class DiagnosedLaw:
             self.decider.reset()
         self.decision = None
         self.positions = None
+        self.within_envelope = True
 
     def step(self, x_dev: np.ndarray, z_ref_dev: np.ndarray, u_prev_dev: np.ndarray, /, *,
              x_law: np.ndarray | None = None, u_shift: np.ndarray | None = None
@@ -239,7 +258,8 @@ class DiagnosedLaw:
                                    held=est.held, mean_effective=loe.mean_effective,
                                    rms_effective=loe.rms_effective, ac_gain=loe.ac_gain,
                                    ac_residual=loe.ac_noise, loe=est.loe,
-                                   position=self.positions, command=u_prev_dev)
+                                   position=self.positions, command=u_prev_dev,
+                                   valid=self.within_envelope)
 
     def _reconfiguration(self, x: np.ndarray, z_ref: np.ndarray, u_prev: np.ndarray
                          ) -> np.ndarray | None:

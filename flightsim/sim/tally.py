@@ -247,10 +247,12 @@ def fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
         if diag.decider is not None:
             fit = getattr(diag.estimator, "loe")  # noqa: B009 (an LOEEstimator with a decider)
             decider = diag.decider
-            flagged = decider.unreliable | ~decider.watched  # not decided on: too noisy, unwatched
+            # not decided on: too noisy, unwatched, or the aircraft outside the models' validity
+            flagged = decider.unreliable | ~decider.watched | decider.off_model
             conf.append(np.where(flagged, 0.0, np.asarray(fit.confidence, dtype=float)))
             reason.append(np.where(~decider.watched, 6.0, np.where(
-                decider.unreliable, 5.0, np.asarray(fit.reason, dtype=float))))
+                decider.unreliable, 5.0, np.where(decider.off_model, 7.0,
+                                                  np.asarray(fit.reason, dtype=float)))))
             code.append(decider.code.astype(float))
             fault.append(decider.loe_estimate)
     return np.concatenate(loe + held + ma_u + ma_uf + conf + reason + code + fault)

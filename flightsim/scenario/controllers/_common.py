@@ -143,7 +143,8 @@ def parse_mpc_common(m: Mapping[str, Any], at: KeyPath, info: LoopInfo, *, effic
     """
     keep = boolean(m.get("integrator_states", True), at.key("integrator_states"))
     states = info.states if keep else tuple(s for s in info.states if s not in INTEGRATOR_STATES)
-    fdd = parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient)
+    fdd = parse_loop_fdd(m, at, states=states, inputs=info.inputs, efficient=efficient,
+                         signals=info.signals)
     kalman = None
     if "state_estimator" in m:
         kalman = state_estimator.parse(
