@@ -107,7 +107,7 @@ def test_valid_within_round_trips(tmp_path: Path) -> None:
     s = flightsim.load_scenario(ROOT / "scenarios" / "helix_stuck_elevator.yaml")
     lat = s.controllers[0].loops[1].fdd.decisions
     assert lat is not None and dict(lat.valid_within) == {
-        "airspeed_mps": 20.0, "alt_m": 1000.0, "phi_rad": 1.0, "theta_rad": 0.3}
+        "airspeed_mps": 20.0, "alt_m": 1000.0, "theta_rad": 0.3}
     path = tmp_path / "r.yaml"
     path.write_text(dump_resolved(s))
     assert flightsim.load_scenario(path) == s

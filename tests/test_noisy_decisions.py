@@ -1,12 +1,14 @@
 """Fault decisions in the shipped noisy main job (issue 11), one seed of the 20-seed study.
 
 ``scenarios/helix_faults_turbulence.yaml`` flown to 150 s (of 195) on JSBSim with seed 1, both
-controllers, with its faults (elevator and aileron −0.5 at 97.5 s) and without: with them each
-controller declares both faults as losses of effectiveness within 3 s, on the right surfaces
-only, and the declared fault's estimate (``loe_fault_<surface>``, the mean f̂ since the
-declaration) stays within ±0.1 of −0.5 from 5 s after the fault; without them nothing is
-declared on any surface; the throttle, left out of ``watch``, reads ``not_watched``
-(``loe_reason`` 6) from the start. The 20-seed figures are ``benchmarks/seed_study.py``'s
+controllers, with its faults (elevator and aileron −0.5 at 97.5 s): each controller declares
+both faults as losses of effectiveness within 3 s, on the right surfaces only, and the declared
+fault's estimate (``loe_fault_<surface>``, the mean f̂ since the declaration) stays within ±0.1
+of −0.5 from 5 s after the fault; nothing is declared on any surface in the 97.5 s before the
+fault, nor on the healthy ones after it; the throttle, left out of ``watch``, reads
+``not_watched`` (``loe_reason`` 6) from the start. (The same flight without faults, 160
+surface-flights over 20 seeds, is the seed study's; ``tests/test_noisy_jams.py`` checks 97.5 s
+more of healthy flight per controller.) The 20-seed figures are ``benchmarks/seed_study.py``'s
 (docs/results.md); this seed is one of them, not a chosen best (seed 1 is the study's first).
 """
 
@@ -27,15 +29,13 @@ FAULTY = ("elevator", "aileron")
 
 
 @pytest.fixture(scope="module", params=["empc", "impc"])
-def flights(request: pytest.FixtureRequest) -> tuple[str, flightsim.Flight, flightsim.Flight]:
+def flights(request: pytest.FixtureRequest) -> tuple[str, flightsim.Flight]:
     scenario = flightsim.load_scenario(NOISY)
     assert [(f["surface"], f["t_s"], f["loe"]) for f in scenario.to_dict()["faults"]] == [
         (s, FAULT_S, LOE) for s in FAULTY]
     scenario = scenario.replace(duration_s=END_S)
     faulty = flightsim.simulate(scenario, plant="jsbsim", controller=request.param, seed=SEED)
-    healthy = flightsim.simulate(scenario.replace(faults=[]), plant="jsbsim",
-                                 controller=request.param, seed=SEED)
-    return request.param, faulty, healthy
+    return request.param, faulty
 
 
 def _decisions(flight: flightsim.Flight) -> dict[str, Any]:
@@ -47,8 +47,8 @@ def _decisions(flight: flightsim.Flight) -> dict[str, Any]:
 
 
 def test_the_faults_are_declared_on_the_right_surfaces_within_3_s(
-        flights: tuple[str, flightsim.Flight, flightsim.Flight]) -> None:
-    controller, flight, _ = flights
+        flights: tuple[str, flightsim.Flight]) -> None:
+    controller, flight = flights
     decisions = _decisions(flight)
     assert sorted(decisions) == ["aileron", "elevator", "rudder", "throttle"]
     for surface, d in decisions.items():
@@ -61,8 +61,8 @@ def test_the_faults_are_declared_on_the_right_surfaces_within_3_s(
 
 
 def test_the_declared_fault_estimate_stays_in_the_band(
-        flights: tuple[str, flightsim.Flight, flightsim.Flight]) -> None:
-    controller, flight, _ = flights
+        flights: tuple[str, flightsim.Flight]) -> None:
+    controller, flight = flights
     t = np.asarray(flight["t_s"])
     after = t >= FAULT_S + 5.0
     for surface in FAULTY:
@@ -72,12 +72,13 @@ def test_the_declared_fault_estimate_stays_in_the_band(
         assert error <= 0.1, (controller, surface, error)
 
 
-def test_nothing_is_declared_without_faults(
-        flights: tuple[str, flightsim.Flight, flightsim.Flight]) -> None:
-    controller, _, flight = flights
-    for surface, d in _decisions(flight).items():
-        assert d.declared_at_s is None and d.false_alarms == 0, (controller, surface)
-        assert np.all(np.asarray(flight[f"loe_fault_{surface}"]) == 0.0)
+def test_nothing_is_declared_before_the_fault(
+        flights: tuple[str, flightsim.Flight]) -> None:
+    controller, flight = flights
     t = np.asarray(flight["t_s"])
+    for surface in _decisions(flight):
+        before = t < FAULT_S
+        assert np.all(np.asarray(flight[f"fdd_decision_{surface}"])[before] == 0.0), surface
+        assert np.all(np.asarray(flight[f"loe_fault_{surface}"])[before] == 0.0), surface
     reason = np.asarray(flight["loe_reason_throttle"])  # from the first estimate on
     assert np.all(reason[t >= 1.0] == 6.0)  # not_watched
