@@ -13,7 +13,8 @@ The gain of the equivalent current (filter) form is ``M = P Cᵀ (C P Cᵀ + R)�
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+import math
+from typing import Any, Final, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +22,18 @@ import scipy.linalg
 
 FloatArray = npt.NDArray[np.floating[Any]]
 """A float array (float64 in practice; the wider type accepts numpy and scipy results)."""
+
+#: Declared fault types and their codes (the numbers of ``flightsim.sim.faults.FAULT_CODES``),
+#: shared by the fault decider and its actuator monitor.
+DECISION_CODES: Final[dict[str, int]] = {"none": 0, "loe": 1, "floating": 3, "stuck": 4,
+                                         "hard_over": 5}
+
+
+def cusum_threshold(arl0_samples: float) -> float:
+    """Return h = ln(ARL₀): Lorden's bound makes the mean run to a false alarm ≥ ARL₀ samples."""
+    if not arl0_samples > 1.0:
+        raise ValueError(f"ARL0 must be > 1 sample, got {arl0_samples}")
+    return math.log(arl0_samples)
 
 
 class FilterDARE(NamedTuple):

@@ -41,10 +41,9 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from controllers.fdd._common import FloatArray
+from controllers.fdd._common import DECISION_CODES, FloatArray, cusum_threshold
 
-#: Declared codes (as ``controllers.fdd.decision.DECISION_CODES``).
-STUCK, HARD_OVER = 4, 5
+STUCK, HARD_OVER = DECISION_CODES["stuck"], DECISION_CODES["hard_over"]
 
 
 class ActuatorMonitor:
@@ -86,7 +85,8 @@ class ActuatorMonitor:
                              f"{dt_s}, {false_alarms_per_h}, {smoothing}")
         self.sigma = np.maximum(sigma, self.shift / 20.0)
         self.moved = np.maximum(self.shift / 2.0, 5.0 * self.sigma)
-        self.threshold = math.log(2.0 * 3600.0 / (false_alarms_per_h * dt_s))
+        # two one-sided CUSUMs share the target rate (as the decider's three do)
+        self.threshold = cusum_threshold(2.0 * 3600.0 / (false_alarms_per_h * dt_s))
         self._alpha = 1.0 / float(smoothing)
         self.reset()
 

@@ -108,23 +108,16 @@ from typing import Final, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from controllers.fdd._common import FloatArray
+from controllers.fdd._common import DECISION_CODES, FloatArray, cusum_threshold
 from controllers.fdd.actuator_monitor import ActuatorMonitor
 
-#: Declared fault types and their codes (the numbers of ``flightsim.sim.faults.FAULT_CODES``).
-DECISION_CODES: Final[dict[str, int]] = {"none": 0, "loe": 1, "floating": 3, "stuck": 4,
-                                         "hard_over": 5}
+__all__ = ["DECISION_CODES", "Decision", "DecisionSettings", "FaultDecider", "cusum_threshold",
+           "siegmund_arl"]
+
 #: SIEGMUND's correction ρ ≈ 0.583 per side (2 · 0.583 = 1.166), B&N eq. 5.2.44.
 _SIEGMUND = 1.166
 #: Fewest usable calibration windows of an actuator for its measured noise to count.
 MIN_CALIBRATION_SAMPLES: Final = 10
-
-
-def cusum_threshold(arl0_samples: float) -> float:
-    """Return h = ln(ARL₀): Lorden's bound makes the mean run to a false alarm ≥ ARL₀ samples."""
-    if not arl0_samples > 1.0:
-        raise ValueError(f"ARL0 must be > 1 sample, got {arl0_samples}")
-    return math.log(arl0_samples)
 
 
 def siegmund_arl(h: float, shift: float, sigma: float, mean: float) -> float:

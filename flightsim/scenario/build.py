@@ -187,7 +187,8 @@ def _envelope(fdd: LoopFDDSpec, signal_names: Sequence[str]
 
 def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
                input_latency_s: float, travel: np.ndarray,
-               actuator_std: Mapping[str, float]) -> DiagnosedLaw:
+               actuator_std: Mapping[str, float],
+               envelope: tuple[np.ndarray, np.ndarray] | None) -> DiagnosedLaw:
     """Wrap a loop's law with its estimator, reconfiguration, dither and fault decisions."""
     est = fdd.estimator
     estimator = None if est is None else ESTIMATORS[est.type].build(est, model, dt_s)
@@ -207,7 +208,8 @@ def _diagnosed(law: LoopLaw, fdd: LoopFDDSpec, model: LinearModel, dt_s: float,
                 for e in fdd.excitation],
         delay_samples=delay, decider=decider,
         reconfigure_after_declaration=(fdd.decisions is not None
-                                       and fdd.decisions.reconfigure is ReconfigureWhen.DECLARED))
+                                       and fdd.decisions.reconfigure is ReconfigureWhen.DECLARED),
+        envelope=envelope)
 
 
 def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, LinearModel],
@@ -233,8 +235,8 @@ def _loop(spec: ControllerSpec, loop_spec: LoopSpec, models: Mapping[LoopName, L
         try:
             travel = np.asarray(limits_dev.position_max - limits_dev.position_min, dtype=float)
             diagnosed = _diagnosed(law, loop_spec.fdd, model, spec.dt_s, input_latency_s,
-                                   travel, noise.actuator_std if noise is not None else {})
-            diagnosed.envelope = _envelope(loop_spec.fdd, signal_names)
+                                   travel, noise.actuator_std if noise is not None else {},
+                                   _envelope(loop_spec.fdd, signal_names))
         except (ValueError, np.linalg.LinAlgError) as exc:
             raise ControlSetupError(f"{spec.name}: {loop_spec.loop.value} estimator design "
                                     f"failed: {exc}") from exc

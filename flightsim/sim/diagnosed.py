@@ -84,6 +84,9 @@ class DiagnosedLaw:
     reconfigure_after_declaration
         The reconfiguration acts on an input only after a fault is declared on it (needs a
         decider); False: from the start, as without decisions.
+    envelope
+        The decisions' validity region: (plant signal indices, largest |deviation| from the
+        trim signals), or None (the models always trusted); see :meth:`observe_signals`.
 
     Attributes
     ----------
@@ -101,7 +104,8 @@ class DiagnosedLaw:
                  reconfigure_mask: np.ndarray | None = None,
                  dither: Sequence[tuple[int, float, float]] = (), delay_samples: int = 0,
                  decider: FaultDecider | None = None,
-                 reconfigure_after_declaration: bool = False) -> None:
+                 reconfigure_after_declaration: bool = False,
+                 envelope: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         self.law = law
         self.dt_s = float(dt_s)
         self.u0 = np.asarray(u0, dtype=float)
@@ -136,9 +140,7 @@ class DiagnosedLaw:
         #: The measured surface positions of this step (deviations, m,), for the decider's
         #: actuator monitor; None until :meth:`observe_positions` is told them.
         self.positions: np.ndarray | None = None
-        #: The decisions' validity region: (plant signal indices, largest |deviation| from the
-        #: trim signals), or None (the models always trusted); see :meth:`observe_signals`.
-        self.envelope: tuple[np.ndarray, np.ndarray] | None = None
+        self.envelope = envelope
         self._trim_signals: np.ndarray | None = None
         #: Whether the last measured signals were within :attr:`envelope`.
         self.within_envelope = True
