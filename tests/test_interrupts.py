@@ -10,6 +10,7 @@ stderr is one line, no traceback.
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
 import signal
@@ -185,6 +186,42 @@ def test_an_ignored_signal_stays_ignored() -> None:
         assert signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
     finally:
         signal.signal(signal.SIGTERM, before)
+
+
+def test_a_signal_swallowed_by_a_callback_still_stops(capfd: pytest.CaptureFixture[str]) -> None:
+    # Stopped raised inside a ctypes callback (llvmlite's, while numba writes its cache) was
+    # printed as "Exception ignored ... Traceback" and the run went on to the end.
+    ran = []
+
+    @ctypes.CFUNCTYPE(None)
+    def callback() -> None:
+        ran.append(True)
+        os.kill(os.getpid(), signal.SIGTERM)
+        sum(range(1000))  # the handler runs here, inside the callback
+        ran.append(False)  # not reached: Stopped left the callback
+
+    before = sys.unraisablehook
+    with pytest.raises(Stopped) as info, stop_on_signals():
+        callback()
+        assert ran == [True], ran
+        time.sleep(2.0)  # the resent signal lands within this
+        pytest.fail("the swallowed SIGTERM did not stop the block")
+    assert info.value.signal_name == "SIGTERM"
+    assert capfd.readouterr().err == ""
+    assert sys.unraisablehook is before
+
+
+def test_a_swallowed_signal_stops_a_block_that_ends_first(
+        capfd: pytest.CaptureFixture[str]) -> None:
+    @ctypes.CFUNCTYPE(None)
+    def callback() -> None:
+        os.kill(os.getpid(), signal.SIGTERM)
+        sum(range(1000))
+
+    with pytest.raises(Stopped), stop_on_signals():
+        callback()  # the block ends before the resend: Stopped on leaving it
+    time.sleep(0.2)  # the process survives: no late signal under the default handler
+    assert capfd.readouterr().err == ""
 
 
 def test_sigint_exit_status_is_130() -> None:
