@@ -2,15 +2,19 @@
 
     python benchmarks/bench_loop.py [SCENARIO] [--repeats N] [--skip-run]
 
-Part 1 flies every run of the scenario in this process (no files) and reports, per run, the
-median wall time per step of the plant, of the control laws, of the estimators and of the
-guidance, and the loop's own cost (laws + estimators + guidance) per controller step and
-amortised per plant step, beside the median cost of one JSBSim step of this F-16 measured in the
-same process (the F-16 held at trim with its trim inputs, ``plant.step`` only).
+Part 1 flies every run of the scenario in this process (no files), once per engine
+(``engine: reference`` then ``compiled``, side by side), and reports, per run, the median wall
+time per step of the plant, of the control laws, of the estimators and of the guidance, and the
+loop's own cost (laws + estimators + guidance) per controller step and amortised per plant step,
+beside the median cost of one JSBSim step of this F-16 measured in the same process (the F-16
+held at trim with its trim inputs, ``plant.step`` only). The compiled engine's one-off compile
+(or cache load) is printed apart.
 
 Part 2 times ``python -m flightsim run SCENARIO`` (all runs, figures included) in a subprocess,
 ``--repeats`` times, and samples the resident memory of its whole process tree (the parent and
-its workers) every 20 ms; it prints the median wall time and the largest summed RSS.
+its workers) every 20 ms; it prints the median wall time and the largest summed RSS, and the
+ratio of that wall time to JSBSim alone flying the same simulated time (every run's duration in
+plant steps × the JSBSim step measured in part 1).
 """
 
 from __future__ import annotations
@@ -20,12 +24,15 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from flightsim.scenario import PlantKind, load_scenario
 from flightsim.scenario.build import build_guidance, build_plan, build_setups, setup_run
+from flightsim.sim.engine import Engine
 from flightsim.sim.loop import fly
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -54,9 +61,9 @@ def _median_us(ns: np.ndarray) -> float:
     return float(np.median(ns)) / 1000.0 if ns.size else 0.0
 
 
-def loop_costs(path: Path) -> list[dict[str, object]]:
+def loop_costs(path: Path, engine: Engine) -> list[dict[str, Any]]:
     """Fly every run of the scenario in this process; return per-run median costs, µs."""
-    scenario = load_scenario(path)
+    scenario = replace(load_scenario(path), engine=engine)
     setups = build_setups(scenario)
     rows = []
     for kind in scenario.plants:
@@ -76,7 +83,9 @@ def loop_costs(path: Path) -> list[dict[str, object]]:
             guid[:g.size] = g
             total = law + (est if est.size == n else 0) + guid
             per_plant = spec.dt_s / scenario.plant_dt_s
-            rows.append({"run": f"{kind.value}-{spec.name}", "status": flight.status.value,
+            rows.append({"run": f"{kind.value}-{spec.name}", "engine": engine.value,
+                         "compile_s": controller.engine.compile_s,
+                         "status": flight.status.value,
                          "plant": _median_us(flight.plant_ns), "law": _median_us(law),
                          "estimator": _median_us(est), "guidance": _median_us(flight.guidance_ns),
                          "loop": _median_us(total), "loop_per_plant_step":
@@ -133,22 +142,30 @@ def main() -> None:
     args = parser.parse_args()
     path = Path(args.scenario)
     jsb = jsbsim_step_us()
-    rows = loop_costs(path)
+    rows = loop_costs(path, Engine.REFERENCE) + loop_costs(path, Engine.COMPILED)
     print(f"\nLoop cost per step, medians, µs (JSBSim F-16 step alone: {jsb:.1f} µs)\n")
-    print(f"{'run':<22}{'status':<11}{'plant':>8}{'law':>8}{'estim.':>8}{'guid.':>8}"
-          f"{'loop':>8}{'loop/plant step':>17}{'ratio to JSBSim':>17}")
+    print(f"{'run':<22}{'engine':<11}{'status':<11}{'plant':>8}{'law':>8}{'estim.':>8}"
+          f"{'guid.':>8}{'loop':>8}{'loop/plant step':>17}{'ratio to JSBSim':>17}")
     for r in rows:
-        print(f"{r['run']:<22}{r['status']:<11}{r['plant']:>8.1f}{r['law']:>8.1f}"
-              f"{r['estimator']:>8.1f}{r['guidance']:>8.1f}{r['loop']:>8.1f}"
+        print(f"{r['run']:<22}{r['engine']:<11}{r['status']:<11}{r['plant']:>8.1f}"
+              f"{r['law']:>8.1f}{r['estimator']:>8.1f}{r['guidance']:>8.1f}{r['loop']:>8.1f}"
               f"{r['loop_per_plant_step']:>17.1f}{r['loop_per_plant_step'] / jsb:>17.2f}")
+    compile_s = sum(float(r["compile_s"]) for r in rows)
+    print(f"\ncompiled engine: one-off compile or cache load {compile_s:.2f} s (before the "
+          "first flight; not in the per-step figures)")
     if args.skip_run:
         return
     walls, peak = whole_run(path, args.repeats)
+    scenario = load_scenario(path)
+    steps = len(scenario.plants) * len(scenario.controllers) * scenario.duration_s \
+        / scenario.plant_dt_s
+    alone_s = steps * jsb * 1e-6
     print(f"\nWhole run (python -m flightsim run {path.name}, figures included), "
           f"{args.repeats} repeats\n")
     print(f"wall median {np.median(walls):.1f} s (min {min(walls):.1f}, max {max(walls):.1f});"
           f" peak memory of the process tree {peak / 1024:.0f} MB")
-
+    print(f"JSBSim alone flying the same {steps:.0f} plant steps: {alone_s:.2f} s; the whole "
+          f"run is {np.median(walls) / alone_s:.1f}x that")
 
 if __name__ == "__main__":
     main()

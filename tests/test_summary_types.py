@@ -150,10 +150,11 @@ KEY_ORDER: dict[str, tuple[str, ...]] = {
     "": ("name", "plant", "controller", "controller_type", "status", "reason", "event_time_s",
          "timeseries", "plot", "sim_time_s", "wall_time_s", "real_time_factor",
          "constraint_violations", "violations_by_surface", "input_clips", "timing_us_per_step",
-         "tracking_error", "step_response", "qp", "unconstrained_input", "path_error_m",
+         "engine", "tracking_error", "step_response", "qp", "unconstrained_input", "path_error_m",
          "altitude_error_m", "fault_estimation", "fault_estimate_error", "units"),
     "violations_by_surface.*": ("position", "rate"),
     "timing_us_per_step.*": ("mean", "median", "p99", "calls"),
+    "engine": ("name", "parts", "compile_s"),  # issue 18: how the loops were stepped
     "tracking_error.*": ("rms", "max_abs", "settled_from_s", "settled_max_abs", "settled_rms",
                          "final"),
     "step_response.*[]": ("t_step_s", "t_end_s", "setpoint_from", "setpoint_to", "initial",
@@ -195,7 +196,7 @@ OPTIONAL_INTEGERS = {"qp.iterations_min", "qp.iterations_max", "qp.by_loop.*.ite
                      "qp.by_loop.*.iterations_max"}
 BOOLEANS = {"fault_estimation.*.false_alarm"}
 TEXT = {"name", "plant", "controller", "controller_type", "status", "timeseries", "units.*",
-        "fault_estimate_error.faulted[]", "reason", "plot"}
+        "fault_estimate_error.faulted[]", "reason", "plot", "engine.name", "engine.parts[]"}
 
 
 def layout(entry: dict[str, Any]) -> tuple[dict[str, tuple[str, ...]], dict[str, set[type]]]:

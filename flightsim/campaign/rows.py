@@ -26,7 +26,7 @@ _SKIPPED = frozenset({"name", "timeseries", "plot", "units"})
 #: Parts of column names that vary from one flight of the same case to the next (wall-clock
 #: timings, and where it flew): left out when two tables are compared for equal flights.
 TIMING_MARKERS = ("wall_time_s", "real_time_factor", "timing_us_per_step", "solve_time_us",
-                  "case_wall_s", "worker")
+                  "case_wall_s", "worker", "compile_s")
 
 
 def timing_columns(columns: Any) -> list[str]:

@@ -12,8 +12,9 @@ out).
 A metric is named by its key path in the run's summary.json entry: ``path_error_m.rms``,
 ``tracking_error.alt_m.settled_rms``, ``qp.fallbacks``, ``step_response.alt_m[0].overshoot_pct``,
 ``fault_estimation.elevator.steps[0].settling_time_s``. Left out: the run's identity, status and
-files, and the wall-clock times (``wall_time_s``, ``real_time_factor``, ``timing_us_per_step``,
-``solve_time_us``), which differ between two flights of the same seed; booleans and strings.
+files, how the loops were stepped (``engine``), and the wall-clock times (``wall_time_s``,
+``real_time_factor``, ``timing_us_per_step``, ``solve_time_us``), which differ between two
+flights of the same seed; booleans and strings.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ PERCENTILE_METHOD: Final = "linear"
 _NOT_METRICS = frozenset({
     "name", "plant", "controller", "controller_type", "seed", "status", "reason",
     "event_time_s", "timeseries", "plot", "sim_time_s", "wall_time_s", "real_time_factor",
-    "timing_us_per_step", "units"})
+    "timing_us_per_step", "units", "engine"})
 #: Keys left out wherever they appear (wall-clock times).
 _WALL_TIMES = frozenset({"solve_time_us"})
 

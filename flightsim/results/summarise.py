@@ -68,6 +68,7 @@ def summarise(scenario: Scenario, base: RunSummary, flight: Flight, controller: 
         violations_by_surface=by_surface,
         input_clips={s: int(c) for s, c in zip(limits.names, flight.clips, strict=True)},
         timing=_timing(flight),
+        engine=controller.engine,
         tracking_error=tracking_stats(h, tracked, settled_from),
         units=h.units,
         qp=qp,

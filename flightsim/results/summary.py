@@ -20,6 +20,7 @@ from controllers.mpc import StepInfo, StepMode
 from flightsim.ids import RunId
 from flightsim.results.files import write_json
 from flightsim.results.metrics import StepMetrics
+from flightsim.sim.engine import EngineReport
 from flightsim.sim.history import TimeHistory
 from flightsim.sim.status import RunStatus
 
@@ -598,6 +599,10 @@ class RunSummary:
     timing
         Wall time per step of ``plant`` and ``controller`` (and ``estimator``, ``guidance``),
         microseconds; summary.json's ``timing_us_per_step``.
+    engine
+        How the loops were stepped (:class:`flightsim.sim.engine.EngineReport`: compiled or
+        reference, the compiled parts, the one-off compile or cache-load time); None for a run
+        not flown.
     tracking_error
         Per CV, see :func:`tracking_stats` (CV units).
     units
@@ -649,6 +654,7 @@ class RunSummary:
     violations_by_surface: dict[str, ViolationCount] = field(default_factory=dict)
     input_clips: dict[str, int] = field(default_factory=dict)
     timing: dict[str, Timing] = field(default_factory=dict)
+    engine: EngineReport | None = None
     tracking_error: dict[str, TrackingError] = field(default_factory=dict)
     units: dict[str, str] = field(default_factory=dict)
     qp: QPSummary | None = None
@@ -698,6 +704,7 @@ class RunSummary:
                                       for s, v in self.violations_by_surface.items()},
             "input_clips": dict(self.input_clips),
             "timing_us_per_step": {part: t.to_json() for part, t in self.timing.items()},
+            "engine": _optional(EngineReport.to_json, self.engine),
             "tracking_error": {cv: e.to_json() for cv, e in self.tracking_error.items()},
             "step_response": {cv: [m.to_json() for m in steps]
                               for cv, steps in self.step_response.items()},
@@ -740,6 +747,7 @@ class RunSummary:
                                    for s, v in entry["violations_by_surface"].items()},
             input_clips=dict(entry["input_clips"]),
             timing={part: Timing.from_json(t) for part, t in entry["timing_us_per_step"].items()},
+            engine=_optional(EngineReport.from_json, entry.get("engine")),
             tracking_error={cv: TrackingError.from_json(e)
                             for cv, e in entry["tracking_error"].items()},
             units=dict(entry["units"]),

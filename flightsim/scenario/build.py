@@ -32,6 +32,7 @@ from flightsim.scenario.names import LoopName, PlantKind
 from flightsim.scenario.registry import CONTROLLERS, ESTIMATORS, FAULTS, GUIDANCE, SENSORS
 from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec
 from flightsim.scenario.sensors.suite import actuator_noise_std
+from flightsim.sim import engine
 from flightsim.sim.controller import (
     Controller,
     ControlLoop,
@@ -397,6 +398,7 @@ def setup_run(scenario: Scenario, setup: PlantSetup, spec: ControllerSpec,
                                   limits, plant.trim_inputs(), heading=scenario.heading_loop,
                                   input_latency_s=plant.input_latency_s,
                                   noise=noise_context(scenario, setup))
+    controller.engine = engine.prepare(controller, scenario.engine)
     return plant, controller, limits
 
 

@@ -31,6 +31,7 @@ from flightsim.scenario.schema import (
 )
 from flightsim.scenario.sensors.white import WhiteNoiseSpec
 from flightsim.sim.disturbances import Disturbance
+from flightsim.sim.engine import Engine
 from flightsim.sim.limits import ActuatorLimits
 from flightsim.sim.plan import DivergenceLimits
 
@@ -90,6 +91,9 @@ class Scenario:
         Options of the linear plant.
     outputs
         Output options.
+    engine
+        Which implementation steps the loops (:mod:`flightsim.sim.engine`): the compiled
+        kernels (default) or the numpy reference; the flights are the same to 1e-9.
     source
         The file it was loaded from (not part of the scenario's value).
     """
@@ -115,6 +119,7 @@ class Scenario:
     divergence: DivergenceLimits = field(default_factory=DivergenceLimits)
     linear_plant: LinearPlantSpec = field(default_factory=LinearPlantSpec)
     outputs: OutputSpec = field(default_factory=OutputSpec)
+    engine: Engine = Engine.COMPILED
     source: Path | None = field(default=None, compare=False)
 
     @classmethod

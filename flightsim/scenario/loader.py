@@ -55,13 +55,14 @@ from flightsim.scenario.schema import (
     TrimSpec,
 )
 from flightsim.scenario.sensors._common import SensorContext
+from flightsim.sim.engine import Engine
 from flightsim.sim.limits import LIMIT_TOLERANCE, ActuatorLimits, default_limits
 from flightsim.sim.plan import DivergenceLimits
 
 _REQUIRED = ("name", "duration_s", "plants", "controllers")
 _OPTIONAL = ("description", "seed", "seeds", "plant_dt_s", "aircraft", "model", "setpoints",
              "heading_loop", "guidance", "faults", "noise", "sensors", "limits", "divergence",
-             "linear_plant", "outputs", "atmosphere", "disturbances")
+             "linear_plant", "outputs", "atmosphere", "disturbances", "engine")
 
 #: Most plant steps a run may take (duration_s / plant_dt_s): the recorder holds every one.
 MAX_PLANT_STEPS = 5 * 10**6
@@ -138,6 +139,7 @@ def parse_fields(doc: Any, at: KeyPath) -> dict[str, Any]:
         divergence=_divergence(m.get("divergence", {}), at.key("divergence")),
         linear_plant=_linear_plant(m.get("linear_plant", {}), at.key("linear_plant")),
         outputs=_outputs(m.get("outputs", {}), at.key("outputs")),
+        engine=choice(m.get("engine", Engine.COMPILED.value), at.key("engine"), Engine),
     )
 
 

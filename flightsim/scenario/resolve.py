@@ -14,6 +14,7 @@ from flightsim.scenario import atmosphere, disturbances
 from flightsim.scenario.names import LoopName
 from flightsim.scenario.registry import CONTROLLERS, FAULTS, GUIDANCE, SENSORS
 from flightsim.scenario.schema import ControllerSpec, HeadingLoopSpec
+from flightsim.sim.engine import Engine
 from flightsim.sim.limits import ActuatorLimits
 
 if TYPE_CHECKING:
@@ -87,6 +88,8 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
                          "max_airspeed_mps": d.max_airspeed_mps}
     out["linear_plant"] = {"loe_applies_to": s.linear_plant.loe_applies_to}
     out["outputs"] = {"plots": s.outputs.plots, "settle_s": s.outputs.settle_s}
+    if s.engine is not Engine.COMPILED:  # only when given: the same flight, the same case hash
+        out["engine"] = s.engine.value
     return out
 
 

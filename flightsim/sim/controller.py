@@ -29,6 +29,7 @@ from controllers.mpc import ActuatorLimits, StepInfo
 from flightsim.errors import FlightsimError
 from flightsim.plants.models import LinearModel
 from flightsim.sim.diagnosed import DiagnosedLaw
+from flightsim.sim.engine import Engine, EngineReport
 from flightsim.sim.estimated import EstimatedLaw
 from flightsim.sim.limits import LIMIT_TOLERANCE
 from flightsim.sim.plan import Schedule
@@ -245,6 +246,8 @@ class Controller:
     ----------
     infos
         Diagnostics of the last step, one entry per loop (None for laws without a QP).
+    engine
+        How the loops are stepped (set by the scenario builder; the reference until then).
     """
 
     def __init__(self, name: str, dt_s: float, loops: Sequence[ControlLoop], limits: ActuatorLimits,
@@ -262,6 +265,7 @@ class Controller:
         self.u_applied = self.u_trim.copy()
         self.infos: list[StepInfo | None] = [None] * len(self.loops)
         self._recorder: QPRecorder | None = None
+        self.engine = EngineReport(Engine.REFERENCE.value)
 
     @property
     def qp_loops(self) -> tuple[ControlLoop, ...]:

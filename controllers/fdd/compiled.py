@@ -1,0 +1,122 @@
+"""The observer-bank estimator on the compiled step (:mod:`controllers.fdd.bank_kernel`).
+
+:class:`CompiledBankEstimator` is an :class:`~controllers.fdd.ObserverBankEstimator` whose
+``step`` is one call of the compiled kernel on arrays it owns, built from the same bank and LOE
+estimator (their designs, settings and reset values are the reference's). After a step that
+evaluated the window it copies the results onto the LOE estimator's attributes (``gain``,
+``noise``, ``confidence``, ...), so every reader — the fault decider, the recorder — sees what it
+sees on the reference; between evaluations nothing changes there, as on the reference.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from controllers.fdd import bank_kernel as kernel
+from controllers.fdd.estimator import FaultEstimate, ObserverBankEstimator
+
+#: The LOE estimator's attributes the window fit sets, in the rows of the kernel's ``fit_out``.
+FIT_ROWS = ("gain", "residual", "noise", "ac_gain", "ac_noise", "rms_effective",
+            "mean_effective", "confidence")
+
+
+class CompiledBankEstimator(ObserverBankEstimator):
+    """The observer bank + LOE estimate of ``reference``, stepped by the compiled kernel.
+
+    Parameters
+    ----------
+    reference
+        The numpy estimator whose bank and LOE estimator (designs and settings) are used. The
+        twin shares them (it resets them and publishes onto the LOE estimator): step the twin,
+        not the reference, from then on.
+
+    Notes
+    -----
+    The LOE estimator's ``fit_window`` and ``max_residual`` are read at :meth:`reset` (the
+    scenario builder sets them after construction; the loop resets before flying).
+    """
+
+    def __init__(self, reference: ObserverBankEstimator) -> None:
+        bank, loe = reference.bank, reference.loe
+        super().__init__(bank, loe, reference.input_offset)
+        self._lag = reference._lag
+        if self._lag is not None:
+            self._history = reference._history.copy()
+        b, est = bank, loe
+        self._ints = np.array([b.m, b.n, b.p, est._ring, est._raw_length, est.lag_samples,
+                               est.update_every, est._first_bin, 0,
+                               int(b.readout == "current"), int(self._lag is not None)],
+                              dtype=np.int64)
+        self._floats = np.zeros(1)
+        self._fused = np.ascontiguousarray(b._fused)
+        self._G = np.ascontiguousarray(b._G)
+        self._D = np.ascontiguousarray(b.D)
+        self._x_select = np.ascontiguousarray(b._x_select)
+        m = b.m
+        if self._lag is not None:
+            self._lag_whole = np.ascontiguousarray(self._lag[0], dtype=np.int64)
+            self._lag_frac = np.ascontiguousarray(self._lag[1], dtype=float)
+        else:
+            self._lag_whole, self._lag_frac = np.zeros(m, np.int64), np.zeros(m)
+            self._history = np.zeros((2, m))
+        self._transform = np.ascontiguousarray(est._transform)
+        self._average = np.ascontiguousarray(est._average)
+        self._scale_sq = np.array(est._scale_sq)
+        self._inv_gain_sq = np.array(est._inv_gain_sq)
+        self._threshold_sq = np.array(est._threshold_sq)
+        self._min_amplitude = np.ascontiguousarray(est.min_amplitude, dtype=float)
+        self.reset()
+
+    def reset(self) -> None:
+        """Reset the bank and the LOE estimator, and the kernel's arrays from them."""
+        super().reset()
+        bank, loe = self.bank, self.loe
+        m = bank.m
+        self._ints[kernel.FIT] = int(loe.fit_window)
+        self._floats[0] = loe.max_residual
+        self._state = np.array([1, 0, loe._pos, loe._count, 0], dtype=np.int64)
+        self._z = bank._z.copy()
+        self._y_prev = np.zeros(bank.p)
+        self._buf = loe._buf.copy()
+        self._loe = loe._loe.copy()
+        self._held = loe._held.copy()
+        self._dominant = np.zeros(m, dtype=np.int64)
+        self._amplitude = loe.amplitude.copy()
+        self._filtered = loe.filtered.copy()
+        self._fit_out = np.array([getattr(loe, name) for name in FIT_ROWS], dtype=float)
+        self._reason = loe.reason.astype(np.int64)
+        self._x_hat = np.zeros(bank.n)
+        self._u_f = np.zeros(m)
+        self._work = np.zeros((2, m))
+        if self._lag is not None:
+            self._history[:] = 0.0
+
+    def step(self, y: npt.ArrayLike, u_prev: npt.ArrayLike) -> FaultEstimate:
+        """Run one controller step (see :class:`ObserverBankEstimator`), compiled."""
+        kernel.estimator_step(
+            np.asarray(y, dtype=float), np.asarray(u_prev, dtype=float), self._state,
+            self._ints, self._floats, self._z, self._fused, self._y_prev, self._G, self._D,
+            self.bank._two_eps, self._x_select, self.input_offset, self._lag_whole,
+            self._lag_frac, self._history, self._buf, self._transform, self._average,
+            self._scale_sq, self._inv_gain_sq, self._threshold_sq, self._min_amplitude,
+            self._loe, self._held, self._dominant, self._amplitude, self._filtered,
+            self._fit_out, self._reason, self._x_hat, self._u_f, self._work)
+        if self._state[kernel.EVALUATED]:
+            self._publish()
+        conf = self.loe.confidence.copy()
+        return FaultEstimate(self._x_hat.copy(), self._loe.copy(), self._held.copy(),
+                             self._u_f.copy(), conf)
+
+    def _publish(self) -> None:
+        """Copy the window's results onto the LOE estimator (what readers of it see)."""
+        loe = self.loe
+        loe._loe = self._loe.copy()
+        loe._held = self._held.copy()
+        loe.dominant_bin = self._dominant.astype(int)
+        loe.amplitude = self._amplitude.copy()
+        loe.filtered = self._filtered.copy()
+        if loe.fit_window:
+            for name, row in zip(FIT_ROWS, self._fit_out, strict=True):
+                setattr(loe, name, row.copy())
+            loe.reason = self._reason.astype(int)

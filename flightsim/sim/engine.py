@@ -1,0 +1,114 @@
+"""Which implementation steps a run's loops: the numpy reference or the compiled kernels.
+
+``engine: compiled`` (the default) swaps, after a controller is built, every part that has a
+compiled twin for that twin; ``engine: reference`` flies the numpy classes, the definition the
+tests compare the compiled parts against (equal time histories to 1e-9). The parts compiled so
+far are listed in :data:`COMPILED_PARTS`; a part without a twin runs its reference in both.
+
+The one-off cost of the kernels — numba compiling them, or loading them from its cache in the
+user cache folder (:func:`controllers._jit.user_cache_base`) — is paid by :func:`warm_up` before
+the flight and reported apart from the per-step cost (``engine.compile_s`` in summary.json).
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+class Engine(enum.Enum):
+    """The implementation of a run's loop steps."""
+
+    COMPILED = "compiled"
+    REFERENCE = "reference"
+
+
+#: The parts that have a compiled twin (what ``engine: compiled`` changes).
+COMPILED_PARTS = ("observer_bank",)
+
+
+@dataclass(frozen=True)
+class EngineReport:
+    """How a run's loops were stepped: summary.json's ``engine``.
+
+    Attributes
+    ----------
+    name
+        ``"compiled"`` or ``"reference"``.
+    parts
+        The parts stepped by a compiled kernel, ``<loop>.<part>`` (empty on the reference).
+    compile_s
+        Wall time this run spent compiling the kernels or loading them from the cache, s (0
+        when an earlier run of the same process had: a process pays it once).
+    """
+
+    name: str
+    parts: tuple[str, ...] = ()
+    compile_s: float = 0.0
+
+    def to_json(self) -> dict[str, object]:
+        """Return the summary.json mapping."""
+        return {"name": self.name, "parts": list(self.parts), "compile_s": self.compile_s}
+
+    @classmethod
+    def from_json(cls, entry: Mapping[str, Any]) -> EngineReport:
+        """Read :meth:`to_json`'s mapping back."""
+        return cls(str(entry["name"]), tuple(str(p) for p in entry["parts"]),
+                   float(entry["compile_s"]))
+
+
+_warmed = False
+
+
+def prepare(controller: object, engine: Engine) -> EngineReport:
+    """Apply ``engine`` to a built controller; warm the kernels up once per process."""
+    global _warmed
+    if engine is Engine.REFERENCE:
+        return EngineReport(engine.value)
+    parts = compile_controller(controller)
+    compile_s = 0.0
+    if parts and not _warmed:
+        compile_s = warm_up()
+        _warmed = True
+    return EngineReport(engine.value, tuple(parts), compile_s)
+
+
+def compile_controller(controller: object) -> list[str]:
+    """Swap the controller's parts for their compiled twins; return ``loop.part`` per swap."""
+    from controllers.fdd import ObserverBankEstimator  # numba only for a compiled run
+    from controllers.fdd.compiled import CompiledBankEstimator
+
+    swapped = []
+    for loop in getattr(controller, "loops", ()):
+        diagnosed = getattr(loop, "diagnosed", None)
+        est = getattr(diagnosed, "estimator", None)
+        if type(est) is ObserverBankEstimator:  # exactly: a subclass may step differently
+            diagnosed.estimator = CompiledBankEstimator(est)  # type: ignore[union-attr]
+            swapped.append(f"{loop.name}.observer_bank")
+    return swapped
+
+
+def warm_up() -> float:
+    """Compile (or load from the cache) every kernel; return the wall time it took, s.
+
+    Runs each kernel on a small problem once, so that the first controller step of a flight
+    costs what every other step costs.
+    """
+    from controllers.fdd import ObserverBankEstimator
+    from controllers.fdd.compiled import CompiledBankEstimator
+
+    t0 = time.perf_counter()
+    A = np.array([[0.9, 0.1], [0.0, 0.8]])
+    B = np.array([[0.1], [0.2]])
+    est = ObserverBankEstimator.design(A, B, np.eye(2), [0.5], ma_length=2, fft_length=4,
+                                       update_every=1)
+    est.loe.fit_window = True
+    compiled = CompiledBankEstimator(est)
+    for k in range(8):
+        compiled.step(np.array([0.01 * k, 0.0]), np.array([0.01 * (k % 3)]))
+    return time.perf_counter() - t0

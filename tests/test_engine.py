@@ -1,0 +1,118 @@
+"""``engine: compiled | reference``: the key, its report, and the same flights from both.
+
+Every shipped scenario that has a part with a compiled twin is flown, shortened, on each of its
+plants with its first controller... and every controller on the linear plant, once per engine:
+the time histories must agree to 1e-9 (relative to max(1, |value|)); the compiled run must say
+which parts it compiled. Scenarios without such a part fly the same code on both engines: their
+report must list no part.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from flightsim.onerun import fly_run
+from flightsim.scenario import PlantKind, load_scenario
+from flightsim.scenario.build import build_setups
+from flightsim.scenario.document import Scenario
+from flightsim.scenario.resolve import dump_resolved
+from flightsim.sim.engine import Engine, EngineReport
+
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = sorted((ROOT / "scenarios").glob("*.yaml"))
+FLIGHT_S = 6.0  # long enough for the LOE windows to be evaluated many times (window ≤ 2.4 s)
+
+
+def has_bank(path: Path) -> bool:
+    return "type: observer_bank" in path.read_text()
+
+
+def histories_agree(a: np.ndarray, b: np.ndarray) -> float:
+    """Return the largest difference relative to max(1, |a|) (inf when NaNs differ)."""
+    if a.shape != b.shape or not np.array_equal(np.isfinite(a), np.isfinite(b)):
+        return np.inf
+    finite = np.isfinite(a)
+    if not finite.any():
+        return 0.0
+    return float(np.max(np.abs(a[finite] - b[finite]) / np.maximum(1.0, np.abs(a[finite]))))
+
+
+def fly_both(scenario: Scenario, kind: PlantKind, controller: int) -> tuple[float, EngineReport]:
+    setups = build_setups(scenario)
+    spec = scenario.controllers[controller]
+    seed = scenario.seeds[0] if scenario.seeds else None
+    flown = {engine: fly_run(replace(scenario, engine=engine), setups[kind], spec, kind,
+                             seed=seed) for engine in Engine}
+    ref, comp = flown[Engine.REFERENCE], flown[Engine.COMPILED]
+    assert ref.record is not None and comp.record is not None, ref.summary.reason
+    assert comp.controller is not None
+    h_ref, h_comp = ref.record.history, comp.record.history
+    assert h_ref.names == h_comp.names
+    worst = max(histories_agree(h_ref[c], h_comp[c]) for c in h_ref.columns)
+    return worst, comp.controller.engine
+
+
+@pytest.mark.parametrize("path", [p for p in SHIPPED if has_bank(p)], ids=lambda p: p.stem)
+def test_both_engines_fly_the_same_shortened_flight(path: Path) -> None:
+    scenario = load_scenario(path)
+    scenario = replace(scenario, duration_s=min(FLIGHT_S, scenario.duration_s))
+    kind = PlantKind.LINEAR if PlantKind.LINEAR in scenario.plants else scenario.plants[0]
+    for i, spec in enumerate(scenario.controllers):
+        worst, report = fly_both(scenario, kind, i)
+        assert worst <= 1e-9, (spec.name, worst)
+        banks = [loop.loop.value for loop in spec.loops
+                 if getattr(loop, "fdd", None) is not None and loop.fdd.estimator is not None
+                 and loop.fdd.estimator.type == "observer_bank"]
+        assert report.parts == tuple(f"{loop}.observer_bank" for loop in banks), report
+
+
+def test_a_jsbsim_flight_through_the_faults_is_the_same() -> None:
+    # the main job's efficient MPC through both faults (at 97.5 s) and the decisions after
+    scenario = load_scenario(ROOT / "scenarios" / "helix_faults.yaml")
+    faults = tuple(replace(f, t_s=f.t_s - 90.0) for f in scenario.faults)
+    scenario = replace(scenario, duration_s=14.0, faults=faults)
+    worst, report = fly_both(scenario, PlantKind.JSBSIM, 0)
+    assert worst <= 1e-9, worst
+    assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank"}
+
+
+@pytest.mark.parametrize("path", [p for p in SHIPPED if not has_bank(p)][:3],
+                         ids=lambda p: p.stem)
+def test_a_scenario_without_a_compiled_part_says_so(path: Path) -> None:
+    scenario = load_scenario(path)
+    scenario = replace(scenario, duration_s=0.5)
+    kind = scenario.plants[-1]
+    flown = fly_run(scenario, build_setups(scenario)[kind], scenario.controllers[0], kind)
+    assert flown.controller is not None
+    assert flown.controller.engine == EngineReport("compiled", (), 0.0)
+
+
+def test_the_engine_key(tmp_path: Path) -> None:
+    doc = yaml.safe_load((ROOT / "scenarios" / "lqr_linear_thesis.yaml").read_text())
+    assert load_scenario(ROOT / "scenarios" / "lqr_linear_thesis.yaml").engine is Engine.COMPILED
+    path = tmp_path / "ref.yaml"
+    path.write_text(yaml.safe_dump({**doc, "engine": "reference"}))
+    scenario = load_scenario(path)
+    assert scenario.engine is Engine.REFERENCE
+    again = tmp_path / "again.yaml"
+    again.write_text(dump_resolved(scenario))
+    assert load_scenario(again).engine is Engine.REFERENCE
+    assert "engine" not in dump_resolved(replace(scenario, engine=Engine.COMPILED))
+
+
+def test_a_bad_engine_is_one_clear_error(tmp_path: Path) -> None:
+    doc = yaml.safe_load((ROOT / "scenarios" / "lqr_linear_thesis.yaml").read_text())
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump({**doc, "engine": "fast"}))
+    with pytest.raises(Exception, match=r"engine.*'fast'.*compiled.*reference"):
+        load_scenario(path)
+
+
+def test_the_report_reads_back() -> None:
+    report = EngineReport("compiled", ("lateral.observer_bank",), 0.25)
+    assert EngineReport.from_json(report.to_json()) == report
