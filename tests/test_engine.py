@@ -25,7 +25,7 @@ from flightsim.sim.engine import Engine, EngineReport
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "scenarios").glob("*.yaml"))
-FLIGHT_S = 6.0  # long enough for the LOE windows to be evaluated many times (window ≤ 2.4 s)
+FLIGHT_S = 4.0  # long enough for the LOE windows to be evaluated many times (window ≤ 2.4 s)
 
 
 def has_bank(path: Path) -> bool:

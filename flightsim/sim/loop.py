@@ -34,14 +34,13 @@ from flightsim.sim.history import Recorder, TimeHistory
 from flightsim.sim.plan import TIME_EPS_S, FlightPlan
 from flightsim.sim.status import RunStatus
 from flightsim.sim.tally import (
+    FddRow,
     Tally,
     dhat_columns,
     dhat_values,
     estimated_inputs,
     estimator_ns,
-    fdd_row,
     history_columns,
-    initial_fdd_row,
     row,
 )
 
@@ -145,7 +144,8 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
     tally = Tally(controller, len(inputs))
     estimated = estimated_inputs(controller)
     # f̂ 0 and held until estimated, then the averaged U and Û_f (and unknown, undeclared)
-    fdd = initial_fdd_row(controller)
+    fdd_values = FddRow(controller)
+    fdd = fdd_values.values
 
     y0 = plant.signals()
     controller.reset(y0)
@@ -201,7 +201,7 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
                 du = applied - u
                 u = applied
                 if estimated:
-                    fdd = fdd_row(controller, estimated, fdd)
+                    fdd = fdd_values.update()
                 if progress is not None:
                     progress(t)
             recorder.append(t, row(y, sp, ref, u, du, plant, loe, fdd,

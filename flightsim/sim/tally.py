@@ -10,6 +10,7 @@ import numpy as np
 from controllers.mpc import StepInfo
 from flightsim.plants.base import Plant
 from flightsim.sim.controller import Controller
+from flightsim.sim.diagnosed import DiagnosedLaw
 from flightsim.sim.limits import LIMIT_TOLERANCE
 from flightsim.sim.status import QP_MODE_CODE
 
@@ -217,45 +218,69 @@ class Tally:
         return out
 
 
-def fdd_row(controller: Controller, estimated: list[tuple[int, np.ndarray]],
-             previous: np.ndarray) -> np.ndarray:
-    """Return [f̂, held, averaged U, averaged Û_f] of every estimated input, then more.
+class FddRow:
+    """The FDD part of a CSV row (:func:`initial_fdd_row`'s layout), written in place.
 
-    After those: [confidence, reason, declared type, fault's LOE estimate] of every input of a
-    loop with decisions.
+    One preallocated array, rewritten at each controller step from the loops' estimates and
+    decisions (no lists, no concatenation); the caller copies it into the row it records.
+    ``values`` keeps the initial row until every estimating loop has made its first estimate.
+
+    Parameters
+    ----------
+    controller
+        The controller whose estimating loops are recorded.
     """
-    loe, held, ma_u, ma_uf = [], [], [], []
-    conf: list[np.ndarray] = []
-    reason: list[np.ndarray] = []
-    code: list[np.ndarray] = []
-    fault: list[np.ndarray] = []
-    for i, _ in estimated:
-        diag = controller.loops[i].diagnosed
-        last = diag.last if diag is not None else None
-        if diag is None or last is None:
-            return previous
-        loe.append(last.loe)
-        held.append(last.held.astype(float))
-        averaged = getattr(getattr(diag.estimator, "loe", None), "filtered", None)
-        m = last.loe.size
-        if averaged is not None and np.size(averaged) == 2 * m:
-            ma_u.append(np.asarray(averaged[:m], dtype=float))
-            ma_uf.append(np.asarray(averaged[m:], dtype=float))
-        else:  # no moving average (TSKF): the input and its estimated effective part
-            ma_u.append(np.asarray(diag.last_input, dtype=float))
-            ma_uf.append(np.asarray(last.u_f_hat, dtype=float))
-        if diag.decider is not None:
-            fit = getattr(diag.estimator, "loe")  # noqa: B009 (an LOEEstimator with a decider)
+
+    def __init__(self, controller: Controller) -> None:
+        self.values = initial_fdd_row(controller)
+        estimated = estimated_inputs(controller)
+        n_est = sum(len(idx) for _, idx in estimated)
+        n_dec = sum(len(idx) for _, idx in decided_inputs(controller))
+        e = d = 0
+        self._loops: list[tuple[DiagnosedLaw, int, int, int]] = []  # (law, m, at, decided at)
+        for i, idx in estimated:
+            diag = controller.loops[i].diagnosed
+            assert diag is not None
+            m = len(idx)
+            self._loops.append((diag, m, e, 4 * n_est + d if diag.decider is not None else -1))
+            e += m
+            d += m if diag.decider is not None else 0
+        self._n_est, self._n_dec = n_est, n_dec
+
+    def update(self) -> np.ndarray:
+        """Rewrite :attr:`values` from the last step's estimates; return it."""
+        if any(diag.last is None for diag, *_ in self._loops):
+            return self.values
+        v, n, nd = self.values, self._n_est, self._n_dec
+        for diag, m, at, dec in self._loops:
+            last = diag.last
+            assert last is not None
+            v[at: at + m] = last.loe
+            v[n + at: n + at + m] = last.held
+            averaged = getattr(getattr(diag.estimator, "loe", None), "filtered", None)
+            if averaged is not None and np.size(averaged) == 2 * m:
+                v[2 * n + at: 2 * n + at + m] = averaged[:m]
+                v[3 * n + at: 3 * n + at + m] = averaged[m:]
+            else:  # no moving average (TSKF): the input and its estimated effective part
+                v[2 * n + at: 2 * n + at + m] = diag.last_input
+                v[3 * n + at: 3 * n + at + m] = last.u_f_hat
             decider = diag.decider
+            if decider is None:
+                continue
+            fit = getattr(diag.estimator, "loe")  # noqa: B009 (an LOEEstimator with a decider)
             # not decided on: too noisy, unwatched, or the aircraft outside the models' validity
-            flagged = decider.unreliable | ~decider.watched | decider.off_model
-            conf.append(np.where(flagged, 0.0, np.asarray(fit.confidence, dtype=float)))
-            reason.append(np.where(~decider.watched, 6.0, np.where(
-                decider.unreliable, 5.0, np.where(decider.off_model, 7.0,
-                                                  np.asarray(fit.reason, dtype=float)))))
-            code.append(decider.code.astype(float))
-            fault.append(decider.loe_estimate)
-    return np.concatenate(loe + held + ma_u + ma_uf + conf + reason + code + fault)
+            conf = v[dec: dec + m]
+            conf[:] = fit.confidence
+            conf[decider.unreliable | ~decider.watched | decider.off_model] = 0.0
+            reason = v[nd + dec: nd + dec + m]
+            reason[:] = fit.reason
+            if decider.off_model:
+                reason[:] = 7.0
+            reason[decider.unreliable] = 5.0
+            reason[~decider.watched] = 6.0
+            v[2 * nd + dec: 2 * nd + dec + m] = decider.code
+            v[3 * nd + dec: 3 * nd + dec + m] = decider.loe_estimate
+        return v
 
 
 def estimator_ns(controller: Controller) -> np.ndarray:
