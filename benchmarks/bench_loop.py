@@ -115,13 +115,18 @@ def _tree_rss_kb(pid: int) -> int:
     return total
 
 
-def whole_run(path: Path, repeats: int) -> tuple[list[float], int]:
-    """Time ``python -m flightsim run`` ``repeats`` times; return the walls and the peak RSS."""
+def whole_run(path: Path, repeats: int, engine: Engine) -> tuple[list[float], int]:
+    """Time ``python -m flightsim run`` ``repeats`` times; return the walls and the peak RSS.
+
+    The scenario is flown from a copy with ``engine`` set (the copy's folder holds nothing else).
+    """
     walls, peak = [], 0
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as out:
+            copy = Path(out) / path.name
+            copy.write_text(path.read_text() + f"\nengine: {engine.value}\n")
             t0 = time.perf_counter()
-            proc = subprocess.Popen([sys.executable, "-m", "flightsim", "run", str(path),
+            proc = subprocess.Popen([sys.executable, "-m", "flightsim", "run", str(copy),
                                      "--out", out], cwd=ROOT, stdout=subprocess.DEVNULL,
                                     stderr=subprocess.DEVNULL)
             while proc.poll() is None:
@@ -155,17 +160,19 @@ def main() -> None:
           "first flight; not in the per-step figures)")
     if args.skip_run:
         return
-    walls, peak = whole_run(path, args.repeats)
     scenario = load_scenario(path)
     steps = len(scenario.plants) * len(scenario.controllers) * scenario.duration_s \
         / scenario.plant_dt_s
     alone_s = steps * jsb * 1e-6
     print(f"\nWhole run (python -m flightsim run {path.name}, figures included), "
-          f"{args.repeats} repeats\n")
-    print(f"wall median {np.median(walls):.1f} s (min {min(walls):.1f}, max {max(walls):.1f});"
-          f" peak memory of the process tree {peak / 1024:.0f} MB")
-    print(f"JSBSim alone flying the same {steps:.0f} plant steps: {alone_s:.2f} s; the whole "
-          f"run is {np.median(walls) / alone_s:.1f}x that")
+          f"{args.repeats} repeats per engine; JSBSim alone flying the same {steps:.0f} plant "
+          f"steps: {alone_s:.2f} s\n")
+    for engine in (Engine.REFERENCE, Engine.COMPILED):
+        walls, peak = whole_run(path, args.repeats, engine)
+        wall = float(np.median(walls))
+        print(f"{engine.value:<10} wall median {wall:.1f} s (min {min(walls):.1f}, max "
+              f"{max(walls):.1f}), {wall / alone_s:.1f}x JSBSim alone; peak memory of the "
+              f"process tree {peak / 1024:.0f} MB")
 
 if __name__ == "__main__":
     main()

@@ -28,6 +28,18 @@ SHIPPED = sorted((ROOT / "scenarios").glob("*.yaml"))
 FLIGHT_S = 4.0  # long enough for the LOE windows to be evaluated many times (window ≤ 2.4 s)
 
 
+def expected_parts(spec: object) -> tuple[str, ...]:
+    """The parts a compiled run of this controller steps compiled, in loop order."""
+    parts = []
+    for loop in spec.loops:  # type: ignore[attr-defined]
+        fdd = getattr(loop, "fdd", None)
+        if fdd is not None and fdd.estimator is not None and fdd.estimator.type == "observer_bank":
+            parts.append(f"{loop.loop.value}.observer_bank")
+        if spec.type == "empc" and loop.constrained:  # type: ignore[attr-defined]
+            parts.append(f"{loop.loop.value}.efficient_mpc")
+    return tuple(parts)
+
+
 def has_bank(path: Path) -> bool:
     return "type: observer_bank" in path.read_text()
 
@@ -65,10 +77,7 @@ def test_both_engines_fly_the_same_shortened_flight(path: Path) -> None:
     for i, spec in enumerate(scenario.controllers):
         worst, report = fly_both(scenario, kind, i)
         assert worst <= 1e-9, (spec.name, worst)
-        banks = [loop.loop.value for loop in spec.loops
-                 if getattr(loop, "fdd", None) is not None and loop.fdd.estimator is not None
-                 and loop.fdd.estimator.type == "observer_bank"]
-        assert report.parts == tuple(f"{loop}.observer_bank" for loop in banks), report
+        assert report.parts == expected_parts(spec), report
 
 
 def test_a_jsbsim_flight_through_the_faults_is_the_same() -> None:
@@ -78,18 +87,20 @@ def test_a_jsbsim_flight_through_the_faults_is_the_same() -> None:
     scenario = replace(scenario, duration_s=14.0, faults=faults)
     worst, report = fly_both(scenario, PlantKind.JSBSIM, 0)
     assert worst <= 1e-9, worst
-    assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank"}
+    assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank",
+                                 "longitudinal.efficient_mpc", "lateral.efficient_mpc"}
 
 
-@pytest.mark.parametrize("path", [p for p in SHIPPED if not has_bank(p)][:3],
-                         ids=lambda p: p.stem)
-def test_a_scenario_without_a_compiled_part_says_so(path: Path) -> None:
+@pytest.mark.parametrize("path", [p for p in SHIPPED if not has_bank(p)], ids=lambda p: p.stem)
+def test_the_scenarios_without_a_bank_fly_the_same(path: Path) -> None:
+    # their efficient MPCs are compiled; the LQR and integral-action loops are the reference
     scenario = load_scenario(path)
-    scenario = replace(scenario, duration_s=0.5)
-    kind = scenario.plants[-1]
-    flown = fly_run(scenario, build_setups(scenario)[kind], scenario.controllers[0], kind)
-    assert flown.controller is not None
-    assert flown.controller.engine == EngineReport("compiled", (), 0.0)
+    scenario = replace(scenario, duration_s=min(FLIGHT_S, scenario.duration_s))
+    kind = PlantKind.LINEAR if PlantKind.LINEAR in scenario.plants else scenario.plants[0]
+    for i, spec in enumerate(scenario.controllers):
+        worst, report = fly_both(scenario, kind, i)
+        assert worst <= 1e-9, (spec.name, worst)
+        assert report.parts == expected_parts(spec), report
 
 
 def test_the_engine_key(tmp_path: Path) -> None:

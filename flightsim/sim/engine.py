@@ -16,9 +16,12 @@ import enum
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from controllers.mpc import EfficientMPC
 
 
 class Engine(enum.Enum):
@@ -29,7 +32,7 @@ class Engine(enum.Enum):
 
 
 #: The parts that have a compiled twin (what ``engine: compiled`` changes).
-COMPILED_PARTS = ("observer_bank",)
+COMPILED_PARTS = ("observer_bank", "efficient_mpc")
 
 
 @dataclass(frozen=True)
@@ -82,6 +85,7 @@ def compile_controller(controller: object) -> list[str]:
     """Swap the controller's parts for their compiled twins; return ``loop.part`` per swap."""
     from controllers.fdd import ObserverBankEstimator  # numba only for a compiled run
     from controllers.fdd.compiled import CompiledBankEstimator
+    from controllers.mpc.compiled import compile_efficient
 
     swapped = []
     for loop in getattr(controller, "loops", ()):
@@ -90,7 +94,22 @@ def compile_controller(controller: object) -> list[str]:
         if type(est) is ObserverBankEstimator:  # exactly: a subclass may step differently
             diagnosed.estimator = CompiledBankEstimator(est)  # type: ignore[union-attr]
             swapped.append(f"{loop.name}.observer_bank")
+        mpc = _efficient_mpc(loop)
+        if mpc is not None and compile_efficient(mpc):  # in place: every wrapper steps it
+            swapped.append(f"{loop.name}.efficient_mpc")
     return swapped
+
+
+def _efficient_mpc(loop: object) -> EfficientMPC | None:
+    """Return the loop's EfficientMPC under its wrappers (``law`` / ``mpc`` links), or None."""
+    from controllers.mpc import EfficientMPC
+
+    law = getattr(loop, "law", None)
+    for _ in range(8):  # Kalman filter → diagnosis → QP recorder → MPC, at most
+        if isinstance(law, EfficientMPC):
+            return law
+        law = getattr(law, "mpc", None) or getattr(law, "law", None)
+    return None
 
 
 def warm_up() -> float:
@@ -101,6 +120,8 @@ def warm_up() -> float:
     """
     from controllers.fdd import ObserverBankEstimator
     from controllers.fdd.compiled import CompiledBankEstimator
+    from controllers.mpc import ActuatorLimits, EfficientMPC
+    from controllers.mpc.compiled import compile_efficient
 
     t0 = time.perf_counter()
     A = np.array([[0.9, 0.1], [0.0, 0.8]])
@@ -111,4 +132,12 @@ def warm_up() -> float:
     compiled = CompiledBankEstimator(est)
     for k in range(8):
         compiled.step(np.array([0.01 * k, 0.0]), np.array([0.01 * (k % 3)]))
+    limits = ActuatorLimits.from_values(("u",), position_min=[-1.0], position_max=[1.0],
+                                        rate_min_per_s=[-1.0], rate_max_per_s=[1.0])
+    mpc = EfficientMPC([[-1.0]], [[1.0]], [[1.0]], [[1.0]], horizons_s=[0.5], Q=[[1.0]],
+                       R=[[1.0]], dT=0.1, limits=limits)
+    if compile_efficient(mpc):
+        u = np.zeros(1)
+        for k in range(4):
+            u, _ = mpc.step(np.zeros(1), np.array([2.0 * k]), u, np.zeros(1) if k % 2 else None)
     return time.perf_counter() - t0
