@@ -1,10 +1,10 @@
 """``engine: compiled | reference``: the key, its report, and the same flights from both.
 
-Every shipped scenario that has a part with a compiled twin is flown, shortened, on each of its
-plants with its first controller... and every controller on the linear plant, once per engine:
-the time histories must agree to 1e-9 (relative to max(1, |value|)); the compiled run must say
-which parts it compiled. Scenarios without such a part fly the same code on both engines: their
-report must list no part.
+Every shipped scenario is flown, shortened, with each of its controllers on one plant (the
+linear one where it has it), once per engine: the time histories must agree to 1e-9 (relative
+to max(1, |value|)), and the compiled run must list exactly the parts that have a compiled twin
+(observer banks, constrained efficient MPCs). The main job's efficient MPC is also flown on
+JSBSim through both faults.
 """
 
 from __future__ import annotations
@@ -40,10 +40,6 @@ def expected_parts(spec: object) -> tuple[str, ...]:
     return tuple(parts)
 
 
-def has_bank(path: Path) -> bool:
-    return "type: observer_bank" in path.read_text()
-
-
 def histories_agree(a: np.ndarray, b: np.ndarray) -> float:
     """Return the largest difference relative to max(1, |a|) (inf when NaNs differ)."""
     if a.shape != b.shape or not np.array_equal(np.isfinite(a), np.isfinite(b)):
@@ -69,7 +65,7 @@ def fly_both(scenario: Scenario, kind: PlantKind, controller: int) -> tuple[floa
     return worst, comp.controller.engine
 
 
-@pytest.mark.parametrize("path", [p for p in SHIPPED if has_bank(p)], ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_both_engines_fly_the_same_shortened_flight(path: Path) -> None:
     scenario = load_scenario(path)
     scenario = replace(scenario, duration_s=min(FLIGHT_S, scenario.duration_s))
@@ -89,18 +85,6 @@ def test_a_jsbsim_flight_through_the_faults_is_the_same() -> None:
     assert worst <= 1e-9, worst
     assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank",
                                  "longitudinal.efficient_mpc", "lateral.efficient_mpc"}
-
-
-@pytest.mark.parametrize("path", [p for p in SHIPPED if not has_bank(p)], ids=lambda p: p.stem)
-def test_the_scenarios_without_a_bank_fly_the_same(path: Path) -> None:
-    # their efficient MPCs are compiled; the LQR and integral-action loops are the reference
-    scenario = load_scenario(path)
-    scenario = replace(scenario, duration_s=min(FLIGHT_S, scenario.duration_s))
-    kind = PlantKind.LINEAR if PlantKind.LINEAR in scenario.plants else scenario.plants[0]
-    for i, spec in enumerate(scenario.controllers):
-        worst, report = fly_both(scenario, kind, i)
-        assert worst <= 1e-9, (spec.name, worst)
-        assert report.parts == expected_parts(spec), report
 
 
 def test_the_engine_key(tmp_path: Path) -> None:

@@ -19,9 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers import _kernel_math
 from controllers._jit import cached_jit
+from controllers._kernel_math import maximum as _maximum
 
-jit = cached_jit((Path(__file__),))
+jit = cached_jit((Path(__file__), Path(_kernel_math.__file__)))
 
 # indices of ``state``
 FIRST, HAS_PREV, POS, COUNT, EVALUATED = range(5)
@@ -61,14 +63,6 @@ def _delayed(history: np.ndarray, u: np.ndarray, whole: np.ndarray, frac: np.nda
     for i in range(u.size):
         w = whole[i]
         out[i] = (1.0 - frac[i]) * history[w, i] + frac[i] * history[w + 1, i]
-
-
-@jit
-def _maximum(a: float, b: float) -> float:
-    """Return the larger as numpy's maximum does: NaN if either is NaN."""
-    if math.isnan(a) or math.isnan(b):
-        return math.nan
-    return a if a >= b else b
 
 
 @jit

@@ -19,32 +19,22 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers import _kernel_math
 from controllers._jit import cached_jit
+from controllers._kernel_math import maximum as _max
+from controllers._kernel_math import minimum as _min
 from controllers.qp import kernels as qp_kernels
 
 _QP = Path(qp_kernels.__file__).parent
-jit = cached_jit((Path(__file__), *(_QP / n for n in ("_jit.py", "kernels.py",
-                                                       "active_kernel.py", "settings.py"))))
+# the kernels called from here are part of this family's cache key (numba checks only the
+# calling function's own file)
+jit = cached_jit((Path(__file__), Path(_kernel_math.__file__),
+                  *(_QP / n for n in ("_jit.py", "kernels.py", "active_kernel.py",
+                                      "settings.py"))))
 
 UNCONSTRAINED, QP, FALLBACK = 0, 1, 2
 WARM, FALLBACKS = 0, 1
 MODE, CODE, ITERATIONS, EMPTY = 0, 1, 2, 3
-
-
-@jit
-def _max(a: float, b: float) -> float:
-    """numpy.maximum of two floats: NaN if either is NaN."""
-    if math.isnan(a) or math.isnan(b):
-        return math.nan
-    return a if a >= b else b
-
-
-@jit
-def _min(a: float, b: float) -> float:
-    """numpy.minimum of two floats: NaN if either is NaN."""
-    if math.isnan(a) or math.isnan(b):
-        return math.nan
-    return a if a <= b else b
 
 
 @jit
