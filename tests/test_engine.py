@@ -35,8 +35,9 @@ def expected_parts(spec: object) -> tuple[str, ...]:
         fdd = getattr(loop, "fdd", None)
         if fdd is not None and fdd.estimator is not None and fdd.estimator.type == "observer_bank":
             parts.append(f"{loop.loop.value}.observer_bank")
-        if spec.type == "empc" and loop.constrained:  # type: ignore[attr-defined]
-            parts.append(f"{loop.loop.value}.efficient_mpc")
+        mpc = {"empc": "efficient_mpc", "impc": "integral_mpc"}.get(spec.type)  # type: ignore
+        if mpc is not None and loop.constrained:
+            parts.append(f"{loop.loop.value}.{mpc}")
     return tuple(parts)
 
 
@@ -85,6 +86,10 @@ def test_a_jsbsim_flight_through_the_faults_is_the_same() -> None:
     assert worst <= 1e-9, worst
     assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank",
                                  "longitudinal.efficient_mpc", "lateral.efficient_mpc"}
+    worst, report = fly_both(scenario, PlantKind.JSBSIM, 1)  # the integral-action MPC
+    assert worst <= 1e-9, worst
+    assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank",
+                                 "longitudinal.integral_mpc", "lateral.integral_mpc"}
 
 
 def test_the_engine_key(tmp_path: Path) -> None:

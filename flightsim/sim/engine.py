@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from controllers.mpc import EfficientMPC
+    from controllers.mpc import EfficientMPC, IntegralMPC
 
 
 class Engine(enum.Enum):
@@ -32,7 +32,7 @@ class Engine(enum.Enum):
 
 
 #: The parts that have a compiled twin (what ``engine: compiled`` changes).
-COMPILED_PARTS = ("observer_bank", "efficient_mpc")
+COMPILED_PARTS = ("observer_bank", "efficient_mpc", "integral_mpc")
 
 
 @dataclass(frozen=True)
@@ -85,7 +85,8 @@ def compile_controller(controller: object) -> list[str]:
     """Swap the controller's parts for their compiled twins; return ``loop.part`` per swap."""
     from controllers.fdd import ObserverBankEstimator  # numba only for a compiled run
     from controllers.fdd.compiled import CompiledBankEstimator
-    from controllers.mpc.compiled import compile_efficient
+    from controllers.mpc import EfficientMPC
+    from controllers.mpc.compiled import compile_mpc
 
     swapped = []
     for loop in getattr(controller, "loops", ()):
@@ -94,19 +95,20 @@ def compile_controller(controller: object) -> list[str]:
         if type(est) is ObserverBankEstimator:  # exactly: a subclass may step differently
             diagnosed.estimator = CompiledBankEstimator(est)  # type: ignore[union-attr]
             swapped.append(f"{loop.name}.observer_bank")
-        mpc = _efficient_mpc(loop)
-        if mpc is not None and compile_efficient(mpc):  # in place: every wrapper steps it
-            swapped.append(f"{loop.name}.efficient_mpc")
+        mpc = _mpc(loop)
+        if mpc is not None and compile_mpc(mpc):  # in place: every wrapper steps it
+            kind = "efficient_mpc" if isinstance(mpc, EfficientMPC) else "integral_mpc"
+            swapped.append(f"{loop.name}.{kind}")
     return swapped
 
 
-def _efficient_mpc(loop: object) -> EfficientMPC | None:
-    """Return the loop's EfficientMPC under its wrappers (``law`` / ``mpc`` links), or None."""
-    from controllers.mpc import EfficientMPC
+def _mpc(loop: object) -> EfficientMPC | IntegralMPC | None:
+    """Return the loop's MPC under its wrappers (``law`` / ``mpc`` links), or None."""
+    from controllers.mpc import EfficientMPC, IntegralMPC
 
     law = getattr(loop, "law", None)
     for _ in range(8):  # Kalman filter → diagnosis → QP recorder → MPC, at most
-        if isinstance(law, EfficientMPC):
+        if isinstance(law, EfficientMPC | IntegralMPC):
             return law
         law = getattr(law, "mpc", None) or getattr(law, "law", None)
     return None
@@ -120,8 +122,8 @@ def warm_up() -> float:
     """
     from controllers.fdd import ObserverBankEstimator
     from controllers.fdd.compiled import CompiledBankEstimator
-    from controllers.mpc import ActuatorLimits, EfficientMPC
-    from controllers.mpc.compiled import compile_efficient
+    from controllers.mpc import ActuatorLimits, EfficientMPC, IntegralMPC
+    from controllers.mpc.compiled import compile_mpc
 
     t0 = time.perf_counter()
     A = np.array([[0.9, 0.1], [0.0, 0.8]])
@@ -136,8 +138,14 @@ def warm_up() -> float:
                                         rate_min_per_s=[-1.0], rate_max_per_s=[1.0])
     mpc = EfficientMPC([[-1.0]], [[1.0]], [[1.0]], [[1.0]], horizons_s=[0.5], Q=[[1.0]],
                        R=[[1.0]], dT=0.1, limits=limits)
-    if compile_efficient(mpc):
+    if compile_mpc(mpc):
         u = np.zeros(1)
         for k in range(4):
             u, _ = mpc.step(np.zeros(1), np.array([2.0 * k]), u, np.zeros(1) if k % 2 else None)
+    integral = IntegralMPC.from_continuous([[-1.0]], [[1.0]], [[1.0]], [[1.0]], dT=0.1, n_p=3,
+                                           n_c=2, Q=[[1.0]], R=[[1.0]], limits=limits)
+    if compile_mpc(integral):
+        u = np.zeros(1)
+        for k in range(4):
+            u, _ = integral.step(np.array([0.1 * k]), np.array([2.0]), u)
     return time.perf_counter() - t0
