@@ -35,6 +35,10 @@ def expected_parts(spec: object) -> tuple[str, ...]:
         fdd = getattr(loop, "fdd", None)
         if fdd is not None and fdd.estimator is not None and fdd.estimator.type == "observer_bank":
             parts.append(f"{loop.loop.value}.observer_bank")
+        if fdd is not None and fdd.decisions is not None and fdd.decisions.position_monitor:
+            parts.append(f"{loop.loop.value}.actuator_monitor")
+        if getattr(loop, "state_estimator", None) is not None:
+            parts.append(f"{loop.loop.value}.kalman")
         mpc = {"empc": "efficient_mpc", "impc": "integral_mpc"}.get(spec.type)  # type: ignore
         if mpc is not None and loop.constrained:
             parts.append(f"{loop.loop.value}.{mpc}")

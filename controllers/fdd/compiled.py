@@ -1,11 +1,17 @@
-"""The observer-bank estimator on the compiled step (:mod:`controllers.fdd.bank_kernel`).
+"""The observer-bank estimator and the actuator monitor on compiled steps.
 
+*The bank* (:mod:`controllers.fdd.bank_kernel`).
 :class:`CompiledBankEstimator` is an :class:`~controllers.fdd.ObserverBankEstimator` whose
 ``step`` is one call of the compiled kernel on arrays it owns, built from the same bank and LOE
 estimator (their designs, settings and reset values are the reference's). After a step that
 evaluated the window it copies the results onto the LOE estimator's attributes (``gain``,
 ``noise``, ``confidence``, ...), so every reader — the fault decider, the recorder — sees what it
 sees on the reference; between evaluations nothing changes there, as on the reference.
+
+*The monitor* (:mod:`controllers.fdd.monitor_kernel`). :func:`compile_monitor` turns a built
+:class:`~controllers.fdd.actuator_monitor.ActuatorMonitor` into a :class:`CompiledActuatorMonitor`
+in place (the decider holding it steps the compiled code); its statistics stay the object's own
+arrays, updated by the kernel.
 """
 
 from __future__ import annotations
@@ -14,6 +20,9 @@ import numpy as np
 import numpy.typing as npt
 
 from controllers.fdd import bank_kernel as kernel
+from controllers.fdd import monitor_kernel
+from controllers.fdd._common import FloatArray
+from controllers.fdd.actuator_monitor import HARD_OVER, STUCK, ActuatorMonitor
 from controllers.fdd.estimator import FaultEstimate, ObserverBankEstimator
 
 #: The LOE estimator's attributes the window fit sets, in the rows of the kernel's ``fit_out``.
@@ -120,3 +129,36 @@ class CompiledBankEstimator(ObserverBankEstimator):
             for name, row in zip(FIT_ROWS, self._fit_out, strict=True):
                 setattr(loe, name, row.copy())
             loe.reason = self._reason.astype(int)
+
+
+class CompiledActuatorMonitor(ActuatorMonitor):
+    """An :class:`ActuatorMonitor` whose ``update`` is one compiled call."""
+
+    def reset(self) -> None:
+        """Clear the statistics and the declarations."""
+        super().reset()
+        m = self.shift.size
+        self._last_p, self._last_u = np.zeros(m), np.zeros(m)
+        self._has_last = np.zeros(1, dtype=np.int64)
+        self._all = np.ones(m, dtype=np.bool_)
+        self._code = self._code.astype(np.int64)
+
+    def update(self, t_s: float, position: FloatArray, command: FloatArray,
+               watched: npt.NDArray[np.bool_] | None = None) -> npt.NDArray[np.int_]:
+        """Take one sample and return the codes (see :meth:`ActuatorMonitor.update`)."""
+        monitor_kernel.monitor_update(
+            float(t_s), np.asarray(position, dtype=float), np.asarray(command, dtype=float),
+            self._all if watched is None else np.asarray(watched, dtype=np.bool_), self.shift,
+            self.sigma, self.moved, float(self.threshold), self._alpha, STUCK, HARD_OVER,
+            self._S, self._anchor, self._mean, self._code, self.declared_at_s, self._last_p,
+            self._last_u, self._has_last, self._following)
+        return self._code.copy()
+
+
+def compile_monitor(monitor: ActuatorMonitor) -> bool:
+    """Make ``monitor`` a :class:`CompiledActuatorMonitor` in place (only the exact class)."""
+    if type(monitor) is not ActuatorMonitor:
+        return False
+    monitor.__class__ = CompiledActuatorMonitor
+    monitor.reset()
+    return True

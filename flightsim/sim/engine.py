@@ -32,7 +32,8 @@ class Engine(enum.Enum):
 
 
 #: The parts that have a compiled twin (what ``engine: compiled`` changes).
-COMPILED_PARTS = ("observer_bank", "efficient_mpc", "integral_mpc")
+COMPILED_PARTS = ("observer_bank", "actuator_monitor", "kalman", "efficient_mpc",
+                  "integral_mpc")
 
 
 @dataclass(frozen=True)
@@ -83,8 +84,9 @@ def prepare(controller: object, engine: Engine) -> EngineReport:
 
 def compile_controller(controller: object) -> list[str]:
     """Swap the controller's parts for their compiled twins; return ``loop.part`` per swap."""
+    from controllers.estimation.compiled import compile_kalman
     from controllers.fdd import ObserverBankEstimator  # numba only for a compiled run
-    from controllers.fdd.compiled import CompiledBankEstimator
+    from controllers.fdd.compiled import CompiledBankEstimator, compile_monitor
     from controllers.mpc import EfficientMPC
     from controllers.mpc.compiled import compile_mpc
 
@@ -95,6 +97,12 @@ def compile_controller(controller: object) -> list[str]:
         if type(est) is ObserverBankEstimator:  # exactly: a subclass may step differently
             diagnosed.estimator = CompiledBankEstimator(est)  # type: ignore[union-attr]
             swapped.append(f"{loop.name}.observer_bank")
+        monitor = getattr(getattr(diagnosed, "decider", None), "monitor", None)
+        if monitor is not None and compile_monitor(monitor):
+            swapped.append(f"{loop.name}.actuator_monitor")
+        kalman = getattr(getattr(loop, "estimated", None), "kalman", None)
+        if kalman is not None and compile_kalman(kalman):
+            swapped.append(f"{loop.name}.kalman")
         mpc = _mpc(loop)
         if mpc is not None and compile_mpc(mpc):  # in place: every wrapper steps it
             kind = "efficient_mpc" if isinstance(mpc, EfficientMPC) else "integral_mpc"
@@ -120,12 +128,17 @@ def warm_up() -> float:
     Runs each kernel on a small problem once, so that the first controller step of a flight
     costs what every other step costs.
     """
+    t0 = time.perf_counter()
+    _warm_bank()
+    _warm_monitor_and_kalman()
+    _warm_mpcs()
+    return time.perf_counter() - t0
+
+
+def _warm_bank() -> None:
     from controllers.fdd import ObserverBankEstimator
     from controllers.fdd.compiled import CompiledBankEstimator
-    from controllers.mpc import ActuatorLimits, EfficientMPC, IntegralMPC
-    from controllers.mpc.compiled import compile_mpc
 
-    t0 = time.perf_counter()
     A = np.array([[0.9, 0.1], [0.0, 0.8]])
     B = np.array([[0.1], [0.2]])
     est = ObserverBankEstimator.design(A, B, np.eye(2), [0.5], ma_length=2, fft_length=4,
@@ -134,6 +147,30 @@ def warm_up() -> float:
     compiled = CompiledBankEstimator(est)
     for k in range(8):
         compiled.step(np.array([0.01 * k, 0.0]), np.array([0.01 * (k % 3)]))
+
+
+def _warm_monitor_and_kalman() -> None:
+    from controllers.estimation.compiled import compile_kalman
+    from controllers.estimation.kalman import SteadyStateKalmanFilter
+    from controllers.fdd.actuator_monitor import ActuatorMonitor
+    from controllers.fdd.compiled import compile_monitor
+
+    monitor = ActuatorMonitor(np.array([0.1]), np.array([0.01]), 0.1, 1.0)
+    if compile_monitor(monitor):
+        for k in range(3):
+            monitor.update(0.1 * k, np.array([0.01 * k]), np.array([0.0]))
+    kalman = SteadyStateKalmanFilter([[0.9]], [[0.1]], [[1.0]], np.zeros((1, 0)),
+                                     np.zeros((1, 0)), Q=[[1.0]], Q_d=np.zeros((0, 0)),
+                                     R=[[1.0]], angle_outputs=[True])
+    if compile_kalman(kalman):
+        for k in range(3):
+            kalman.step(np.array([0.1 * k]), np.array([0.0]))
+
+
+def _warm_mpcs() -> None:
+    from controllers.mpc import ActuatorLimits, EfficientMPC, IntegralMPC
+    from controllers.mpc.compiled import compile_mpc
+
     limits = ActuatorLimits.from_values(("u",), position_min=[-1.0], position_max=[1.0],
                                         rate_min_per_s=[-1.0], rate_max_per_s=[1.0])
     mpc = EfficientMPC([[-1.0]], [[1.0]], [[1.0]], [[1.0]], horizons_s=[0.5], Q=[[1.0]],
@@ -148,4 +185,3 @@ def warm_up() -> float:
         u = np.zeros(1)
         for k in range(4):
             u, _ = integral.step(np.array([0.1 * k]), np.array([2.0]), u)
-    return time.perf_counter() - t0
