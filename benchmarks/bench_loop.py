@@ -83,13 +83,22 @@ def loop_costs(path: Path, engine: Engine) -> list[dict[str, Any]]:
             guid[:g.size] = g
             total = law + (est if est.size == n else 0) + guid
             per_plant = spec.dt_s / scenario.plant_dt_s
+            # the MPC steps of all loops per controller step (the reference times its QP layer,
+            # the compiled engine its whole MPC step)
+            steps = [[i.solve_time_s for i in infos] for infos in flight.qp.values()]
+            mpc_s = np.sum([s[:n] for s in steps], axis=0) if steps else np.zeros(0)
+            plant_steps = max(1, flight.history.t_s.size - 1)
             rows.append({"run": f"{kind.value}-{spec.name}", "engine": engine.value,
                          "compile_s": controller.engine.compile_s,
                          "status": flight.status.value,
                          "plant": _median_us(flight.plant_ns), "law": _median_us(law),
                          "estimator": _median_us(est), "guidance": _median_us(flight.guidance_ns),
+                         "mpc": float(np.median(mpc_s)) * 1e6 if mpc_s.size else 0.0,
+                         "glue": (float(np.median(law / 1000.0 - mpc_s * 1e6))
+                                  if mpc_s.size == n else _median_us(law)),
                          "loop": _median_us(total), "loop_per_plant_step":
-                         _median_us(total) / per_plant, "jsbsim": kind is PlantKind.JSBSIM})
+                         _median_us(total) / per_plant, "jsbsim": kind is PlantKind.JSBSIM,
+                         "all_per_plant_step": flight.wall_time_s / plant_steps * 1e6})
     return rows
 
 
@@ -149,12 +158,19 @@ def main() -> None:
     jsb = jsbsim_step_us()
     rows = loop_costs(path, Engine.REFERENCE) + loop_costs(path, Engine.COMPILED)
     print(f"\nLoop cost per step, medians, µs (JSBSim F-16 step alone: {jsb:.1f} µs)\n")
-    print(f"{'run':<22}{'engine':<11}{'status':<11}{'plant':>8}{'law':>8}{'estim.':>8}"
-          f"{'guid.':>8}{'loop':>8}{'loop/plant step':>17}{'ratio to JSBSim':>17}")
+    print("plant: one plant step; law: the control laws per controller step (mpc: of it, the "
+          "MPC steps —\nthe reference's QP layer, the compiled whole step —; glue: the rest); "
+          "estim.: estimators; guid.: guidance;\nloop = law + estim. + guid.; all/plant step: "
+          "the whole flight's wall time per plant step\n(plant, loop, sensors, recording)\n")
+    print(f"{'run':<14}{'engine':<10}{'status':<10}{'plant':>7}{'law':>7}{'mpc':>7}"
+          f"{'glue':>7}{'estim.':>7}{'guid.':>7}{'loop':>7}{'loop/plant':>11}"
+          f"{'÷ JSBSim':>9}{'all/plant':>10}")
     for r in rows:
-        print(f"{r['run']:<22}{r['engine']:<11}{r['status']:<11}{r['plant']:>8.1f}"
-              f"{r['law']:>8.1f}{r['estimator']:>8.1f}{r['guidance']:>8.1f}{r['loop']:>8.1f}"
-              f"{r['loop_per_plant_step']:>17.1f}{r['loop_per_plant_step'] / jsb:>17.2f}")
+        print(f"{r['run']:<14}{r['engine']:<10}{r['status']:<10}{r['plant']:>7.1f}"
+              f"{r['law']:>7.1f}{r['mpc']:>7.1f}{r['glue']:>7.1f}"
+              f"{r['estimator']:>7.1f}{r['guidance']:>7.1f}{r['loop']:>7.1f}"
+              f"{r['loop_per_plant_step']:>11.1f}{r['loop_per_plant_step'] / jsb:>9.2f}"
+              f"{r['all_per_plant_step']:>10.1f}")
     compile_s = sum(float(r["compile_s"]) for r in rows)
     print(f"\ncompiled engine: one-off compile or cache load {compile_s:.2f} s (before the "
           "first flight; not in the per-step figures)")

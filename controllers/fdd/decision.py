@@ -312,6 +312,8 @@ class FaultDecider:
         The mean of f̂ over the decision samples since the declaration and at least
         ``window_s`` after the change point; the latest f̂ until such a sample has come.
         """
+        if not (self._code.any() or self._loe_n.any()):  # nothing declared: read every step
+            return np.zeros(self.m)
         mean = self._loe_sum / np.maximum(self._loe_n, 1.0)
         return np.where(self._loe_n > 0, mean, np.where(self._code != 0, self._loe_last, 0.0))
 

@@ -439,7 +439,7 @@ class JSBSimPlant:
     def step(self, u: np.ndarray) -> None:
         """Advance one ``dt_s`` with absolute commands ``u`` (throttle 0..1, surfaces rad)."""
         u = np.asarray(u, dtype=float)
-        if u.shape != (len(self.input_names),) or not np.all(np.isfinite(u)):
+        if u.shape != (len(self.input_names),) or not np.isfinite(u).all():
             raise ValueError(f"plant input must be {len(self.input_names)} finite values "
                              f"{self.input_names}, got {u}")
         self._write_commands(u)

@@ -154,8 +154,8 @@ class DiagnosedLaw:
         if self.envelope is None or self._trim_signals is None:
             return
         idx, limit = self.envelope
-        self.within_envelope = bool(np.all(np.abs(signals[idx] - self._trim_signals[idx])
-                                           <= limit))
+        self.within_envelope = bool((np.abs(signals[idx] - self._trim_signals[idx])
+                                     <= limit).all())
 
     @property
     def monitors_positions(self) -> bool:
@@ -199,7 +199,7 @@ class DiagnosedLaw:
             t0 = time.perf_counter_ns()
             est = self.estimator.step(x_dev, u_est)
             self.estimator_ns.append(time.perf_counter_ns() - t0)
-            if not (np.all(np.isfinite(est.x_hat)) and np.all(np.isfinite(est.u_f_hat))):
+            if not (np.isfinite(est.x_hat).all() and np.isfinite(est.u_f_hat).all()):
                 raise FloatingPointError("the estimator returned a non-finite estimate "
                                          "(diverged); nothing of it was sent to the plant")
             self.last = est

@@ -105,7 +105,7 @@ class EstimatedLaw:
         t0 = time.perf_counter_ns()
         est = self.kalman.step(x_dev, u_est)
         self.estimator_ns.append(time.perf_counter_ns() - t0)
-        if not np.all(np.isfinite(est.x_hat)):
+        if not np.isfinite(est.x_hat).all():
             raise FloatingPointError("the Kalman filter returned a non-finite estimate")
         self.nis.add(est.nis)
         self.last = est

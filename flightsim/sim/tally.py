@@ -150,7 +150,7 @@ class Tally:
         """
         c0 = time.perf_counter_ns()
         u_cmd = controller.command(y_meas, z_ref, t_s, positions)
-        if not np.all(np.isfinite(u_cmd)):
+        if not np.isfinite(u_cmd).all():  # the method: np.all's wrapper costs more here
             bad = [s for s, v in zip(input_names, u_cmd, strict=True) if not np.isfinite(v)]
             return f"controller returned a non-finite input for {', '.join(bad)}"
         u_prev = controller.u_applied
