@@ -56,7 +56,8 @@ def fly(mpc: EfficientMPC | IntegralMPC, steps: int, seed: int
 
 def build(kind: str, solver: str, limits: ActuatorLimits) -> EfficientMPC | IntegralMPC:
     if kind == "efficient":
-        return efficient(R=R_STABLE, limits=limits, solver=solver)
+        return efficient(R=R_STABLE, limits=limits, solver=solver,
+                         solver_options={"max_iter": 2000})
     return integral(R=R_I, limits=limits, solver=solver, solver_options={"max_iter": 3000})
 
 
