@@ -224,7 +224,7 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
     """
     from flightsim import parallel
 
-    mine = _share(scenario, todo, jobs)
+    mine = _share(scenario, todo, jobs, plots)
     index = {spec.name: j for j, spec in enumerate(scenario.controllers)}
     order = _flight_order(todo)
     queue = parallel.progress_queue() if out.board.enabled else None
@@ -274,10 +274,25 @@ def _write_report(scenario: Scenario, folder: Path, runs: list[RunSummary],
         print(f"warning: cannot write report.html: {exc.strerror or exc}", file=sys.stderr)
 
 
-def _share(scenario: Scenario, todo: list[_Todo], jobs: int) -> set[int]:
+#: Rough wall time, s, per plant step (plant, sensors, recording), per controller step (laws,
+#: estimators, guidance; compiled engine) and of one run's own figures: the cost model that
+#: splits a scenario's runs between the processes (measured on the main job with
+#: benchmarks/bench_loop.py; only the ratios matter).
+PLANT_STEP_S = {PlantKind.JSBSIM: 90e-6, PlantKind.LINEAR: 70e-6}
+CONTROLLER_STEP_S = 260e-6
+RUN_FIGURES_S = 2.5
+
+
+def run_cost_s(scenario: Scenario, kind: PlantKind, spec: ControllerSpec, plots: bool) -> float:
+    """Return the estimated wall time of one run, s (:data:`PLANT_STEP_S` and the rest)."""
+    flying = (scenario.duration_s / scenario.plant_dt_s * PLANT_STEP_S[kind]
+              + scenario.duration_s / spec.dt_s * CONTROLLER_STEP_S)
+    return flying + (RUN_FIGURES_S if plots else 0.0)
+
+
+def _share(scenario: Scenario, todo: list[_Todo], jobs: int, plots: bool) -> set[int]:
     """Return the runs this process flies: its bin of a greedy split over ``jobs`` bins."""
-    cost = [scenario.duration_s / spec.dt_s * (1.5 if kind is PlantKind.JSBSIM else 1.0)
-            for kind, spec, _ in todo]
+    cost = [run_cost_s(scenario, kind, spec, plots) for kind, spec, _ in todo]
     bins: list[list[int]] = [[] for _ in range(jobs)]
     load = [0.0] * jobs
     for i in sorted(range(len(todo)), key=lambda j: -cost[j]):
