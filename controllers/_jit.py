@@ -14,6 +14,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 try:
     import numba
 except ImportError:  # pragma: no cover - numba is a dependency; this keeps the reference usable
@@ -65,3 +67,12 @@ def cached_jit(sources: Sequence[Path]) -> Callable[[Callable[..., Any]], Any]:
             config.CACHE_DIR = saved
 
     return jit
+
+
+def blas_layout(a: np.ndarray) -> np.ndarray:
+    """Return ``a`` as numpy keeps it when it is contiguous in either order, else a C copy.
+
+    A product's rounding depends on the operand's memory order (BLAS walks a C and an F matrix
+    differently): the kernels get the reference's own layout, so their products are its bits.
+    """
+    return a if a.flags.c_contiguous or a.flags.f_contiguous else np.ascontiguousarray(a)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from controllers._jit import blas_layout
 from controllers.estimation import kalman_kernel as kernel
 from controllers.estimation.kalman import KalmanEstimate, SteadyStateKalmanFilter
 
@@ -20,13 +21,13 @@ class CompiledKalmanFilter(SteadyStateKalmanFilter):
 
     def _prepare(self) -> None:
         """Keep the design's matrices contiguous and allocate the step's arrays."""
-        self._A_c = np.ascontiguousarray(self.A_aug)
-        self._B_c = np.ascontiguousarray(self.B_aug)
-        self._C_c = np.ascontiguousarray(self.C_aug)
-        self._M_c = np.ascontiguousarray(self.M)
-        self._S_inv_c = np.ascontiguousarray(self._S_inv)
+        self._A_c = blas_layout(self.A_aug)
+        self._B_c = blas_layout(self.B_aug)
+        self._C_c = blas_layout(self.C_aug)
+        self._M_c = blas_layout(self.M)
+        self._S_inv_c = blas_layout(self._S_inv)
         self._wrap_c = (np.zeros(self.p, dtype=np.bool_) if self._wrap is None
-                        else np.ascontiguousarray(self._wrap))
+                        else blas_layout(self._wrap))
         self._first_c = np.ones(1, dtype=np.int64)
         self._nis_c = np.zeros(1)
 

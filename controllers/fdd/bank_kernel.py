@@ -191,11 +191,11 @@ def _evaluate(window: np.ndarray, transform: np.ndarray, m: int, nb: int, first:
         u_power = out[b, i] ** 2 + out[nb + b, i] ** 2
         f_power = out[b, m + i] ** 2 + out[nb + b, m + i] ** 2
         amp_sq = u_power * scale_sq[b]
-        amplitude[i] = amp_sq ** 0.5
+        amplitude[i] = math.sqrt(amp_sq)
         dominant_bin[i] = b
         ratio = math.nan
         if amp_sq > threshold_sq[i] and u_power > 0.0:
-            ratio = (f_power / u_power * inv_gain_sq[i, b]) ** 0.5
+            ratio = math.sqrt(f_power / u_power * inv_gain_sq[i, b])
         if math.isfinite(ratio):  # a NaN window (a diverged Û_f) holds, never reads −1
             loe[i] = min(0.0, max(-1.0, ratio - 1.0))
             held[i] = False

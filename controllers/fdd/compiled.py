@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from controllers._jit import blas_layout
 from controllers.fdd import bank_kernel as kernel
 from controllers.fdd import monitor_kernel
 from controllers.fdd._common import FloatArray
@@ -58,10 +59,10 @@ class CompiledBankEstimator(ObserverBankEstimator):
                                int(b.readout == "current"), int(self._lag is not None)],
                               dtype=np.int64)
         self._floats = np.zeros(1)
-        self._fused = np.ascontiguousarray(b._fused)
-        self._G = np.ascontiguousarray(b._G)
-        self._D = np.ascontiguousarray(b.D)
-        self._x_select = np.ascontiguousarray(b._x_select)
+        self._fused = blas_layout(b._fused)
+        self._G = blas_layout(b._G)
+        self._D = blas_layout(b.D)
+        self._x_select = blas_layout(b._x_select)
         m = b.m
         if self._lag is not None:
             self._lag_whole = np.ascontiguousarray(self._lag[0], dtype=np.int64)
@@ -69,8 +70,8 @@ class CompiledBankEstimator(ObserverBankEstimator):
         else:
             self._lag_whole, self._lag_frac = np.zeros(m, np.int64), np.zeros(m)
             self._history = np.zeros((2, m))
-        self._transform = np.ascontiguousarray(est._transform)
-        self._average = np.ascontiguousarray(est._average)
+        self._transform = blas_layout(est._transform)
+        self._average = blas_layout(est._average)
         self._scale_sq = np.array(est._scale_sq)
         self._inv_gain_sq = np.array(est._inv_gain_sq)
         self._threshold_sq = np.array(est._threshold_sq)

@@ -345,8 +345,8 @@ class LOEEstimator:
             b = bins[i]
             u_power, f_power = power.item(b, i), power.item(b, m + i)
             amp_sq = u_power * self._scale_sq[b]
-            amplitude.append(amp_sq ** 0.5)
-            ratio = ((f_power / u_power * self._inv_gain_sq[i][b]) ** 0.5
+            amplitude.append(math.sqrt(amp_sq))  # sqrt, not ** 0.5: correctly rounded
+            ratio = (math.sqrt(f_power / u_power * self._inv_gain_sq[i][b])
                      if amp_sq > self._threshold_sq[i] and u_power > 0.0 else math.nan)
             if math.isfinite(ratio):  # a NaN window (a diverged Û_f) holds, never reads −1
                 loe[i] = min(0.0, max(-1.0, ratio - 1.0))

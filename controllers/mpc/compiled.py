@@ -17,6 +17,7 @@ import time
 import numpy as np
 import numpy.typing as npt
 
+from controllers._jit import blas_layout
 from controllers.mpc import kernels as kernel
 from controllers.mpc.constraints import ActuatorLimits
 from controllers.mpc.efficient import EfficientMPC
@@ -72,11 +73,11 @@ class CompiledEfficientMPC(_Workspace, EfficientMPC):
     def _prepare(self) -> None:
         """Keep the design's matrices contiguous for the kernel."""
         assert self.constraints is not None
-        self._gamma_base = np.ascontiguousarray(self.constraints._base)
-        self._F = np.ascontiguousarray(self.F)
-        self._K = np.ascontiguousarray(self.K)
-        self._f_gain_c = np.ascontiguousarray(self._f_gain)
-        self._H_c = np.ascontiguousarray(self.H_qp)
+        self._gamma_base = blas_layout(self.constraints._base)
+        self._F = blas_layout(self.F)
+        self._K = blas_layout(self.K)
+        self._f_gain_c = blas_layout(self._f_gain)
+        self._H_c = blas_layout(self.H_qp)
 
     def step(self, x_hat: npt.ArrayLike, setpoint: npt.ArrayLike, u_prev: npt.ArrayLike,
              u_reconf: npt.ArrayLike | None = None) -> tuple[FloatArray, StepInfo]:
@@ -108,11 +109,11 @@ class CompiledIntegralMPC(_Workspace, IntegralMPC):
     def _prepare(self) -> None:
         """Keep the design's matrices contiguous for the kernel."""
         assert self.constraints is not None
-        self._gamma_base = np.ascontiguousarray(self.constraints._base)
-        self._HC_c = np.ascontiguousarray(self.HC)
-        self._F_z = np.ascontiguousarray(self.F_z)
-        self._neg_GtQ = np.ascontiguousarray(-self._GtQ)  # the reference's f = (−GᵀQ̄) Ē
-        self._K_bar = np.ascontiguousarray(self.K_bar)
+        self._gamma_base = blas_layout(self.constraints._base)
+        self._HC_c = blas_layout(self.HC)
+        self._F_z = blas_layout(self.F_z)
+        self._neg_GtQ = blas_layout(-self._GtQ)  # the reference's f = (−GᵀQ̄) Ē, its layout
+        self._K_bar = blas_layout(self.K_bar)
         self._x_prev_c = np.zeros(self.A.shape[0])
 
     def step(self, x_hat: npt.ArrayLike, setpoint: npt.ArrayLike, u_prev: npt.ArrayLike
