@@ -9,6 +9,9 @@ JSBSim through both faults.
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -120,3 +123,16 @@ def test_a_bad_engine_is_one_clear_error(tmp_path: Path) -> None:
 def test_the_report_reads_back() -> None:
     report = EngineReport("compiled", ("lateral.observer_bank",), 0.25)
     assert EngineReport.from_json(report.to_json()) == report
+
+
+def test_without_numba_nothing_is_swapped() -> None:
+    # NUMBA_DISABLE_JIT runs kernels as plain Python: the engine keeps the numpy reference
+    program = ("from flightsim.scenario import load_scenario, PlantKind\n"
+               "from flightsim.scenario.build import build_setups, setup_run\n"
+               "sc = load_scenario('scenarios/thesis_reduced_setpoints.yaml')\n"
+               "_, c, _ = setup_run(sc, build_setups(sc)[PlantKind.LINEAR], sc.controllers[0])\n"
+               "print(c.engine.name, len(c.engine.parts))\n")
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": str(ROOT)}
+    out = subprocess.run([sys.executable, "-c", program], cwd=ROOT, env=env, text=True,
+                         capture_output=True, timeout=300, check=True)
+    assert out.stdout.split() == ["compiled", "0"]

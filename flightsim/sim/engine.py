@@ -83,7 +83,15 @@ def prepare(controller: object, engine: Engine) -> EngineReport:
 
 
 def compile_controller(controller: object) -> list[str]:
-    """Swap the controller's parts for their compiled twins; return ``loop.part`` per swap."""
+    """Swap the controller's parts for their compiled twins; return ``loop.part`` per swap.
+
+    Nothing is swapped when numba is absent or disabled (``NUMBA_DISABLE_JIT``): the kernels
+    would then run as plain Python, slower than the numpy reference.
+    """
+    from controllers._jit import AVAILABLE
+
+    if not AVAILABLE:
+        return []
     from controllers.estimation.compiled import compile_kalman
     from controllers.fdd import ObserverBankEstimator  # numba only for a compiled run
     from controllers.fdd.compiled import CompiledBankEstimator, compile_monitor
