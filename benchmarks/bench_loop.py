@@ -71,9 +71,10 @@ def loop_costs(path: Path, engine: Engine) -> list[dict[str, Any]]:
         if isinstance(setup, str):
             raise SystemExit(f"{kind.value}: {setup}")
         for spec in scenario.controllers:
-            plant, controller, _ = setup_run(scenario, setup, spec)
+            seed = scenario.seeds[0] if scenario.seeds else None  # a seeded scenario: the first
+            plant, controller, _ = setup_run(scenario, setup, spec, seed)
             guided = build_guidance(scenario, plant, controller)
-            flight = fly(plant, controller, build_plan(scenario, plant.signal_names), guided)
+            flight = fly(plant, controller, build_plan(scenario, plant.signal_names, seed), guided)
             est = flight.estimator_ns
             law = flight.controller_ns - est if est.size == flight.controller_ns.size \
                 else flight.controller_ns
