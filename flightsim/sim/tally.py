@@ -232,55 +232,64 @@ class FddRow:
     """
 
     def __init__(self, controller: Controller) -> None:
-        self.values = initial_fdd_row(controller)
+        self.values = v = initial_fdd_row(controller)
         estimated = estimated_inputs(controller)
-        n_est = sum(len(idx) for _, idx in estimated)
-        n_dec = sum(len(idx) for _, idx in decided_inputs(controller))
+        n = sum(len(idx) for _, idx in estimated)
+        nd = sum(len(idx) for _, idx in decided_inputs(controller))
         e = d = 0
-        self._loops: list[tuple[DiagnosedLaw, int, int, int]] = []  # (law, m, at, decided at)
+        #: Per estimating loop: its law and the views of :attr:`values` it writes (f̂, held,
+        #: averaged U and Û_f; with decisions confidence, reason, type and the fault's f̂).
+        self._loops: list[tuple[DiagnosedLaw, int, tuple[np.ndarray, ...]]] = []
         for i, idx in estimated:
             diag = controller.loops[i].diagnosed
             assert diag is not None
             m = len(idx)
-            self._loops.append((diag, m, e, 4 * n_est + d if diag.decider is not None else -1))
+            views = tuple(v[k * n + e: k * n + e + m] for k in range(4))
+            if diag.decider is not None:
+                views += tuple(v[4 * n + k * nd + d: 4 * n + k * nd + d + m] for k in range(4))
+                d += m
+            self._loops.append((diag, m, views))
             e += m
-            d += m if diag.decider is not None else 0
-        self._n_est, self._n_dec = n_est, n_dec
 
     def update(self) -> np.ndarray:
         """Rewrite :attr:`values` from the last step's estimates; return it."""
-        if any(diag.last is None for diag, *_ in self._loops):
-            return self.values
-        v, n, nd = self.values, self._n_est, self._n_dec
-        for diag, m, at, dec in self._loops:
+        for diag, _, _ in self._loops:
+            if diag.last is None:
+                return self.values
+        for diag, m, views in self._loops:
             last = diag.last
             assert last is not None
-            v[at: at + m] = last.loe
-            v[n + at: n + at + m] = last.held
-            averaged = getattr(getattr(diag.estimator, "loe", None), "filtered", None)
+            views[0][:] = last.loe
+            views[1][:] = last.held
+            fit = getattr(diag.estimator, "loe", None)
+            averaged = getattr(fit, "filtered", None)
             if averaged is not None and np.size(averaged) == 2 * m:
-                v[2 * n + at: 2 * n + at + m] = averaged[:m]
-                v[3 * n + at: 3 * n + at + m] = averaged[m:]
+                views[2][:] = averaged[:m]
+                views[3][:] = averaged[m:]
             else:  # no moving average (TSKF): the input and its estimated effective part
-                v[2 * n + at: 2 * n + at + m] = diag.last_input
-                v[3 * n + at: 3 * n + at + m] = last.u_f_hat
+                views[2][:] = diag.last_input
+                views[3][:] = last.u_f_hat
             decider = diag.decider
             if decider is None:
                 continue
-            fit = getattr(diag.estimator, "loe")  # noqa: B009 (an LOEEstimator with a decider)
-            # not decided on: too noisy, unwatched, or the aircraft outside the models' validity
-            conf = v[dec: dec + m]
-            conf[:] = fit.confidence
-            conf[decider.unreliable | ~decider.watched | decider.off_model] = 0.0
-            reason = v[nd + dec: nd + dec + m]
-            reason[:] = fit.reason
+            # not decided on: unwatched, too noisy, or the aircraft outside the models' validity
+            # (reasons 6, 5, 7 in that precedence; confidence 0)
+            conf, reason, code, fault = views[4:]
+            conf[:] = fit.confidence  # type: ignore[union-attr]
+            reason[:] = fit.reason  # type: ignore[union-attr]
             if decider.off_model:
+                conf[:] = 0.0
                 reason[:] = 7.0
-            reason[decider.unreliable] = 5.0
-            reason[~decider.watched] = 6.0
-            v[2 * nd + dec: 2 * nd + dec + m] = decider.code
-            v[3 * nd + dec: 3 * nd + dec + m] = decider.loe_estimate
-        return v
+            unreliable, watched = decider.unreliable, decider.watched
+            if unreliable.any():
+                conf[unreliable] = 0.0
+                reason[unreliable] = 5.0
+            if not watched.all():
+                conf[~watched] = 0.0
+                reason[~watched] = 6.0
+            code[:] = decider.code
+            fault[:] = decider.loe_estimate
+        return self.values
 
 
 def estimator_ns(controller: Controller) -> np.ndarray:
