@@ -140,6 +140,11 @@ class Tally:
         self._over_rate = np.zeros(n_unc, dtype=int)
         trim = self.controller.u_trim[self._unc_index]
         self.diagnostics = np.concatenate([np.zeros(2 * len(loops)), trim])
+        # the MPC inputs' limits with the tolerance, taken once (they do not change in flight)
+        lim, j, dt = self.controller.limits, self._unc_index, self.controller.dt_s
+        self._low = lim.position_min[j] - LIMIT_TOLERANCE
+        self._high = lim.position_max[j] + LIMIT_TOLERANCE
+        self._rate_limit = lim.rate_max_per_s[j] + LIMIT_TOLERANCE / dt
 
     def control(self, controller: Controller, y_meas: np.ndarray, z_ref: np.ndarray,
                 input_names: tuple[str, ...], t_s: float,
@@ -187,15 +192,12 @@ class Tally:
             unc.append(loop.u0 + info.u_unconstrained)
         u_unc = np.concatenate(unc)
         self.diagnostics[2 * len(self._qp_index):] = u_unc
-        lim = controller.limits
-        j = self._unc_index
-        self._unc_min = np.minimum(self._unc_min, u_unc)
-        self._unc_max = np.maximum(self._unc_max, u_unc)
-        self._outside += ((u_unc < lim.position_min[j] - LIMIT_TOLERANCE)
-                          | (u_unc > lim.position_max[j] + LIMIT_TOLERANCE))
+        np.minimum(self._unc_min, u_unc, out=self._unc_min)
+        np.maximum(self._unc_max, u_unc, out=self._unc_max)
+        self._outside += (u_unc < self._low) | (u_unc > self._high)
         rate = np.abs(u_unc - self._law_previous(controller, u_prev)) / controller.dt_s
-        self._rate_max = np.maximum(self._rate_max, rate)
-        self._over_rate += rate > lim.rate_max_per_s[j] + LIMIT_TOLERANCE / controller.dt_s
+        np.maximum(self._rate_max, rate, out=self._rate_max)
+        self._over_rate += rate > self._rate_limit
 
     def qp_infos(self) -> dict[str, list[StepInfo]]:
         """Return each MPC loop's step diagnostics, in step order."""
