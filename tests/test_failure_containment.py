@@ -89,15 +89,19 @@ def test_each_failure_is_contained_and_named(tmp_path: Path,
         assert np.all(np.isfinite(read_history_csv(folder / r["timeseries"]).data))
 
 
+@pytest.mark.parametrize("engine", ["reference", "compiled"])
 def test_a_non_finite_estimate_fails_the_run_before_the_plant_sees_it(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, engine: str) -> None:
+    # the containment is the diagnosis wrapper's, whichever implementation steps the bank
     from controllers.fdd import FaultEstimate, ObserverBankEstimator
+    from controllers.fdd.compiled import CompiledBankEstimator
 
     scenario = Path(__file__).resolve().parents[1] / "scenarios" / "thesis_generic_faults.yaml"
     doc = yaml.safe_load(scenario.read_text())
     doc.update(name="nan_estimate", duration_s=4.0, controllers=doc["controllers"][1:3],
-               faults=doc["faults"][:2], setpoints={"u_mps": [[0.0, 25.0]]})
-    real = ObserverBankEstimator.step
+               faults=doc["faults"][:2], setpoints={"u_mps": [[0.0, 25.0]]}, engine=engine)
+    stepped = ObserverBankEstimator if engine == "reference" else CompiledBankEstimator
+    real = stepped.step
     calls = {"n": 0}
 
     def step(self: Any, y: Any, u_prev: Any) -> FaultEstimate:
@@ -107,7 +111,7 @@ def test_a_non_finite_estimate_fails_the_run_before_the_plant_sees_it(
             return est._replace(u_f_hat=est.u_f_hat * np.nan)
         return est
 
-    monkeypatch.setattr(ObserverBankEstimator, "step", step)
+    monkeypatch.setattr(stepped, "step", step)
     path = tmp_path / "nan.yaml"
     path.write_text(yaml.safe_dump(doc))
     assert run_scenario_file(path, tmp_path, plots=False) == EXIT_RUN_FAILED
