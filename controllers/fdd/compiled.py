@@ -53,7 +53,7 @@ class CompiledBankEstimator(ObserverBankEstimator):
         self._lag = reference._lag
         if self._lag is not None:
             self._history = reference._history.copy()
-        b, est = bank, loe
+        b, est = bank, loe  # short names for the settings below
         self._ints = np.array([b.m, b.n, b.p, est._ring, est._raw_length, est.lag_samples,
                                est.update_every, est._first_bin, 0,
                                int(b.readout == "current"), int(self._lag is not None)],

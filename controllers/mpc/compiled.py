@@ -13,6 +13,7 @@ QP layer's).
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -34,15 +35,20 @@ class _Workspace:
     """The arrays both compiled MPC steps share (a mixin; see :func:`compile_mpc`)."""
 
     limits: ActuatorLimits | None
+    constraints: Any
+    B: FloatArray
+    H_qp: FloatArray
     dT: float
     fallback_count: int
 
-    def _attach(self, warm: WarmQP, data: FloatArray, m: int, k: int, n_moves: int) -> None:
-        """Allocate the kernel's arrays: m inputs, k constraint rows, n_moves QP variables."""
-        assert self.limits is not None
+    def _attach(self, warm: WarmQP, data: FloatArray) -> None:
+        """Allocate the kernel's arrays (called by :func:`compile_mpc`)."""
+        assert self.limits is not None and self.constraints is not None
+        m, k, n_moves = self.B.shape[1], self.constraints.M.shape[0], self.H_qp.shape[0]
         self._warm_qp = warm
         self._data = data
         self._index = warm.dual._index
+        self._gamma_base = blas_layout(self.constraints._base)
         self._pos_min = np.ascontiguousarray(self.limits.position_min, dtype=float)
         self._pos_max = np.ascontiguousarray(self.limits.position_max, dtype=float)
         d_lo, d_hi = self.limits.rate_per_step(self.dT)
@@ -53,6 +59,16 @@ class _Workspace:
         self._u_unc, self._u_out, self._none = np.zeros(m), np.zeros(m), np.zeros(m)
         self._state = np.zeros(3, dtype=np.int64)
         self._out = np.zeros(4, dtype=np.int64)
+        self._prepare()
+
+    def _prepare(self) -> None:
+        """Keep the design's own matrices in the layout the kernel takes (per MPC)."""
+        raise NotImplementedError
+
+    def reset(self) -> None:
+        """Forget the warm start (and x̂_{k−1}) and the fallback count: the reference's reset."""
+        super().reset()  # type: ignore[misc]
+        self._state[:] = 0
 
     def _result(self, elapsed_s: float) -> tuple[FloatArray, StepInfo]:
         """Return the kernel's input and its StepInfo (raise on refused QP data)."""
@@ -72,8 +88,6 @@ class CompiledEfficientMPC(_Workspace, EfficientMPC):
 
     def _prepare(self) -> None:
         """Keep the design's matrices contiguous for the kernel."""
-        assert self.constraints is not None
-        self._gamma_base = blas_layout(self.constraints._base)
         self._F = blas_layout(self.F)
         self._K = blas_layout(self.K)
         self._f_gain_c = blas_layout(self._f_gain)
@@ -97,19 +111,12 @@ class CompiledEfficientMPC(_Workspace, EfficientMPC):
             self._state, self._out)
         return self._result(time.perf_counter() - t0)
 
-    def reset(self) -> None:
-        """Forget the warm start and the fallback count."""
-        super().reset()
-        self._state[:] = 0
-
 
 class CompiledIntegralMPC(_Workspace, IntegralMPC):
     """An :class:`IntegralMPC` whose ``step`` is one compiled call (see the module)."""
 
     def _prepare(self) -> None:
         """Keep the design's matrices contiguous for the kernel."""
-        assert self.constraints is not None
-        self._gamma_base = blas_layout(self.constraints._base)
         self._HC_c = blas_layout(self.HC)
         self._F_z = blas_layout(self.F_z)
         self._neg_GtQ = blas_layout(-self._GtQ)  # the reference's f = (−GᵀQ̄) Ē, its layout
@@ -133,11 +140,6 @@ class CompiledIntegralMPC(_Workspace, IntegralMPC):
             self._out)
         return self._result(time.perf_counter() - t0)
 
-    def reset(self) -> None:
-        """Forget x̂_{k−1}, the warm start and the fallback count."""
-        super().reset()
-        self._state[:] = 0
-
 
 def compile_mpc(mpc: EfficientMPC | IntegralMPC) -> bool:
     """Make ``mpc`` its compiled twin in place; False if it has no compiled QP.
@@ -155,11 +157,9 @@ def compile_mpc(mpc: EfficientMPC | IntegralMPC) -> bool:
     data = warm.dual._data_for(warm.solver.solve_dual, warm.options)
     if data is None:
         return False
-    m = mpc.B.shape[1]
     mpc.__class__ = twin
     assert isinstance(mpc, CompiledEfficientMPC | CompiledIntegralMPC)
-    mpc._attach(warm, data, m, mpc.constraints.M.shape[0], mpc.H_qp.shape[0])
-    mpc._prepare()
+    mpc._attach(warm, data)
     mpc.reset()
     return True
 
