@@ -215,9 +215,15 @@ def draw(task: tuple[Any, tuple[Any, ...], dict[str, Any]]) -> str | None:
         return None
 
 
-def draw_all(tasks: list[Any], pool: Any = None) -> list[str]:
-    """Draw figure tasks (in ``pool`` when given); warn about the ones that failed."""
-    names = pool.map(draw, tasks) if pool is not None else [draw(t) for t in tasks]
+def draw_all(tasks: list[Any], *, jobs: int = 1, folder: Path | None = None) -> list[str]:
+    """Draw figure tasks; warn about the ones that failed.
+
+    With ``jobs`` ≥ 2 a forked child draws every other one (:func:`flightsim.forked.split_map`;
+    ``folder``: where they are written, cleaned of a killed child's temporary files).
+    """
+    from flightsim.forked import split_map
+
+    names = split_map(draw, tasks, jobs=jobs, folder=folder)
     for (_, args, _), name in zip(tasks, names, strict=True):
         if name is None:
             print(f"warning: figure {Path(args[-1]).name} failed", file=sys.stderr)

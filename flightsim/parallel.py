@@ -6,7 +6,8 @@ another: a worker builds the plant kind it needs once (JSBSim load, trim, linear
 per worker), flies the run, writes its CSV and its own figures and returns the summary entry and
 the time history.
 The scenario's figures (paths, overlays) are drawn by the parent once the workers have exited,
-so that their memory is not held meanwhile.
+so that their memory is not held meanwhile, half of them by a forked child of it
+(:mod:`flightsim.forked`).
 
 Workers are started with ``spawn`` (no state inherited from the parent: JSBSim and numba are
 built fresh in each) and ignore SIGINT: an interrupt reaches the parent, which terminates the

@@ -257,8 +257,9 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
     # The workers are gone before the scenario's figures are drawn here: their memory (JSBSim,
     # numba, a run's history) is not held while this process draws.
     extra.update(_scenario_results(scenario, folder, out))
-    if plots:
-        extra["plots"] = draw_all(_figures(scenario, folder, out, style))
+    if plots:  # a forked child draws half of them: the other core is idle by now
+        extra["plots"] = draw_all(_figures(scenario, folder, out, style), jobs=jobs,
+                                  folder=folder)
 
 
 def _write_report(scenario: Scenario, folder: Path, runs: list[RunSummary],
