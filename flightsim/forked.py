@@ -1,13 +1,13 @@
-"""A list of independent tasks done by this process and one forked child, half each.
+"""A list of independent tasks shared by this process and one forked child.
 
 The scenario's figures (paths, overlays) need every run's time history, which only the parent
 holds once the workers are gone: sending them to a spawned worker would pickle hundreds of MB,
 and the parent alone would draw them one after another while the other core idles. A forked
-child inherits them (copy on write) with matplotlib already imported, draws every other task,
-writes its files itself (atomically, as every figure is) and reports the results through a
-pipe. Fork is used only where it is safe: on Linux and with this process single-threaded (no
-thread can hold a lock the child would inherit taken); elsewhere, or with ``jobs`` < 2, the
-tasks are done here in order.
+child inherits them (copy on write) with matplotlib already imported; parent and child take the
+tasks one by one as they become free, each writes its files itself (atomically, as every figure
+is), and the child reports its results through a pipe. Fork is used only where it is safe: on
+Linux and with this process single-threaded (no thread can hold a lock the child would inherit
+taken); elsewhere, or with ``jobs`` < 2, the tasks are done here in order.
 
 Whatever happens to the child, nothing is lost: a child that dies, is killed or sends an
 unreadable report has its tasks done again by the parent; an interrupt of the parent kills the
@@ -19,9 +19,10 @@ from __future__ import annotations
 import json
 import os
 import signal
+import struct
 import sys
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, BinaryIO
 
@@ -36,7 +37,10 @@ def can_fork() -> bool:
 
 def split_map(fn: Callable[[Any], str | None], tasks: Sequence[Any], *, jobs: int,
               folder: Path | None = None) -> list[str | None]:
-    """Return ``[fn(t) for t in tasks]``, every other task done by a forked child.
+    """Return ``[fn(t) for t in tasks]``, shared with a forked child as each becomes free.
+
+    The two processes take the next task from one pipe of task numbers (a read of one number
+    is atomic), so neither waits while the other has work queued: no cost model is needed.
 
     Parameters
     ----------
@@ -52,56 +56,73 @@ def split_map(fn: Callable[[Any], str | None], tasks: Sequence[Any], *, jobs: in
     """
     if jobs < 2 or len(tasks) < 2 or not can_fork():
         return [fn(t) for t in tasks]
-    theirs = list(range(1, len(tasks), 2))
-    read_fd, write_fd = os.pipe()
+    queue_r, queue_w = os.pipe()
+    with os.fdopen(queue_w, "wb") as queue:  # every number queued before the fork
+        queue.write(b"".join(_TOKEN.pack(i) for i in range(len(tasks))))
+    report_r, report_w = os.pipe()
     pid = os.fork()
     if pid == 0:  # the child: its share, the results on the pipe, never back into the caller
-        os.close(read_fd)
-        _child(fn, [tasks[i] for i in theirs], write_fd)
-    os.close(write_fd)
-    pipe = os.fdopen(read_fd, "rb")
+        os.close(report_r)
+        _child(fn, tasks, queue_r, report_w)
+    os.close(report_w)
+    report = os.fdopen(report_r, "rb")
     results: list[str | None] = [None] * len(tasks)
+    mine: set[int] = set()
     try:
-        for i in range(0, len(tasks), 2):
+        for i in _taken(queue_r):
+            mine.add(i)
             results[i] = fn(tasks[i])
-        reported = _collect(pipe, pid, len(theirs))
+        theirs = _collect(report, pid)
     except BaseException:
-        _kill(pid, pipe, folder)
+        _kill(pid, report, folder)
         raise
-    for i, result in zip(theirs, reported or [fn(tasks[i]) for i in theirs], strict=True):
-        results[i] = result
+    finally:
+        os.close(queue_r)
+    for i in range(len(tasks)):  # what the child did not report is done here
+        if i not in mine:
+            results[i] = theirs[i] if i in theirs else fn(tasks[i])
     return results
 
 
-def _child(fn: Callable[[Any], str | None], tasks: list[Any], write_fd: int) -> None:
-    """Do ``tasks``, write their results to ``write_fd`` as JSON and exit (no clean-up runs)."""
+#: A task number on the queue pipe (4 bytes: one read takes one whole number).
+_TOKEN = struct.Struct("<I")
+
+
+def _taken(queue_r: int) -> Iterator[int]:
+    """Yield task numbers read from the queue pipe until it is empty."""
+    while len(data := os.read(queue_r, _TOKEN.size)) == _TOKEN.size:
+        yield _TOKEN.unpack(data)[0]
+
+
+def _child(fn: Callable[[Any], str | None], tasks: Sequence[Any], queue_r: int,
+           report_w: int) -> None:
+    """Take tasks off the queue, write their results to ``report_w`` as JSON, and exit."""
     status = 1
     try:
         for s in (signal.SIGINT, signal.SIGTERM):  # the parent's handlers would unwind its stack
             signal.signal(s, signal.SIG_DFL)
-        data = json.dumps([fn(t) for t in tasks]).encode()
-        with os.fdopen(write_fd, "wb") as pipe:
-            pipe.write(data)
+        done = {i: fn(tasks[i]) for i in _taken(queue_r)}
+        with os.fdopen(report_w, "wb") as pipe:
+            pipe.write(json.dumps(done).encode())
         status = 0
     finally:
         os._exit(status)  # no atexit handlers, no flush of the parent's buffered output
 
 
-def _collect(pipe: BinaryIO, pid: int, n: int) -> list[str | None] | None:
-    """Read the child's results and reap it; None when it did not report all ``n``."""
+def _collect(pipe: BinaryIO, pid: int) -> dict[int, str | None]:
+    """Read the child's results and reap it; empty when it did not exit cleanly."""
     with pipe:
         data = pipe.read()
     _, status = os.waitpid(pid, 0)
     if not os.WIFEXITED(status) or os.WEXITSTATUS(status) != 0:
-        return None
+        return {}
     try:
-        results = json.loads(data)
+        done = json.loads(data)
     except ValueError:
-        return None
-    if (not isinstance(results, list) or len(results) != n
-            or not all(r is None or isinstance(r, str) for r in results)):
-        return None
-    return results
+        return {}
+    if not isinstance(done, dict):
+        return {}
+    return {int(k): v for k, v in done.items() if v is None or isinstance(v, str)}
 
 
 def _kill(pid: int, pipe: BinaryIO, folder: Path | None) -> None:

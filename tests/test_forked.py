@@ -24,13 +24,26 @@ def _whose(task: int) -> str:
     return f"{os.getpid()}:{task}"
 
 
-def test_the_child_does_every_other_task_and_the_results_keep_their_order() -> None:
-    results = forked.split_map(_whose, list(range(7)), jobs=2)
-    pids = [int(r.split(":")[0]) for r in results if r is not None]
-    assert [int(r.split(":")[1]) for r in results if r is not None] == list(range(7))
-    assert set(pids[0::2]) == {os.getpid()}
-    (child,) = set(pids[1::2])
-    assert child != os.getpid()
+def test_both_processes_take_tasks_and_the_results_keep_their_order() -> None:
+    def slow(task: int) -> str:
+        time.sleep(0.05)  # long enough that the child, once forked, takes some
+        return _whose(task)
+
+    results = forked.split_map(slow, list(range(8)), jobs=2)
+    assert [int(r.split(":")[1]) for r in results if r is not None] == list(range(8))
+    pids = {int(r.split(":")[0]) for r in results if r is not None}
+    assert os.getpid() in pids and len(pids) == 2
+
+
+def test_a_task_is_done_once_by_whichever_process_is_free(tmp_path: Path) -> None:
+    def mark(task: int) -> str:
+        with (tmp_path / f"{task}.{os.getpid()}").open("x"):  # a second run of a task fails
+            pass
+        time.sleep(0.01 * (task % 3))
+        return _whose(task)
+
+    forked.split_map(mark, list(range(30)), jobs=2)
+    assert sorted(int(p.name.split(".")[0]) for p in tmp_path.iterdir()) == list(range(30))
 
 
 def test_one_job_or_one_task_stays_in_this_process() -> None:
@@ -58,18 +71,19 @@ def test_a_killed_child_has_its_tasks_done_again_here() -> None:
             os.kill(os.getpid(), signal.SIGKILL)
         return _whose(task)
 
-    assert forked.split_map(die_in_child, [0, 1, 2, 3], jobs=2) == [_whose(t) for t in range(4)]
+    assert forked.split_map(die_in_child, list(range(6)), jobs=2) == [_whose(t) for t in range(6)]
 
 
 def test_a_failed_task_in_the_child_stays_failed() -> None:
     parent = os.getpid()
 
-    def fail_odd(task: int) -> str | None:
-        return None if task % 2 and os.getpid() != parent else _whose(task)
+    def fail_in_child(task: int) -> str | None:
+        time.sleep(0.05)
+        return None if os.getpid() != parent else _whose(task)
 
-    results = forked.split_map(fail_odd, [0, 1, 2, 3], jobs=2)
-    assert results[1] is None and results[3] is None
-    assert results[0] == _whose(0) and results[2] == _whose(2)
+    results = forked.split_map(fail_in_child, list(range(6)), jobs=2)
+    assert None in results  # the child's failures are reported, not silently redone
+    assert all(r == _whose(i) for i, r in enumerate(results) if r is not None)
 
 
 def test_an_interrupt_here_kills_the_child_and_removes_its_temporary(tmp_path: Path) -> None:
@@ -87,7 +101,7 @@ def test_an_interrupt_here_kills_the_child_and_removes_its_temporary(tmp_path: P
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        forked.split_map(slow_child, [0, 1], jobs=2, folder=tmp_path)
+        forked.split_map(slow_child, [0, 1, 2], jobs=2, folder=tmp_path)
     child = int(pid_file.read_text())
     with pytest.raises(ChildProcessError):  # killed and reaped: no zombie left
         os.waitpid(child, os.WNOHANG)

@@ -562,6 +562,7 @@ def test_streamed_csv_equals_the_in_memory_text(tmp_path: Path) -> None:
     rng = np.random.default_rng(1)
     h = TimeHistory(t_s=np.arange(5001) * 0.01, names=("a_m", "b_rad"),
                     data=rng.standard_normal((5001, 2)))  # more rows than one streamed block
+    h.data[3:9, 0] = [np.nan, np.inf, -np.inf, -0.0, 5e-324, 1.2345678901234e300]
     write_history_csv(h, tmp_path / "h.csv")
     assert (tmp_path / "h.csv").read_text() == history_csv_text(h)
     assert [p.name for p in tmp_path.iterdir()] == ["h.csv"]

@@ -312,7 +312,7 @@ class FaultDecider:
         The mean of f̂ over the decision samples since the declaration and at least
         ``window_s`` after the change point; the latest f̂ until such a sample has come.
         """
-        if not (self._code.any() or self._loe_n.any()):  # nothing declared: read every step
+        if not (np.count_nonzero(self._code) or np.count_nonzero(self._loe_n)):  # nothing yet
             return np.zeros(self.m)
         mean = self._loe_sum / np.maximum(self._loe_n, 1.0)
         return np.where(self._loe_n > 0, mean, np.where(self._code != 0, self._loe_last, 0.0))
@@ -397,7 +397,8 @@ class FaultDecider:
             w = watching & ok
             llr = shift / sg**2 * (np.where(w, loss, 0.0) - shift / 2.0)
             S[j] = np.where(w, np.maximum(0.0, S[j] + llr), S[j])
-        restart = watching & (usable | moving) & (S.max(axis=0) == 0.0)
+        s_max = S.max(axis=0)  # S is not changed below
+        restart = watching & (usable | moving) & (s_max == 0.0)
         self._anchor = np.where(restart, mean_effective, self._anchor)
         self._change_at = np.where(restart, t_s, self._change_at)
         self._known_at = np.where(watching & usable & (S[0] == 0.0), t_s, self._known_at)
@@ -405,7 +406,7 @@ class FaultDecider:
         # onset mix the two regimes (a loss of effectiveness with eq. 58's reconfiguration reads
         # as a surface holding still while its command doubles; a frozen surface's negative gain
         # shows only once they have passed)
-        fresh = (self._code == 0) & (S.max(axis=0) >= self.threshold)
+        fresh = (self._code == 0) & (s_max >= self.threshold)
         pick = (usable | moving) & (fresh | (self._code != 0))
         if self.monitor is not None:  # a frozen surface's type is the monitor's
             pick &= self.monitor.code == 0
@@ -421,7 +422,7 @@ class FaultDecider:
             self._loe_sum += np.where(clean, loe, 0.0)
             self._loe_n += clean
             self._loe_last = np.where(declared, loe, self._loe_last)
-        return Decision(self._code.copy(), self._S.max(axis=0))
+        return Decision(self._code.copy(), s_max)
 
     def _monitor(self, t_s: float, position: FloatArray, command: FloatArray) -> None:
         """Run the actuator monitor; its frozen surfaces take its type (first time kept)."""

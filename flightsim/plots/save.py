@@ -22,6 +22,9 @@ __all__ = ["DEFAULT_STYLE", "DPI", "FORMATS", "FigureStyle", "save_figure"]
 
 #: Default resolution of the written raster images (PNG), dots per inch (`--dpi`).
 DPI = 150
+#: zlib compression level of the PNGs (0-9; measured on the inputs figure: 3 encodes in 0.11 s
+#: to 512 KB, PIL's default 6 in 0.18 s to 460 KB).
+PNG_COMPRESS_LEVEL = 3
 #: File suffix (lower case) -> matplotlib ``savefig`` format.
 FORMATS: dict[str, str] = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
 
@@ -90,6 +93,8 @@ def save_figure(fig: Figure, path: Path | str, *, dpi: float = DPI) -> Path:
         raise ValueError(f"unknown figure file suffix {suffix} ({path.name}): use one of "
                          f"{', '.join(FORMATS)}")
     buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, dpi=dpi)
+    # zlib level 3 instead of PIL's 6: a third less encoding time for files ~10 % larger
+    extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if fmt == "png" else {}
+    fig.savefig(buf, format=fmt, dpi=dpi, **extra)
     atomic_write_bytes(path, buf.getvalue())
     return path

@@ -27,11 +27,22 @@ def write_history_csv(history: TimeHistory, path: Path) -> None:
     """Write the CSV atomically, streaming (the same bytes as :func:`history_csv_text`)."""
     with atomic_writer(path) as f:
         f.write((",".join(history.columns) + "\n").encode("utf-8"))
-        step = 2048  # rows per block: bounded memory, same formatting as savetxt
+        step = 2048  # rows per block: bounded memory
         for start in range(0, history.t_s.size, step):
             block = np.column_stack([history.t_s[start:start + step],
                                      history.data[start:start + step]])
-            np.savetxt(f, block, fmt=CSV_FORMAT, delimiter=",")
+            f.write(_block_text(block).encode("utf-8"))
+
+
+def _block_text(block: np.ndarray) -> str:
+    """Return the CSV lines of a 2-D block: savetxt's bytes, formatted in one ``%`` call.
+
+    ``np.savetxt`` formats ``CSV_FORMAT`` row by row in Python; the whole block's format
+    string applied once to all its numbers gives the same text at about half the cost.
+    """
+    rows, cols = block.shape
+    line = ",".join([CSV_FORMAT] * cols) + "\n"
+    return (line * rows) % tuple(block.ravel().tolist())
 
 
 def read_history_csv(path: Path) -> TimeHistory:

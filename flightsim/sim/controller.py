@@ -159,7 +159,7 @@ class ControlLoop:
     def state_deviation(self, signals: np.ndarray) -> np.ndarray:
         """Return the model-state deviation from the plant signals (headings wrapped)."""
         dx = signals[self.state_index] - self.x0
-        if self.wrap.any():
+        if np.count_nonzero(self.wrap):
             dx[self.wrap] = wrap_angle(dx[self.wrap])
         return dx
 

@@ -51,6 +51,7 @@ from controllers.fdd import FaultEstimate, FaultEstimator, Reconfiguration, reco
 from controllers.fdd.decision import DECISION_CODES, Decision, FaultDecider
 from controllers.fdd.loe import LOEEstimator
 from controllers.mpc import EfficientMPC, StepInfo
+from flightsim.sim.divergence import all_finite
 
 
 class DiagnosedLaw:
@@ -130,6 +131,7 @@ class DiagnosedLaw:
         self._k = 0
         #: The dither the previous applied input carried, taken off the law's previous input.
         self.previous_dither = np.zeros(self.m)
+        self._dither_now = np.zeros(self.m)
         if decider is not None and not isinstance(getattr(estimator, "loe", None), LOEEstimator):
             raise ValueError("fault decisions need the observer bank's LOE window fit")
         if reconfigure_after_declaration and decider is None:
@@ -154,8 +156,8 @@ class DiagnosedLaw:
         if self.envelope is None or self._trim_signals is None:
             return
         idx, limit = self.envelope
-        self.within_envelope = bool((np.abs(signals[idx] - self._trim_signals[idx])
-                                     <= limit).all())
+        inside = np.abs(signals[idx] - self._trim_signals[idx]) <= limit
+        self.within_envelope = np.count_nonzero(inside) == inside.size
 
     @property
     def monitors_positions(self) -> bool:
@@ -175,6 +177,7 @@ class DiagnosedLaw:
         self.estimator_ns = []
         self._k = 0
         self.previous_dither = np.zeros(self.m)
+        self._dither_now = np.zeros(self.m)
         self._past.clear()
         if self.decider is not None:
             self.decider.reset()
@@ -199,7 +202,7 @@ class DiagnosedLaw:
             t0 = time.perf_counter_ns()
             est = self.estimator.step(x_dev, u_est)
             self.estimator_ns.append(time.perf_counter_ns() - t0)
-            if not (np.isfinite(est.x_hat).all() and np.isfinite(est.u_f_hat).all()):
+            if not (all_finite(est.x_hat) and all_finite(est.u_f_hat)):
                 raise FloatingPointError("the estimator returned a non-finite estimate "
                                          "(diverged); nothing of it was sent to the plant")
             self.last = est
@@ -223,7 +226,7 @@ class DiagnosedLaw:
         # limit on 91 % of the steps); the estimator and eq. 58 keep the applied input
         u_prev_law = u_prev_dev
         if self._dither:
-            self.previous_dither = self.dither_at(self._k - 1)
+            self.previous_dither = self._dither_now  # dither_at(k − 1), kept from that step
             u_prev_law = u_prev_dev - self.previous_dither
         if shift is None:
             u, info = law.step(x_ctrl, z_ref_dev, u_prev_law)  # type: ignore[attr-defined]
@@ -231,7 +234,8 @@ class DiagnosedLaw:
             u, info = law.step(x_ctrl, z_ref_dev, u_prev_law,  # type: ignore[attr-defined]
                                u_reconf=shift)
         if self._dither:
-            u = np.asarray(u, dtype=float) + self.dither_at(self._k)
+            self._dither_now = self.dither_at(self._k)
+            u = np.asarray(u, dtype=float) + self._dither_now
         self._k += 1
         return u, info
 

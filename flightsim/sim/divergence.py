@@ -7,6 +7,15 @@ import numpy as np
 from flightsim.sim.plan import DivergenceLimits
 
 
+def all_finite(a: np.ndarray) -> bool:
+    """Whether every element of the float array ``a`` is finite (no NaN, no ±inf).
+
+    ``np.count_nonzero`` of the test: about half the cost of ``np.isfinite(a).all()`` on the
+    loop's short vectors (``ndarray.all`` goes through a Python wrapper).
+    """
+    return int(np.count_nonzero(np.isfinite(a))) == a.size
+
+
 class DivergenceCheck:
     """Decides when a flight has diverged; only the signals the plant has are checked.
 
@@ -28,7 +37,7 @@ class DivergenceCheck:
     def reason(self, y: np.ndarray) -> str | None:
         """Return why signals ``y`` count as diverged, or None."""
         spec = self.spec
-        if not np.isfinite(y).all():
+        if not all_finite(y):
             bad = [n for n, v in zip(self.names, y, strict=True) if not np.isfinite(v)]
             return f"non-finite signal(s): {', '.join(bad)}"
         if self._alt is not None and y[self._alt] < spec.min_alt_m:

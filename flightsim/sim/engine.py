@@ -140,6 +140,7 @@ def warm_up() -> float:
     _warm_bank()
     _warm_monitor_and_kalman()
     _warm_mpcs()
+    _warm_tally()
     return time.perf_counter() - t0
 
 
@@ -193,3 +194,13 @@ def _warm_mpcs() -> None:
         u = np.zeros(1)
         for k in range(4):
             u, _ = integral.step(np.array([0.1 * k]), np.array([2.0]), u)
+
+
+def _warm_tally() -> None:
+    from flightsim.sim import tally_kernel
+
+    one, count = np.ones(1), np.zeros(1, dtype=np.int64)
+    tally_kernel.apply_and_count(one, one, -one, one, -one, one, 0.1, 1e-9, np.zeros(1), count,
+                                 count.copy(), count.copy())
+    tally_kernel.unconstrained_stats(one, one, -one, one, one, 0.1, one.copy(), one.copy(),
+                                     count, one.copy(), count.copy())

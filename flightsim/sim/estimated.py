@@ -28,6 +28,7 @@ import numpy as np
 from controllers.estimation import KalmanEstimate, NISTally, SteadyStateKalmanFilter
 from controllers.mpc import StepInfo
 from flightsim.sim.diagnosed import DiagnosedLaw
+from flightsim.sim.divergence import all_finite
 
 
 class EstimatedLaw:
@@ -105,7 +106,7 @@ class EstimatedLaw:
         t0 = time.perf_counter_ns()
         est = self.kalman.step(x_dev, u_est)
         self.estimator_ns.append(time.perf_counter_ns() - t0)
-        if not np.isfinite(est.x_hat).all():
+        if not all_finite(est.x_hat):
             raise FloatingPointError("the Kalman filter returned a non-finite estimate")
         self.nis.add(est.nis)
         self.last = est

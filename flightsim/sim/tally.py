@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -11,6 +12,7 @@ from controllers.mpc import StepInfo
 from flightsim.plants.base import Plant
 from flightsim.sim.controller import Controller
 from flightsim.sim.diagnosed import DiagnosedLaw
+from flightsim.sim.divergence import all_finite
 from flightsim.sim.limits import LIMIT_TOLERANCE
 from flightsim.sim.status import QP_MODE_CODE
 
@@ -145,6 +147,12 @@ class Tally:
         self._low = lim.position_min[j] - LIMIT_TOLERANCE
         self._high = lim.position_max[j] + LIMIT_TOLERANCE
         self._rate_limit = lim.rate_max_per_s[j] + LIMIT_TOLERANCE / dt
+        # a compiled run counts in one kernel call per step (same bits as the numpy below)
+        self._compiled = bool(self.controller.engine.parts)
+        if self._compiled:
+            from flightsim.sim import tally_kernel  # numba only for a compiled run
+
+            self._kernel = tally_kernel
 
     def control(self, controller: Controller, y_meas: np.ndarray, z_ref: np.ndarray,
                 input_names: tuple[str, ...], t_s: float,
@@ -155,16 +163,25 @@ class Tally:
         """
         c0 = time.perf_counter_ns()
         u_cmd = controller.command(y_meas, z_ref, t_s, positions)
-        if not np.isfinite(u_cmd).all():  # the method: np.all's wrapper costs more here
+        if not all_finite(u_cmd):
             bad = [s for s, v in zip(input_names, u_cmd, strict=True) if not np.isfinite(v)]
             return f"controller returned a non-finite input for {', '.join(bad)}"
         u_prev = controller.u_applied
-        u, clipped = controller.apply(u_cmd)
-        self.controller_ns.append(time.perf_counter_ns() - c0)
-        self.clips += clipped
-        self.rate += controller.limits.rate_violations(u, u_prev, controller.dt_s,
-                                                       LIMIT_TOLERANCE)
-        self.position += controller.limits.position_violations(u, LIMIT_TOLERANCE)
+        if self._compiled:  # the clip and the counts in one call, the same bits
+            lim, u = controller.limits, np.empty(u_prev.size)
+            self._kernel.apply_and_count(
+                u_cmd, u_prev, lim.position_min, lim.position_max, lim.rate_min_per_s,
+                lim.rate_max_per_s, controller.dt_s, LIMIT_TOLERANCE, u, self.clips, self.rate,
+                self.position)
+            controller.u_applied = u
+            self.controller_ns.append(time.perf_counter_ns() - c0)
+        else:
+            u, clipped = controller.apply(u_cmd)
+            self.controller_ns.append(time.perf_counter_ns() - c0)
+            self.clips += clipped
+            self.rate += controller.limits.rate_violations(u, u_prev, controller.dt_s,
+                                                           LIMIT_TOLERANCE)
+            self.position += controller.limits.position_violations(u, LIMIT_TOLERANCE)
         if self._qp_index:
             self._diagnose(controller, u_prev)
         return u
@@ -180,22 +197,30 @@ class Tally:
             for loop in (controller.loops[i] for i in self._qp_index)])
 
     def _diagnose(self, controller: Controller, u_prev: np.ndarray) -> None:
-        unc = []
+        nq = len(self._qp_index)
+        u_unc = self.diagnostics[2 * nq:]  # written in place, loop after loop
+        start = 0
         for slot, i in enumerate(self._qp_index):
             loop, info = controller.loops[i], controller.infos[i]
+            stop = start + loop.input_index.size
             if info is None:  # an MPC loop always reports; keep the columns aligned anyway
-                unc.append(u_prev[loop.input_index])
-                continue
-            self.infos[loop.name].append(info)
-            self.diagnostics[2 * slot] = QP_MODE_CODE[info.mode]
-            self.diagnostics[2 * slot + 1] = info.iterations
-            unc.append(loop.u0 + info.u_unconstrained)
-        u_unc = np.concatenate(unc)
-        self.diagnostics[2 * len(self._qp_index):] = u_unc
+                u_unc[start:stop] = u_prev[loop.input_index]
+            else:
+                self.infos[loop.name].append(info)
+                self.diagnostics[2 * slot] = QP_MODE_CODE[info.mode]
+                self.diagnostics[2 * slot + 1] = info.iterations
+                np.add(loop.u0, info.u_unconstrained, out=u_unc[start:stop])
+            start = stop
+        own = self._law_previous(controller, u_prev)
+        if self._compiled:
+            self._kernel.unconstrained_stats(u_unc, own, self._low, self._high, self._rate_limit,
+                                             controller.dt_s, self._unc_min, self._unc_max,
+                                             self._outside, self._rate_max, self._over_rate)
+            return
         np.minimum(self._unc_min, u_unc, out=self._unc_min)
         np.maximum(self._unc_max, u_unc, out=self._unc_max)
         self._outside += (u_unc < self._low) | (u_unc > self._high)
-        rate = np.abs(u_unc - self._law_previous(controller, u_prev)) / controller.dt_s
+        rate = np.abs(u_unc - own) / controller.dt_s
         np.maximum(self._rate_max, rate, out=self._rate_max)
         self._over_rate += rate > self._rate_limit
 
@@ -239,9 +264,10 @@ class FddRow:
         n = sum(len(idx) for _, idx in estimated)
         nd = sum(len(idx) for _, idx in decided_inputs(controller))
         e = d = 0
-        #: Per estimating loop: its law and the views of :attr:`values` it writes (f̂, held,
+        #: Per estimating loop: its law, its LOE window fit (None: a TSKF), whether that has a
+        #: moving average of U and Û_f, and the views of :attr:`values` it writes (f̂, held,
         #: averaged U and Û_f; with decisions confidence, reason, type and the fault's f̂).
-        self._loops: list[tuple[DiagnosedLaw, int, tuple[np.ndarray, ...]]] = []
+        self._loops: list[tuple[DiagnosedLaw, Any, bool, tuple[np.ndarray, ...]]] = []
         for i, idx in estimated:
             diag = controller.loops[i].diagnosed
             assert diag is not None
@@ -250,24 +276,25 @@ class FddRow:
             if diag.decider is not None:
                 views += tuple(v[4 * n + k * nd + d: 4 * n + k * nd + d + m] for k in range(4))
                 d += m
-            self._loops.append((diag, m, views))
+            fit = getattr(diag.estimator, "loe", None)
+            averaged = np.size(getattr(fit, "filtered", ())) == 2 * m
+            self._loops.append((diag, fit, averaged, views))
             e += m
 
     def update(self) -> np.ndarray:
         """Rewrite :attr:`values` from the last step's estimates; return it."""
-        for diag, _, _ in self._loops:
+        for diag, _, _, _ in self._loops:
             if diag.last is None:
                 return self.values
-        for diag, m, views in self._loops:
+        for diag, fit, averaged, views in self._loops:
             last = diag.last
             assert last is not None
             views[0][:] = last.loe
             views[1][:] = last.held
-            fit = getattr(diag.estimator, "loe", None)
-            averaged = getattr(fit, "filtered", None)
-            if averaged is not None and np.size(averaged) == 2 * m:
-                views[2][:] = averaged[:m]
-                views[3][:] = averaged[m:]
+            if averaged:
+                m = views[0].size
+                views[2][:] = fit.filtered[:m]
+                views[3][:] = fit.filtered[m:]
             else:  # no moving average (TSKF): the input and its estimated effective part
                 views[2][:] = diag.last_input
                 views[3][:] = last.u_f_hat
@@ -277,16 +304,16 @@ class FddRow:
             # not decided on: unwatched, too noisy, or the aircraft outside the models' validity
             # (reasons 6, 5, 7 in that precedence; confidence 0)
             conf, reason, code, fault = views[4:]
-            conf[:] = fit.confidence  # type: ignore[union-attr]
-            reason[:] = fit.reason  # type: ignore[union-attr]
+            conf[:] = fit.confidence
+            reason[:] = fit.reason
             if decider.off_model:
                 conf[:] = 0.0
                 reason[:] = 7.0
             unreliable, watched = decider.unreliable, decider.watched
-            if unreliable.any():
+            if np.count_nonzero(unreliable):
                 conf[unreliable] = 0.0
                 reason[unreliable] = 5.0
-            if not watched.all():
+            if np.count_nonzero(watched) < watched.size:
                 conf[~watched] = 0.0
                 reason[~watched] = 6.0
             code[:] = decider.code
