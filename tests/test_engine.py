@@ -40,6 +40,8 @@ def expected_parts(spec: object) -> tuple[str, ...]:
             parts.append(f"{loop.loop.value}.observer_bank")
         if fdd is not None and fdd.decisions is not None and fdd.decisions.position_monitor:
             parts.append(f"{loop.loop.value}.actuator_monitor")
+        if fdd is not None and fdd.decisions is not None:
+            parts.append(f"{loop.loop.value}.fault_decider")
         if getattr(loop, "state_estimator", None) is not None:
             parts.append(f"{loop.loop.value}.kalman")
         mpc = {"empc": "efficient_mpc", "impc": "integral_mpc"}.get(spec.type)  # type: ignore
@@ -92,10 +94,12 @@ def test_a_jsbsim_flight_through_the_faults_is_the_same() -> None:
     worst, report = fly_both(scenario, PlantKind.JSBSIM, 0)
     assert worst <= 1e-9, worst
     assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank",
+                                 "longitudinal.fault_decider", "lateral.fault_decider",
                                  "longitudinal.efficient_mpc", "lateral.efficient_mpc"}
     worst, report = fly_both(scenario, PlantKind.JSBSIM, 1)  # the integral-action MPC
     assert worst <= 1e-9, worst
     assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank",
+                                 "longitudinal.fault_decider", "lateral.fault_decider",
                                  "longitudinal.integral_mpc", "lateral.integral_mpc"}
 
 

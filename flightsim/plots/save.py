@@ -94,7 +94,9 @@ def save_figure(fig: Figure, path: Path | str, *, dpi: float = DPI) -> Path:
                          f"{', '.join(FORMATS)}")
     buf = io.BytesIO()
     # zlib level 3 instead of PIL's 6: a third less encoding time for files ~10 % larger
-    extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if fmt == "png" else {}
-    fig.savefig(buf, format=fmt, dpi=dpi, **extra)
+    if fmt == "png":
+        fig.savefig(buf, format=fmt, dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+    else:
+        fig.savefig(buf, format=fmt, dpi=dpi)
     atomic_write_bytes(path, buf.getvalue())
     return path

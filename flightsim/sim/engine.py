@@ -32,8 +32,8 @@ class Engine(enum.Enum):
 
 
 #: The parts that have a compiled twin (what ``engine: compiled`` changes).
-COMPILED_PARTS = ("observer_bank", "actuator_monitor", "kalman", "efficient_mpc",
-                  "integral_mpc")
+COMPILED_PARTS = ("observer_bank", "actuator_monitor", "fault_decider", "kalman",
+                  "efficient_mpc", "integral_mpc")
 
 
 @dataclass(frozen=True)
@@ -95,6 +95,7 @@ def compile_controller(controller: object) -> list[str]:
     from controllers.estimation.compiled import compile_kalman
     from controllers.fdd import ObserverBankEstimator  # numba only for a compiled run
     from controllers.fdd.compiled import CompiledBankEstimator, compile_monitor
+    from controllers.fdd.compiled_decider import compile_decider
     from controllers.mpc import EfficientMPC
     from controllers.mpc.compiled import compile_mpc
 
@@ -105,9 +106,12 @@ def compile_controller(controller: object) -> list[str]:
         if type(est) is ObserverBankEstimator:  # exactly: a subclass may step differently
             diagnosed.estimator = CompiledBankEstimator(est)  # type: ignore[union-attr]
             swapped.append(f"{loop.name}.observer_bank")
-        monitor = getattr(getattr(diagnosed, "decider", None), "monitor", None)
+        decider = getattr(diagnosed, "decider", None)
+        monitor = getattr(decider, "monitor", None)
         if monitor is not None and compile_monitor(monitor):
             swapped.append(f"{loop.name}.actuator_monitor")
+        if decider is not None and compile_decider(decider):
+            swapped.append(f"{loop.name}.fault_decider")
         kalman = getattr(getattr(loop, "estimated", None), "kalman", None)
         if kalman is not None and compile_kalman(kalman):
             swapped.append(f"{loop.name}.kalman")
@@ -140,6 +144,7 @@ def warm_up() -> float:
     _warm_bank()
     _warm_monitor_and_kalman()
     _warm_mpcs()
+    _warm_decider()
     _warm_tally()
     return time.perf_counter() - t0
 
@@ -204,3 +209,19 @@ def _warm_tally() -> None:
                                  count.copy(), count.copy())
     tally_kernel.unconstrained_stats(one, one, -one, one, one, 0.1, one.copy(), one.copy(),
                                      count, one.copy(), count.copy())
+
+
+def _warm_decider() -> None:
+    from controllers.fdd.compiled_decider import compile_decider
+    from controllers.fdd.decision import DecisionSettings, FaultDecider
+
+    for monitor in (False, True):
+        decider = FaultDecider(1, 0.1, DecisionSettings(
+            position_tolerance=(0.01,), position_monitor=monitor, position_noise=(0.01,)))
+        if compile_decider(decider):
+            one = np.ones(1)
+            for k in range(3):
+                decider.update(0.1 * k, gain=one, residual=0.01 * one, held=np.zeros(1, bool),
+                               mean_effective=one, rms_effective=one, ac_gain=one,
+                               ac_residual=one, loe=0.0 * one, position=0.0 * one,
+                               command=0.0 * one, valid=k != 1)
