@@ -76,3 +76,16 @@ def blas_layout(a: np.ndarray) -> np.ndarray:
     differently): the kernels get the reference's own layout, so their products are its bits.
     """
     return a if a.flags.c_contiguous or a.flags.f_contiguous else np.ascontiguousarray(a)
+
+
+def swap_class(obj: object, reference: type, twin: type) -> bool:
+    """Make ``obj`` — of exactly the class ``reference`` — a ``twin`` in place, then reset it.
+
+    Every holder of ``obj`` then steps the twin; a subclass of ``reference`` (which may step
+    differently) is left alone. Returns whether the swap was made.
+    """
+    if type(obj) is not reference:
+        return False
+    obj.__class__ = twin
+    obj.reset()  # type: ignore[attr-defined]
+    return True

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from controllers._jit import blas_layout
+from controllers._jit import blas_layout, swap_class
 from controllers.fdd import bank_kernel as kernel
 from controllers.fdd import monitor_kernel
 from controllers.fdd._common import FloatArray
@@ -158,8 +158,4 @@ class CompiledActuatorMonitor(ActuatorMonitor):
 
 def compile_monitor(monitor: ActuatorMonitor) -> bool:
     """Make ``monitor`` a :class:`CompiledActuatorMonitor` in place (only the exact class)."""
-    if type(monitor) is not ActuatorMonitor:
-        return False
-    monitor.__class__ = CompiledActuatorMonitor
-    monitor.reset()
-    return True
+    return swap_class(monitor, ActuatorMonitor, CompiledActuatorMonitor)

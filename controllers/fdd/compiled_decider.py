@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from controllers._jit import swap_class
 from controllers.fdd import decider_kernel as kernel
 from controllers.fdd._common import DECISION_CODES, FloatArray
 from controllers.fdd.decision import MIN_CALIBRATION_SAMPLES, Decision, FaultDecider
@@ -78,8 +79,4 @@ def _f(a: FloatArray) -> FloatArray:
 
 def compile_decider(decider: FaultDecider) -> bool:
     """Make ``decider`` a :class:`CompiledFaultDecider` in place (only the exact class)."""
-    if type(decider) is not FaultDecider:
-        return False
-    decider.__class__ = CompiledFaultDecider
-    decider.reset()
-    return True
+    return swap_class(decider, FaultDecider, CompiledFaultDecider)

@@ -68,7 +68,7 @@ def decider_update(t_s: float, valid: bool, gain: np.ndarray, residual: np.ndarr
     if floats[CALIBRATE] > 0.0 and not _any_nonzero(measured_noise):
         _end_calibration(cal_sum, cal_n, ints[MIN_CAL], floats[MIN_LOSS], floats[FLOOR],
                          unreliable, measured_noise)
-    exclusive = ints[EXCLUSIVE] != 0 and _any_nonzero_int(code)
+    exclusive = ints[EXCLUSIVE] != 0 and _any_nonzero(code)
     delta, floor, max_res = floats[MIN_LOSS], floats[FLOOR], floats[MAX_RESIDUAL]
     threshold = floats[THRESHOLD]
     for i in range(m):
@@ -161,14 +161,7 @@ def _max_over_tests(S: np.ndarray, s_max: np.ndarray) -> None:
 
 @jit
 def _any_nonzero(a: np.ndarray) -> bool:
-    for v in a:
-        if v != 0.0:
-            return True
-    return False
-
-
-@jit
-def _any_nonzero_int(a: np.ndarray) -> bool:
+    """np.any(a) (NaN counts as non-zero), for float and integer arrays."""
     for v in a:
         if v != 0:
             return True
