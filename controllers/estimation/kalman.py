@@ -45,7 +45,6 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 import scipy.linalg
-import scipy.stats
 
 from controllers.fdd._common import FloatArray, as_matrix, as_vector, filter_dare, spectral_radius
 from controllers.fdd.disturbance import detectability_error
@@ -90,6 +89,8 @@ def nis_bounds(p: int, probability: float = 0.95) -> tuple[float, float]:
     if p < 1 or not 0.0 < probability < 1.0:
         raise ValueError(f"need p >= 1 and 0 < probability < 1, got {p}, {probability}")
     tail = 0.5 * (1.0 - probability)
+    import scipy.stats  # here: 0.6 s to import, needed only by a flight with a Kalman filter
+
     return (float(scipy.stats.chi2.ppf(tail, p)), float(scipy.stats.chi2.ppf(1.0 - tail, p)))
 
 

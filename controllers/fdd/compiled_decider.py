@@ -58,6 +58,12 @@ class CompiledFaultDecider(FaultDecider):
             frozen = np.asarray(self.monitor.update(t_s, position, command,  # type: ignore
                                                     watched=self.watched), dtype=np.int64)
         self.off_model = not valid
+        k = int(self._ints[kernel.K])
+        if not monitored and (k % s.every or t_s < s.start_s - 1e-9 or not valid):
+            # a sample between decisions (``every``) changes nothing but the counter: the
+            # statistics' max is still the last one (S changes only in the kernel's tests)
+            self._ints[kernel.K] = k + 1
+            return Decision(self._code.copy(), self._s_max.copy())
         if ac_gain is None or ac_residual is None:
             ac_gain, ac_residual = self._ones, self._infs
         monitor_code = (np.asarray(self.monitor.code, dtype=np.int64)
