@@ -4,9 +4,10 @@
 :class:`CompiledBankEstimator` is an :class:`~controllers.fdd.ObserverBankEstimator` whose
 ``step`` is one call of the compiled kernel on arrays it owns, built from the same bank and LOE
 estimator (their designs, settings and reset values are the reference's). After a step that
-evaluated the window it copies the results onto the LOE estimator's attributes (``gain``,
-``noise``, ``confidence``, ...), so every reader — the fault decider, the recorder — sees what it
-sees on the reference; between evaluations nothing changes there, as on the reference.
+evaluated the window the LOE estimator's attributes (``gain``, ``noise``, ``confidence``, ...)
+hold the new results — they are the kernel's own arrays, written in place —, so every reader —
+the fault decider, the recorder — sees what it sees on the reference; between evaluations
+nothing changes there, as on the reference.
 
 *The monitor* (:mod:`controllers.fdd.monitor_kernel`). :func:`compile_monitor` turns a built
 :class:`~controllers.fdd.actuator_monitor.ActuatorMonitor` into a :class:`CompiledActuatorMonitor`
@@ -38,7 +39,7 @@ class CompiledBankEstimator(ObserverBankEstimator):
     ----------
     reference
         The numpy estimator whose bank and LOE estimator (designs and settings) are used. The
-        twin shares them (it resets them and publishes onto the LOE estimator): step the twin,
+        twin shares them (it resets them and writes the LOE estimator's results): step the twin,
         not the reference, from then on.
 
     Notes
@@ -101,6 +102,22 @@ class CompiledBankEstimator(ObserverBankEstimator):
         self._work = np.zeros((2, m))
         if self._lag is not None:
             self._history[:] = 0.0
+        self._share()
+
+    def _share(self) -> None:
+        """Make the LOE estimator's window results the kernel's own arrays.
+
+        The kernel writes them in place when it evaluates a window, and only then, as the
+        reference's ``_evaluate`` does, so every reader sees what it sees on the reference
+        without a copy at each evaluation (readers take them fresh at every step).
+        """
+        loe = self.loe
+        loe._loe, loe._held, loe.dominant_bin = self._loe, self._held, self._dominant
+        loe.amplitude, loe.filtered = self._amplitude, self._filtered
+        if loe.fit_window:
+            for name, row in zip(FIT_ROWS, self._fit_out, strict=True):
+                setattr(loe, name, row)
+            loe.reason = self._reason
 
     def step(self, y: npt.ArrayLike, u_prev: npt.ArrayLike) -> FaultEstimate:
         """Run one controller step (see :class:`ObserverBankEstimator`), compiled."""
@@ -112,24 +129,9 @@ class CompiledBankEstimator(ObserverBankEstimator):
             self._scale_sq, self._inv_gain_sq, self._threshold_sq, self._min_amplitude,
             self._loe, self._held, self._dominant, self._amplitude, self._filtered,
             self._fit_out, self._reason, self._x_hat, self._u_f, self._work)
-        if self._state[kernel.EVALUATED]:
-            self._publish()
         conf = self.loe.confidence.copy()
         return FaultEstimate(self._x_hat.copy(), self._loe.copy(), self._held.copy(),
                              self._u_f.copy(), conf)
-
-    def _publish(self) -> None:
-        """Copy the window's results onto the LOE estimator (what readers of it see)."""
-        loe = self.loe
-        loe._loe = self._loe.copy()
-        loe._held = self._held.copy()
-        loe.dominant_bin = self._dominant.astype(int)
-        loe.amplitude = self._amplitude.copy()
-        loe.filtered = self._filtered.copy()
-        if loe.fit_window:
-            for name, row in zip(FIT_ROWS, self._fit_out, strict=True):
-                setattr(loe, name, row.copy())
-            loe.reason = self._reason.astype(int)
 
 
 class CompiledActuatorMonitor(ActuatorMonitor):
