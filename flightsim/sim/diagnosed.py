@@ -111,6 +111,7 @@ class DiagnosedLaw:
         self.dt_s = float(dt_s)
         self.u0 = np.asarray(u0, dtype=float)
         self.m = self.u0.size
+        self._no_offset = np.zeros(self.m)
         self.estimator = estimator
         self.reconfiguration: Reconfiguration = reconfiguration
         self._absolute = estimator is not None and absolute
@@ -279,7 +280,9 @@ class DiagnosedLaw:
         est = self.last
         if method == "off" or est is None:
             return None
-        offset = self.u0 if self._absolute else np.zeros(self.m)
+        offset = self.u0 if self._absolute else self._no_offset
+        if method == "eq58":  # reconfigure()'s sum and the difference below, without copies
+            return (offset + ((u_prev + offset) - (est.u_f_hat + offset))) - offset
         u_unc = offset.copy()
         if method == "scaled":
             assert isinstance(self.mpc, EfficientMPC)
