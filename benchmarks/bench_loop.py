@@ -11,10 +11,14 @@ held at trim with its trim inputs, ``plant.step`` only). The compiled engine's o
 (or cache load) is printed apart.
 
 Part 2 times ``python -m flightsim run SCENARIO`` (all runs, figures included) in a subprocess,
-``--repeats`` times, and samples the resident memory of its whole process tree (the parent and
-its workers) every 20 ms; it prints the median wall time and the largest summed RSS, and the
-ratio of that wall time to JSBSim alone flying the same simulated time (every run's duration in
-plant steps × the JSBSim step measured in part 1).
+``--repeats`` times per engine (the engines in turn), and samples the resident memory of its
+whole process tree (the parent and its workers) every 20 ms; it prints the median wall time and
+the largest summed RSS, and the ratio of that wall time to JSBSim alone flying the same
+simulated time (every run's duration in plant steps × the JSBSim step).
+
+JSBSim's step is measured before and after part 1 and after each round of part 2; the ratios
+use the smallest of those medians (on a shared machine the least disturbed, which makes the
+ratios the conservative ones), and every sample is printed.
 """
 
 from __future__ import annotations
@@ -156,9 +160,14 @@ def main() -> None:
     parser.add_argument("--skip-run", action="store_true", help="only part 1")
     args = parser.parse_args()
     path = Path(args.scenario)
-    jsb = jsbsim_step_us()
+    # JSBSim's step before and after the flights: on a shared machine the smaller is the one
+    # least disturbed (and the ratios against it the conservative ones)
+    samples = [jsbsim_step_us()]
     rows = loop_costs(path, Engine.REFERENCE) + loop_costs(path, Engine.COMPILED)
-    print(f"\nLoop cost per step, medians, µs (JSBSim F-16 step alone: {jsb:.1f} µs)\n")
+    samples.append(jsbsim_step_us())
+    jsb = min(samples)
+    print(f"\nLoop cost per step, medians, µs (JSBSim F-16 step alone: {jsb:.1f} µs, the "
+          f"smaller of {', '.join(f'{x:.1f}' for x in samples)} measured before and after)\n")
     print("plant: one plant step; law: the control laws per controller step (mpc: of it, the "
           "MPC steps —\nthe reference's QP layer, the compiled whole step —; glue: the rest); "
           "estim.: estimators; guid.: guidance;\nloop = law + estim. + guid.; all/plant step: "
@@ -180,16 +189,27 @@ def main() -> None:
     scenario = load_scenario(path)
     steps = len(scenario.plants) * len(scenario.controllers) * scenario.duration_s \
         / scenario.plant_dt_s
+    engines = (Engine.REFERENCE, Engine.COMPILED)
+    walls: dict[Engine, list[float]] = {e: [] for e in engines}
+    peaks = dict.fromkeys(engines, 0)
+    for _ in range(args.repeats):  # the engines in turn, so a slow spell hits both
+        for engine in engines:
+            one, peak = whole_run(path, 1, engine)
+            walls[engine] += one
+            peaks[engine] = max(peaks[engine], peak)
+        samples.append(jsbsim_step_us())
+    jsb = min(samples)
     alone_s = steps * jsb * 1e-6
     print(f"\nWhole run (python -m flightsim run {path.name}, figures included), "
-          f"{args.repeats} repeats per engine; JSBSim alone flying the same {steps:.0f} plant "
-          f"steps: {alone_s:.2f} s\n")
-    for engine in (Engine.REFERENCE, Engine.COMPILED):
-        walls, peak = whole_run(path, args.repeats, engine)
-        wall = float(np.median(walls))
-        print(f"{engine.value:<10} wall median {wall:.1f} s (min {min(walls):.1f}, max "
-              f"{max(walls):.1f}), {wall / alone_s:.1f}x JSBSim alone; peak memory of the "
-              f"process tree {peak / 1024:.0f} MB")
+          f"{args.repeats} repeats per engine, in turn; JSBSim alone flying the same {steps:.0f} "
+          f"plant steps: {alone_s:.2f} s (its step {jsb:.1f} µs, the smallest of "
+          f"{', '.join(f'{x:.1f}' for x in samples)})\n")
+    for engine in engines:
+        wall = float(np.median(walls[engine]))
+        print(f"{engine.value:<10} wall median {wall:.1f} s (min {min(walls[engine]):.1f}, max "
+              f"{max(walls[engine]):.1f}), {wall / alone_s:.1f}x JSBSim alone; peak memory of "
+              f"the process tree {peaks[engine] / 1024:.0f} MB")
+
 
 if __name__ == "__main__":
     main()

@@ -3,7 +3,9 @@
 ``engine: compiled`` (the default) swaps, after a controller is built, every part that has a
 compiled twin for that twin; ``engine: reference`` flies the numpy classes, the definition the
 tests compare the compiled parts against (equal time histories to 1e-9). The parts compiled so
-far are listed in :data:`COMPILED_PARTS`; a part without a twin runs its reference in both.
+far are listed in :data:`COMPILED_PARTS`; a part without a twin runs its reference in both. A run
+with any compiled part also does its bookkeeping (the actuator clip and the run's counts) in
+:mod:`flightsim.sim.tally_kernel`.
 
 The one-off cost of the kernels — numba compiling them, or loading them from its cache in the
 user cache folder (:func:`controllers._jit.user_cache_base`) — is paid by :func:`warm_up` before
