@@ -528,7 +528,7 @@ def step_breakdown() -> list[tuple[str, float]]:
             map(math.isfinite, f.tolist())),
         "  constraints.gamma_checked(u_prev)": lambda: cons.gamma_checked(u),
         "  WarmQP.solve -> DualQP.solve, shortcut": lambda: qp.solve(f, gamma),
-        "  StepInfo(...) (frozen dataclass)": lambda: StepInfo(
+        "  StepInfo(...) (named tuple)": lambda: StepInfo(
             StepMode.SOLVED_UNCONSTRAINED, DualStatus.CONVERGED, 0, 0.0, u_unc),
         "  (not on this path) limits.nearest_admissible": lambda: lim.nearest_admissible(
             u_unc, u, mpc.dT),

@@ -72,7 +72,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -143,9 +143,10 @@ class GuidanceConfig:
                 raise ValueError(f"GuidanceConfig.{f.name} must be < π/2 rad, got {value!r}")
 
 
-@dataclass(frozen=True)
-class GuidanceCommand:
+class GuidanceCommand(NamedTuple):
     """Setpoints for the inner loop from one guidance step, with what produced them.
+
+    Immutable (a named tuple: one is made at every guidance step).
 
     Attributes
     ----------
@@ -364,7 +365,9 @@ class Algorithm2Guidance:
 def _position(position_m: ArrayLike) -> tuple[float, float, float]:
     """Return ``position_m`` as three finite floats, or raise ValueError."""
     p = np.asarray(position_m, dtype=float)
-    if p.shape != (3,) or not np.all(np.isfinite(p)):
-        raise ValueError(f"position_m must be 3 finite numbers (north_m, east_m, alt_m), "
-                         f"got {position_m!r}")
-    return float(p[0]), float(p[1]), float(p[2])
+    if p.shape == (3,):
+        n, e, h = p.tolist()
+        if math.isfinite(n) and math.isfinite(e) and math.isfinite(h):
+            return n, e, h
+    raise ValueError(f"position_m must be 3 finite numbers (north_m, east_m, alt_m), "
+                     f"got {position_m!r}")

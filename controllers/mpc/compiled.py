@@ -72,14 +72,15 @@ class _Workspace:
 
     def _result(self, elapsed_s: float) -> tuple[FloatArray, StepInfo]:
         """Return the kernel's input and its StepInfo (raise on refused QP data)."""
-        code = int(self._out[kernel.CODE])
+        out = self._out.tolist()  # one conversion for the four codes
+        code = out[kernel.CODE]
         if code < -1:
             raise ValueError(_BAD_DATA[code])
         self.fallback_count = int(self._state[kernel.FALLBACKS])
         status = None if code == -1 else _common.STATUS[code]
-        info = StepInfo(_MODES[int(self._out[kernel.MODE])], status,
-                        int(self._out[kernel.ITERATIONS]), 0.0 if status is None else elapsed_s,
-                        self._u_unc.copy(), bool(self._out[kernel.EMPTY]))
+        info = StepInfo(_MODES[out[kernel.MODE]], status, out[kernel.ITERATIONS],
+                        0.0 if status is None else elapsed_s, self._u_unc.copy(),
+                        bool(out[kernel.EMPTY]))
         return self._u_out.copy(), info
 
 

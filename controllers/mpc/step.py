@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from enum import Enum
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -26,9 +25,8 @@ class StepMode(Enum):
     """The QP did not converge (or gave a non-finite result): nearest admissible input."""
 
 
-@dataclass(frozen=True)
-class StepInfo:
-    """Diagnostics of one MPC step.
+class StepInfo(NamedTuple):
+    """Diagnostics of one MPC step (immutable; a named tuple: one is made at every step).
 
     Attributes
     ----------

@@ -151,13 +151,15 @@ class DiagnosedLaw:
     def set_trim_signals(self, signals: np.ndarray) -> None:
         """Take the plant's signals at trim, the centre of :attr:`envelope`."""
         self._trim_signals = np.asarray(signals, dtype=float).copy()
+        if self.envelope is not None:  # the envelope's centre, taken once
+            self._trim_at = self._trim_signals[self.envelope[0]]
 
     def observe_signals(self, signals: np.ndarray) -> None:
         """Take this step's measured plant signals: inside :attr:`envelope` or not."""
         if self.envelope is None or self._trim_signals is None:
             return
         idx, limit = self.envelope
-        inside = np.abs(signals[idx] - self._trim_signals[idx]) <= limit
+        inside = np.abs(signals[idx] - self._trim_at) <= limit
         self.within_envelope = np.count_nonzero(inside) == inside.size
 
     @property
