@@ -26,6 +26,8 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, BinaryIO
 
+from flightsim.results.files import remove_temporaries
+
 __all__ = ["can_fork", "split_map"]
 
 
@@ -134,6 +136,4 @@ def _kill(pid: int, pipe: BinaryIO, folder: Path | None) -> None:
         pass  # already reaped by the reader
     pipe.close()
     if folder is not None:
-        from flightsim.parallel import remove_temporaries
-
         remove_temporaries(folder)

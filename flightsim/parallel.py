@@ -187,12 +187,6 @@ def fly_one(scenario: Any, plant: str, controller: int, folder: Path, plots: boo
                        progress=report, style=style or DEFAULT_STYLE)
 
 
-def remove_temporaries(folder: Path) -> None:
-    """Delete the hidden temporary files (``.<name>.<pid>.<hex>.tmp``) a terminated worker left."""
-    for tmp in folder.glob(".*.tmp"):
-        tmp.unlink(missing_ok=True)
-
-
 def default_jobs(n_runs: int) -> int:
     """Return the default number of workers: one per core, at most one per run, at least 1."""
     return max(1, min(n_runs, multiprocessing.cpu_count()))

@@ -30,7 +30,7 @@ from flightsim.output import (
 )
 from flightsim.plots.save import DEFAULT_STYLE, FORMATS, FigureStyle
 from flightsim.progress import RunBoard
-from flightsim.results.files import atomic_write_text
+from flightsim.results.files import atomic_write_text, remove_temporaries
 from flightsim.results.seeds import over_seeds
 from flightsim.results.summary import RunSummary, write_summary
 from flightsim.results.table import format_run_table, format_seed_table
@@ -97,8 +97,6 @@ def run_scenario(scenario: Scenario, folder: Path, *, plots: bool, jobs: int = 1
             if plots:
                 extra["plots"] = draw_all(_figures(scenario, folder, out, style))
     except KeyboardInterrupt:  # leave a valid summary: finished runs kept, the rest marked
-        from flightsim.parallel import remove_temporaries
-
         remove_temporaries(folder)
         out.runs = [replace(r, status=RunStatus.INTERRUPTED)
                     if r.status is RunStatus.PENDING else r for r in out.runs]
@@ -247,7 +245,7 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
                 if reason is None:
                     out.record(i, result)
                 else:
-                    parallel.remove_temporaries(folder)
+                    remove_temporaries(folder)
                     out.runs[i] = failed(out.runs[i], reason)
                 _written(scenario, folder, out, extra, i)
             feed.join()

@@ -1,9 +1,17 @@
-"""flightsim.forked: half the tasks in a forked child, nothing lost whatever the child does."""
+"""flightsim.forked: half the tasks in a forked child, nothing lost whatever the child does.
+
+Fork needs a single-threaded process, and the suite's process is not one by the time these
+tests run (earlier tests leave threads behind), so :func:`test_in_a_fresh_process` runs this
+module again in a fresh interpreter, where every other test must run, not skip.
+"""
 
 from __future__ import annotations
 
 import os
+import re
 import signal
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -12,12 +20,35 @@ import pytest
 
 from flightsim import forked
 
+#: Set in the fresh interpreter of :func:`test_in_a_fresh_process`.
+INNER = "FLIGHTSIM_FORKED_INNER"
+LINUX = sys.platform.startswith("linux")
+
 
 @pytest.fixture(autouse=True)
-def _single_threaded() -> None:
-    """Fork needs Linux and this process single-threaded (checked when each test runs)."""
-    if not forked.can_fork():
-        pytest.skip(f"cannot fork here: {threading.active_count()} threads")
+def _fresh_process(request: pytest.FixtureRequest) -> None:
+    """Run the fork tests only in the fresh interpreter, and fail there if it cannot fork."""
+    if request.node.name == "test_in_a_fresh_process":
+        return
+    if os.environ.get(INNER) != "1":
+        pytest.skip("run by test_in_a_fresh_process in a single-threaded interpreter")
+    if LINUX and not forked.can_fork():
+        pytest.fail(f"the fresh interpreter has threads: {threading.enumerate()}")
+    if not LINUX:
+        pytest.skip("fork: Linux only")
+
+
+@pytest.mark.skipif(not LINUX, reason="fork: Linux only")
+def test_in_a_fresh_process() -> None:
+    tests = [name for name in globals() if name.startswith("test_")
+             and name != "test_in_a_fresh_process"]
+    done = subprocess.run(
+        [sys.executable, "-m", "pytest", __file__, "-q", "-p", "no:cacheprovider",
+         "-k", "not test_in_a_fresh_process"],
+        env={**os.environ, INNER: "1"}, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert re.search(rf"\b{len(tests)} passed\b", done.stdout), done.stdout
+    assert "skipped" not in done.stdout, done.stdout
 
 
 def _whose(task: int) -> str:

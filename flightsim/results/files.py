@@ -76,3 +76,9 @@ def _json_safe(value: Any) -> Any:
 def write_json(path: Path, obj: Any) -> None:
     """Write ``obj`` as indented JSON atomically (NaN/Inf become null: the file is strict JSON)."""
     atomic_write_text(path, json.dumps(_json_safe(obj), indent=2, allow_nan=False) + "\n")
+
+
+def remove_temporaries(folder: Path) -> None:
+    """Delete the hidden temporaries (``.<name>.<pid>.<hex>.tmp``) a killed writer left."""
+    for tmp in folder.glob(".*.tmp"):
+        tmp.unlink(missing_ok=True)
