@@ -74,7 +74,7 @@ def split_map(fn: Callable[[Any], str | None], tasks: Sequence[Any], *, jobs: in
         for i in _taken(queue_r):
             mine.add(i)
             results[i] = fn(tasks[i])
-        theirs = _collect(report, pid)
+        theirs = _collect(report, pid, folder)
     except BaseException:
         _kill(pid, report, folder)
         raise
@@ -111,12 +111,18 @@ def _child(fn: Callable[[Any], str | None], tasks: Sequence[Any], queue_r: int,
         os._exit(status)  # no atexit handlers, no flush of the parent's buffered output
 
 
-def _collect(pipe: BinaryIO, pid: int) -> dict[int, str | None]:
-    """Read the child's results and reap it; empty when it did not exit cleanly."""
+def _collect(pipe: BinaryIO, pid: int, folder: Path | None) -> dict[int, str | None]:
+    """Read the child's results and reap it; empty when it did not exit cleanly.
+
+    A child that died may have left the file it was writing half-done in ``folder``: removed
+    (this process has finished its own tasks by now, so none of its files is half-done).
+    """
     with pipe:
         data = pipe.read()
     _, status = os.waitpid(pid, 0)
     if not os.WIFEXITED(status) or os.WEXITSTATUS(status) != 0:
+        if folder is not None:
+            remove_temporaries(folder)
         return {}
     try:
         done = json.loads(data)

@@ -218,8 +218,9 @@ def draw(task: tuple[Any, tuple[Any, ...], dict[str, Any]]) -> str | None:
 def draw_all(tasks: list[Any], *, jobs: int = 1, folder: Path | None = None) -> list[str]:
     """Draw figure tasks; warn about the ones that failed.
 
-    With ``jobs`` ≥ 2 a forked child draws every other one (:func:`flightsim.forked.split_map`;
-    ``folder``: where they are written, cleaned of a killed child's temporary files).
+    With ``jobs`` ≥ 2 a forked child shares them, each process taking the next as it is free
+    (:func:`flightsim.forked.split_map`; ``folder``: where they are written, cleaned of a dead
+    child's temporary files).
     """
     from flightsim.forked import split_map
 

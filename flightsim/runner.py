@@ -255,7 +255,7 @@ def _run_parallel(scenario: Scenario, folder: Path, todo: list[_Todo], out: _Out
     # The workers are gone before the scenario's figures are drawn here: their memory (JSBSim,
     # numba, a run's history) is not held while this process draws.
     extra.update(_scenario_results(scenario, folder, out))
-    if plots:  # a forked child draws half of them: the other core is idle by now
+    if plots:  # shared with a forked child: the other core is idle by now
         extra["plots"] = draw_all(_figures(scenario, folder, out, style), jobs=jobs,
                                   folder=folder)
 

@@ -94,15 +94,19 @@ def test_a_running_thread_keeps_the_tasks_here() -> None:
         thread.join()
 
 
-def test_a_killed_child_has_its_tasks_done_again_here() -> None:
+def test_a_killed_child_has_its_tasks_done_again_here(tmp_path: Path) -> None:
     parent = os.getpid()
 
     def die_in_child(task: int) -> str:
-        if os.getpid() != parent:
+        if os.getpid() != parent:  # killed in the middle of writing a file
+            (tmp_path / f".figure.{os.getpid()}.ab.tmp").write_text("half")
             os.kill(os.getpid(), signal.SIGKILL)
+        time.sleep(0.05)  # long enough that the child, once forked, takes one
         return _whose(task)
 
-    assert forked.split_map(die_in_child, list(range(6)), jobs=2) == [_whose(t) for t in range(6)]
+    results = forked.split_map(die_in_child, list(range(6)), jobs=2, folder=tmp_path)
+    assert results == [_whose(t) for t in range(6)]
+    assert not list(tmp_path.glob(".*.tmp"))  # its half-written file removed
 
 
 def test_a_failed_task_in_the_child_stays_failed() -> None:

@@ -144,19 +144,19 @@ class DiagnosedLaw:
         #: actuator monitor; None until :meth:`observe_positions` is told them.
         self.positions: np.ndarray | None = None
         self.envelope = envelope
-        self._trim_signals: np.ndarray | None = None
+        #: The envelope's centre: the plant's signals at trim at its indices (None: not told).
+        self._trim_at: np.ndarray | None = None
         #: Whether the last measured signals were within :attr:`envelope`.
         self.within_envelope = True
 
     def set_trim_signals(self, signals: np.ndarray) -> None:
         """Take the plant's signals at trim, the centre of :attr:`envelope`."""
-        self._trim_signals = np.asarray(signals, dtype=float).copy()
-        if self.envelope is not None:  # the envelope's centre, taken once
-            self._trim_at = self._trim_signals[self.envelope[0]]
+        if self.envelope is not None:
+            self._trim_at = np.array(signals, dtype=float)[self.envelope[0]]  # a copy
 
     def observe_signals(self, signals: np.ndarray) -> None:
         """Take this step's measured plant signals: inside :attr:`envelope` or not."""
-        if self.envelope is None or self._trim_signals is None:
+        if self.envelope is None or self._trim_at is None:
             return
         idx, limit = self.envelope
         inside = np.abs(signals[idx] - self._trim_at) <= limit
