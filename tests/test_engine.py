@@ -3,8 +3,8 @@
 Every shipped scenario is flown, shortened, with each of its controllers on one plant (the
 linear one where it has it), once per engine: the time histories must agree to 1e-9 (relative
 to max(1, |value|)), and the compiled run must list exactly the parts that have a compiled twin
-(observer banks, constrained efficient MPCs). The main job's efficient MPC is also flown on
-JSBSim through both faults.
+(observer banks, constrained efficient MPCs, and the loops stepped by one compiled call). The
+main job's efficient MPC is also flown on JSBSim through both faults.
 """
 
 from __future__ import annotations
@@ -47,7 +47,19 @@ def expected_parts(spec: object) -> tuple[str, ...]:
         mpc = {"empc": "efficient_mpc", "impc": "integral_mpc"}.get(spec.type)  # type: ignore
         if mpc is not None and loop.constrained:
             parts.append(f"{loop.loop.value}.{mpc}")
+        if mpc is not None and loop.constrained and _one_call(loop):
+            parts.append(f"{loop.loop.value}.loop_step")
     return tuple(parts)
+
+
+def _one_call(loop: object) -> bool:
+    """Whether a constrained MPC loop is stepped by one compiled call (flightsim.sim.fused)."""
+    fdd = getattr(loop, "fdd", None)
+    return (fdd is not None and fdd.estimator is not None
+            and fdd.estimator.type == "observer_bank"
+            and not (fdd.decisions is not None and fdd.decisions.position_monitor)
+            and getattr(loop, "state_estimator", None) is None and not fdd.excitation
+            and fdd.reconfiguration in ("off", "eq58"))
 
 
 def histories_agree(a: np.ndarray, b: np.ndarray) -> float:
@@ -95,12 +107,14 @@ def test_a_jsbsim_flight_through_the_faults_is_the_same() -> None:
     assert worst <= 1e-9, worst
     assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank",
                                  "longitudinal.fault_decider", "lateral.fault_decider",
-                                 "longitudinal.efficient_mpc", "lateral.efficient_mpc"}
+                                 "longitudinal.efficient_mpc", "lateral.efficient_mpc",
+                                 "longitudinal.loop_step", "lateral.loop_step"}
     worst, report = fly_both(scenario, PlantKind.JSBSIM, 1)  # the integral-action MPC
     assert worst <= 1e-9, worst
     assert set(report.parts) == {"longitudinal.observer_bank", "lateral.observer_bank",
                                  "longitudinal.fault_decider", "lateral.fault_decider",
-                                 "longitudinal.integral_mpc", "lateral.integral_mpc"}
+                                 "longitudinal.integral_mpc", "lateral.integral_mpc",
+                                 "longitudinal.loop_step", "lateral.loop_step"}
 
 
 def test_the_engine_key(tmp_path: Path) -> None:

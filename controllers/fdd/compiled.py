@@ -119,16 +119,20 @@ class CompiledBankEstimator(ObserverBankEstimator):
                 setattr(loe, name, row)
             loe.reason = self._reason
 
+    def kernel_arguments(self) -> tuple[np.ndarray, ...]:
+        """Return the kernel's arguments after ``y`` and ``u_prev`` (valid until a reset)."""
+        return (self._state, self._ints, self._floats, self._z, self._fused, self._y_prev,
+                self._G, self._D, self.bank._two_eps, self._x_select, self.input_offset,
+                self._lag_whole, self._lag_frac, self._history, self._buf, self._transform,
+                self._average, self._scale_sq, self._inv_gain_sq, self._threshold_sq,
+                self._min_amplitude, self._loe, self._held, self._dominant, self._amplitude,
+                self._filtered, self._fit_out, self._reason, self._x_hat, self._u_f,
+                self._work)
+
     def step(self, y: npt.ArrayLike, u_prev: npt.ArrayLike) -> FaultEstimate:
         """Run one controller step (see :class:`ObserverBankEstimator`), compiled."""
-        kernel.estimator_step(
-            np.asarray(y, dtype=float), np.asarray(u_prev, dtype=float), self._state,
-            self._ints, self._floats, self._z, self._fused, self._y_prev, self._G, self._D,
-            self.bank._two_eps, self._x_select, self.input_offset, self._lag_whole,
-            self._lag_frac, self._history, self._buf, self._transform, self._average,
-            self._scale_sq, self._inv_gain_sq, self._threshold_sq, self._min_amplitude,
-            self._loe, self._held, self._dominant, self._amplitude, self._filtered,
-            self._fit_out, self._reason, self._x_hat, self._u_f, self._work)
+        kernel.estimator_step(np.asarray(y, dtype=float), np.asarray(u_prev, dtype=float),
+                              *self.kernel_arguments())
         conf = self.loe.confidence.copy()
         return FaultEstimate(self._x_hat.copy(), self._loe.copy(), self._held.copy(),
                              self._u_f.copy(), conf)

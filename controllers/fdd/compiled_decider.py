@@ -42,6 +42,13 @@ class CompiledFaultDecider(FaultDecider):
         self._ones, self._infs, self._zeros = np.ones(self.m), np.full(self.m, np.inf), \
             np.zeros(self.m)
 
+    def kernel_arguments(self) -> tuple[np.ndarray, ...]:
+        """Return the kernel's arguments after ``monitor_code`` (valid until a reset)."""
+        return (self._ints, self._floats, _CODES, self._tol_c, self._watched_c, self._S,
+                self._code, self._anchor, self._known_at, self.declared_at_s, self._cal_sum,
+                self._cal_n, self.measured_noise, self.unreliable, self._loe_sum, self._loe_n,
+                self._loe_last, self._change_at, self._s_max)
+
     def update(self, t_s: float, *, gain: FloatArray, residual: FloatArray,
                held: npt.NDArray[np.bool_], mean_effective: FloatArray,
                rms_effective: FloatArray, ac_gain: FloatArray | None = None,
@@ -72,10 +79,7 @@ class CompiledFaultDecider(FaultDecider):
             float(t_s), bool(valid), _f(gain), _f(residual), np.asarray(held, dtype=np.bool_),
             _f(mean_effective), _f(rms_effective), _f(ac_gain), _f(ac_residual),
             self._zeros if loe is None else _f(loe), loe is not None, frozen, monitored,
-            monitor_code, self._ints, self._floats, _CODES, self._tol_c, self._watched_c,
-            self._S, self._code, self._anchor, self._known_at, self.declared_at_s,
-            self._cal_sum, self._cal_n, self.measured_noise, self.unreliable, self._loe_sum,
-            self._loe_n, self._loe_last, self._change_at, self._s_max)
+            monitor_code, *self.kernel_arguments())
         return Decision(self._code.copy(), self._s_max.copy())
 
 

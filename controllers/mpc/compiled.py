@@ -94,6 +94,13 @@ class CompiledEfficientMPC(_Workspace, EfficientMPC):
         self._f_gain_c = blas_layout(self._f_gain)
         self._H_c = blas_layout(self.H_qp)
 
+    def kernel_arguments(self) -> tuple[np.ndarray, ...]:
+        """Return the kernel's arguments after ``has_reconf``."""
+        return (self._F, self._K, self._f_gain_c, self._H_c, self._gamma_base, self._pos_min,
+                self._pos_max, self._d_lo, self._d_hi, self._data, self._index, self._lam_prev,
+                self._lam, self._gamma, self._U, self._u_unc, self._u_out, self._state,
+                self._out)
+
     def step(self, x_hat: npt.ArrayLike, setpoint: npt.ArrayLike, u_prev: npt.ArrayLike,
              u_reconf: npt.ArrayLike | None = None) -> tuple[FloatArray, StepInfo]:
         """Compute the input for one sampling instant (see :meth:`EfficientMPC.step`)."""
@@ -106,10 +113,7 @@ class CompiledEfficientMPC(_Workspace, EfficientMPC):
             np.asarray(x_hat, dtype=np.float64), np.asarray(setpoint, dtype=np.float64).reshape(-1),
             np.asarray(u_prev, dtype=np.float64).reshape(m),
             np.asarray(u_reconf, dtype=np.float64).reshape(m) if shifted else self._none,
-            shifted, self._F, self._K, self._f_gain_c, self._H_c, self._gamma_base,
-            self._pos_min, self._pos_max, self._d_lo, self._d_hi, self._data, self._index,
-            self._lam_prev, self._lam, self._gamma, self._U, self._u_unc, self._u_out,
-            self._state, self._out)
+            shifted, *self.kernel_arguments())
         return self._result(time.perf_counter() - t0)
 
 
@@ -124,6 +128,13 @@ class CompiledIntegralMPC(_Workspace, IntegralMPC):
         self._K_bar = blas_layout(self.K_bar)
         self._x_prev_c = np.zeros(self.A.shape[0])
 
+    def kernel_arguments(self) -> tuple[np.ndarray, ...]:
+        """Return the kernel's arguments after ``u_prev``."""
+        return (self._HC_c, self._F_z, self._neg_GtQ, self._K_bar, self._gamma_base,
+                self._pos_min, self._pos_max, self._d_lo, self._d_hi, self._data, self._index,
+                self._lam_prev, self._lam, self._gamma, self._U, self._x_prev_c, self._u_unc,
+                self._u_out, self._state, self._out)
+
     def step(self, x_hat: npt.ArrayLike, setpoint: npt.ArrayLike, u_prev: npt.ArrayLike
              ) -> tuple[FloatArray, StepInfo]:
         """Compute the input u_prev + ΔU₁ (see :meth:`IntegralMPC.step`)."""
@@ -134,11 +145,7 @@ class CompiledIntegralMPC(_Workspace, IntegralMPC):
         kernel.integral_step(
             np.asarray(x_hat, dtype=np.float64).reshape(self.A.shape[0]),
             np.ascontiguousarray(setpoint, dtype=np.float64).reshape(-1),
-            np.asarray(u_prev, dtype=np.float64).reshape(m), self._HC_c, self._F_z,
-            self._neg_GtQ, self._K_bar, self._gamma_base, self._pos_min, self._pos_max,
-            self._d_lo, self._d_hi, self._data, self._index, self._lam_prev, self._lam,
-            self._gamma, self._U, self._x_prev_c, self._u_unc, self._u_out, self._state,
-            self._out)
+            np.asarray(u_prev, dtype=np.float64).reshape(m), *self.kernel_arguments())
         return self._result(time.perf_counter() - t0)
 
 

@@ -139,6 +139,9 @@ class ControlLoop:
     estimated
         The Kalman filter in front of the law when the loop has a ``state_estimator``
         (``law`` is then that wrapper, around ``diagnosed`` if any), else None.
+    fused
+        The loop's one-call compiled step (:mod:`flightsim.sim.fused`, set by the compiled
+        engine), or None: the loop then steps its parts.
     """
 
     name: str
@@ -155,6 +158,7 @@ class ControlLoop:
     diagnosed: DiagnosedLaw | None = None
     kind: str = ""
     estimated: EstimatedLaw | None = None
+    fused: Any = None
 
     def state_deviation(self, signals: np.ndarray) -> np.ndarray:
         """Return the model-state deviation from the plant signals (headings wrapped)."""
@@ -171,6 +175,8 @@ class ControlLoop:
         ``positions`` the measured surface positions (absolute, plant order) for a loop whose
         decisions monitor them, or None.
         """
+        if self.fused is not None and self.fused.active:
+            return self.fused.command(signals, z_ref_dev, u_applied)
         if self.diagnosed is not None:
             if positions is not None:
                 self.diagnosed.observe_positions(positions[self.input_index] - self.u0)
@@ -281,6 +287,8 @@ class Controller:
             loop.law.reset()
             if loop.diagnosed is not None and trim_signals is not None:
                 loop.diagnosed.set_trim_signals(trim_signals)
+            if loop.fused is not None:
+                loop.fused.reset()
         self.u_applied = self.u_trim.copy()
         self.infos = [None] * len(self.loops)
         if self.heading is not None:

@@ -35,7 +35,7 @@ class Engine(enum.Enum):
 
 #: The parts that have a compiled twin (what ``engine: compiled`` changes).
 COMPILED_PARTS = ("observer_bank", "actuator_monitor", "fault_decider", "kalman",
-                  "efficient_mpc", "integral_mpc")
+                  "efficient_mpc", "integral_mpc", "loop_step")
 
 
 @dataclass(frozen=True)
@@ -81,6 +81,11 @@ def prepare(controller: object, engine: Engine) -> EngineReport:
     if parts and not _warmed:
         compile_s = warm_up()
         _warmed = True
+    t0 = time.perf_counter()
+    for loop in getattr(controller, "loops", ()):
+        if getattr(loop, "fused", None) is not None:
+            loop.fused.warm()  # its array types: compiled once per process, else cached
+    compile_s += time.perf_counter() - t0
     return EngineReport(engine.value, tuple(parts), compile_s)
 
 
@@ -100,6 +105,7 @@ def compile_controller(controller: object) -> list[str]:
     from controllers.fdd.compiled_decider import compile_decider
     from controllers.mpc import EfficientMPC
     from controllers.mpc.compiled import compile_mpc
+    from flightsim.sim.fused import fuse_loop
 
     swapped = []
     for loop in getattr(controller, "loops", ()):
@@ -121,6 +127,8 @@ def compile_controller(controller: object) -> list[str]:
         if mpc is not None and compile_mpc(mpc):  # in place: every wrapper steps it
             kind = "efficient_mpc" if isinstance(mpc, EfficientMPC) else "integral_mpc"
             swapped.append(f"{loop.name}.{kind}")
+        if fuse_loop(loop):  # the parts above chained in one call per step
+            swapped.append(f"{loop.name}.loop_step")
     return swapped
 
 

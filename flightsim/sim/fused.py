@@ -1,0 +1,226 @@
+"""A diagnosed MPC loop stepped by one compiled call (:mod:`flightsim.sim.loop_kernel`).
+
+:func:`fuse_loop` gives a :class:`~flightsim.sim.controller.ControlLoop` a :class:`FusedStep`
+when every part of its step has a compiled twin the kernel can chain: a
+:class:`~flightsim.sim.diagnosed.DiagnosedLaw` (exactly that class) with the compiled observer
+bank, the compiled fault decider without an actuator monitor (or no decider), reconfiguration
+``off`` or ``eq58``, no dither, no Kalman filter in front, no wrapped (heading) state, and the
+compiled efficient or integral-action MPC. Any other loop keeps the separate compiled parts.
+
+The kernel works on the component objects' own arrays, so after each step their state is what
+their own steps would have left — the bank's LOE results the decider and the recorder read, the
+decider's declarations, the MPC's warm start and fallback count —; :meth:`FusedStep.command`
+then sets the few Python attributes the rest of the run reads (the diagnosed law's last estimate
+and decision, the decider's ``off_model``) and builds the step's ``StepInfo``. The estimator is
+not timed apart on this path (it is inside the one call): the loop's ``estimator_ns`` stays empty
+and the run's timing reports the whole step as the controller's. The call's wall time is the
+MPC's ``solve_time_s``, as for the separate compiled MPC.
+
+A QP recorder (``qp-check``) installed before the flight is seen at :meth:`FusedStep.reset`: the
+loop then steps its parts separately, and the reference records every QP.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from controllers.fdd.compiled import CompiledBankEstimator
+from controllers.fdd.compiled_decider import CompiledFaultDecider
+from controllers.fdd.decision import Decision
+from controllers.fdd.estimator import FaultEstimate
+from controllers.mpc import StepInfo
+from controllers.mpc.compiled import CompiledEfficientMPC, CompiledIntegralMPC
+from flightsim.sim import loop_kernel as kernel
+from flightsim.sim.diagnosed import DiagnosedLaw
+
+if TYPE_CHECKING:
+    from flightsim.sim.controller import ControlLoop
+
+
+def why_not_fused(loop: ControlLoop) -> str | None:
+    """Return why ``loop`` cannot be stepped by one compiled call, or None when it can."""
+    diag = loop.diagnosed
+    if diag is None or type(diag) is not DiagnosedLaw or loop.law is not diag:
+        return "no fault diagnosis, or a wrapper around it (a Kalman filter)"
+    if type(diag.estimator) is not CompiledBankEstimator:
+        return "its estimator is not the compiled observer bank"
+    decider = diag.decider
+    if decider is not None and (type(decider) is not CompiledFaultDecider
+                                or decider.monitor is not None):
+        return "its decider is not compiled, or it monitors surface positions"
+    if diag.reconfiguration not in ("off", "eq58") or diag.has_dither:
+        return "a reconfiguration other than eq58, or a dither"
+    if np.count_nonzero(loop.wrap):
+        return "a wrapped (heading) state"
+    mpc = diag.law
+    if type(mpc) not in (CompiledEfficientMPC, CompiledIntegralMPC):
+        return "its law is not a compiled MPC (or a QP recorder wraps it)"
+    assert isinstance(mpc, CompiledEfficientMPC | CompiledIntegralMPC)
+    if mpc._qp is not mpc._warm_qp:
+        return "a QP recorder replaced its QP"
+    return None
+
+
+def fuse_loop(loop: ControlLoop) -> bool:
+    """Give ``loop`` a :class:`FusedStep` when it can have one; return whether it did."""
+    if why_not_fused(loop) is not None:
+        return False
+    loop.fused = FusedStep(loop)
+    return True
+
+
+class FusedStep:
+    """One compiled call per controller step for a diagnosed MPC loop (see the module).
+
+    Parameters
+    ----------
+    loop
+        The loop (:func:`why_not_fused` must have returned None for it).
+
+    Attributes
+    ----------
+    active
+        Whether :meth:`command` steps the loop (set at :meth:`reset`; False when a QP recorder
+        has since been installed).
+    """
+
+    def __init__(self, loop: ControlLoop) -> None:
+        self.loop = loop
+        diag = loop.diagnosed
+        assert diag is not None
+        self.diag = diag
+        self.bank: CompiledBankEstimator = diag.estimator  # type: ignore[assignment]
+        self.decider: CompiledFaultDecider | None = diag.decider  # type: ignore[assignment]
+        self.mpc: CompiledEfficientMPC | CompiledIntegralMPC = diag.law  # type: ignore
+        self._kernel = (kernel.integral_loop_step if isinstance(self.mpc, CompiledIntegralMPC)
+                        else kernel.efficient_loop_step)
+        self._u = np.zeros(loop.input_index.size)
+        self.active = False
+
+    def reset(self) -> None:
+        """Take the parts' arrays after their reset (they are new arrays then)."""
+        loop, diag, m = self.loop, self.diag, self.diag.m
+        self.active = why_not_fused(loop) is None
+        if not self.active:
+            return
+        centre = diag._trim_at
+        envelope = diag.envelope is not None and centre is not None
+        idx, limit = diag.envelope if diag.envelope is not None else (np.zeros(0), np.zeros(0))
+        if centre is None:
+            centre = np.zeros(0)
+        self._ints = np.array([diag._delay, 0, 0, int(envelope), 1, int(diag._feed_estimate),
+                               int(diag.reconfiguration == "eq58"),
+                               int(diag._reconf_mask is not None), int(diag._gate),
+                               int(self.decider is not None), 0], dtype=np.int64)
+        offset = diag.u0 if diag._absolute else np.zeros(m)
+        mask = diag._reconf_mask if diag._reconf_mask is not None else np.ones(m, dtype=bool)
+        self._u_est = np.zeros(m)
+        self._glue = (
+            _ints(loop.state_index), _floats(loop.x0), _ints(loop.input_index),
+            _floats(loop.u0), _floats(offset), _ints(idx),
+            _floats(centre), _floats(limit),
+            np.ascontiguousarray(mask, dtype=np.bool_), np.zeros((diag._delay + 1, m)),
+            np.zeros(loop.state_index.size), np.zeros(m), self._u_est, np.zeros(m), self._ints,
+            np.array([diag.dt_s]))
+        self._bank = self.bank.kernel_arguments()
+        self._decider = (_no_decider(m) if self.decider is None
+                         else (self.decider._none_codes, *self.decider.kernel_arguments()))
+        self._mpc = self.mpc.kernel_arguments()
+        self._arrays = (*self._glue, *self._bank, *self._decider, *self._mpc)  # kept alive
+        addresses = _addresses(self._arrays, self._kinds())
+        self.active = addresses is not None
+        if addresses is not None:
+            self._ptrs, self._shapes = addresses
+
+    def _kinds(self) -> str:
+        """Return the kernel's expected kinds of :attr:`_arrays` (``loop_kernel.KINDS``)."""
+        law = "integral" if isinstance(self.mpc, CompiledIntegralMPC) else "efficient"
+        return " ".join(kernel.KINDS[g] for g in ("glue", "bank", "decider", law))
+
+    def warm(self) -> None:
+        """Compile (or load from the cache) the kernel for this loop's array types.
+
+        One call on copies of the loop's arrays (layouts kept): nothing of the loop changes.
+        """
+        self.reset()
+        if not self.active:
+            return
+        loop = self.loop
+        copies = tuple(a.copy() for a in self._arrays)
+        addresses = _addresses(copies, self._kinds())
+        assert addresses is not None
+        signals = np.zeros(1 + max(int(loop.state_index.max()), *map(int, self._glue[5]), 0))
+        u_applied = np.zeros(1 + int(loop.input_index.max()))
+        self._kernel(signals, np.zeros(len(loop.cvs)), u_applied, *addresses, self._u.copy())
+
+    def command(self, signals: np.ndarray, z_ref_dev: np.ndarray, u_applied: np.ndarray
+                ) -> tuple[np.ndarray, StepInfo]:
+        """Return the loop's absolute command (model input order) and its diagnostics.
+
+        Raises
+        ------
+        FloatingPointError
+            The estimator's estimate was not finite (nothing of it reached the law).
+        """
+        t0 = time.perf_counter()
+        self._kernel(signals, z_ref_dev, u_applied, self._ptrs, self._shapes, self._u)
+        elapsed = time.perf_counter() - t0
+        ints, diag, bank = self._ints, self.diag, self.bank
+        if ints[kernel.STATUS]:
+            raise FloatingPointError("the estimator returned a non-finite estimate "
+                                     "(diverged); nothing of it was sent to the plant")
+        diag.last_input = self._u_est.copy()
+        diag.last = FaultEstimate(bank._x_hat.copy(), bank._loe.copy(), bank._held.copy(),
+                                  bank._u_f.copy(), bank.loe.confidence.copy())
+        diag._k += 1
+        within = bool(ints[kernel.WITHIN])
+        diag.within_envelope = within
+        decider = self.decider
+        if decider is not None:
+            decider.off_model = not within
+            diag.decision = Decision(decider._code.copy(), decider._s_max.copy())
+        _, info = self.mpc._result(elapsed)
+        return self._u.copy(), info
+
+
+_DTYPES = {"d": np.dtype(np.float64), "l": np.dtype(np.int64), "b": np.dtype(np.bool_)}
+
+
+def _addresses(arrays: tuple[np.ndarray, ...], kinds: str
+               ) -> tuple[np.ndarray, np.ndarray] | None:
+    """Return the arrays' data addresses and shapes, or None if one is not of its kind.
+
+    A kind is a dtype letter and a number of dimensions (``loop_kernel.KINDS``); every array
+    must also be C-contiguous (the kernel's views are).
+    """
+    expected = kinds.split()
+    if len(expected) != len(arrays):
+        return None
+    ptrs, shapes = np.zeros(len(arrays), dtype=np.int64), np.zeros((len(arrays), 2), np.int64)
+    for k, (a, kind) in enumerate(zip(arrays, expected, strict=True)):
+        if (not isinstance(a, np.ndarray) or a.dtype != _DTYPES[kind[0]]
+                or a.ndim != int(kind[1]) or not a.flags.c_contiguous):
+            return None
+        ptrs[k] = a.ctypes.data
+        shapes[k, :a.ndim] = a.shape
+    return ptrs, shapes
+
+
+def _ints(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.int64)
+
+
+def _floats(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _no_decider(m: int) -> tuple[np.ndarray, ...]:
+    """Arrays of the decider kernel's types for a loop without decisions (never read)."""
+    f, i = np.zeros(m), np.zeros(m, dtype=np.int64)
+    return (i, np.zeros(5, dtype=np.int64), np.zeros(8), np.zeros(4, dtype=np.int64), f,
+            np.ones(m, dtype=np.bool_), np.zeros((3, m)), i.copy(), f.copy(), f.copy(),
+            f.copy(), f.copy(), f.copy(), f.copy(), np.zeros(m, dtype=np.bool_), f.copy(),
+            f.copy(), f.copy(), f.copy(), f.copy())

@@ -1,0 +1,256 @@
+"""One compiled call per control loop: a diagnosed MPC loop's whole controller step.
+
+:func:`efficient_loop_step` (and :func:`integral_loop_step`) runs what
+:meth:`flightsim.sim.controller.ControlLoop.command` runs for a loop with a
+:class:`~flightsim.sim.diagnosed.DiagnosedLaw` around a compiled MPC — the model state's
+deviation picked out of the plant's signals, the decisions' envelope test, the previous applied
+input's deviation and its delay line, the observer bank and its LOE window
+(:func:`controllers.fdd.bank_kernel.estimator_step`), the non-finite-estimate check, the fault
+decision (:func:`controllers.fdd.decider_kernel.decider_update`), the reconfiguration of eq. 58
+with its input mask and declaration gate, the MPC with its dual QP
+(:mod:`controllers.mpc.kernels`) and the absolute command — in the same order of operations, on
+the same arrays the component objects own (so their state stays theirs, and every reader of it
+sees what it sees on the separate kernels). :mod:`flightsim.sim.fused` owns the call.
+
+The loop's arrays reach the kernel as their data addresses (``ptrs``, int64) and shapes
+(``shapes``, (k, 2) int64), taken once per flight by :class:`~flightsim.sim.fused.FusedStep`,
+which keeps the arrays alive: numba's dispatch of ~90 array arguments costs ~7 µs per call and
+of the same arrays in tuples ~16 µs, of these two ~1 µs. Each array's dtype, dimensions and C
+order are fixed here (:data:`KINDS`; a loop whose arrays differ keeps its separate parts), and
+the views are the arrays themselves — same memory, same alignment, so the products round as
+they do on the separate kernels. Inside, the views are grouped in tuples:
+``glue = (state_index, x0, input_index, u0, offset, envelope_index, envelope_centre,
+envelope_limit, reconf_mask, past, x_dev, u_prev, u_est, shift, ints, floats)`` with ``ints``
+(int64) ``[delay, past_count, k, has_envelope, within, feed_estimate, eq58, has_mask, gate,
+has_decider, status]`` and ``floats`` ``[dt_s]``; ``bank``, ``decider`` and ``mpc``
+the component kernels' own arguments after their per-step inputs, in their order.
+``ints[STATUS]`` is set to 1 when the estimate was not finite (nothing after the estimator ran).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numba
+import numpy as np
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+from controllers import _kernel_math
+from controllers._jit import cached_jit
+from controllers.fdd import bank_kernel, decider_kernel
+from controllers.mpc import kernels as mpc_kernels
+from controllers.qp import kernels as qp_kernels
+
+_QP = Path(qp_kernels.__file__).parent
+# every kernel called from here is part of this family's cache key
+jit = cached_jit((Path(__file__), Path(_kernel_math.__file__), Path(bank_kernel.__file__),
+                  Path(decider_kernel.__file__), Path(mpc_kernels.__file__),
+                  *(_QP / n for n in ("_jit.py", "kernels.py", "active_kernel.py",
+                                      "settings.py"))))
+
+#: The tuples of arrays the kernels take (numba types each by its elements).
+Workspace = tuple[Any, ...]
+
+# ``ints`` slots of the glue
+(DELAY, PAST_COUNT, K, HAS_ENVELOPE, WITHIN, FEED_ESTIMATE, EQ58, HAS_MASK, GATE, HAS_DECIDER,
+ STATUS) = range(11)
+
+
+#: Per group, the dtype, dimensions (C order) of each array, in order: ``d`` float64, ``l``
+#: int64, ``b`` bool.
+KINDS = {
+    "glue": "l1 d1 l1 d1 d1 l1 d1 d1 b1 d2 d1 d1 d1 d1 l1 d1",
+    "bank": "l1 l1 d1 d1 d2 d1 d2 d2 d1 d2 d1 l1 d1 d2 d2 d2 d2 d1 d2 d1 d1 d1 b1 l1 d1 d1 d2 l1 "
+            "d1 d1 d2",
+    "decider": "l1 l1 d1 l1 d1 b1 d2 l1 d1 d1 d1 d1 d1 d1 b1 d1 d1 d1 d1 d1",
+    "efficient": "d2 d2 d2 d2 d1 d1 d1 d1 d1 d1 l1 d1 d1 d1 d1 d1 d1 l1 l1",
+    "integral": "d2 d2 d2 d2 d1 d1 d1 d1 d1 d1 l1 d1 d1 d1 d1 d1 d1 d1 l1 l1",
+}
+
+
+def _pointer_typing(typingctx: Any, address: Any) -> Any:
+    """Type and code of ``_pointer(address)``: the int64 address as a void pointer."""
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+    return types.voidptr(types.int64), codegen
+
+
+#: ``_pointer(address)`` in a kernel: a void pointer for numba.carray.
+_pointer: Any = intrinsic(_pointer_typing)
+
+
+@jit
+def _d1(p: np.ndarray, s: np.ndarray, k: int) -> np.ndarray:
+    return numba.carray(_pointer(p[k]), (s[k, 0],), np.float64)
+
+
+@jit
+def _d2(p: np.ndarray, s: np.ndarray, k: int) -> np.ndarray:
+    return numba.carray(_pointer(p[k]), (s[k, 0], s[k, 1]), np.float64)
+
+
+@jit
+def _l1(p: np.ndarray, s: np.ndarray, k: int) -> np.ndarray:
+    return numba.carray(_pointer(p[k]), (s[k, 0],), np.int64)
+
+
+@jit
+def _b1(p: np.ndarray, s: np.ndarray, k: int) -> np.ndarray:
+    return numba.carray(_pointer(p[k]), (s[k, 0],), np.bool_)
+
+
+@jit
+def _glue(p: np.ndarray, s: np.ndarray) -> Workspace:
+    """Return the glue's views (slots 0–15, KINDS["glue"])."""
+    return (_l1(p, s, 0), _d1(p, s, 1), _l1(p, s, 2), _d1(p, s, 3), _d1(p, s, 4), _l1(p, s, 5),
+            _d1(p, s, 6), _d1(p, s, 7), _b1(p, s, 8), _d2(p, s, 9), _d1(p, s, 10),
+            _d1(p, s, 11), _d1(p, s, 12), _d1(p, s, 13), _l1(p, s, 14), _d1(p, s, 15))
+
+
+@jit
+def _bank(p: np.ndarray, s: np.ndarray) -> Workspace:
+    """Return the bank's views (slots 16–46, KINDS["bank"])."""
+    return (_l1(p, s, 16), _l1(p, s, 17), _d1(p, s, 18), _d1(p, s, 19), _d2(p, s, 20),
+            _d1(p, s, 21), _d2(p, s, 22), _d2(p, s, 23), _d1(p, s, 24), _d2(p, s, 25),
+            _d1(p, s, 26), _l1(p, s, 27), _d1(p, s, 28), _d2(p, s, 29), _d2(p, s, 30),
+            _d2(p, s, 31), _d2(p, s, 32), _d1(p, s, 33), _d2(p, s, 34), _d1(p, s, 35),
+            _d1(p, s, 36), _d1(p, s, 37), _b1(p, s, 38), _l1(p, s, 39), _d1(p, s, 40),
+            _d1(p, s, 41), _d2(p, s, 42), _l1(p, s, 43), _d1(p, s, 44), _d1(p, s, 45),
+            _d2(p, s, 46))
+
+
+@jit
+def _decider(p: np.ndarray, s: np.ndarray) -> Workspace:
+    """Return the decider's views (slots 47–66, KINDS["decider"])."""
+    return (_l1(p, s, 47), _l1(p, s, 48), _d1(p, s, 49), _l1(p, s, 50), _d1(p, s, 51),
+            _b1(p, s, 52), _d2(p, s, 53), _l1(p, s, 54), _d1(p, s, 55), _d1(p, s, 56),
+            _d1(p, s, 57), _d1(p, s, 58), _d1(p, s, 59), _d1(p, s, 60), _b1(p, s, 61),
+            _d1(p, s, 62), _d1(p, s, 63), _d1(p, s, 64), _d1(p, s, 65), _d1(p, s, 66))
+
+
+@jit
+def _efficient(p: np.ndarray, s: np.ndarray) -> Workspace:
+    """Return the efficient MPC's views (slots 67–85, KINDS["efficient"])."""
+    return (_d2(p, s, 67), _d2(p, s, 68), _d2(p, s, 69), _d2(p, s, 70), _d1(p, s, 71),
+            _d1(p, s, 72), _d1(p, s, 73), _d1(p, s, 74), _d1(p, s, 75), _d1(p, s, 76),
+            _l1(p, s, 77), _d1(p, s, 78), _d1(p, s, 79), _d1(p, s, 80), _d1(p, s, 81),
+            _d1(p, s, 82), _d1(p, s, 83), _l1(p, s, 84), _l1(p, s, 85))
+
+
+@jit
+def _integral(p: np.ndarray, s: np.ndarray) -> Workspace:
+    """Return the integral-action MPC's views (slots 67–86, KINDS["integral"])."""
+    return (_d2(p, s, 67), _d2(p, s, 68), _d2(p, s, 69), _d2(p, s, 70), _d1(p, s, 71),
+            _d1(p, s, 72), _d1(p, s, 73), _d1(p, s, 74), _d1(p, s, 75), _d1(p, s, 76),
+            _l1(p, s, 77), _d1(p, s, 78), _d1(p, s, 79), _d1(p, s, 80), _d1(p, s, 81),
+            _d1(p, s, 82), _d1(p, s, 83), _d1(p, s, 84), _l1(p, s, 85), _l1(p, s, 86))
+
+
+@jit
+def _finite(x: np.ndarray) -> bool:
+    """Return whether every value is finite."""
+    for i in range(x.size):
+        if not math.isfinite(x[i]):
+            return False
+    return True
+
+
+@jit
+def _inputs(signals: np.ndarray, u_applied: np.ndarray, glue: Workspace) -> None:
+    """Take the state and input deviations, the envelope test and the delay line."""
+    (state_index, x0, input_index, u0, _, env_index, env_centre, env_limit, _, past, x_dev,
+     u_prev, u_est, _, ints, _) = glue
+    for i in range(x_dev.size):
+        x_dev[i] = signals[state_index[i]] - x0[i]
+    if ints[HAS_ENVELOPE]:
+        inside = True
+        for j in range(env_index.size):
+            if not abs(signals[env_index[j]] - env_centre[j]) <= env_limit[j]:
+                inside = False
+        ints[WITHIN] = 1 if inside else 0
+    for i in range(u_prev.size):
+        u_prev[i] = u_applied[input_index[i]] - u0[i]
+    # the deque of the reference: the last delay + 1 inputs, the oldest given to the estimator
+    rows = ints[DELAY] + 1
+    count = ints[PAST_COUNT]
+    past[count % rows] = u_prev
+    count += 1
+    ints[PAST_COUNT] = count
+    if count > ints[DELAY]:
+        u_est[:] = past[(count - 1 - ints[DELAY]) % rows]
+    else:
+        u_est[:] = 0.0
+
+
+@jit
+def _shift(glue: Workspace, u_f: np.ndarray, code: np.ndarray) -> None:
+    """Set eq. (58)'s shift of the unconstrained optimum, masked and gated (DiagnosedLaw)."""
+    (_, _, _, _, offset, _, _, _, mask, _, _, _, u_est, shift, ints, _) = glue
+    for i in range(shift.size):
+        shift[i] = (offset[i] + ((u_est[i] + offset[i]) - (u_f[i] + offset[i]))) - offset[i]
+        if ints[HAS_MASK] and not mask[i]:
+            shift[i] = 0.0
+        if ints[GATE] and code[i] == 0:
+            shift[i] = 0.0
+
+
+@jit
+def _estimate(signals: np.ndarray, u_applied: np.ndarray, glue: Workspace,
+              bank: Workspace, decider: Workspace) -> bool:
+    """Run inputs, estimator, decision and shift; return whether the estimate was finite."""
+    ints, floats, x_dev, u_est = glue[14], glue[15], glue[10], glue[12]
+    ints[STATUS] = 0
+    _inputs(signals, u_applied, glue)
+    bank_kernel.estimator_step(x_dev, u_est, *bank)
+    x_hat, u_f, loe, held, fit = bank[28], bank[29], bank[21], bank[22], bank[26]
+    if not (_finite(x_hat) and _finite(u_f)):
+        ints[STATUS] = 1
+        return False
+    if ints[HAS_DECIDER]:
+        none = decider[0]
+        decider_kernel.decider_update(ints[K] * floats[0], ints[WITHIN] == 1, fit[0], fit[2],
+                                      held, fit[6], fit[5], fit[3], fit[4], loe, True, none,
+                                      False, none, *decider[1:])
+    if ints[EQ58]:
+        _shift(glue, u_f, decider[7])
+    return True
+
+
+@jit
+def _command(glue: Workspace, u_dev: np.ndarray, u_out_abs: np.ndarray) -> None:
+    """Write the absolute command u₀ + u_dev; advance the step counter."""
+    u0, ints = glue[3], glue[14]
+    for i in range(u_dev.size):
+        u_out_abs[i] = u0[i] + u_dev[i]
+    ints[K] += 1
+
+
+@jit
+def efficient_loop_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: np.ndarray,
+                        ptrs: np.ndarray, shapes: np.ndarray, u_out_abs: np.ndarray) -> None:
+    """One controller step of a diagnosed efficient-MPC loop (see the module)."""
+    glue, bank, decider = _glue(ptrs, shapes), _bank(ptrs, shapes), _decider(ptrs, shapes)
+    mpc = _efficient(ptrs, shapes)
+    if not _estimate(signals, u_applied, glue, bank, decider):
+        return
+    ints = glue[14]
+    x_ctrl = bank[28] if ints[FEED_ESTIMATE] else glue[10]
+    mpc_kernels.efficient_step(x_ctrl, z_ref, glue[11], glue[13], ints[EQ58] == 1, *mpc)
+    _command(glue, mpc[-3], u_out_abs)
+
+
+@jit
+def integral_loop_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: np.ndarray,
+                       ptrs: np.ndarray, shapes: np.ndarray, u_out_abs: np.ndarray) -> None:
+    """One controller step of a diagnosed integral-action-MPC loop (see the module)."""
+    glue, bank, decider = _glue(ptrs, shapes), _bank(ptrs, shapes), _decider(ptrs, shapes)
+    mpc = _integral(ptrs, shapes)
+    if not _estimate(signals, u_applied, glue, bank, decider):
+        return
+    x_ctrl = bank[28] if glue[14][FEED_ESTIMATE] else glue[10]
+    mpc_kernels.integral_step(x_ctrl, z_ref, glue[11], *mpc)
+    _command(glue, mpc[-3], u_out_abs)
