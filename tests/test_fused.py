@@ -1,0 +1,132 @@
+"""The one-call compiled loop step (flightsim.sim.fused): when it steps a loop, and what it leaves.
+
+Its flights are compared with the reference in tests/test_engine.py (every shipped scenario);
+here: the loops it declines step their parts and still fly the reference's flight, a QP recorder
+turns it off, an array of another layout turns it off, its warm-up changes nothing, and a
+non-finite estimate stops it before the law.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flightsim.scenario import PlantKind, load_scenario
+from flightsim.scenario.build import build_plan, build_setups, setup_run
+from flightsim.sim.controller import Controller
+from flightsim.sim.engine import Engine
+from flightsim.sim.fused import FusedStep, _addresses
+from flightsim.sim.loop import fly
+from flightsim.sim.qprecord import RecordingLaw
+
+ROOT = Path(__file__).resolve().parents[1]
+MAIN = ROOT / "scenarios" / "helix_faults.yaml"
+
+
+@pytest.fixture(scope="module")
+def main_job() -> tuple[object, object]:
+    scenario = replace(load_scenario(MAIN), duration_s=3.0)
+    return scenario, build_setups(scenario)[PlantKind.LINEAR]
+
+
+def _controller(main_job: tuple[object, object], engine: Engine, which: int = 0
+                ) -> tuple[object, Controller]:
+    scenario, setup = main_job
+    scenario = replace(scenario, engine=engine)  # type: ignore[type-var]
+    plant, controller, _ = setup_run(scenario, setup, scenario.controllers[which])  # type: ignore
+    return plant, controller
+
+
+def _fly(main_job: tuple[object, object], plant: object, controller: Controller) -> np.ndarray:
+    scenario, _ = main_job
+    plan = build_plan(scenario, plant.signal_names)  # type: ignore[arg-type, attr-defined]
+    flight = fly(plant, controller, plan)  # type: ignore[arg-type]
+    assert flight.status.value == "completed", flight.reason
+    h = flight.history
+    return np.column_stack([h[c] for c in h.columns])
+
+
+def _fused(controller: Controller) -> list[FusedStep]:
+    return [loop.fused for loop in controller.loops if loop.fused is not None]
+
+
+@pytest.mark.parametrize("which", [0, 1], ids=["empc", "impc"])
+def test_the_main_job_loops_are_fused_and_fly_the_reference(main_job, which) -> None:
+    plant, reference = _controller(main_job, Engine.REFERENCE, which)
+    expected = _fly(main_job, plant, reference)
+    plant, compiled = _controller(main_job, Engine.COMPILED, which)
+    calls = []
+    for step in _fused(compiled):  # count the one-call steps actually taken
+        inner = step._kernel
+        step._kernel = lambda *a, inner=inner: (calls.append(1), inner(*a))  # type: ignore
+    flown = _fly(main_job, plant, compiled)
+    assert len(_fused(compiled)) == 2 and all(s.active for s in _fused(compiled))
+    assert len(calls) > 0
+    np.testing.assert_array_equal(flown, expected)
+
+
+def test_a_qp_recorder_turns_it_off(main_job) -> None:
+    plant, reference = _controller(main_job, Engine.REFERENCE)
+    expected = _fly(main_job, plant, reference)
+    plant, compiled = _controller(main_job, Engine.COMPILED)
+    compiled.record_qps("linear-empc")
+    flown = _fly(main_job, plant, compiled)
+    assert not any(s.active for s in _fused(compiled))
+    assert all(isinstance(loop.diagnosed.law, RecordingLaw)  # type: ignore[union-attr]
+               for loop in compiled.loops)
+    np.testing.assert_array_equal(flown, expected)
+
+
+def test_an_array_of_another_layout_turns_it_off(main_job) -> None:
+    plant, reference = _controller(main_job, Engine.REFERENCE)
+    expected = _fly(main_job, plant, reference)
+    plant, compiled = _controller(main_job, Engine.COMPILED)
+    step = _fused(compiled)[0]
+    bank = step.bank
+    reset = bank.reset
+
+    def reset_to_fortran_order() -> None:  # the bank's scratch, F-ordered after each reset
+        reset()
+        bank._work = np.asfortranarray(bank._work)
+        assert not bank._work.flags.c_contiguous
+
+    bank.reset = reset_to_fortran_order  # type: ignore[method-assign]
+    flown = _fly(main_job, plant, compiled)
+    assert not step.active and _fused(compiled)[1].active
+    np.testing.assert_array_equal(flown, expected)
+
+
+def test_addresses_check_every_kind() -> None:
+    a, i, b = np.zeros(3), np.zeros(3, dtype=np.int64), np.zeros(3, dtype=bool)
+    ptrs, shapes = _addresses((a, i, b, np.zeros((2, 3))), "d1 l1 b1 d2")  # type: ignore[misc]
+    assert ptrs[0] == a.ctypes.data and shapes[3].tolist() == [2, 3]
+    assert _addresses((i, i, b, np.zeros((2, 3))), "d1 l1 b1 d2") is None  # dtype
+    assert _addresses((a, i, b, np.zeros(6)), "d1 l1 b1 d2") is None  # dimensions
+    assert _addresses((a, i, b, np.zeros((3, 2)).T), "d1 l1 b1 d2") is None  # order
+    assert _addresses((a, i, b), "d1 l1 b1 d2") is None  # count
+
+
+def test_the_warm_up_changes_nothing(main_job) -> None:
+    _, compiled = _controller(main_job, Engine.COMPILED)
+    step = _fused(compiled)[0]
+    step.reset()
+    before = [a.copy() for a in step._arrays]
+    step.warm()
+    assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(before, step._arrays,
+                                                                     strict=True))
+
+
+def test_a_non_finite_estimate_stops_before_the_law(main_job) -> None:
+    plant, compiled = _controller(main_job, Engine.COMPILED)
+    compiled.reset(plant.signals())  # type: ignore[attr-defined]
+    step = _fused(compiled)[0]
+    out_before = step.mpc._u_out.copy()
+    signals = plant.signals().copy()  # type: ignore[attr-defined]
+    signals[step.loop.state_index[0]] = np.nan
+    with pytest.raises(FloatingPointError, match="non-finite estimate"):
+        for _ in range(3):  # the bank's first step only stores y
+            step.command(signals, np.zeros(len(step.loop.cvs)), compiled.u_applied)
+    np.testing.assert_array_equal(step.mpc._u_out, out_before)
