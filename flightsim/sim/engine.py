@@ -7,6 +7,9 @@ far are listed in :data:`COMPILED_PARTS`; a part without a twin runs its referen
 with any compiled part also does its bookkeeping (the actuator clip and the run's counts) in
 :mod:`flightsim.sim.tally_kernel`.
 
+A diagnosed MPC loop whose parts are all compiled is then stepped by one compiled call
+(``<loop>.loop_step``, :mod:`flightsim.sim.fused`).
+
 The one-off cost of the kernels — numba compiling them, or loading them from its cache in the
 user cache folder (:func:`controllers._jit.user_cache_base`) — is paid by :func:`warm_up` before
 the flight and reported apart from the per-step cost (``engine.compile_s`` in summary.json).
