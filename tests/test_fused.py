@@ -21,6 +21,7 @@ from flightsim.sim.engine import Engine
 from flightsim.sim.fused import FusedStep, _addresses
 from flightsim.sim.loop import fly
 from flightsim.sim.qprecord import RecordingLaw
+from flightsim.sim.tally import Tally
 
 ROOT = Path(__file__).resolve().parents[1]
 MAIN = ROOT / "scenarios" / "helix_faults.yaml"
@@ -130,3 +131,21 @@ def test_a_non_finite_estimate_stops_before_the_law(main_job) -> None:
         for _ in range(3):  # the bank's first step only stores y
             step.command(signals, np.zeros(len(step.loop.cvs)), compiled.u_applied)
     np.testing.assert_array_equal(step.mpc._u_out, out_before)
+
+
+def test_a_non_finite_command_is_refused_before_the_clip(main_job) -> None:
+    # the compiled bookkeeping's own check (the kernel that clips and counts)
+    plant, compiled = _controller(main_job, Engine.COMPILED)
+    compiled.reset(plant.signals())  # type: ignore[attr-defined]
+    tally = Tally(compiled, 4)
+    assert tally._compiled
+    names = plant.input_names  # type: ignore[attr-defined]
+    held = compiled.u_applied.copy()
+    command = compiled.u_trim.copy()
+    command[[1, 3]] = [np.nan, np.inf]
+    compiled.command = lambda *args, **kw: command  # type: ignore[method-assign]
+    why = tally.control(compiled, plant.signals(), np.zeros(4), names, 0.0)  # type: ignore
+    assert why == f"controller returned a non-finite input for {names[1]}, {names[3]}"
+    np.testing.assert_array_equal(compiled.u_applied, held)
+    assert tally.clips.sum() == tally.rate.sum() == tally.position.sum() == 0
+    assert not tally.controller_ns and not any(tally.infos.values())

@@ -72,6 +72,10 @@ class _Workspace:
 
     def _result(self, elapsed_s: float) -> tuple[FloatArray, StepInfo]:
         """Return the kernel's input and its StepInfo (raise on refused QP data)."""
+        return self._u_out.copy(), self._info(elapsed_s)
+
+    def _info(self, elapsed_s: float) -> StepInfo:
+        """Return the kernel's StepInfo (raise on refused QP data)."""
         out = self._out.tolist()  # one conversion for the four codes
         code = out[kernel.CODE]
         if code < -1:
@@ -81,7 +85,7 @@ class _Workspace:
         info = StepInfo(_MODES[out[kernel.MODE]], status, out[kernel.ITERATIONS],
                         0.0 if status is None else elapsed_s, self._u_unc.copy(),
                         bool(out[kernel.EMPTY]))
-        return self._u_out.copy(), info
+        return info
 
 
 class CompiledEfficientMPC(_Workspace, EfficientMPC):

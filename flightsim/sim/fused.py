@@ -134,6 +134,12 @@ class FusedStep:
         self.active = addresses is not None
         if addresses is not None:
             self._ptrs, self._shapes = addresses
+        bank = self.bank
+        # the bank's and the decider's own arrays, which the kernel updates in place
+        self._estimate = FaultEstimate(bank._x_hat, bank._loe, bank._held, bank._u_f,
+                                       bank.loe.confidence)
+        if self.decider is not None:
+            self._decision = Decision(self.decider._code, self.decider._s_max)
 
     def _kinds(self) -> str:
         """Return the kernel's expected kinds of :attr:`_arrays` (``loop_kernel.KINDS``)."""
@@ -160,6 +166,10 @@ class FusedStep:
                 ) -> tuple[np.ndarray, StepInfo]:
         """Return the loop's absolute command (model input order) and its diagnostics.
 
+        The command is this step's own array (rewritten at the next step), and the diagnosed
+        law's ``last`` estimate and ``decision`` hold the bank's and the decider's arrays
+        (current until the next step), where the separate parts give copies.
+
         Raises
         ------
         FloatingPointError
@@ -168,22 +178,18 @@ class FusedStep:
         t0 = time.perf_counter()
         self._kernel(signals, z_ref_dev, u_applied, self._ptrs, self._shapes, self._u)
         elapsed = time.perf_counter() - t0
-        ints, diag, bank = self._ints, self.diag, self.bank
-        if ints[kernel.STATUS]:
+        flags = self._ints.tolist()
+        if flags[kernel.STATUS]:
             raise FloatingPointError("the estimator returned a non-finite estimate "
                                      "(diverged); nothing of it was sent to the plant")
-        diag.last_input = self._u_est.copy()
-        diag.last = FaultEstimate(bank._x_hat.copy(), bank._loe.copy(), bank._held.copy(),
-                                  bank._u_f.copy(), bank.loe.confidence.copy())
+        diag, within = self.diag, flags[kernel.WITHIN] == 1
+        diag.last, diag.last_input = self._estimate, self._u_est
         diag._k += 1
-        within = bool(ints[kernel.WITHIN])
         diag.within_envelope = within
-        decider = self.decider
-        if decider is not None:
-            decider.off_model = not within
-            diag.decision = Decision(decider._code.copy(), decider._s_max.copy())
-        _, info = self.mpc._result(elapsed)
-        return self._u.copy(), info
+        if self.decider is not None:
+            self.decider.off_model = not within
+            diag.decision = self._decision
+        return self._u, self.mpc._info(elapsed)
 
 
 _DTYPES = {"d": np.dtype(np.float64), "l": np.dtype(np.int64), "b": np.dtype(np.bool_)}

@@ -16,6 +16,9 @@ from flightsim.sim.divergence import all_finite
 from flightsim.sim.limits import LIMIT_TOLERANCE
 from flightsim.sim.status import QP_MODE_CODE
 
+#: QP_MODE_CODE by the modes' identity: read at every step, and an Enum's hash is a Python call.
+_MODE_CODE = {id(mode): code for mode, code in QP_MODE_CODE.items()}
+
 
 def estimated_inputs(controller: Controller) -> list[tuple[int, np.ndarray]]:
     """Return, per loop with an estimator, (loop index, plant indices of its inputs)."""
@@ -147,6 +150,17 @@ class Tally:
         self._low = lim.position_min[j] - LIMIT_TOLERANCE
         self._high = lim.position_max[j] + LIMIT_TOLERANCE
         self._rate_limit = lim.rate_max_per_s[j] + LIMIT_TOLERANCE / dt
+        # per MPC loop: its slot, loop index, step record, trim inputs, unconstrained columns
+        nq, start = len(self._qp_index), 2 * len(self._qp_index)
+        self._u_unc = self.diagnostics[start:]
+        self._slots = []
+        for slot, i in enumerate(self._qp_index):
+            loop = self.controller.loops[i]
+            stop = start + loop.input_index.size
+            self._slots.append((slot, i, self.infos[loop.name], loop.u0,
+                                self.diagnostics[start:stop]))
+            start = stop
+        assert start == self.diagnostics.size and nq == len(loops)
         # a compiled run counts in one kernel call per step (same bits as the numpy below)
         self._compiled = bool(self.controller.engine.parts)
         if self._compiled:
@@ -163,19 +177,19 @@ class Tally:
         """
         c0 = time.perf_counter_ns()
         u_cmd = controller.command(y_meas, z_ref, t_s, positions)
-        if not all_finite(u_cmd):
-            bad = [s for s, v in zip(input_names, u_cmd, strict=True) if not np.isfinite(v)]
-            return f"controller returned a non-finite input for {', '.join(bad)}"
         u_prev = controller.u_applied
-        if self._compiled:  # the clip and the counts in one call, the same bits
+        if self._compiled:  # the finite check, the clip and the counts in one call, same bits
             lim, u = controller.limits, np.empty(u_prev.size)
-            self._kernel.apply_and_count(
-                u_cmd, u_prev, lim.position_min, lim.position_max, lim.rate_min_per_s,
-                lim.rate_max_per_s, controller.dt_s, LIMIT_TOLERANCE, u, self.clips, self.rate,
-                self.position)
+            if not self._kernel.apply_and_count(
+                    u_cmd, u_prev, lim.position_min, lim.position_max, lim.rate_min_per_s,
+                    lim.rate_max_per_s, controller.dt_s, LIMIT_TOLERANCE, u, self.clips,
+                    self.rate, self.position):
+                return _non_finite(u_cmd, input_names)
             controller.u_applied = u
             self.controller_ns.append(time.perf_counter_ns() - c0)
         else:
+            if not all_finite(u_cmd):
+                return _non_finite(u_cmd, input_names)
             u, clipped = controller.apply(u_cmd)
             self.controller_ns.append(time.perf_counter_ns() - c0)
             self.clips += clipped
@@ -197,20 +211,17 @@ class Tally:
             for loop in (controller.loops[i] for i in self._qp_index)])
 
     def _diagnose(self, controller: Controller, u_prev: np.ndarray) -> None:
-        nq = len(self._qp_index)
-        u_unc = self.diagnostics[2 * nq:]  # written in place, loop after loop
-        start = 0
-        for slot, i in enumerate(self._qp_index):
-            loop, info = controller.loops[i], controller.infos[i]
-            stop = start + loop.input_index.size
+        infos, diagnostics = controller.infos, self.diagnostics
+        for slot, i, record, u0, u_unc in self._slots:  # u_unc: a view of the diagnostics
+            info = infos[i]
             if info is None:  # an MPC loop always reports; keep the columns aligned anyway
-                u_unc[start:stop] = u_prev[loop.input_index]
+                u_unc[:] = u_prev[controller.loops[i].input_index]
             else:
-                self.infos[loop.name].append(info)
-                self.diagnostics[2 * slot] = QP_MODE_CODE[info.mode]
-                self.diagnostics[2 * slot + 1] = info.iterations
-                np.add(loop.u0, info.u_unconstrained, out=u_unc[start:stop])
-            start = stop
+                record.append(info)
+                diagnostics[2 * slot] = _MODE_CODE[id(info.mode)]
+                diagnostics[2 * slot + 1] = info.iterations
+                np.add(u0, info.u_unconstrained, out=u_unc)
+        u_unc = self._u_unc
         own = self._law_previous(controller, u_prev)
         if self._compiled:
             self._kernel.unconstrained_stats(u_unc, own, self._low, self._high, self._rate_limit,
@@ -319,6 +330,12 @@ class FddRow:
             code[:] = decider.code
             fault[:] = decider.loe_estimate
         return self.values
+
+
+def _non_finite(u_cmd: np.ndarray, input_names: tuple[str, ...]) -> str:
+    """Return why a command with non-finite inputs failed, naming them."""
+    bad = [s for s, v in zip(input_names, u_cmd, strict=True) if not np.isfinite(v)]
+    return f"controller returned a non-finite input for {', '.join(bad)}"
 
 
 def estimator_ns(controller: Controller) -> np.ndarray:

@@ -9,6 +9,7 @@ same order, so the same bits; :class:`~flightsim.sim.tally.Tally` calls them on 
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -24,13 +25,18 @@ jit = cached_jit((Path(__file__), Path(_kernel_math.__file__)))
 def apply_and_count(u_cmd: np.ndarray, u_prev: np.ndarray, position_min: np.ndarray,
                     position_max: np.ndarray, rate_min_per_s: np.ndarray,
                     rate_max_per_s: np.ndarray, dt_s: float, tol: float, u_out: np.ndarray,
-                    clips: np.ndarray, rate: np.ndarray, position: np.ndarray) -> None:
+                    clips: np.ndarray, rate: np.ndarray, position: np.ndarray) -> bool:
     """Clip ``u_cmd`` into ``u_out`` (``ActuatorLimits.clip``) and add to the counts.
 
-    ``clips``: the clip changed the command by more than ``tol``; ``rate``: the move from
-    ``u_prev`` exceeds one step's rate by more than ``tol``; ``position``: the applied input is
-    outside its limits by more than ``tol`` (each +1 per input).
+    Returns False, having done nothing, when ``u_cmd`` is not all finite (Tally.control's
+    check before the clip). ``clips``: the clip changed the command by more than ``tol``;
+    ``rate``: the move from ``u_prev`` exceeds one step's rate by more than ``tol``;
+    ``position``: the applied input is outside its limits by more than ``tol`` (each +1 per
+    input).
     """
+    for i in range(u_cmd.size):
+        if not math.isfinite(u_cmd[i]):
+            return False
     for i in range(u_cmd.size):
         prev = u_prev[i]
         lo = maximum(position_min[i], prev + rate_min_per_s[i] * dt_s)
@@ -46,6 +52,7 @@ def apply_and_count(u_cmd: np.ndarray, u_prev: np.ndarray, position_min: np.ndar
             rate[i] += 1
         if u < position_min[i] - tol or u > position_max[i] + tol:
             position[i] += 1
+    return True
 
 
 @jit
