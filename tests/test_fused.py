@@ -50,6 +50,14 @@ def _fly(main_job: tuple[object, object], plant: object, controller: Controller)
     return np.column_stack([h[c] for c in h.columns])
 
 
+def _count_calls(owner: object) -> list[int]:
+    """Count the calls of ``owner._kernel`` (the compiled steps actually taken)."""
+    calls: list[int] = []
+    inner = owner._kernel  # type: ignore[attr-defined]
+    owner._kernel = lambda *a: (calls.append(1), inner(*a))  # type: ignore[attr-defined]
+    return calls
+
+
 def _fused(controller: Controller) -> list[FusedStep]:
     return [loop.fused for loop in controller.loops if loop.fused is not None]
 
@@ -59,13 +67,10 @@ def test_the_main_job_loops_are_fused_and_fly_the_reference(main_job, which) -> 
     plant, reference = _controller(main_job, Engine.REFERENCE, which)
     expected = _fly(main_job, plant, reference)
     plant, compiled = _controller(main_job, Engine.COMPILED, which)
-    calls = []
-    for step in _fused(compiled):  # count the one-call steps actually taken
-        inner = step._kernel
-        step._kernel = lambda *a, inner=inner: (calls.append(1), inner(*a))  # type: ignore
+    calls = _count_calls(compiled.fused)  # the whole controller step in one call
     flown = _fly(main_job, plant, compiled)
     assert len(_fused(compiled)) == 2 and all(s.active for s in _fused(compiled))
-    assert len(calls) > 0
+    assert compiled.fused.active and len(calls) == round(3.0 / compiled.dt_s)
     np.testing.assert_array_equal(flown, expected)
 
 
@@ -95,8 +100,10 @@ def test_an_array_of_another_layout_turns_it_off(main_job) -> None:
         assert not bank._work.flags.c_contiguous
 
     bank.reset = reset_to_fortran_order  # type: ignore[method-assign]
+    calls = _count_calls(_fused(compiled)[1])  # the other loop: its own one-call step
     flown = _fly(main_job, plant, compiled)
-    assert not step.active and _fused(compiled)[1].active
+    assert not step.active and _fused(compiled)[1].active and not compiled.fused.active
+    assert len(calls) == 300
     np.testing.assert_array_equal(flown, expected)
 
 
@@ -134,18 +141,35 @@ def test_a_non_finite_estimate_stops_before_the_law(main_job) -> None:
 
 
 def test_a_non_finite_command_is_refused_before_the_clip(main_job) -> None:
-    # the compiled bookkeeping's own check (the kernel that clips and counts)
+    # the compiled bookkeeping's own check, in the clip kernel of each path
+    plant, compiled = _controller(main_job, Engine.COMPILED)
+    names = plant.input_names  # type: ignore[attr-defined]
+    lateral = _fused(compiled)[1]
+    for one_call in (True, False):
+        compiled.reset(plant.signals())  # type: ignore[attr-defined]
+        lateral._glue[3][0] = np.nan  # the kernel's u0: its first input's command is NaN
+        compiled.fused.active = one_call  # False: each loop's own call, then the clip kernel
+        tally = Tally(compiled, 4)
+        held = compiled.u_applied.copy()
+        why = tally.control(compiled, plant.signals(), np.zeros(4), names, 0.0)  # type: ignore
+        bad = names[int(lateral.loop.input_index[0])]
+        assert why == f"controller returned a non-finite input for {bad}", one_call
+        np.testing.assert_array_equal(compiled.u_applied, held)
+        assert tally.clips.sum() == tally.rate.sum() == tally.position.sum() == 0
+        assert not tally.controller_ns and not any(tally.infos.values())
+
+
+def test_the_one_call_controller_stops_at_a_non_finite_estimate(main_job) -> None:
     plant, compiled = _controller(main_job, Engine.COMPILED)
     compiled.reset(plant.signals())  # type: ignore[attr-defined]
+    assert compiled.fused.active
     tally = Tally(compiled, 4)
-    assert tally._compiled
     names = plant.input_names  # type: ignore[attr-defined]
+    signals = plant.signals().copy()  # type: ignore[attr-defined]
+    signals[_fused(compiled)[0].loop.state_index[0]] = np.nan
     held = compiled.u_applied.copy()
-    command = compiled.u_trim.copy()
-    command[[1, 3]] = [np.nan, np.inf]
-    compiled.command = lambda *args, **kw: command  # type: ignore[method-assign]
-    why = tally.control(compiled, plant.signals(), np.zeros(4), names, 0.0)  # type: ignore
-    assert why == f"controller returned a non-finite input for {names[1]}, {names[3]}"
+    with pytest.raises(FloatingPointError, match="non-finite estimate"):
+        for _ in range(3):  # the bank's first step only stores y
+            tally.control(compiled, signals, np.zeros(4), names, 0.0)
     np.testing.assert_array_equal(compiled.u_applied, held)
-    assert tally.clips.sum() == tally.rate.sum() == tally.position.sum() == 0
-    assert not tally.controller_ns and not any(tally.infos.values())
+    assert tally.clips.sum() == 0 and not tally.controller_ns

@@ -272,6 +272,8 @@ class Controller:
         self.infos: list[StepInfo | None] = [None] * len(self.loops)
         self._recorder: QPRecorder | None = None
         self.engine = EngineReport(Engine.REFERENCE.value)
+        #: All loops and the clip in one compiled call (:mod:`flightsim.sim.fused`), or None.
+        self.fused: Any = None
 
     @property
     def qp_loops(self) -> tuple[ControlLoop, ...]:
@@ -289,6 +291,8 @@ class Controller:
                 loop.diagnosed.set_trim_signals(trim_signals)
             if loop.fused is not None:
                 loop.fused.reset()
+        if self.fused is not None:
+            self.fused.reset()
         self.u_applied = self.u_trim.copy()
         self.infos = [None] * len(self.loops)
         if self.heading is not None:

@@ -108,7 +108,7 @@ def compile_controller(controller: object) -> list[str]:
     from controllers.fdd.compiled_decider import compile_decider
     from controllers.mpc import EfficientMPC
     from controllers.mpc.compiled import compile_mpc
-    from flightsim.sim.fused import fuse_loop
+    from flightsim.sim.fused import fuse_controller, fuse_loop
 
     swapped = []
     for loop in getattr(controller, "loops", ()):
@@ -132,6 +132,8 @@ def compile_controller(controller: object) -> list[str]:
             swapped.append(f"{loop.name}.{kind}")
         if fuse_loop(loop):  # the parts above chained in one call per step
             swapped.append(f"{loop.name}.loop_step")
+    if controller is not None and hasattr(controller, "loops"):
+        fuse_controller(controller)  # type: ignore[arg-type]  # and all loops in one call
     return swapped
 
 

@@ -35,9 +35,10 @@ from controllers.mpc import StepInfo
 from controllers.mpc.compiled import CompiledEfficientMPC, CompiledIntegralMPC
 from flightsim.sim import loop_kernel as kernel
 from flightsim.sim.diagnosed import DiagnosedLaw
+from flightsim.sim.limits import LIMIT_TOLERANCE
 
 if TYPE_CHECKING:
-    from flightsim.sim.controller import ControlLoop
+    from flightsim.sim.controller import Controller, ControlLoop
 
 
 def why_not_fused(loop: ControlLoop) -> str | None:
@@ -62,6 +63,18 @@ def why_not_fused(loop: ControlLoop) -> str | None:
     if mpc._qp is not mpc._warm_qp:
         return "a QP recorder replaced its QP"
     return None
+
+
+def fuse_controller(controller: Controller) -> bool:
+    """Give ``controller`` a :class:`FusedController` when all its loops have a FusedStep."""
+    loops = controller.loops
+    if not loops or any(loop.fused is None for loop in loops):
+        return False
+    kinds = {type(loop.fused.mpc) for loop in loops}
+    if len(kinds) != 1:
+        return False
+    controller.fused = FusedController(controller)
+    return True
 
 
 def fuse_loop(loop: ControlLoop) -> bool:
@@ -177,7 +190,20 @@ class FusedStep:
         """
         t0 = time.perf_counter()
         self._kernel(signals, z_ref_dev, u_applied, self._ptrs, self._shapes, self._u)
-        elapsed = time.perf_counter() - t0
+        return self._u, self.finish(time.perf_counter() - t0)
+
+    def finish(self, elapsed_s: float) -> StepInfo:
+        """Set the Python state a kernel step leaves; return its diagnostics.
+
+        ``elapsed_s`` is the step's wall time, s (the ``StepInfo``'s ``solve_time_s``).
+
+        Raises
+        ------
+        FloatingPointError
+            The estimator's estimate was not finite (nothing of it reached the law).
+        ValueError
+            The MPC's QP kernel refused its data.
+        """
         flags = self._ints.tolist()
         if flags[kernel.STATUS]:
             raise FloatingPointError("the estimator returned a non-finite estimate "
@@ -189,7 +215,81 @@ class FusedStep:
         if self.decider is not None:
             self.decider.off_model = not within
             diag.decision = self._decision
-        return self._u, self.mpc._info(elapsed)
+        return self.mpc._info(elapsed_s)
+
+
+class FusedController:
+    """A controller whose loops are all :class:`FusedStep` s, stepped with its clip in one call.
+
+    :meth:`control` runs every loop's kernel step, the actuator clip and the run's counts
+    (:func:`~flightsim.sim.loop_kernel.efficient_controller_step`) in one compiled call, then each
+    loop's :meth:`FusedStep.finish`. The loops' ``StepInfo.solve_time_s`` share the call's wall
+    time equally (the parts are not timed apart inside one call).
+
+    Parameters
+    ----------
+    controller
+        The controller (every loop with a :class:`FusedStep`, all of one MPC type).
+    """
+
+    def __init__(self, controller: Controller) -> None:
+        self.controller = controller
+        self.steps: list[FusedStep] = [loop.fused for loop in controller.loops]
+        integral = isinstance(self.steps[0].mpc, CompiledIntegralMPC)
+        self._kernel = (kernel.integral_controller_step if integral
+                        else kernel.efficient_controller_step)
+        self._integral = integral
+        m = controller.u_trim.size
+        self._u_cmd, self._outcome = np.zeros(m), np.zeros(2, dtype=np.int64)
+        self.active = False
+
+    def reset(self) -> None:
+        """Take the loops' addresses after their reset (after :meth:`FusedStep.reset`)."""
+        steps, c = self.steps, self.controller
+        self.active = all(s.active and isinstance(s.mpc, CompiledIntegralMPC) == self._integral
+                          for s in steps)
+        if not self.active:
+            return
+        self._ptrs = np.ascontiguousarray(np.stack([s._ptrs for s in steps]))
+        self._shapes = np.ascontiguousarray(np.stack([s._shapes for s in steps]))
+        self._cv_start = np.cumsum([0] + [len(s.loop.cvs) for s in steps]).astype(np.int64)
+        lim = c.limits
+        self._limits = np.ascontiguousarray([lim.position_min, lim.position_max,
+                                             lim.rate_min_per_s, lim.rate_max_per_s],
+                                            dtype=np.float64)
+        self._floats = np.array([c.dt_s, LIMIT_TOLERANCE])
+
+    def control(self, signals: np.ndarray, z_ref_dev: np.ndarray, clips: np.ndarray,
+                rate: np.ndarray, position: np.ndarray) -> np.ndarray | None:
+        """Run the controller step; return the applied command, or None if not finite.
+
+        Updates ``controller.u_applied`` and ``controller.infos`` and the counts ``clips``,
+        ``rate``, ``position`` (per input) as :meth:`Tally.control` does on separate calls;
+        None: the command was not finite (nothing clipped, counted or applied).
+        """
+        c, steps = self.controller, self.steps
+        u = np.empty(self._u_cmd.size)
+        t0 = time.perf_counter()
+        self._kernel(signals, z_ref_dev, c.u_applied, self._ptrs, self._shapes, self._cv_start,
+                     self._limits, self._floats, self._u_cmd, u, clips, rate, position,
+                     self._outcome)
+        share = (time.perf_counter() - t0) / len(steps)
+        outcome, stopped = self._outcome.tolist()
+        done = len(steps) if outcome in (kernel.DONE, kernel.NON_FINITE_COMMAND) else stopped
+        for j in range(done):
+            c.infos[j] = steps[j].finish(share)
+        if done < len(steps):
+            steps[done].finish(share)  # raises: the estimate or the QP data of that loop
+            raise AssertionError(f"the one-call step stopped at loop {done} without a cause")
+        if outcome == kernel.NON_FINITE_COMMAND:
+            return None
+        c.u_applied = u
+        return u
+
+    @property
+    def command(self) -> np.ndarray:
+        """The last step's raw (unclipped) command, absolute, plant input order."""
+        return self._u_cmd
 
 
 _DTYPES = {"d": np.dtype(np.float64), "l": np.dtype(np.int64), "b": np.dtype(np.bool_)}
@@ -216,11 +316,11 @@ def _addresses(arrays: tuple[np.ndarray, ...], kinds: str
 
 
 def _ints(a: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=np.int64)
+    return np.array(a, dtype=np.int64, order="C")  # a copy: the loop's own arrays stay apart
 
 
 def _floats(a: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=np.float64)
+    return np.array(a, dtype=np.float64, order="C")
 
 
 def _no_decider(m: int) -> tuple[np.ndarray, ...]:

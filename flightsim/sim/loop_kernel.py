@@ -44,11 +44,13 @@ from controllers._jit import cached_jit
 from controllers.fdd import bank_kernel, decider_kernel
 from controllers.mpc import kernels as mpc_kernels
 from controllers.qp import kernels as qp_kernels
+from flightsim.sim import tally_kernel
 
 _QP = Path(qp_kernels.__file__).parent
 # every kernel called from here is part of this family's cache key
 jit = cached_jit((Path(__file__), Path(_kernel_math.__file__), Path(bank_kernel.__file__),
                   Path(decider_kernel.__file__), Path(mpc_kernels.__file__),
+                  Path(tally_kernel.__file__),
                   *(_QP / n for n in ("_jit.py", "kernels.py", "active_kernel.py",
                                       "settings.py"))))
 
@@ -254,3 +256,87 @@ def integral_loop_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: np.nda
     x_ctrl = bank[28] if glue[14][FEED_ESTIMATE] else glue[10]
     mpc_kernels.integral_step(x_ctrl, z_ref, glue[11], *mpc)
     _command(glue, mpc[-3], u_out_abs)
+
+
+#: ``controller_step``'s outcome codes (``outcome[0]``; ``outcome[1]``: the loop it concerns).
+DONE, NON_FINITE_ESTIMATE, REFUSED_QP, NON_FINITE_COMMAND = range(4)
+
+
+@jit
+def _into(glue: Workspace, u_dev: np.ndarray, u_cmd: np.ndarray) -> None:
+    """Write u₀ + u_dev into the plant command at the loop's inputs; advance the counter."""
+    input_index, u0, ints = glue[2], glue[3], glue[14]
+    for i in range(u_dev.size):
+        u_cmd[input_index[i]] = u0[i] + u_dev[i]
+    ints[K] += 1
+
+
+@jit
+def efficient_controller_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: np.ndarray,
+                              ptrs: np.ndarray, shapes: np.ndarray, cv_start: np.ndarray,
+                              limits: np.ndarray, floats: np.ndarray, u_cmd: np.ndarray,
+                              u_out: np.ndarray, clips: np.ndarray, rate: np.ndarray,
+                              position: np.ndarray, outcome: np.ndarray) -> None:
+    """Run a controller step of diagnosed efficient-MPC loops, its clip and its counts.
+
+    For :class:`~flightsim.sim.fused.FusedController`. Each loop (row of ``ptrs``/``shapes``) as
+    :func:`efficient_loop_step`, on its CVs ``z_ref[cv_start[l]:cv_start[l + 1]]``, writing the
+    plant command ``u_cmd`` (the held ``u_applied`` elsewhere); then
+    ``tally_kernel.apply_and_count`` with ``limits`` (4, m) = position min, max, rate min, max
+    per s and ``floats`` = [dt_s, tolerance]. Stops at the first loop whose estimate is not
+    finite or whose QP data is refused (``outcome``).
+    """
+    u_cmd[:] = u_applied
+    outcome[0] = DONE
+    for j in range(ptrs.shape[0]):
+        p, s = ptrs[j], shapes[j]
+        glue, bank, decider, mpc = _glue(p, s), _bank(p, s), _decider(p, s), _efficient(p, s)
+        outcome[1] = j
+        if not _estimate(signals, u_applied, glue, bank, decider):
+            outcome[0] = NON_FINITE_ESTIMATE
+            return
+        ints = glue[14]
+        x_ctrl = bank[28] if ints[FEED_ESTIMATE] else glue[10]
+        mpc_kernels.efficient_step(x_ctrl, z_ref[cv_start[j]:cv_start[j + 1]], glue[11],
+                                   glue[13], ints[EQ58] == 1, *mpc)
+        if mpc[-1][1] < -1:
+            outcome[0] = REFUSED_QP
+            return
+        _into(glue, mpc[-3], u_cmd)
+    _clip(u_cmd, u_applied, limits, floats, u_out, clips, rate, position, outcome)
+
+
+@jit
+def integral_controller_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: np.ndarray,
+                             ptrs: np.ndarray, shapes: np.ndarray, cv_start: np.ndarray,
+                             limits: np.ndarray, floats: np.ndarray, u_cmd: np.ndarray,
+                             u_out: np.ndarray, clips: np.ndarray, rate: np.ndarray,
+                             position: np.ndarray, outcome: np.ndarray) -> None:
+    """:func:`efficient_controller_step` for diagnosed integral-action-MPC loops."""
+    u_cmd[:] = u_applied
+    outcome[0] = DONE
+    for j in range(ptrs.shape[0]):
+        p, s = ptrs[j], shapes[j]
+        glue, bank, decider, mpc = _glue(p, s), _bank(p, s), _decider(p, s), _integral(p, s)
+        outcome[1] = j
+        if not _estimate(signals, u_applied, glue, bank, decider):
+            outcome[0] = NON_FINITE_ESTIMATE
+            return
+        x_ctrl = bank[28] if glue[14][FEED_ESTIMATE] else glue[10]
+        mpc_kernels.integral_step(x_ctrl, z_ref[cv_start[j]:cv_start[j + 1]], glue[11], *mpc)
+        if mpc[-1][1] < -1:
+            outcome[0] = REFUSED_QP
+            return
+        _into(glue, mpc[-3], u_cmd)
+    _clip(u_cmd, u_applied, limits, floats, u_out, clips, rate, position, outcome)
+
+
+@jit
+def _clip(u_cmd: np.ndarray, u_applied: np.ndarray, limits: np.ndarray, floats: np.ndarray,
+          u_out: np.ndarray, clips: np.ndarray, rate: np.ndarray, position: np.ndarray,
+          outcome: np.ndarray) -> None:
+    """Clip and count the command (or refuse it when it is not finite)."""
+    if not tally_kernel.apply_and_count(u_cmd, u_applied, limits[0], limits[1], limits[2],
+                                        limits[3], floats[0], floats[1], u_out, clips, rate,
+                                        position):
+        outcome[0] = NON_FINITE_COMMAND

@@ -176,8 +176,16 @@ class Tally:
         ``positions``: the measured surface positions, for loops that monitor them.
         """
         c0 = time.perf_counter_ns()
-        u_cmd = controller.command(y_meas, z_ref, t_s, positions)
         u_prev = controller.u_applied
+        fused = controller.fused
+        if fused is not None and fused.active:  # every loop, the clip and the counts: one call
+            u = fused.control(y_meas, z_ref, self.clips, self.rate, self.position)
+            if u is None:
+                return _non_finite(fused.command, input_names)
+            self.controller_ns.append(time.perf_counter_ns() - c0)
+            self._diagnose(controller, u_prev)
+            return u
+        u_cmd = controller.command(y_meas, z_ref, t_s, positions)
         if self._compiled:  # the finite check, the clip and the counts in one call, same bits
             lim, u = controller.limits, np.empty(u_prev.size)
             if not self._kernel.apply_and_count(
