@@ -89,29 +89,46 @@ def test_each_failure_is_contained_and_named(tmp_path: Path,
         assert np.all(np.isfinite(read_history_csv(folder / r["timeseries"]).data))
 
 
-@pytest.mark.parametrize("engine", ["reference", "compiled"])
+@pytest.mark.parametrize("engine", ["reference", "compiled-parts", "compiled"])
 def test_a_non_finite_estimate_fails_the_run_before_the_plant_sees_it(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, engine: str) -> None:
-    # the containment is the diagnosis wrapper's, whichever implementation steps the bank
+    # the containment is the diagnosis wrapper's, whichever implementation steps the bank, and
+    # the one-call step's own (compiled: the kernel finds the bank's estimate non-finite)
     from controllers.fdd import FaultEstimate, ObserverBankEstimator
     from controllers.fdd.compiled import CompiledBankEstimator
+    from flightsim.sim import fused
 
     scenario = Path(__file__).resolve().parents[1] / "scenarios" / "thesis_generic_faults.yaml"
     doc = yaml.safe_load(scenario.read_text())
     doc.update(name="nan_estimate", duration_s=4.0, controllers=doc["controllers"][1:3],
-               faults=doc["faults"][:2], setpoints={"u_mps": [[0.0, 25.0]]}, engine=engine)
-    stepped = ObserverBankEstimator if engine == "reference" else CompiledBankEstimator
-    real = stepped.step
+               faults=doc["faults"][:2], setpoints={"u_mps": [[0.0, 25.0]]},
+               engine=engine.split("-")[0])
     calls = {"n": 0}
+    if engine == "compiled":  # the bank "diverges" at 1.5 s: its state turns NaN
+        real_control = fused.FusedController.control
 
-    def step(self: Any, y: Any, u_prev: Any) -> FaultEstimate:
-        est = real(self, y, u_prev)
-        calls["n"] += 1
-        if calls["n"] > 150:  # the bank "diverges" at 1.5 s
-            return est._replace(u_f_hat=est.u_f_hat * np.nan)
-        return est
+        def control(self: Any, *args: Any) -> Any:
+            calls["n"] += 1
+            if calls["n"] > 150:
+                for one in self.steps:
+                    one.bank._z[:] = np.nan
+            return real_control(self, *args)
 
-    monkeypatch.setattr(stepped, "step", step)
+        monkeypatch.setattr(fused.FusedController, "control", control)
+    else:
+        if engine == "compiled-parts":  # the loops step their compiled parts one by one
+            monkeypatch.setattr(fused, "why_not_fused", lambda loop: "not in this test")
+        stepped = ObserverBankEstimator if engine == "reference" else CompiledBankEstimator
+        real = stepped.step
+
+        def step(self: Any, y: Any, u_prev: Any) -> FaultEstimate:
+            est = real(self, y, u_prev)
+            calls["n"] += 1
+            if calls["n"] > 150:  # the bank "diverges" at 1.5 s
+                return est._replace(u_f_hat=est.u_f_hat * np.nan)
+            return est
+
+        monkeypatch.setattr(stepped, "step", step)
     path = tmp_path / "nan.yaml"
     path.write_text(yaml.safe_dump(doc))
     assert run_scenario_file(path, tmp_path, plots=False) == EXIT_RUN_FAILED

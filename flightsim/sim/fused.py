@@ -259,20 +259,19 @@ class FusedController:
                                             dtype=np.float64)
         self._floats = np.array([c.dt_s, LIMIT_TOLERANCE])
 
-    def control(self, signals: np.ndarray, z_ref_dev: np.ndarray, clips: np.ndarray,
-                rate: np.ndarray, position: np.ndarray) -> np.ndarray | None:
+    def control(self, signals: np.ndarray, z_ref_dev: np.ndarray, counts: np.ndarray
+                ) -> np.ndarray | None:
         """Run the controller step; return the applied command, or None if not finite.
 
-        Updates ``controller.u_applied`` and ``controller.infos`` and the counts ``clips``,
-        ``rate``, ``position`` (per input) as :meth:`Tally.control` does on separate calls;
-        None: the command was not finite (nothing clipped, counted or applied).
+        Updates ``controller.u_applied`` and ``controller.infos`` and ``counts`` (3, m: the
+        clips, rate and position violations per input) as :meth:`Tally.control` does on separate
+        calls; None: the command was not finite (nothing clipped, counted or applied).
         """
         c, steps = self.controller, self.steps
         u = np.empty(self._u_cmd.size)
         t0 = time.perf_counter()
         self._kernel(signals, z_ref_dev, c.u_applied, self._ptrs, self._shapes, self._cv_start,
-                     self._limits, self._floats, self._u_cmd, u, clips, rate, position,
-                     self._outcome)
+                     self._limits, self._floats, self._u_cmd, u, counts, self._outcome)
         share = (time.perf_counter() - t0) / len(steps)
         outcome, stopped = self._outcome.tolist()
         done = len(steps) if outcome in (kernel.DONE, kernel.NON_FINITE_COMMAND) else stopped

@@ -272,71 +272,80 @@ def _into(glue: Workspace, u_dev: np.ndarray, u_cmd: np.ndarray) -> None:
 
 
 @jit
+def _begin(signals: np.ndarray, u_applied: np.ndarray, p: np.ndarray, s: np.ndarray, j: int,
+           outcome: np.ndarray) -> tuple[bool, Workspace, np.ndarray]:
+    """Run loop ``j``'s step up to its MPC; return (estimate finite, glue, the law's state)."""
+    glue, bank = _glue(p, s), _bank(p, s)
+    outcome[1] = j
+    finite = _estimate(signals, u_applied, glue, bank, _decider(p, s))
+    if not finite:
+        outcome[0] = NON_FINITE_ESTIMATE
+    return finite, glue, bank[28] if glue[14][FEED_ESTIMATE] else glue[10]
+
+
+@jit
+def _end(glue: Workspace, mpc: Workspace, u_cmd: np.ndarray, outcome: np.ndarray) -> bool:
+    """Write loop's command into ``u_cmd``; False (and the outcome) when its QP was refused."""
+    if mpc[-1][1] < -1:
+        outcome[0] = REFUSED_QP
+        return False
+    _into(glue, mpc[-3], u_cmd)
+    return True
+
+
+@jit
 def efficient_controller_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: np.ndarray,
                               ptrs: np.ndarray, shapes: np.ndarray, cv_start: np.ndarray,
                               limits: np.ndarray, floats: np.ndarray, u_cmd: np.ndarray,
-                              u_out: np.ndarray, clips: np.ndarray, rate: np.ndarray,
-                              position: np.ndarray, outcome: np.ndarray) -> None:
+                              u_out: np.ndarray, counts: np.ndarray, outcome: np.ndarray
+                              ) -> None:
     """Run a controller step of diagnosed efficient-MPC loops, its clip and its counts.
 
-    For :class:`~flightsim.sim.fused.FusedController`. Each loop (row of ``ptrs``/``shapes``) as
-    :func:`efficient_loop_step`, on its CVs ``z_ref[cv_start[l]:cv_start[l + 1]]``, writing the
-    plant command ``u_cmd`` (the held ``u_applied`` elsewhere); then
+    For :class:`~flightsim.sim.fused.FusedController`. Each loop (row of ``ptrs``/``shapes``)
+    as :func:`efficient_loop_step`, on its CVs ``z_ref[cv_start[j]:cv_start[j + 1]]``, writing
+    the plant command ``u_cmd`` (the held ``u_applied`` elsewhere); then
     ``tally_kernel.apply_and_count`` with ``limits`` (4, m) = position min, max, rate min, max
-    per s and ``floats`` = [dt_s, tolerance]. Stops at the first loop whose estimate is not
-    finite or whose QP data is refused (``outcome``).
+    per s, ``floats`` = [dt_s, tolerance] and ``counts`` (3, m) = clips, rate, position. Stops at
+    the first loop whose estimate is not finite or whose QP data is refused (``outcome``).
     """
     u_cmd[:] = u_applied
     outcome[0] = DONE
     for j in range(ptrs.shape[0]):
-        p, s = ptrs[j], shapes[j]
-        glue, bank, decider, mpc = _glue(p, s), _bank(p, s), _decider(p, s), _efficient(p, s)
-        outcome[1] = j
-        if not _estimate(signals, u_applied, glue, bank, decider):
-            outcome[0] = NON_FINITE_ESTIMATE
+        finite, glue, x = _begin(signals, u_applied, ptrs[j], shapes[j], j, outcome)
+        if not finite:
             return
-        ints = glue[14]
-        x_ctrl = bank[28] if ints[FEED_ESTIMATE] else glue[10]
-        mpc_kernels.efficient_step(x_ctrl, z_ref[cv_start[j]:cv_start[j + 1]], glue[11],
-                                   glue[13], ints[EQ58] == 1, *mpc)
-        if mpc[-1][1] < -1:
-            outcome[0] = REFUSED_QP
+        mpc = _efficient(ptrs[j], shapes[j])
+        mpc_kernels.efficient_step(x, z_ref[cv_start[j]:cv_start[j + 1]], glue[11], glue[13],
+                                   glue[14][EQ58] == 1, *mpc)
+        if not _end(glue, mpc, u_cmd, outcome):
             return
-        _into(glue, mpc[-3], u_cmd)
-    _clip(u_cmd, u_applied, limits, floats, u_out, clips, rate, position, outcome)
+    _clip(u_cmd, u_applied, limits, floats, u_out, counts, outcome)
 
 
 @jit
 def integral_controller_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: np.ndarray,
                              ptrs: np.ndarray, shapes: np.ndarray, cv_start: np.ndarray,
                              limits: np.ndarray, floats: np.ndarray, u_cmd: np.ndarray,
-                             u_out: np.ndarray, clips: np.ndarray, rate: np.ndarray,
-                             position: np.ndarray, outcome: np.ndarray) -> None:
+                             u_out: np.ndarray, counts: np.ndarray, outcome: np.ndarray) -> None:
     """:func:`efficient_controller_step` for diagnosed integral-action-MPC loops."""
     u_cmd[:] = u_applied
     outcome[0] = DONE
     for j in range(ptrs.shape[0]):
-        p, s = ptrs[j], shapes[j]
-        glue, bank, decider, mpc = _glue(p, s), _bank(p, s), _decider(p, s), _integral(p, s)
-        outcome[1] = j
-        if not _estimate(signals, u_applied, glue, bank, decider):
-            outcome[0] = NON_FINITE_ESTIMATE
+        finite, glue, x = _begin(signals, u_applied, ptrs[j], shapes[j], j, outcome)
+        if not finite:
             return
-        x_ctrl = bank[28] if glue[14][FEED_ESTIMATE] else glue[10]
-        mpc_kernels.integral_step(x_ctrl, z_ref[cv_start[j]:cv_start[j + 1]], glue[11], *mpc)
-        if mpc[-1][1] < -1:
-            outcome[0] = REFUSED_QP
+        mpc = _integral(ptrs[j], shapes[j])
+        mpc_kernels.integral_step(x, z_ref[cv_start[j]:cv_start[j + 1]], glue[11], *mpc)
+        if not _end(glue, mpc, u_cmd, outcome):
             return
-        _into(glue, mpc[-3], u_cmd)
-    _clip(u_cmd, u_applied, limits, floats, u_out, clips, rate, position, outcome)
+    _clip(u_cmd, u_applied, limits, floats, u_out, counts, outcome)
 
 
 @jit
 def _clip(u_cmd: np.ndarray, u_applied: np.ndarray, limits: np.ndarray, floats: np.ndarray,
-          u_out: np.ndarray, clips: np.ndarray, rate: np.ndarray, position: np.ndarray,
-          outcome: np.ndarray) -> None:
+          u_out: np.ndarray, counts: np.ndarray, outcome: np.ndarray) -> None:
     """Clip and count the command (or refuse it when it is not finite)."""
     if not tally_kernel.apply_and_count(u_cmd, u_applied, limits[0], limits[1], limits[2],
-                                        limits[3], floats[0], floats[1], u_out, clips, rate,
-                                        position):
+                                        limits[3], floats[0], floats[1], u_out, counts[0],
+                                        counts[1], counts[2]):
         outcome[0] = NON_FINITE_COMMAND

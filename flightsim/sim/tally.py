@@ -128,9 +128,9 @@ class Tally:
     diagnostics: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
-        self.position = np.zeros(self.n_inputs, dtype=int)
-        self.rate = np.zeros(self.n_inputs, dtype=int)
-        self.clips = np.zeros(self.n_inputs, dtype=int)
+        # rows of one array, which the one-call controller step counts into
+        self._counts = np.zeros((3, self.n_inputs), dtype=np.int64)
+        self.clips, self.rate, self.position = self._counts
         loops = self.controller.qp_loops
         self.infos = {loop.name: [] for loop in loops}
         self._qp_index = [self.controller.loops.index(loop) for loop in loops]
@@ -179,7 +179,7 @@ class Tally:
         u_prev = controller.u_applied
         fused = controller.fused
         if fused is not None and fused.active:  # every loop, the clip and the counts: one call
-            u = fused.control(y_meas, z_ref, self.clips, self.rate, self.position)
+            u = fused.control(y_meas, z_ref, self._counts)
             if u is None:
                 return _non_finite(fused.command, input_names)
             self.controller_ns.append(time.perf_counter_ns() - c0)
