@@ -173,3 +173,35 @@ def test_the_one_call_controller_stops_at_a_non_finite_estimate(main_job) -> Non
             tally.control(compiled, signals, np.zeros(4), names, 0.0)
     np.testing.assert_array_equal(compiled.u_applied, held)
     assert tally.clips.sum() == 0 and not tally.controller_ns
+
+
+def test_the_fdd_row_kernel_writes_what_the_row_does(main_job) -> None:
+    # every override of the row (outside the envelope, too noisy, unwatched) and the fault's f̂
+    from flightsim.sim.tally import FddRow
+
+    plant, compiled = _controller(main_job, Engine.COMPILED)
+    _fly(main_job, plant, compiled)
+    row = FddRow(compiled)
+    lateral = _fused(compiled)[1]
+    decider = lateral.decider
+    assert decider is not None and not decider.watched.all()  # the rudder is not watched
+    cases = [lambda: None]
+
+    def outside() -> None:
+        lateral._ints[4] = 0  # WITHIN
+        decider.off_model = True
+
+    def noisy_and_declared() -> None:
+        decider.unreliable[0] = True
+        decider._code[1] = 1
+        decider._loe_last[1] = -0.42
+        decider._loe_sum[0], decider._loe_n[0] = -1.3, 3.0
+
+    for change in (*cases, outside, noisy_and_declared):
+        change()
+        compiled.fused.active = True
+        fast = row.update().copy()
+        compiled.fused.active = False
+        reference = row.update().copy()
+        np.testing.assert_array_equal(fast, reference)
+    assert reference[row._offsets[1, 5]:][:2].tolist() == [5.0, 6.0]  # noisy, then unwatched

@@ -88,6 +88,8 @@ def prepare(controller: object, engine: Engine) -> EngineReport:
     for loop in getattr(controller, "loops", ()):
         if getattr(loop, "fused", None) is not None:
             loop.fused.warm()  # its array types: compiled once per process, else cached
+    if getattr(controller, "fused", None) is not None:
+        controller.fused.warm()  # type: ignore[attr-defined]
     compile_s += time.perf_counter() - t0
     return EngineReport(engine.value, tuple(parts), compile_s)
 

@@ -285,6 +285,30 @@ class FusedController:
         c.u_applied = u
         return u
 
+    def fdd_row(self, values: np.ndarray, offsets: np.ndarray) -> None:
+        """Write the loops' FDD columns into ``values`` (``loop_kernel.fdd_row``; FddRow)."""
+        kernel.fdd_row(values, self._ptrs, self._shapes, offsets)
+
+    def warm(self) -> None:
+        """Compile (or load from the cache) both kernels for these loops, on copies."""
+        self.reset()
+        if not self.active:
+            return
+        copies = [tuple(a.copy() for a in step._arrays) for step in self.steps]
+        tables = [_addresses(c, step._kinds()) for c, step in zip(copies, self.steps,
+                                                                    strict=True)]
+        assert all(t is not None for t in tables)
+        ptrs = np.ascontiguousarray(np.stack([t[0] for t in tables]))  # type: ignore[index]
+        shapes = np.ascontiguousarray(np.stack([t[1] for t in tables]))  # type: ignore[index]
+        c, m = self.controller, self._u_cmd.size
+        signals = np.zeros(1 + max(max(int(s.loop.state_index.max()), *map(int, s._glue[5]), 0)
+                                   for s in self.steps))
+        self._kernel(signals, np.zeros(int(self._cv_start[-1])), c.u_trim.copy(), ptrs, shapes,
+                     self._cv_start, self._limits, self._floats, np.zeros(m), np.zeros(m),
+                     np.zeros((3, m), dtype=np.int64), np.zeros(2, dtype=np.int64))
+        kernel.fdd_row(np.zeros(8 * m * len(self.steps)), ptrs, shapes,
+                       np.zeros((len(self.steps), 8), dtype=np.int64))
+
     @property
     def command(self) -> np.ndarray:
         """The last step's raw (unclipped) command, absolute, plant input order."""

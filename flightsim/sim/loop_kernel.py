@@ -349,3 +349,51 @@ def _clip(u_cmd: np.ndarray, u_applied: np.ndarray, limits: np.ndarray, floats: 
                                         limits[3], floats[0], floats[1], u_out, counts[0],
                                         counts[1], counts[2]):
         outcome[0] = NON_FINITE_COMMAND
+
+
+@jit
+def fdd_row(values: np.ndarray, ptrs: np.ndarray, shapes: np.ndarray,
+            offsets: np.ndarray) -> None:
+    """Write the loops' FDD columns of the CSV row (``flightsim.sim.tally.FddRow.update``).
+
+    Per loop (rows of ``ptrs``/``shapes``/``offsets``): f̂, held, the averaged U and Û_f at
+    ``offsets[j, 0:4]``; with decisions (``offsets[j, 4] ≥ 0``) the confidence and reason
+    (0 and 7 outside the envelope, 5 where the decider found the input too noisy, 6 where it
+    does not watch it), the declared type and the fault's f̂ (``FaultDecider.loe_estimate``) at
+    ``offsets[j, 4:8]``. Copies and the estimate's mean only: the reference's bits.
+    """
+    for j in range(ptrs.shape[0]):
+        p, s, at = ptrs[j], shapes[j], offsets[j]
+        bank, ints = _bank(p, s), _l1(p, s, 14)
+        loe, held, filtered, fit, reason = bank[21], bank[22], bank[25], bank[26], bank[27]
+        m = loe.size
+        for i in range(m):
+            values[at[0] + i] = loe[i]
+            values[at[1] + i] = 1.0 if held[i] else 0.0
+            values[at[2] + i] = filtered[i]
+            values[at[3] + i] = filtered[m + i]
+        if at[4] < 0:
+            continue
+        decider = _decider(p, s)
+        watched, code, unreliable = decider[5], decider[7], decider[14]
+        loe_sum, loe_n, loe_last = decider[15], decider[16], decider[17]
+        any_yet = False
+        for i in range(m):
+            if code[i] != 0 or loe_n[i] != 0.0:
+                any_yet = True
+        for i in range(m):
+            conf, why = fit[7, i], float(reason[i])
+            if ints[WITHIN] == 0:
+                conf, why = 0.0, 7.0
+            if unreliable[i]:
+                conf, why = 0.0, 5.0
+            if not watched[i]:
+                conf, why = 0.0, 6.0
+            values[at[4] + i] = conf
+            values[at[5] + i] = why
+            values[at[6] + i] = float(code[i])
+            fault = 0.0
+            if any_yet:
+                mean = loe_sum[i] / max(loe_n[i], 1.0)
+                fault = mean if loe_n[i] > 0 else (loe_last[i] if code[i] != 0 else 0.0)
+            values[at[7] + i] = fault

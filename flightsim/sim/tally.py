@@ -287,14 +287,21 @@ class FddRow:
         #: moving average of U and Û_f, and the views of :attr:`values` it writes (f̂, held,
         #: averaged U and Û_f; with decisions confidence, reason, type and the fault's f̂).
         self._loops: list[tuple[DiagnosedLaw, Any, bool, tuple[np.ndarray, ...]]] = []
-        for i, idx in estimated:
+        self._controller = controller
+        #: Per loop, where its groups start in :attr:`values` (−1: no decisions), for the one-call
+        #: controller step's kernel (``loop_kernel.fdd_row``).
+        self._offsets = np.full((len(estimated), 8), -1, dtype=np.int64)
+        self._started = False
+        for slot, (i, idx) in enumerate(estimated):
             diag = controller.loops[i].diagnosed
             assert diag is not None
             m = len(idx)
-            views = tuple(v[k * n + e: k * n + e + m] for k in range(4))
+            starts = [k * n + e for k in range(4)]
             if diag.decider is not None:
-                views += tuple(v[4 * n + k * nd + d: 4 * n + k * nd + d + m] for k in range(4))
+                starts += [4 * n + k * nd + d for k in range(4)]
                 d += m
+            self._offsets[slot, :len(starts)] = starts
+            views = tuple(v[a: a + m] for a in starts)
             fit = getattr(diag.estimator, "loe", None)
             averaged = np.size(getattr(fit, "filtered", ())) == 2 * m
             self._loops.append((diag, fit, averaged, views))
@@ -302,9 +309,14 @@ class FddRow:
 
     def update(self) -> np.ndarray:
         """Rewrite :attr:`values` from the last step's estimates; return it."""
-        for diag, _, _, _ in self._loops:
-            if diag.last is None:
+        if not self._started:
+            if any(diag.last is None for diag, _, _, _ in self._loops):
                 return self.values
+            self._started = True
+        fused = self._controller.fused
+        if fused is not None and fused.active and len(fused.steps) == len(self._loops):
+            fused.fdd_row(self.values, self._offsets)  # one compiled call, the same bits
+            return self.values
         for diag, fit, averaged, views in self._loops:
             last = diag.last
             assert last is not None
