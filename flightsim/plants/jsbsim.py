@@ -238,9 +238,9 @@ class JSBSimPlant:
         for prop, value in values.items():
             self._fdm[prop.name] = value
 
-    def _write_commands(self, u: np.ndarray) -> None:
+    def _write_commands(self, u: Sequence[float]) -> None:
         for node, value in zip(self._cmd_nodes, u, strict=True):
-            node.set_double_value(float(value))
+            node.set_double_value(value)
 
     def _write_wind(self, wind: tuple[Prop, ...], ned_mps: Sequence[float] | np.ndarray
                     ) -> None:
@@ -284,7 +284,7 @@ class JSBSimPlant:
         self._write_ic(s)
         if len(ic_wind_ned_mps) or self._ic_moved:  # once moved, always written (the docstring)
             self._write_inertial_velocity(s, ic_wind_ned_mps or (0.0, 0.0, 0.0))
-        self._write_commands(u)
+        self._write_commands(np.asarray(u, dtype=float).tolist())
         self._fdm[props.ENGINE_RUNNING.name] = -1
         self._fdm.set_trim_status(True)
         try:
@@ -439,10 +439,11 @@ class JSBSimPlant:
     def step(self, u: np.ndarray) -> None:
         """Advance one ``dt_s`` with absolute commands ``u`` (throttle 0..1, surfaces rad)."""
         u = np.asarray(u, dtype=float)
-        if u.shape != (len(self.input_names),) or not np.isfinite(u).all():
+        values = u.tolist() if u.ndim == 1 else []  # Python floats: one conversion for all
+        if len(values) != len(self.input_names) or not all(map(math.isfinite, values)):
             raise ValueError(f"plant input must be {len(self.input_names)} finite values "
                              f"{self.input_names}, got {u}")
-        self._write_commands(u)
+        self._write_commands(values)
         if self._air is not None and self._air.gusts:
             gust = self._air.gust_ned(self.time_s) * M_TO_FT
             for node, value in zip(self._gust_nodes, gust, strict=True):
