@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from flightsim.sim.plan import DivergenceLimits
@@ -37,15 +39,16 @@ class DivergenceCheck:
     def reason(self, y: np.ndarray) -> str | None:
         """Return why signals ``y`` count as diverged, or None."""
         spec = self.spec
-        if not all_finite(y):
-            bad = [n for n, v in zip(self.names, y, strict=True) if not np.isfinite(v)]
+        v = y.tolist()  # Python floats: these tests run at every plant step
+        if not all(map(math.isfinite, v)):
+            bad = [n for n, x in zip(self.names, v, strict=True) if not math.isfinite(x)]
             return f"non-finite signal(s): {', '.join(bad)}"
-        if self._alt is not None and y[self._alt] < spec.min_alt_m:
-            return f"altitude {y[self._alt]:.1f} m below {spec.min_alt_m:g} m"
-        if self._alpha is not None and abs(y[self._alpha]) > spec.max_abs_alpha_rad:
-            return f"|alpha| {abs(y[self._alpha]):.3f} rad above {spec.max_abs_alpha_rad:g} rad"
-        if self._speed is not None and not (spec.min_airspeed_mps <= y[self._speed]
+        if self._alt is not None and v[self._alt] < spec.min_alt_m:
+            return f"altitude {v[self._alt]:.1f} m below {spec.min_alt_m:g} m"
+        if self._alpha is not None and abs(v[self._alpha]) > spec.max_abs_alpha_rad:
+            return f"|alpha| {abs(v[self._alpha]):.3f} rad above {spec.max_abs_alpha_rad:g} rad"
+        if self._speed is not None and not (spec.min_airspeed_mps <= v[self._speed]
                                             <= spec.max_airspeed_mps):
-            return (f"airspeed {y[self._speed]:.1f} m/s outside "
+            return (f"airspeed {v[self._speed]:.1f} m/s outside "
                     f"{spec.min_airspeed_mps:g}..{spec.max_airspeed_mps:g} m/s")
         return None

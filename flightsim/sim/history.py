@@ -136,6 +136,12 @@ class Recorder:
         self._data[self._n] = row
         self._n += 1
 
+    def append_parts(self, t_s: float, parts: Sequence[np.ndarray]) -> None:
+        """Add one sample whose row is ``parts`` end to end (written in place, no copy)."""
+        np.concatenate(parts, out=self._data[self._n])
+        self._t[self._n] = t_s
+        self._n += 1
+
     def __len__(self) -> int:
         return self._n
 

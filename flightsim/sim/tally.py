@@ -376,11 +376,11 @@ def estimator_ns(controller: Controller) -> np.ndarray:
 
 
 def row(y: np.ndarray, sp: np.ndarray, ref: np.ndarray, u: np.ndarray, du: np.ndarray,
-         plant: Plant, loe: np.ndarray, fdd: np.ndarray, diagnostics: np.ndarray) -> np.ndarray:
-    """Return one CSV row after ``t_s``, in :func:`history_columns` order."""
+         plant: Plant, loe: np.ndarray, fdd: np.ndarray, diagnostics: np.ndarray
+         ) -> list[np.ndarray]:
+    """Return one CSV row after ``t_s`` in :func:`history_columns` order, as its parts."""
     wind = plant.wind_ned_mps() if _in_air(plant) else _NO_WIND  # type: ignore[attr-defined]
-    return np.concatenate([y, sp, ref, u, du, plant.surface_positions(), loe, wind, fdd,
-                           diagnostics])
+    return [y, sp, ref, u, du, plant.surface_positions(), loe, wind, fdd, diagnostics]
 
 
 #: The wind columns of a plant flying in an atmosphere (NED, m/s).
