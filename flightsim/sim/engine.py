@@ -85,11 +85,12 @@ def prepare(controller: object, engine: Engine) -> EngineReport:
         compile_s = warm_up()
         _warmed = True
     t0 = time.perf_counter()
-    for loop in getattr(controller, "loops", ()):
-        if getattr(loop, "fused", None) is not None:
-            loop.fused.warm()  # its array types: compiled once per process, else cached
-    if getattr(controller, "fused", None) is not None:
+    if getattr(controller, "fused", None) is not None:  # the one-call controller step only
         controller.fused.warm()  # type: ignore[attr-defined]
+    else:
+        for loop in getattr(controller, "loops", ()):
+            if getattr(loop, "fused", None) is not None:
+                loop.fused.warm()  # its array types: compiled once per process, else cached
     compile_s += time.perf_counter() - t0
     return EngineReport(engine.value, tuple(parts), compile_s)
 

@@ -291,8 +291,12 @@ class FusedController:
 
     def warm(self) -> None:
         """Compile (or load from the cache) both kernels for these loops, on copies."""
+        for step in self.steps:
+            step.reset()
         self.reset()
-        if not self.active:
+        if not self.active:  # a loop steps its parts: the others take their own call
+            for step in self.steps:
+                step.warm()
             return
         copies = [tuple(a.copy() for a in step._arrays) for step in self.steps]
         tables = [_addresses(c, step._kinds()) for c, step in zip(copies, self.steps,
