@@ -205,3 +205,28 @@ def test_the_fdd_row_kernel_writes_what_the_row_does(main_job) -> None:
         reference = row.update().copy()
         np.testing.assert_array_equal(fast, reference)
     assert reference[row._offsets[1, 5]:][:2].tolist() == [5.0, 6.0]  # noisy, then unwatched
+
+
+@pytest.mark.parametrize("which", [0, 1], ids=["empc", "impc"])
+def test_the_recorded_steps_are_the_reference_steps(main_job, which) -> None:
+    # the one-call step records its StepInfo in arrays and makes the lists at the end
+    scenario, _ = main_job
+    flights = {}
+    for engine in Engine:
+        plant, controller = _controller(main_job, engine, which)
+        if controller.fused is not None:
+            controller.fused._allocate(7)  # a small record: it grows (and keeps its rows)
+        plan = build_plan(scenario, plant.signal_names)  # type: ignore[arg-type, attr-defined]
+        flights[engine] = fly(plant, controller, plan)  # type: ignore[arg-type]
+        assert (controller.fused is not None and controller.fused.active) == (
+            engine is Engine.COMPILED)
+    ref, comp = flights[Engine.REFERENCE], flights[Engine.COMPILED]
+    assert ref.unconstrained == comp.unconstrained and ref.unconstrained
+    assert ref.qp.keys() == comp.qp.keys()
+    for loop, infos in ref.qp.items():
+        assert len(infos) == len(comp.qp[loop]) == round(3.0 / scenario.controllers[which].dt_s)
+        for a, b in zip(infos, comp.qp[loop], strict=True):
+            assert (a.mode, a.status, a.iterations, a.box_empty) == (
+                b.mode, b.status, b.iterations, b.box_empty)
+            np.testing.assert_array_equal(a.u_unconstrained, b.u_unconstrained)
+            assert (a.solve_time_s == 0.0) == (b.solve_time_s == 0.0)

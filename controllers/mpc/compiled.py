@@ -31,6 +31,18 @@ from controllers.qp.types import FloatArray
 _MODES = (StepMode.SOLVED_UNCONSTRAINED, StepMode.SOLVED_QP, StepMode.FALLBACK)
 
 
+def step_info(mode: int, code: int, iterations: int, elapsed_s: float, u_unc: FloatArray,
+              empty: int) -> StepInfo:
+    """Return the ``StepInfo`` of a compiled MPC step's codes (``kernels``' ``out``).
+
+    ``code`` −1: no QP was solved (the non-finite hold), the step then reports no status and
+    no solve time; ``u_unc`` is copied.
+    """
+    status = None if code == -1 else _common.STATUS[code]
+    return StepInfo(_MODES[mode], status, iterations, 0.0 if status is None else elapsed_s,
+                    u_unc.copy(), bool(empty))
+
+
 class _Workspace:
     """The arrays both compiled MPC steps share (a mixin; see :func:`compile_mpc`)."""
 
@@ -81,11 +93,8 @@ class _Workspace:
         if code < -1:
             raise ValueError(_BAD_DATA[code])
         self.fallback_count = int(self._state[kernel.FALLBACKS])
-        status = None if code == -1 else _common.STATUS[code]
-        info = StepInfo(_MODES[out[kernel.MODE]], status, out[kernel.ITERATIONS],
-                        0.0 if status is None else elapsed_s, self._u_unc.copy(),
-                        bool(out[kernel.EMPTY]))
-        return info
+        return step_info(out[kernel.MODE], code, out[kernel.ITERATIONS], elapsed_s,
+                         self._u_unc, out[kernel.EMPTY])
 
 
 class CompiledEfficientMPC(_Workspace, EfficientMPC):

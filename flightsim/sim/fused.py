@@ -32,7 +32,7 @@ from controllers.fdd.compiled_decider import CompiledFaultDecider
 from controllers.fdd.decision import Decision
 from controllers.fdd.estimator import FaultEstimate
 from controllers.mpc import StepInfo
-from controllers.mpc.compiled import CompiledEfficientMPC, CompiledIntegralMPC
+from controllers.mpc.compiled import CompiledEfficientMPC, CompiledIntegralMPC, step_info
 from flightsim.sim import loop_kernel as kernel
 from flightsim.sim.diagnosed import DiagnosedLaw
 from flightsim.sim.limits import LIMIT_TOLERANCE
@@ -190,12 +190,15 @@ class FusedStep:
         """
         t0 = time.perf_counter()
         self._kernel(signals, z_ref_dev, u_applied, self._ptrs, self._shapes, self._u)
-        return self._u, self.finish(time.perf_counter() - t0)
+        info = self.finish(time.perf_counter() - t0)
+        assert info is not None
+        return self._u, info
 
-    def finish(self, elapsed_s: float) -> StepInfo:
+    def finish(self, elapsed_s: float | None) -> StepInfo | None:
         """Set the Python state a kernel step leaves; return its diagnostics.
 
-        ``elapsed_s`` is the step's wall time, s (the ``StepInfo``'s ``solve_time_s``).
+        ``elapsed_s`` is the step's wall time, s (the ``StepInfo``'s ``solve_time_s``); None:
+        the step is recorded elsewhere (:class:`FusedController`), no ``StepInfo`` is made.
 
         Raises
         ------
@@ -215,16 +218,21 @@ class FusedStep:
         if self.decider is not None:
             self.decider.off_model = not within
             diag.decision = self._decision
+        if elapsed_s is None:
+            return None
         return self.mpc._info(elapsed_s)
 
 
 class FusedController:
     """A controller whose loops are all :class:`FusedStep` s, stepped with its clip in one call.
 
-    :meth:`control` runs every loop's kernel step, the actuator clip and the run's counts
-    (:func:`~flightsim.sim.loop_kernel.efficient_controller_step`) in one compiled call, then each
-    loop's :meth:`FusedStep.finish`. The loops' ``StepInfo.solve_time_s`` share the call's wall
-    time equally (the parts are not timed apart inside one call).
+    :meth:`control` runs every loop's kernel step, the actuator clip, the run's counts and the
+    MPC diagnostics of the CSV row and of the summary
+    (:func:`~flightsim.sim.loop_kernel.efficient_controller_step`) in one compiled call, then
+    each loop's :meth:`FusedStep.finish`. The steps' diagnostics go into preallocated arrays
+    (grown as needed), from which :meth:`qp_infos` makes the ``StepInfo`` lists once, at the
+    end; the loops' ``solve_time_s`` share the call's wall time equally (the parts are not timed
+    apart inside one call). ``controller.infos`` is not kept on this path.
 
     Parameters
     ----------
@@ -241,11 +249,29 @@ class FusedController:
         self._integral = integral
         m = controller.u_trim.size
         self._u_cmd, self._outcome = np.zeros(m), np.zeros(2, dtype=np.int64)
+        widths = [s.loop.input_index.size for s in self.steps]
+        self._unc_start = np.cumsum([0, *widths]).astype(np.int64)
+        self._row = np.zeros(1, dtype=np.int64)
+        self._codes = np.zeros((4, len(self.steps), 0), dtype=np.int64)
+        self._u_unc, self._elapsed = np.zeros((0, int(self._unc_start[-1]))), np.zeros(0)
+        self._allocate(1024)
         self.active = False
+
+    def _allocate(self, rows: int) -> None:
+        """(Re)allocate the step record for ``rows`` steps, keeping the steps recorded."""
+        n, loops, width = int(self._row[0]), len(self.steps), int(self._unc_start[-1])
+        codes, u_unc, elapsed = (np.zeros((4, loops, rows), dtype=np.int64),
+                                 np.zeros((rows, width)), np.zeros(rows))
+        if n:
+            codes[:, :, :n], u_unc[:n], elapsed[:n] = (self._codes[:, :, :n], self._u_unc[:n],
+                                                       self._elapsed[:n])
+        self._codes, self._u_unc, self._elapsed = codes, u_unc, elapsed
+        self._record = (codes, u_unc, self._row, self._unc_start)
 
     def reset(self) -> None:
         """Take the loops' addresses after their reset (after :meth:`FusedStep.reset`)."""
         steps, c = self.steps, self.controller
+        self._row[0] = 0
         self.active = all(s.active and isinstance(s.mpc, CompiledIntegralMPC) == self._integral
                           for s in steps)
         if not self.active:
@@ -259,31 +285,64 @@ class FusedController:
                                             dtype=np.float64)
         self._floats = np.array([c.dt_s, LIMIT_TOLERANCE])
 
-    def control(self, signals: np.ndarray, z_ref_dev: np.ndarray, counts: np.ndarray
-                ) -> np.ndarray | None:
+    def control(self, signals: np.ndarray, z_ref_dev: np.ndarray, counts: np.ndarray,
+                stats: tuple[np.ndarray, ...]) -> np.ndarray | None:
         """Run the controller step; return the applied command, or None if not finite.
 
-        Updates ``controller.u_applied`` and ``controller.infos`` and ``counts`` (3, m: the
-        clips, rate and position violations per input) as :meth:`Tally.control` does on separate
-        calls; None: the command was not finite (nothing clipped, counted or applied).
+        Updates ``controller.u_applied``, ``counts`` (3, m: the clips, rate and position
+        violations per input) and ``stats`` (``loop_kernel.efficient_controller_step``: the
+        CSV row's MPC diagnostics and the unconstrained optimum's statistics) as
+        :meth:`Tally.control` does on separate calls, and records the step; None: the command
+        was not finite (nothing clipped, counted, recorded or applied).
+
+        Raises
+        ------
+        FloatingPointError, ValueError
+            A loop's estimate was not finite, or its QP data was refused (:meth:`FusedStep.
+            finish`; the loops before it finished their step).
         """
         c, steps = self.controller, self.steps
+        row = int(self._row[0])
+        if row == self._elapsed.size:
+            self._allocate(2 * row)
         u = np.empty(self._u_cmd.size)
         t0 = time.perf_counter()
         self._kernel(signals, z_ref_dev, c.u_applied, self._ptrs, self._shapes, self._cv_start,
-                     self._limits, self._floats, self._u_cmd, u, counts, self._outcome)
-        share = (time.perf_counter() - t0) / len(steps)
+                     self._limits, self._floats, self._u_cmd, u, counts, self._outcome,
+                     self._record, stats)
+        elapsed = time.perf_counter() - t0
         outcome, stopped = self._outcome.tolist()
-        done = len(steps) if outcome in (kernel.DONE, kernel.NON_FINITE_COMMAND) else stopped
-        for j in range(done):
-            c.infos[j] = steps[j].finish(share)
-        if done < len(steps):
-            steps[done].finish(share)  # raises: the estimate or the QP data of that loop
-            raise AssertionError(f"the one-call step stopped at loop {done} without a cause")
+        if outcome in (kernel.NON_FINITE_ESTIMATE, kernel.REFUSED_QP):
+            for step in steps[:stopped]:
+                step.finish(None)
+            steps[stopped].finish(elapsed / len(steps))  # raises: that loop's cause
+            raise AssertionError(f"the one-call step stopped at loop {stopped} without a cause")
+        for step in steps:
+            step.finish(None)
         if outcome == kernel.NON_FINITE_COMMAND:
             return None
+        self._elapsed[row] = elapsed
+        self._row[0] = row + 1
         c.u_applied = u
         return u
+
+    @property
+    def steps_recorded(self) -> int:
+        """The controller steps recorded since the last reset."""
+        return int(self._row[0])
+
+    def qp_infos(self) -> dict[str, list[StepInfo]]:
+        """Return each loop's ``StepInfo`` per recorded step, in step order."""
+        n, loops = self.steps_recorded, len(self.steps)
+        codes = self._codes[:, :, :n].tolist()
+        share = (self._elapsed[:n] / loops).tolist()
+        out = {}
+        for j, step in enumerate(self.steps):
+            mode, code, iterations, empty = (codes[r][j] for r in range(4))
+            u_unc = self._u_unc[:n, self._unc_start[j]:self._unc_start[j + 1]]
+            out[step.loop.name] = [step_info(mode[k], code[k], iterations[k], share[k],
+                                             u_unc[k], empty[k]) for k in range(n)]
+        return out
 
     def fdd_row(self, values: np.ndarray, offsets: np.ndarray) -> None:
         """Write the loops' FDD columns into ``values`` (``loop_kernel.fdd_row``; FddRow)."""
@@ -307,11 +366,20 @@ class FusedController:
         c, m = self.controller, self._u_cmd.size
         signals = np.zeros(1 + max(max(int(s.loop.state_index.max()), *map(int, s._glue[5]), 0)
                                    for s in self.steps))
+        record = tuple(a.copy() for a in self._record)
         self._kernel(signals, np.zeros(int(self._cv_start[-1])), c.u_trim.copy(), ptrs, shapes,
                      self._cv_start, self._limits, self._floats, np.zeros(m), np.zeros(m),
-                     np.zeros((3, m), dtype=np.int64), np.zeros(2, dtype=np.int64))
+                     np.zeros((3, m), dtype=np.int64), np.zeros(2, dtype=np.int64), record,
+                     self._stats_like())
         kernel.fdd_row(np.zeros(8 * m * len(self.steps)), ptrs, shapes,
                        np.zeros((len(self.steps), 8), dtype=np.int64))
+
+    def _stats_like(self) -> tuple[np.ndarray, ...]:
+        """Arrays of the types and shapes of a tally's ``stats`` (zeros; for the warm-up)."""
+        n, loops = int(self._unc_start[-1]), len(self.steps)
+        return (np.zeros(2 * loops + n), np.zeros(n), np.zeros((3, n)),
+                np.zeros((2, n), dtype=np.int64), np.zeros((3, n)),
+                np.zeros(n, dtype=np.int64))
 
     @property
     def command(self) -> np.ndarray:

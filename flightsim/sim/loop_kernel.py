@@ -284,29 +284,69 @@ def _begin(signals: np.ndarray, u_applied: np.ndarray, p: np.ndarray, s: np.ndar
 
 
 @jit
-def _end(glue: Workspace, mpc: Workspace, u_cmd: np.ndarray, outcome: np.ndarray) -> bool:
-    """Write loop's command into ``u_cmd``; False (and the outcome) when its QP was refused."""
-    if mpc[-1][1] < -1:
+def _end(glue: Workspace, mpc: Workspace, u_cmd: np.ndarray, outcome: np.ndarray,
+         record: Workspace, j: int) -> bool:
+    """Write loop ``j``'s command into ``u_cmd`` and its step into the record.
+
+    False (and the outcome) when its QP was refused.
+    """
+    out = mpc[-1]
+    if out[1] < -1:
         outcome[0] = REFUSED_QP
         return False
     _into(glue, mpc[-3], u_cmd)
+    codes, u_unc, k, unc_start = record[0], record[1], record[2][0], record[3]
+    for r in range(4):  # mode, code, iterations, box empty (mpc.kernels' ``out``)
+        codes[r, j, k] = out[r]
+    raw = mpc[-4]
+    for i in range(raw.size):
+        u_unc[k, unc_start[j] + i] = raw[i]
     return True
+
+
+@jit
+def _diagnose(u_applied: np.ndarray, record: Workspace, stats: Workspace, dt_s: float,
+              n_loops: int) -> None:
+    """Write the step's MPC diagnostics of the CSV row and the unconstrained statistics.
+
+    What ``Tally._diagnose`` does from the loops' ``StepInfo``: per loop its mode code and
+    iterations, then u₀ + U_unc (absolute), and ``tally_kernel.unconstrained_stats``.
+    """
+    codes, u_unc, k = record[0], record[1], record[2][0]
+    diagnostics, trim, f_stats, i_stats, bounds, unc_index = stats
+    for j in range(n_loops):
+        diagnostics[2 * j] = float(codes[0, j, k])
+        diagnostics[2 * j + 1] = float(codes[2, j, k])
+    n = unc_index.size
+    absolute = diagnostics[2 * n_loops:]
+    own = np.empty(n)
+    for i in range(n):
+        absolute[i] = trim[i] + u_unc[k, i]
+        own[i] = u_applied[unc_index[i]]
+    tally_kernel.unconstrained_stats(absolute, own, bounds[0], bounds[1], bounds[2], dt_s,
+                                     f_stats[0], f_stats[1], i_stats[0], f_stats[2],
+                                     i_stats[1])
 
 
 @jit
 def efficient_controller_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: np.ndarray,
                               ptrs: np.ndarray, shapes: np.ndarray, cv_start: np.ndarray,
                               limits: np.ndarray, floats: np.ndarray, u_cmd: np.ndarray,
-                              u_out: np.ndarray, counts: np.ndarray, outcome: np.ndarray
-                              ) -> None:
+                              u_out: np.ndarray, counts: np.ndarray, outcome: np.ndarray,
+                              record: Workspace, stats: Workspace) -> None:
     """Run a controller step of diagnosed efficient-MPC loops, its clip and its counts.
 
     For :class:`~flightsim.sim.fused.FusedController`. Each loop (row of ``ptrs``/``shapes``)
     as :func:`efficient_loop_step`, on its CVs ``z_ref[cv_start[j]:cv_start[j + 1]]``, writing
     the plant command ``u_cmd`` (the held ``u_applied`` elsewhere); then
     ``tally_kernel.apply_and_count`` with ``limits`` (4, m) = position min, max, rate min, max
-    per s, ``floats`` = [dt_s, tolerance] and ``counts`` (3, m) = clips, rate, position. Stops at
-    the first loop whose estimate is not finite or whose QP data is refused (``outcome``).
+    per s, ``floats`` = [dt_s, tolerance] and ``counts`` (3, m) = clips, rate, position, and the
+    step's MPC diagnostics: ``record`` = (codes (4, loops, rows) int64: mode, code, iterations,
+    box empty; U_unc (rows, inputs); [row]; each loop's first U_unc column (loops + 1)) and
+    ``stats`` = (the CSV row's diagnostics, the MPC inputs' trim, unconstrained min / max / rate
+    max (3, inputs), outside / over-rate counts (2, inputs) int64, low / high / rate limit
+    (3, inputs), their plant indices). Stops at the first loop whose estimate is not finite or
+    whose QP data is refused (``outcome``).
     """
     u_cmd[:] = u_applied
     outcome[0] = DONE
@@ -317,16 +357,18 @@ def efficient_controller_step(signals: np.ndarray, z_ref: np.ndarray, u_applied:
         mpc = _efficient(ptrs[j], shapes[j])
         mpc_kernels.efficient_step(x, z_ref[cv_start[j]:cv_start[j + 1]], glue[11], glue[13],
                                    glue[14][EQ58] == 1, *mpc)
-        if not _end(glue, mpc, u_cmd, outcome):
+        if not _end(glue, mpc, u_cmd, outcome, record, j):
             return
-    _clip(u_cmd, u_applied, limits, floats, u_out, counts, outcome)
+    if _clip(u_cmd, u_applied, limits, floats, u_out, counts, outcome):
+        _diagnose(u_applied, record, stats, floats[0], ptrs.shape[0])
 
 
 @jit
 def integral_controller_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: np.ndarray,
                              ptrs: np.ndarray, shapes: np.ndarray, cv_start: np.ndarray,
                              limits: np.ndarray, floats: np.ndarray, u_cmd: np.ndarray,
-                             u_out: np.ndarray, counts: np.ndarray, outcome: np.ndarray) -> None:
+                             u_out: np.ndarray, counts: np.ndarray, outcome: np.ndarray,
+                             record: Workspace, stats: Workspace) -> None:
     """:func:`efficient_controller_step` for diagnosed integral-action-MPC loops."""
     u_cmd[:] = u_applied
     outcome[0] = DONE
@@ -336,19 +378,22 @@ def integral_controller_step(signals: np.ndarray, z_ref: np.ndarray, u_applied: 
             return
         mpc = _integral(ptrs[j], shapes[j])
         mpc_kernels.integral_step(x, z_ref[cv_start[j]:cv_start[j + 1]], glue[11], *mpc)
-        if not _end(glue, mpc, u_cmd, outcome):
+        if not _end(glue, mpc, u_cmd, outcome, record, j):
             return
-    _clip(u_cmd, u_applied, limits, floats, u_out, counts, outcome)
+    if _clip(u_cmd, u_applied, limits, floats, u_out, counts, outcome):
+        _diagnose(u_applied, record, stats, floats[0], ptrs.shape[0])
 
 
 @jit
 def _clip(u_cmd: np.ndarray, u_applied: np.ndarray, limits: np.ndarray, floats: np.ndarray,
-          u_out: np.ndarray, counts: np.ndarray, outcome: np.ndarray) -> None:
-    """Clip and count the command (or refuse it when it is not finite)."""
+          u_out: np.ndarray, counts: np.ndarray, outcome: np.ndarray) -> bool:
+    """Clip and count the command; False (and the outcome) when it is not finite."""
     if not tally_kernel.apply_and_count(u_cmd, u_applied, limits[0], limits[1], limits[2],
                                         limits[3], floats[0], floats[1], u_out, counts[0],
                                         counts[1], counts[2]):
         outcome[0] = NON_FINITE_COMMAND
+        return False
+    return True
 
 
 @jit

@@ -138,11 +138,12 @@ class Tally:
         self._dithered = any(loop.diagnosed is not None and loop.diagnosed.has_dither
                              for loop in loops)
         n_unc = self._unc_index.size
-        self._unc_min = np.full(n_unc, np.inf)
-        self._unc_max = np.full(n_unc, -np.inf)
-        self._outside = np.zeros(n_unc, dtype=int)
-        self._rate_max = np.zeros(n_unc)
-        self._over_rate = np.zeros(n_unc, dtype=int)
+        # rows of two arrays, which the one-call controller step updates
+        self._unc_f = np.zeros((3, n_unc))
+        self._unc_min, self._unc_max, self._rate_max = self._unc_f
+        self._unc_min[:], self._unc_max[:] = np.inf, -np.inf
+        self._unc_i = np.zeros((2, n_unc), dtype=np.int64)
+        self._outside, self._over_rate = self._unc_i
         trim = self.controller.u_trim[self._unc_index]
         self.diagnostics = np.concatenate([np.zeros(2 * len(loops)), trim])
         # the MPC inputs' limits with the tolerance, taken once (they do not change in flight)
@@ -150,6 +151,14 @@ class Tally:
         self._low = lim.position_min[j] - LIMIT_TOLERANCE
         self._high = lim.position_max[j] + LIMIT_TOLERANCE
         self._rate_limit = lim.rate_max_per_s[j] + LIMIT_TOLERANCE / dt
+        u0 = [loop.u0 for loop in loops]
+        #: What the one-call controller step writes its MPC diagnostics into (loop_kernel).
+        self._stats = (self.diagnostics,
+                       np.ascontiguousarray(np.concatenate(u0) if u0 else np.zeros(0),
+                                            dtype=np.float64), self._unc_f, self._unc_i,
+                       np.ascontiguousarray([self._low, self._high, self._rate_limit],
+                                            dtype=np.float64),
+                       np.ascontiguousarray(self._unc_index, dtype=np.int64))
         # per MPC loop: its slot, loop index, step record, trim inputs, unconstrained columns
         nq, start = len(self._qp_index), 2 * len(self._qp_index)
         self._u_unc = self.diagnostics[start:]
@@ -178,12 +187,11 @@ class Tally:
         c0 = time.perf_counter_ns()
         u_prev = controller.u_applied
         fused = controller.fused
-        if fused is not None and fused.active:  # every loop, the clip and the counts: one call
-            u = fused.control(y_meas, z_ref, self._counts)
+        if fused is not None and fused.active:  # loops, clip, counts, diagnostics: one call
+            u = fused.control(y_meas, z_ref, self._counts, self._stats)
             if u is None:
                 return _non_finite(fused.command, input_names)
             self.controller_ns.append(time.perf_counter_ns() - c0)
-            self._diagnose(controller, u_prev)
             return u
         u_cmd = controller.command(y_meas, z_ref, t_s, positions)
         if self._compiled:  # the finite check, the clip and the counts in one call, same bits
@@ -245,11 +253,17 @@ class Tally:
 
     def qp_infos(self) -> dict[str, list[StepInfo]]:
         """Return each MPC loop's step diagnostics, in step order."""
+        fused = self.controller.fused
+        if fused is not None and fused.active:  # recorded by the one-call step
+            return fused.qp_infos()
         return {loop: list(infos) for loop, infos in self.infos.items()}
 
     def unconstrained(self, input_names: tuple[str, ...]) -> dict[str, dict[str, float | int]]:
         """Return the would-be (unconstrained) input statistics per MPC input."""
-        if not self.infos or not any(self.infos.values()):
+        fused = self.controller.fused
+        stepped = (fused.steps_recorded if fused is not None and fused.active
+                   else any(self.infos.values()))
+        if not self.infos or not stepped:
             return {}
         lim = self.controller.limits
         out: dict[str, dict[str, float | int]] = {}
