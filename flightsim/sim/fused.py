@@ -1,4 +1,4 @@
-"""A diagnosed MPC loop stepped by one compiled call (:mod:`flightsim.sim.loop_kernel`).
+"""Diagnosed MPC loops stepped by one compiled call (:mod:`flightsim.sim.loop_kernel`).
 
 :func:`fuse_loop` gives a :class:`~flightsim.sim.controller.ControlLoop` a :class:`FusedStep`
 when every part of its step has a compiled twin the kernel can chain: a
@@ -15,6 +15,13 @@ and decision, the decider's ``off_model``) and builds the step's ``StepInfo``. T
 not timed apart on this path (it is inside the one call): the loop's ``estimator_ns`` stays empty
 and the run's timing reports the whole step as the controller's. The call's wall time is the
 MPC's ``solve_time_s``, as for the separate compiled MPC.
+
+:func:`fuse_controller` then gives a controller whose loops all have one a
+:class:`FusedController`: every loop, the actuator clip, the run's counts and the step's MPC
+diagnostics in one call per controller step, the diagnostics recorded in preallocated arrays and
+turned into the ``StepInfo`` lists at the end (:meth:`FusedController.qp_infos`). On both paths
+the diagnosed law's ``last`` estimate and ``decision`` are the bank's and the decider's own
+arrays, current until the next step (the separate parts give copies).
 
 A QP recorder (``qp-check``) installed before the flight is seen at :meth:`FusedStep.reset`: the
 loop then steps its parts separately, and the reference records every QP.
