@@ -130,13 +130,7 @@ class Recorder:
         self._data = np.empty((capacity, len(self.names)))
         self._n = 0
 
-    def append(self, t_s: float, row: np.ndarray) -> None:
-        """Add one sample."""
-        self._t[self._n] = t_s
-        self._data[self._n] = row
-        self._n += 1
-
-    def append_parts(self, t_s: float, parts: Sequence[np.ndarray]) -> None:
+    def append(self, t_s: float, parts: Sequence[np.ndarray]) -> None:
         """Add one sample whose row is ``parts`` end to end (written in place, no copy)."""
         np.concatenate(parts, out=self._data[self._n])
         self._t[self._n] = t_s

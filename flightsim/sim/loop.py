@@ -175,7 +175,7 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
             if why is not None:
                 status, reason, event_t = RunStatus.DIVERGED, why, t
                 if np.all(np.isfinite(y)):
-                    recorder.append_parts(t, row(y, sp, ref, u, du, plant, loe, fdd,
+                    recorder.append(t, row(y, sp, ref, u, du, plant, loe, fdd,
                                            _tail(tally, d_row if disturb else None, with_dhat)))
                 break
             if k % every == 0 and k < n_steps:
@@ -204,7 +204,7 @@ def fly(plant: Plant, controller: Controller, plan: FlightPlan,
                     fdd = fdd_values.update()
                 if progress is not None:
                     progress(t)
-            recorder.append_parts(t, row(y, sp, ref, u, du, plant, loe, fdd,
+            recorder.append(t, row(y, sp, ref, u, du, plant, loe, fdd,
                                    _tail(tally, d_row if disturb else None, with_dhat)))
             if k == n_steps or (guided is not None and guided.passed_end(y)):
                 break

@@ -29,7 +29,6 @@ the component kernels' own arguments after their per-step inputs, in their order
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -135,30 +134,24 @@ def _decider(p: np.ndarray, s: np.ndarray) -> Workspace:
 
 
 @jit
-def _efficient(p: np.ndarray, s: np.ndarray) -> Workspace:
-    """Return the efficient MPC's views (slots 67–85, KINDS["efficient"])."""
+def _mpc_head(p: np.ndarray, s: np.ndarray) -> Workspace:
+    """Return the views both MPCs share (slots 67–83: matrices, limits, QP data, iterates)."""
     return (_d2(p, s, 67), _d2(p, s, 68), _d2(p, s, 69), _d2(p, s, 70), _d1(p, s, 71),
             _d1(p, s, 72), _d1(p, s, 73), _d1(p, s, 74), _d1(p, s, 75), _d1(p, s, 76),
             _l1(p, s, 77), _d1(p, s, 78), _d1(p, s, 79), _d1(p, s, 80), _d1(p, s, 81),
-            _d1(p, s, 82), _d1(p, s, 83), _l1(p, s, 84), _l1(p, s, 85))
+            _d1(p, s, 82), _d1(p, s, 83))
+
+
+@jit
+def _efficient(p: np.ndarray, s: np.ndarray) -> Workspace:
+    """Return the efficient MPC's views (slots 67–85, KINDS["efficient"])."""
+    return _mpc_head(p, s) + (_l1(p, s, 84), _l1(p, s, 85))
 
 
 @jit
 def _integral(p: np.ndarray, s: np.ndarray) -> Workspace:
     """Return the integral-action MPC's views (slots 67–86, KINDS["integral"])."""
-    return (_d2(p, s, 67), _d2(p, s, 68), _d2(p, s, 69), _d2(p, s, 70), _d1(p, s, 71),
-            _d1(p, s, 72), _d1(p, s, 73), _d1(p, s, 74), _d1(p, s, 75), _d1(p, s, 76),
-            _l1(p, s, 77), _d1(p, s, 78), _d1(p, s, 79), _d1(p, s, 80), _d1(p, s, 81),
-            _d1(p, s, 82), _d1(p, s, 83), _d1(p, s, 84), _l1(p, s, 85), _l1(p, s, 86))
-
-
-@jit
-def _finite(x: np.ndarray) -> bool:
-    """Return whether every value is finite."""
-    for i in range(x.size):
-        if not math.isfinite(x[i]):
-            return False
-    return True
+    return _mpc_head(p, s) + (_d1(p, s, 84), _l1(p, s, 85), _l1(p, s, 86))
 
 
 @jit
@@ -209,7 +202,7 @@ def _estimate(signals: np.ndarray, u_applied: np.ndarray, glue: Workspace,
     _inputs(signals, u_applied, glue)
     bank_kernel.estimator_step(x_dev, u_est, *bank)
     x_hat, u_f, loe, held, fit = bank[28], bank[29], bank[21], bank[22], bank[26]
-    if not (_finite(x_hat) and _finite(u_f)):
+    if not (mpc_kernels._all_finite(x_hat) and mpc_kernels._all_finite(u_f)):
         ints[STATUS] = 1
         return False
     if ints[HAS_DECIDER]:
