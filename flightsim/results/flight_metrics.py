@@ -49,7 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 from controllers.angles import wrap_angle
 from flightsim.results.csv import CSV_FORMAT
 from flightsim.results.files import atomic_write_text
-from guidance.trajectories import polyline_distance
+from flightsim.results.polyline_kernel import AVAILABLE, nearest_on_segments
 
 __all__ = [
     "POSITION_COLUMNS",
@@ -140,6 +140,23 @@ def nearest_polyline_points(points_m: ArrayLike, positions_m: ArrayLike) -> NDAr
     numpy.ndarray
         T×3 nearest points, m.
     """
+    return nearest_on_polyline(points_m, positions_m)[1]
+
+
+def nearest_on_polyline(points_m: ArrayLike, positions_m: ArrayLike
+                        ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return each position's distance to the polyline and its nearest point, in one pass.
+
+    The distance is :func:`guidance.trajectories.polyline_distance`'s and the point
+    :func:`nearest_polyline_points`'s, bit for bit (compiled:
+    :mod:`flightsim.results.polyline_kernel`; numpy without numba). Non-finite positions give
+    NaN.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(distance_m, nearest_m)``: (T,) and T×3.
+    """
     vertices = np.asarray(points_m, dtype=float)
     q = np.asarray(positions_m, dtype=float)
     if vertices.ndim != 2 or vertices.shape[1] != 3 or len(vertices) < 1:
@@ -148,15 +165,31 @@ def nearest_polyline_points(points_m: ArrayLike, positions_m: ArrayLike) -> NDAr
         raise ValueError("points_m must be finite")
     if q.ndim != 2 or q.shape[1] != 3:
         raise ValueError(f"positions_m must be T×3, got shape {q.shape}")
-    out = np.full(q.shape, np.nan)
+    distance, out = np.full(len(q), np.nan), np.full(q.shape, np.nan)
     good = np.flatnonzero(np.all(np.isfinite(q), axis=1))
     if len(vertices) == 1:
         out[good] = vertices[0]
-        return out
-    ax, ay, az = vertices[:-1].T
-    bx, by, bz = np.diff(vertices, axis=0).T  # segment vectors
+        distance[good] = np.linalg.norm(q[good] - vertices[0], axis=1)
+        return distance, out
+    step = np.diff(vertices, axis=0)  # segment vectors
+    bx, by, bz = step.T
     length2 = bx * bx + by * by + bz * bz
     inverse = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > 0.0)
+    if AVAILABLE:
+        nearest_on_segments(np.ascontiguousarray(vertices[:-1]), np.ascontiguousarray(step),
+                            inverse, np.ascontiguousarray(q), distance, out)
+        return distance, out
+    _nearest_numpy(vertices[:-1], step, inverse, q, good, distance, out)
+    return distance, out
+
+
+def _nearest_numpy(start: NDArray[np.float64], step: NDArray[np.float64],
+                   inverse: NDArray[np.float64], q: NDArray[np.float64],
+                   good: NDArray[np.intp], distance: NDArray[np.float64],
+                   out: NDArray[np.float64]) -> None:
+    """:func:`nearest_on_polyline` in numpy blocks of positions × segments (no numba)."""
+    ax, ay, az = start.T
+    bx, by, bz = step.T
     chunk = max(1, _CHUNK_ELEMENTS // len(ax))
     for lo in range(0, good.size, chunk):
         rows = good[lo:lo + chunk]
@@ -167,11 +200,13 @@ def nearest_polyline_points(points_m: ArrayLike, positions_m: ArrayLike) -> NDAr
         dx -= t * bx
         dy -= t * by
         dz -= t * bz
-        best = np.argmin(dx * dx + dy * dy + dz * dz, axis=1)
-        tb = t[np.arange(rows.size), best]
+        d2 = dx * dx + dy * dy + dz * dz
+        best = np.argmin(d2, axis=1)
+        picked = np.arange(rows.size)
+        tb = t[picked, best]
+        distance[rows] = np.sqrt(d2[picked, best])
         out[rows] = np.column_stack([ax[best] + tb * bx[best], ay[best] + tb * by[best],
                                      az[best] + tb * bz[best]])
-    return out
 
 
 def path_error_series(history: HistoryLike, reference_points_m: ArrayLike
@@ -191,11 +226,8 @@ def path_error_series(history: HistoryLike, reference_points_m: ArrayLike
         ``(path_error_m, altitude_error_m)``, each (T,); NaN where the position is not finite.
     """
     pos = positions_of(history)
-    finite = np.all(np.isfinite(pos), axis=1)
-    path = np.full(len(pos), np.nan)
-    path[finite] = polyline_distance(reference_points_m, pos[finite])
-    altitude = pos[:, 2] - nearest_polyline_points(reference_points_m, pos)[:, 2]
-    return path, altitude
+    path, nearest = nearest_on_polyline(reference_points_m, pos)
+    return path, pos[:, 2] - nearest[:, 2]
 
 
 def _rms_max(values: NDArray[np.float64]) -> dict[str, float | None]:
