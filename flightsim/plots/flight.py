@@ -33,17 +33,18 @@ from matplotlib.figure import Figure
 from numpy.typing import ArrayLike, NDArray
 
 from flightsim.plots.labels import axis_label, display_scale, display_unit
+from flightsim.plots.layout import arrange
 from flightsim.plots.save import DPI, save_figure
 from flightsim.plots.style import FaultMark, draw_signal, figure_legend, mark_faults
 from flightsim.results.flight_metrics import (
     POSITION_COLUMNS,
     HistoryLike,
     loe_surfaces,
+    nearest_on_polyline,
     nearest_polyline_points,
     path_error_series,
 )
 from flightsim.sim.limits import F16_LIMITS, ActuatorLimits
-from guidance.trajectories import polyline_distance
 
 __all__ = [
     "DPI",
@@ -97,7 +98,7 @@ def _labelled(histories: Histories) -> dict[str, HistoryLike]:
 
 
 def _canvas(width: float, height: float) -> Figure:
-    fig = Figure(figsize=(width, height), layout="constrained")
+    fig = Figure(figsize=(width, height), dpi=DPI)  # arranged at the resolution written at
     FigureCanvasAgg(fig)
     return fig
 
@@ -110,10 +111,11 @@ def _figure(rows: int, cols: int, *, width: float = 11.0, row_height: float = 2.
 
 
 def _finished(fig: Figure, title: str | None, *, faults: Faults = None) -> Figure:
-    """Add the figure's one legend (below the panels) and its title."""
+    """Add the figure's one legend (below the panels) and its title; place the panels."""
     figure_legend(fig, faults=bool(faults))
     if title:
         fig.suptitle(title)
+    arrange(fig)
     return fig
 
 
@@ -197,10 +199,7 @@ def _horizontal_error(h: HistoryLike, ref: NDArray[np.float64]) -> NDArray[np.fl
     """Return the horizontal distance of each sample to the reference's ground track, m."""
     flat = np.column_stack([ref[:, 0], ref[:, 1], np.zeros(len(ref))])
     pos = np.column_stack([h["north_m"], h["east_m"], np.zeros(len(h.t_s))]).astype(float)
-    out = np.full(len(pos), np.nan)
-    finite = np.all(np.isfinite(pos), axis=1)
-    out[finite] = polyline_distance(flat, pos[finite])
-    return out
+    return nearest_on_polyline(flat, pos)[0]  # NaN where the position is not finite
 
 
 def _error_panels(axes: Sequence[Axes], runs: Mapping[str, HistoryLike],

@@ -22,6 +22,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from flightsim.plots.labels import axis_label, display_scale, display_unit
+from flightsim.plots.layout import arrange
 from flightsim.plots.save import DPI, save_figure
 from flightsim.plots.style import FaultMark, draw_signal, figure_legend, mark_faults
 from flightsim.sim.history import TimeHistory
@@ -124,7 +125,7 @@ def run_figure(history: TimeHistory, cvs: Sequence[str],
     panels = len(tracked) + len(limit_set.names) + len(extra)
     cols = 2
     rows = max(1, (panels + cols - 1) // cols)
-    fig = Figure(figsize=(12, 2.4 * rows + 1.2), layout="constrained")
+    fig = Figure(figsize=(12, 2.4 * rows + 1.2), dpi=DPI)  # arranged at the resolution written at
     FigureCanvasAgg(fig)
     axes = fig.subplots(rows, cols, sharex=True, squeeze=False).ravel()
     i = 0
@@ -150,6 +151,7 @@ def run_figure(history: TimeHistory, cvs: Sequence[str],
     figure_legend(fig, faults=bool(faults))
     if title is not None:
         fig.suptitle(title)
+    arrange(fig)
     return fig
 
 

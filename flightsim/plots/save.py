@@ -92,6 +92,11 @@ def save_figure(fig: Figure, path: Path | str, *, dpi: float = DPI) -> Path:
         suffix = repr(path.suffix) if path.suffix else "no suffix"
         raise ValueError(f"unknown figure file suffix {suffix} ({path.name}): use one of "
                          f"{', '.join(FORMATS)}")
+    from flightsim.plots.layout import arrange, is_arranged  # matplotlib: only when drawing
+
+    if is_arranged(fig) and fig.dpi != dpi:  # its panels were placed at another resolution
+        fig.set_dpi(dpi)
+        arrange(fig)
     buf = io.BytesIO()
     # zlib level 3 instead of PIL's 6: a third less encoding time for files ~10 % larger
     if fmt == "png":
