@@ -39,12 +39,37 @@ def _scenario_path(text: str) -> Path:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from flightsim.api import run_scenario_file
+    from flightsim import parallel
 
-    return run_scenario_file(_scenario_path(args.file), Path(args.out),
-                             plots=not args.no_plots, force=args.force, jobs=args.jobs,
-                             fig_format=args.fig_format, dpi=args.dpi,
-                             progress=args.progress, live=_live(args))
+    path = _scenario_path(args.file)
+    parallel.prestart(_workers_ahead(args, path), progress=_bars(args))
+    try:
+        from flightsim.api import run_scenario_file
+
+        return run_scenario_file(path, Path(args.out), plots=not args.no_plots,
+                                 force=args.force, jobs=args.jobs, fig_format=args.fig_format,
+                                 dpi=args.dpi, progress=args.progress, live=_live(args))
+    finally:
+        parallel.discard_prestarted()
+
+
+def _workers_ahead(args: argparse.Namespace, path: Path) -> int:
+    """Return the worker processes ``run`` will start (0 when unsure: they start as before)."""
+    from flightsim.parallel import default_jobs, runs_in_file
+
+    if args.jobs == 1 or args.flightgear is not None or args.realtime:
+        return 0
+    runs = runs_in_file(path)
+    if runs is None:
+        return 0
+    return max(0, min(args.jobs or default_jobs(runs), runs) - 1)
+
+
+def _bars(args: argparse.Namespace) -> bool:
+    """Whether ``run`` draws progress bars (its workers then report on a queue)."""
+    from flightsim.progress import progress_wanted
+
+    return progress_wanted(args.progress)
 
 
 def _live(args: argparse.Namespace) -> Any:

@@ -22,9 +22,11 @@ when its parent dies, so it cannot go on writing into a folder a rerun has since
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import ctypes.util
 import multiprocessing
+import os
 import queue
 import signal
 import sys
@@ -46,15 +48,93 @@ _SETUPS: dict[tuple[Any, ...], Any] = {}
 _PROGRESS: Any = None
 
 
+#: Workers started ahead by :func:`prestart`: (pool, its workers, its progress queue or None).
+_AHEAD: list[tuple[ProcessPoolExecutor, int, Any]] = []
+
+#: Largest scenario file :func:`runs_in_file` looks into, bytes (the loader bounds the rest).
+_PEEK_BYTES = 1 << 20
+
+
 def progress_queue() -> Any:
-    """Return a queue that ``spawn`` workers can be given to report their runs' progress on."""
+    """Return a queue that ``spawn`` workers can be given to report their runs' progress on.
+
+    The queue of the workers started ahead (:func:`prestart`) when they have one.
+    """
+    for _, _, ahead in _AHEAD:
+        if ahead is not None:
+            return ahead
     return multiprocessing.get_context("spawn").Queue()
+
+
+def prestart(workers: int, *, progress: bool) -> None:
+    """Start ``workers`` spawned workers now, importing what a run needs meanwhile.
+
+    A spawned worker takes ~1.1 s to import JSBSim, numba and matplotlib; started by the
+    :class:`WorkerFeed`, it spends it after this process has made the same imports and loaded
+    the scenario, and its runs end that much later. ``run`` on the command line starts them
+    first thing; the next feed of at most ``workers`` jobs with progress bars as ``progress``
+    says takes them over; :func:`discard_prestarted` ends them when none did.
+    """
+    if workers < 1 or _AHEAD:
+        return
+    queue = multiprocessing.get_context("spawn").Queue() if progress else None
+    pool = _spawn_pool(workers, queue)
+    for _ in range(workers):  # a task per worker: each is spawned at once
+        pool.submit(_load)
+    _AHEAD.append((pool, workers, queue))
+
+
+def discard_prestarted() -> None:
+    """End the workers :func:`prestart` started that no feed took (bad input, fewer runs)."""
+    while _AHEAD:
+        _end_ahead(*_AHEAD.pop())
+
+
+def _end_ahead(pool: ProcessPoolExecutor, _: int, queue: Any) -> None:
+    """Terminate workers started ahead and free their pool's and queue's semaphores now."""
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.terminate()  # idle or still importing: nothing of theirs to keep
+    # Shut down waiting for the pool's thread: it frees the queues' semaphores before this
+    # process leaves (leave_now: without them the tracker warns of leaked semaphores).
+    pool.shutdown(wait=True, cancel_futures=True)
+    if queue is not None:
+        queue.close()
+        queue.join_thread()
+
+
+def runs_in_file(path: Path) -> int | None:
+    """Return how many runs a scenario file asks for (plants × controllers × seeds), or None.
+
+    A look at the YAML alone, nothing validated, to size :func:`prestart`: None for a file
+    that is not a small YAML mapping with those lists (the loader then says what is wrong).
+    """
+    import yaml
+
+    try:
+        if path.stat().st_size > _PEEK_BYTES:
+            return None
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+        plants, controllers = doc["plants"], doc["controllers"]
+        seeds = doc.get("seeds") or [None]
+        if not all(isinstance(x, list) for x in (plants, controllers, seeds)):
+            return None
+        return len(plants) * len(controllers) * len(seeds)
+    except Exception:  # anything unreadable: no workers ahead
+        return None
+
+
+def _load() -> None:
+    """Import what flying a run and drawing its figures need (a prestarted worker's first task)."""
+    import flightsim.onerun
+    import flightsim.plots.flight
+    import flightsim.scenario.build  # noqa: F401
 
 
 def start_worker(progress: Any = None) -> None:
     """Worker initializer: ignore SIGINT (the parent handles it); die with the parent (Linux).
 
     ``progress``: a :func:`progress_queue` to put ``(run name, simulated s)`` messages on.
+    The worker leaves without the interpreter's teardown (:func:`leave_now`).
     """
     global _PROGRESS
     _PROGRESS = progress
@@ -62,6 +142,31 @@ def start_worker(progress: Any = None) -> None:
     if sys.platform.startswith("linux"):
         libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
         libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    atexit.register(leave_now, 0, exit_functions=False)
+
+
+def leave_now(status: int, *, exit_functions: bool = True) -> None:
+    """End this process with ``status`` now, without the interpreter's teardown.
+
+    Freeing a flown process's JSBSim, numba and matplotlib objects one by one took 0.45 s of
+    the main job's wall time at its end, and as long again in the parent's wait for its
+    worker. ``python -m flightsim`` calls it after the command, when everything is written:
+    the ``atexit`` functions run first (``exit_functions``; multiprocessing's among them,
+    which frees the semaphores of its queues), then the streams are flushed and the process
+    ends. A pool worker calls it from ``atexit`` (``exit_functions=False``: multiprocessing
+    has flushed its queues and run its finalizers by then; its status is not read). Under a
+    tracer or profiler (coverage, cProfile) it does nothing, so that they write their results.
+    """
+    if sys.gettrace() is not None or sys.getprofile() is not None or "coverage" in sys.modules:
+        return
+    if exit_functions:
+        atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe or stream: nothing more can reach it
+            pass
+    os._exit(status)
 
 
 #: What a task ended with: its result, or the reason it has none.
@@ -151,6 +256,16 @@ def kill_workers(pool: ProcessPoolExecutor) -> None:
 
 
 def _new_pool(jobs: int, progress: Any = None) -> ProcessPoolExecutor:
+    """Return the workers started ahead if they fit (as many or more, same queue), or new ones."""
+    while _AHEAD:
+        pool, workers, queue = _AHEAD.pop()
+        if workers >= jobs and queue is progress:
+            return pool
+        _end_ahead(pool, workers, queue)
+    return _spawn_pool(jobs, progress)
+
+
+def _spawn_pool(jobs: int, progress: Any = None) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"),
                                initializer=start_worker, initargs=(progress,))
 
