@@ -51,8 +51,10 @@ _PROGRESS: Any = None
 #: Workers started ahead by :func:`prestart`: (pool, its workers, its progress queue or None).
 _AHEAD: list[tuple[ProcessPoolExecutor, int, Any]] = []
 
-#: Largest scenario file :func:`runs_in_file` looks into, bytes (the loader bounds the rest).
-_PEEK_BYTES = 1 << 20
+#: Largest scenario file :func:`runs_in_file` looks into, bytes (the shipped ones are < 10 kB).
+_PEEK_BYTES = 1 << 16
+#: Most aliases :func:`runs_in_file` accepts in it (the shipped ones have at most 7).
+_PEEK_ALIASES = 30
 
 
 def progress_queue() -> Any:
@@ -105,15 +107,27 @@ def _end_ahead(pool: ProcessPoolExecutor, _: int, queue: Any) -> None:
 def runs_in_file(path: Path) -> int | None:
     """Return how many runs a scenario file asks for (plants × controllers × seeds), or None.
 
-    A look at the YAML alone, nothing validated, to size :func:`prestart`: None for a file
-    that is not a small YAML mapping with those lists (the loader then says what is wrong).
+    A look at the YAML alone, nothing validated, to size :func:`prestart`: None for anything
+    but a small regular file holding a YAML mapping with those lists and a few aliases (a
+    device, a FIFO, an alias bomb, a bad document: the loader then says what is wrong).
     """
+    import stat
+
     import yaml
 
     try:
-        if path.stat().st_size > _PEEK_BYTES:
+        with open(path, "rb", opener=_nonblocking) as f:
+            if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+                return None
+            raw = f.read(_PEEK_BYTES + 1)
+        if len(raw) > _PEEK_BYTES:
             return None
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+        text = raw.decode("utf-8")
+        # an alias shares its object, but a merge key copies its entries: with a few aliases the
+        # copies stay few (n aliases nested in merges copy at most ~3^(n/3) entries)
+        if sum(isinstance(token, yaml.AliasToken) for token in yaml.scan(text)) > _PEEK_ALIASES:
+            return None
+        doc = yaml.safe_load(text)
         plants, controllers = doc["plants"], doc["controllers"]
         seeds = doc.get("seeds") or [None]
         if not all(isinstance(x, list) for x in (plants, controllers, seeds)):
@@ -121,6 +135,11 @@ def runs_in_file(path: Path) -> int | None:
         return len(plants) * len(controllers) * len(seeds)
     except Exception:  # anything unreadable: no workers ahead
         return None
+
+
+def _nonblocking(name: str, flags: int) -> int:
+    """Open without blocking (a FIFO without a writer would wait for one)."""
+    return os.open(name, flags | getattr(os, "O_NONBLOCK", 0))
 
 
 def _load() -> None:

@@ -40,6 +40,19 @@ def test_runs_in_file_does_not_read_a_large_file(tmp_path):
     assert parallel.runs_in_file(path) is None
 
 
+def test_runs_in_file_does_not_read_a_device_a_fifo_or_aliases(tmp_path):
+    assert parallel.runs_in_file(Path("/dev/zero")) is None  # it would read forever
+    if hasattr(os, "mkfifo"):
+        os.mkfifo(tmp_path / "fifo.yaml")
+        assert parallel.runs_in_file(tmp_path / "fifo.yaml") is None  # nor wait for a writer
+    aliases = "plants: &p [linear, linear]\ncontrollers: [*p, *p, *p]\nseeds: [*p, *p]\n"
+    assert parallel.runs_in_file(_write(tmp_path, aliases)) == 12  # shared, not copied
+    levels = "".join(f"m{i}: &m{i} {{<<: [{', '.join([f'*m{i - 1}'] * 9)}], k{i}: 1}}\n"
+                     for i in range(1, 10))  # 9 levels of 9 merged copies: 9^9 entries
+    merges = "m0: &m0 {a: 1}\n" + levels + "plants: [linear]\ncontrollers: [a]\n"
+    assert parallel.runs_in_file(_write(tmp_path, merges)) is None
+
+
 def _workers(pool: object) -> list[object]:
     """The pool's worker processes (spawned when the tasks were submitted)."""
     return list(getattr(pool, "_processes", {}).values())
