@@ -202,7 +202,8 @@ class WorkerFeed:
     At most one task per worker is in flight, so when a worker dies (the pool then breaks and
     fails every unfinished task) the tasks in flight are the ones it may have been flying: they
     end with :data:`WORKER_DIED`, and the tasks not yet started go on in a fresh pool. With one
-    worker (``run --jobs 2``) exactly the dead worker's run fails. This process meanwhile does
+    worker (``run --jobs 2``) exactly the dead worker's run fails; a worker started ahead
+    (:func:`prestart`) that died before it took a task fails none. This process meanwhile does
     its own share of the work; :meth:`outcomes` then yields the tasks' outcomes by key.
     """
 
@@ -239,9 +240,15 @@ class WorkerFeed:
             flying: dict[Future[Any], int] = {}
             broken = False
             while (pending or flying) and not broken and not self._stop.is_set():
-                while pending and len(flying) < self._jobs:
-                    key, args = pending.pop(0)
-                    flying[pool.submit(self._fn, *args)] = key
+                while pending and len(flying) < self._jobs and not broken:
+                    try:
+                        flying[pool.submit(self._fn, *pending[0][1])] = pending[0][0]
+                    except BrokenProcessPool:  # broke before this task reached it (a worker
+                        broken = True  # started ahead died): the task goes to a fresh pool
+                        break
+                    pending.pop(0)
+                if broken:
+                    break
                 done, _ = wait(flying, timeout=0.5, return_when=FIRST_COMPLETED)
                 for future in done:
                     key = flying.pop(future)

@@ -142,13 +142,28 @@ def test_a_forced_run_that_fails_keeps_the_old_results(tmp_path: Path,
     assert sorted(p.name for p in out.iterdir()) == [".shared.lock", "shared"]
 
 
+def _cpu_s(pid: int) -> float:
+    """Return the CPU time ``pid`` has used, s (0 once it is gone; Linux /proc)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+#: CPU time after which a worker is flying its run, s: past its imports (~1.1 s, started
+#: ahead of the feed) and its run's setup, well before the end of a 1500 s flight (~6 s).
+_FLYING_CPU_S = 3.5
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_a_killed_worker_fails_its_run_and_the_parent_finishes(tmp_path: Path) -> None:
     # With multiprocessing.Pool the parent waited forever for the dead worker's run.
-    path = scenario_file(tmp_path, "s", duration_s=150.0)
+    path = scenario_file(tmp_path, "s", duration_s=1500.0)
     proc = flightsim("run", str(path), "--out", str(tmp_path / "runs"), "--jobs", "2")
     wait_for(lambda: bool(spawned_workers(proc.pid)))
     worker = spawned_workers(proc.pid)[0]
+    wait_for(lambda: _cpu_s(worker) > _FLYING_CPU_S)
     os.kill(worker, signal.SIGKILL)
     killed = time.monotonic()
     out, err = proc.communicate(timeout=120)
@@ -159,6 +174,21 @@ def test_a_killed_worker_fails_its_run_and_the_parent_finishes(tmp_path: Path) -
     statuses = sorted((r["status"], r["reason"] or "") for r in runs)
     assert statuses[0] == ("completed", "")
     assert statuses[1][0] == "failed" and "worker process died" in statuses[1][1]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_a_worker_killed_before_it_took_a_run_fails_none(tmp_path: Path) -> None:
+    # The worker is started ahead (parallel.prestart) and killed in its imports: its run goes
+    # to a fresh worker (a pool broken before the task reached it made the feed thread die and
+    # the parent wait forever).
+    path = scenario_file(tmp_path, "s", duration_s=150.0)
+    proc = flightsim("run", str(path), "--out", str(tmp_path / "runs"), "--jobs", "2")
+    wait_for(lambda: bool(spawned_workers(proc.pid)))
+    os.kill(spawned_workers(proc.pid)[0], signal.SIGKILL)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    runs = json.loads((tmp_path / "runs" / "shared" / "summary.json").read_text())["runs"]
+    assert [r["status"] for r in runs] == ["completed", "completed"]
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="parent-death signal")
