@@ -112,10 +112,7 @@ def _measure(panels: Sequence[Axes], renderer: RendererBase) -> _Grid:
         spec = ax.get_subplotspec()
         assert spec is not None
         box = ax.get_position()
-        tight = ax.get_tightbbox(renderer, for_layout_only=True)
-        if tight is None:
-            continue
-        tight = tight.transformed(ax.figure.transFigure.inverted())
+        tight = _decorations(ax, renderer).transformed(ax.figure.transFigure.inverted())
         c0, c1 = spec.colspan.start, spec.colspan.stop - 1
         r0, r1 = spec.rowspan.start, spec.rowspan.stop - 1
         grid.left[c0] = max(grid.left[c0], box.x0 - tight.x0)
@@ -123,6 +120,30 @@ def _measure(panels: Sequence[Axes], renderer: RendererBase) -> _Grid:
         grid.top[r0] = max(grid.top[r0], tight.y1 - box.y1)
         grid.bottom[r1] = max(grid.bottom[r1], box.y0 - tight.y0)
     return grid
+
+
+def _decorations(ax: Axes, renderer: RendererBase) -> Bbox:
+    """Return the box of a panel with its tick labels, axis labels and titles, pixels.
+
+    What ``Axes.get_tightbbox(for_layout_only=True)`` returns for these figures' panels, for
+    a third of its cost: the x axis of a panel whose time axis is unlabelled (all but the
+    lowest of a column) is not measured (``get_tightbbox`` measures it and, for each, the
+    tick labels of every panel sharing it), nor are the spines and the artists, which stay
+    inside the panel. A 3-D panel is measured whole.
+    """
+    if ax.name != "rectilinear":
+        tight = ax.get_tightbbox(renderer, for_layout_only=True)
+        return tight if tight is not None else ax.bbox
+    boxes = [ax.bbox]
+    if ax.yaxis.get_visible():
+        boxes.append(ax.yaxis.get_tightbbox(renderer, for_layout_only=True))
+    params = ax.xaxis.get_tick_params(which="major")
+    if ax.xaxis.get_visible() and (params.get("labelbottom", True) or params.get("labeltop")
+                                   or ax.xaxis.label.get_text()):
+        boxes.append(ax.xaxis.get_tightbbox(renderer, for_layout_only=True))
+    boxes += [title.get_window_extent(renderer) for title in
+              (ax.title, ax._left_title, ax._right_title) if title.get_text()]
+    return Bbox.union([b for b in boxes if b is not None and b.width > 0 and b.height > 0])
 
 
 def _edges(fig: Figure, renderer: RendererBase) -> tuple[float, float]:

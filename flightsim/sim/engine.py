@@ -80,18 +80,20 @@ def prepare(controller: object, engine: Engine) -> EngineReport:
     if engine is Engine.REFERENCE:
         return EngineReport(engine.value)
     parts = compile_controller(controller)
-    compile_s = 0.0
-    if parts and not _warmed:
-        compile_s = warm_up()
-        _warmed = True
     t0 = time.perf_counter()
-    if getattr(controller, "fused", None) is not None:  # the one-call controller step only
-        controller.fused.warm()  # type: ignore[attr-defined]
+    fused = getattr(controller, "fused", None)
+    if fused is not None:  # the one-call controller step only
+        fused.warm()
     else:
         for loop in getattr(controller, "loops", ()):
             if getattr(loop, "fused", None) is not None:
                 loop.fused.warm()  # its array types: compiled once per process, else cached
-    compile_s += time.perf_counter() - t0
+    compile_s = time.perf_counter() - t0
+    # A one-call controller step calls its two kernels only, warmed just now: the separate
+    # parts' kernels load when a controller that steps them comes (0.4 s a process saved).
+    if parts and not _warmed and not (fused is not None and fused.active):
+        compile_s += warm_up()
+        _warmed = True
     return EngineReport(engine.value, tuple(parts), compile_s)
 
 
