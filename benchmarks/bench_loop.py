@@ -12,7 +12,7 @@ held at trim with its trim inputs, ``plant.step`` only). The compiled engine's o
 
 Part 2 times ``python -m flightsim run SCENARIO`` (all runs, figures included) in a subprocess,
 ``--repeats`` times per engine (the engines in turn), and samples the resident memory of its
-whole process tree (the parent and its workers) every 20 ms; it prints the median wall time and
+whole process tree (the parent and its workers) every 50 ms; it prints the median wall time and
 the largest summed RSS, and the ratio of that wall time to JSBSim alone flying the same
 simulated time (every run's duration in plant steps × the JSBSim step).
 
@@ -24,6 +24,7 @@ ratios the conservative ones), and every sample is printed.
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import tempfile
@@ -108,22 +109,29 @@ def loop_costs(path: Path, engine: Engine) -> list[dict[str, Any]]:
 
 
 def _tree_rss_kb(pid: int) -> int:
-    """Return the summed VmRSS of ``pid`` and all its descendants, kB (Linux /proc)."""
-    children: dict[int, list[int]] = {}
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    """Return the summed VmRSS of ``pid`` and all its descendants, kB (Linux /proc).
+
+    The tree is walked through each process's ``task/*/children`` (a few files): scanning all
+    of /proc took 3.5 ms a sample, 15 % of a core taken from the job it measured.
+    """
     total, todo = 0, [pid]
     while todo:
         p = todo.pop()
-        todo += children.get(p, [])
+        try:
+            tasks = os.listdir(f"/proc/{p}/task")
+        except OSError:
+            tasks = []
+        for task in tasks:
+            try:
+                with open(f"/proc/{p}/task/{task}/children") as f:
+                    todo += [int(c) for c in f.read().split()]
+            except OSError:
+                continue
         try:
             for line in Path(f"/proc/{p}/status").read_text().splitlines():
                 if line.startswith("VmRSS:"):
                     total += int(line.split()[1])
+                    break
         except OSError:
             pass
     return total
@@ -145,7 +153,7 @@ def whole_run(path: Path, repeats: int, engine: Engine) -> tuple[list[float], in
                                     stderr=subprocess.DEVNULL)
             while proc.poll() is None:
                 peak = max(peak, _tree_rss_kb(proc.pid))
-                time.sleep(0.02)
+                time.sleep(0.05)
             walls.append(time.perf_counter() - t0)
             if proc.returncode not in (0, 1):
                 raise SystemExit(f"run exited with status {proc.returncode}")
