@@ -134,15 +134,15 @@ def _decorations(ax: Axes, renderer: RendererBase) -> Bbox:
     if ax.name != "rectilinear":
         tight = ax.get_tightbbox(renderer, for_layout_only=True)
         return tight if tight is not None else ax.bbox
-    boxes = [ax.bbox]
+    boxes: list[Bbox | None] = [ax.bbox]
     if ax.yaxis.get_visible():
         boxes.append(ax.yaxis.get_tightbbox(renderer, for_layout_only=True))
     params = ax.xaxis.get_tick_params(which="major")
     if ax.xaxis.get_visible() and (params.get("labelbottom", True) or params.get("labeltop")
                                    or ax.xaxis.label.get_text()):
         boxes.append(ax.xaxis.get_tightbbox(renderer, for_layout_only=True))
-    boxes += [title.get_window_extent(renderer) for title in
-              (ax.title, ax._left_title, ax._right_title) if title.get_text()]
+    titles = (ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None))
+    boxes += [t.get_window_extent(renderer) for t in titles if t is not None and t.get_text()]
     return Bbox.union([b for b in boxes if b is not None and b.width > 0 and b.height > 0])
 
 
