@@ -18,6 +18,10 @@ that the parent draws (:func:`progress_queue`, :mod:`flightsim.progress`). A wor
 ``multiprocessing.Pool`` silently replaced the worker and waited forever for its task): the runs
 it had not returned are marked ``"failed"`` with the reason. On Linux a worker is also killed
 when its parent dies, so it cannot go on writing into a folder a rerun has since taken over.
+
+``run`` on the command line starts its workers first thing (:func:`prestart`), so that their
+imports overlap this process's; a worker, and ``python -m flightsim`` itself, leaves without the
+interpreter's teardown once everything is written (:func:`leave_now`).
 """
 
 from __future__ import annotations
