@@ -28,6 +28,7 @@ from matplotlib.axes import Axes
 from matplotlib.backend_bases import RendererBase
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.text import Text
 from matplotlib.transforms import Bbox
 
 __all__ = ["GUESS_IN", "PAD_IN", "arrange", "is_arranged", "overlaps"]
@@ -104,17 +105,28 @@ def _shape(panels: Sequence[Axes]) -> tuple[int, int]:
     return cols, rows
 
 
+def _cells(ax: Axes) -> tuple[int, int, int, int]:
+    """Return the panel's first and last grid column and first and last grid row."""
+    spec = ax.get_subplotspec()
+    assert spec is not None
+    return (spec.colspan.start, spec.colspan.stop - 1, spec.rowspan.start,
+            spec.rowspan.stop - 1)
+
+
+def _title(fig: Figure) -> Text | None:
+    """Return the figure's title (``suptitle``) if it shows one."""
+    title = getattr(fig, "_suptitle", None)  # matplotlib keeps the Text private
+    return title if title is not None and title.get_visible() and title.get_text() else None
+
+
 def _measure(panels: Sequence[Axes], renderer: RendererBase) -> _Grid:
     """Return each grid column's and row's largest decorations, figure fractions."""
     cols, rows = _shape(panels)
     grid = _Grid(np.zeros(cols), np.zeros(cols), np.zeros(rows), np.zeros(rows))
     for ax in panels:
-        spec = ax.get_subplotspec()
-        assert spec is not None
         box = ax.get_position()
         tight = _decorations(ax, renderer).transformed(ax.figure.transFigure.inverted())
-        c0, c1 = spec.colspan.start, spec.colspan.stop - 1
-        r0, r1 = spec.rowspan.start, spec.rowspan.stop - 1
+        c0, c1, r0, r1 = _cells(ax)
         grid.left[c0] = max(grid.left[c0], box.x0 - tight.x0)
         grid.right[c1] = max(grid.right[c1], tight.x1 - box.x1)
         grid.top[r0] = max(grid.top[r0], tight.y1 - box.y1)
@@ -150,8 +162,8 @@ def _edges(fig: Figure, renderer: RendererBase) -> tuple[float, float]:
     """Return the figure fractions its title takes at the top and its legend at the bottom."""
     top = bottom = 0.0
     to_figure = fig.transFigure.inverted()
-    title = getattr(fig, "_suptitle", None)
-    if title is not None and title.get_visible() and title.get_text():
+    title = _title(fig)
+    if title is not None:
         top = 1.0 - title.get_window_extent(renderer).transformed(to_figure).y0
     for legend in fig.legends:
         box = legend.get_window_extent(renderer).transformed(to_figure)
@@ -172,10 +184,7 @@ def _place(fig: Figure, panels: Sequence[Axes], grid: _Grid, top: float, bottom:
     y0, y1 = _spans(grid.top + pad_y, grid.bottom + pad_y, np.asarray(gs.get_height_ratios()
                     or np.ones(grid.top.size), dtype=float), top + pad_y, 1.0 - bottom - pad_y)
     for ax in panels:
-        spec = ax.get_subplotspec()
-        assert spec is not None
-        c0, c1 = spec.colspan.start, spec.colspan.stop - 1
-        r0, r1 = spec.rowspan.start, spec.rowspan.stop - 1
+        c0, c1, r0, r1 = _cells(ax)
         ax.set_position(Bbox.from_extents(x0[c0], 1.0 - y1[r1], x1[c1], 1.0 - y0[r0]))
 
 
@@ -205,8 +214,8 @@ def overlaps(fig: Figure) -> list[str]:
     panels = [ax for ax in fig.axes if ax.get_visible()]
     figure_box = fig.bbox.padded(1.0)
     others: list[tuple[str, Bbox]] = []
-    title = getattr(fig, "_suptitle", None)
-    if title is not None and title.get_visible() and title.get_text():
+    title = _title(fig)
+    if title is not None:
         others.append(("the title", title.get_window_extent(renderer)))
     others += [(f"legend {i}", lg.get_window_extent(renderer)) for i, lg in enumerate(fig.legends)]
     for i, ax in enumerate(panels):
