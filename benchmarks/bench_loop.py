@@ -102,10 +102,75 @@ def loop_costs(path: Path, engine: Engine) -> list[dict[str, Any]]:
                          "mpc": float(np.median(mpc_s)) * 1e6 if mpc_s.size else 0.0,
                          "glue": (float(np.median(law / 1000.0 - mpc_s * 1e6))
                                   if mpc_s.size == n else _median_us(law)),
-                         "loop": _median_us(total), "loop_per_plant_step":
+                         "loop": _median_us(total), "loop_mean": float(total.mean()) / 1000.0
+                         if n else 0.0, "loop_per_plant_step":
                          _median_us(total) / per_plant, "jsbsim": kind is PlantKind.JSBSIM,
                          "all_per_plant_step": flight.wall_time_s / plant_steps * 1e6})
     return rows
+
+
+def interference(path: Path) -> list[dict[str, Any]]:
+    """Replay each compiled JSBSim run's flight with the plant alone and with the loop alone.
+
+    Per run, the median µs of a JSBSim step and of the loop's controller step (the
+    ``controller_ns`` of the tally), each measured three ways: in the flight (the plant and
+    the loop take turns on the core), the plant replaying the flight's own commands and LOE
+    with nothing between its steps, and the loop replaying the flight's own signals and
+    setpoints with no plant between its steps. The replays fly the same numbers (the plant's
+    commands and the loop's inputs are the flight's); what differs is only what else ran on the
+    core between two steps: its caches and branch predictors.
+    """
+    from flightsim.sim.tally import Tally
+
+    scenario = replace(load_scenario(path), engine=Engine.COMPILED)
+    setup = build_setups(scenario).get(PlantKind.JSBSIM)
+    if setup is None or isinstance(setup, str):
+        return []
+    rows = []
+    for spec in scenario.controllers:
+        seed = scenario.seeds[0] if scenario.seeds else None
+        plant, controller, _ = setup_run(scenario, setup, spec, seed)
+        flight = fly(plant, controller, build_plan(scenario, plant.signal_names, seed),
+                     build_guidance(scenario, plant, controller))
+        h = flight.history
+        inputs = plant.input_names
+        commands = np.column_stack([h[f"u_{s}"] for s in inputs])
+        effectiveness = np.column_stack([1.0 + h[f"loe_true_{s}"] for s in inputs])
+        plant, controller, _ = setup_run(scenario, setup, spec, seed)
+        alone = np.zeros(commands.shape[0] - 1, dtype=np.int64)
+        for k in range(alone.size):
+            for j, s in enumerate(inputs):
+                if plant.get_effectiveness(s) != effectiveness[k, j]:
+                    plant.set_effectiveness(s, float(effectiveness[k, j]))
+            t0 = time.perf_counter_ns()
+            plant.step(commands[k])
+            alone[k] = time.perf_counter_ns() - t0
+        signals = np.column_stack([h[n] for n in plant.signal_names])
+        setpoints = np.column_stack([h[f"sp_{cv}"] for cv in controller.cvs])
+        every = int(round(controller.dt_s / plant.dt_s))
+        controller.reset(signals[0])
+        tally = Tally(controller, len(inputs))
+        for k in range(0, signals.shape[0] - 1, every):
+            tally.control(controller, signals[k], setpoints[k] - controller.cv_trim, inputs,
+                          k * plant.dt_s)
+        rows.append({"run": f"jsbsim-{spec.name}", "plant_flight": _median_us(flight.plant_ns),
+                     "plant_alone": _median_us(alone),
+                     "loop_flight": _median_us(flight.controller_ns),
+                     "loop_alone": _median_us(np.array(tally.controller_ns))})
+    return rows
+
+
+def _print_interference(rows: list[dict[str, Any]]) -> None:
+    if not rows:
+        return
+    print("\nThe plant and the loop in turn on one core, medians, µs (compiled engine): each "
+          "step in the flight,\nand replaying the flight's own numbers with nothing else "
+          "between its steps (alone)\n")
+    print(f"{'run':<14}{'JSBSim step: flight':>21}{'alone':>8}{'loop step: flight':>19}"
+          f"{'alone':>8}")
+    for r in rows:
+        print(f"{r['run']:<14}{r['plant_flight']:>21.1f}{r['plant_alone']:>8.1f}"
+              f"{r['loop_flight']:>19.1f}{r['loop_alone']:>8.1f}")
 
 
 def _tree_rss_kb(pid: int) -> int:
@@ -181,14 +246,17 @@ def main() -> None:
           "estim.: estimators; guid.: guidance;\nloop = law + estim. + guid.; all/plant step: "
           "the whole flight's wall time per plant step\n(plant, loop, sensors, recording)\n")
     print(f"{'run':<14}{'engine':<10}{'status':<10}{'plant':>7}{'law':>7}{'mpc':>7}"
-          f"{'glue':>7}{'estim.':>7}{'guid.':>7}{'loop':>7}{'loop/plant':>11}"
+          f"{'glue':>7}{'estim.':>7}{'guid.':>7}{'loop':>7}{'mean':>7}{'loop/plant':>11}"
           f"{'÷ JSBSim':>9}{'all/plant':>10}")
     for r in rows:
         print(f"{r['run']:<14}{r['engine']:<10}{r['status']:<10}{r['plant']:>7.1f}"
               f"{r['law']:>7.1f}{r['mpc']:>7.1f}{r['glue']:>7.1f}"
               f"{r['estimator']:>7.1f}{r['guidance']:>7.1f}{r['loop']:>7.1f}"
-              f"{r['loop_per_plant_step']:>11.1f}{r['loop_per_plant_step'] / jsb:>9.2f}"
-              f"{r['all_per_plant_step']:>10.1f}")
+              f"{r['loop_mean']:>7.1f}{r['loop_per_plant_step']:>11.1f}"
+              f"{r['loop_per_plant_step'] / jsb:>9.2f}{r['all_per_plant_step']:>10.1f}")
+    print("\nmean: the loop's mean per controller step (the median's steps plus the observer "
+          "banks' window\nevaluations, every update_every-th sample: what a long flight pays)")
+    _print_interference(interference(path))
     compile_s = sum(float(r["compile_s"]) for r in rows)
     print(f"\ncompiled engine: one-off compile or cache load {compile_s:.2f} s (before the "
           "first flight; not in the per-step figures)")

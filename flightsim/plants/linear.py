@@ -340,9 +340,9 @@ class LinearPlant:
         if u_abs.shape != (len(self.input_names),):
             raise ValueError(f"u has shape {u_abs.shape}, expected ({len(self.input_names)},) "
                              f"for inputs {', '.join(self.input_names)}")
-        bad = [name for name, value in zip(self.input_names, u_abs, strict=True)
-               if not np.isfinite(value)]
-        if bad:
+        if not np.isfinite(u_abs).all():  # one check a step; the names only when it fails
+            bad = [name for name, value in zip(self.input_names, u_abs, strict=True)
+                   if not np.isfinite(value)]
             raise ValueError(f"non-finite input for {', '.join(bad)}: {u_abs}")
         if self._held:
             u_abs = self._actuate_held(u_abs)
