@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -50,11 +51,16 @@ def _fly(main_job: tuple[object, object], plant: object, controller: Controller)
     return np.column_stack([h[c] for c in h.columns])
 
 
-def _count_calls(owner: object) -> list[int]:
-    """Count the calls of ``owner._kernel`` (the compiled steps actually taken)."""
+def _count_calls(owner: object, name: str = "_kernel") -> list[int]:
+    """Count the calls of ``owner.<name>`` (the compiled steps actually taken)."""
     calls: list[int] = []
-    inner = owner._kernel  # type: ignore[attr-defined]
-    owner._kernel = lambda *a: (calls.append(1), inner(*a))  # type: ignore[attr-defined]
+    inner = getattr(owner, name)
+
+    def counted(*args: object) -> object:
+        calls.append(1)
+        return inner(*args)
+
+    setattr(owner, name, counted)
     return calls
 
 
@@ -67,11 +73,58 @@ def test_the_main_job_loops_are_fused_and_fly_the_reference(main_job, which) -> 
     plant, reference = _controller(main_job, Engine.REFERENCE, which)
     expected = _fly(main_job, plant, reference)
     plant, compiled = _controller(main_job, Engine.COMPILED, which)
-    calls = _count_calls(compiled.fused)  # the whole controller step in one call
+    calls = _count_calls(compiled.fused, "_call")  # the whole controller step in one call
+    fallback = _count_calls(compiled.fused)
     flown = _fly(main_job, plant, compiled)
     assert len(_fused(compiled)) == 2 and all(s.active for s in _fused(compiled))
     assert compiled.fused.active and len(calls) == round(3.0 / compiled.dt_s)
+    assert not fallback  # every step through the address table of the controller's arrays
     np.testing.assert_array_equal(flown, expected)
+
+
+def test_without_an_address_table_the_arrays_themselves_go(main_job) -> None:
+    # an array of another kind leaves the controller without its address table
+    # (``_addresses`` gives None, test_addresses_check_every_kind): the same one call then
+    # takes the arrays as arguments, same bits
+    plant, reference = _controller(main_job, Engine.REFERENCE)
+    expected = _fly(main_job, plant, reference)
+    plant, compiled = _controller(main_job, Engine.COMPILED)
+    fused = compiled.fused
+    make, made = fused._controller_table, []
+
+    def no_table(*args: Any) -> tuple[None, tuple[np.ndarray, ...]]:
+        made.append(1)
+        return None, make(*args)[1]
+
+    fused._controller_table = no_table
+    table, arrays = _count_calls(fused, "_call"), _count_calls(fused)
+    flown = _fly(main_job, plant, compiled)
+    assert fused.active and not table and len(arrays) == 300
+    assert len(made) == 1  # looked for once a flight, not at every step
+    np.testing.assert_array_equal(flown, expected)
+
+
+def test_the_address_table_follows_the_grown_record(main_job) -> None:
+    # 300 steps into a record of 64 rows: it grows (new arrays) three times on the way, and the
+    # table must point into the new ones: every step's QP diagnostics as with room for all
+    def flight(rows: int | None) -> tuple[np.ndarray, list[tuple[Any, ...]], Any]:
+        plant, compiled = _controller(main_job, Engine.COMPILED)
+        if rows is not None:
+            compiled.fused._allocate(rows)
+        flown = _fly(main_job, plant, compiled)
+        assert compiled.fused.steps_recorded == 300
+        infos = [(name, i.mode, i.iterations, i.status, tuple(i.u_unconstrained.tolist()))
+                 for name, steps in compiled.fused.qp_infos().items() for i in steps]
+        return flown, infos, compiled.fused
+
+    roomy, grown = flight(None), flight(64)
+    np.testing.assert_array_equal(grown[0], roomy[0])
+    assert len(grown[1]) == 600 and grown[1] == roomy[1]
+    fused = grown[2]
+    assert fused._codes.shape[2] == 512  # grown: 64 → 128 → 256 → 512 rows
+    ptrs = fused._table[0]
+    # the table's codes (slot 6) and U_unc (slot 7) are the record's arrays now
+    assert ptrs[6] == fused._codes.ctypes.data and ptrs[7] == fused._u_unc.ctypes.data
 
 
 def test_a_qp_recorder_turns_it_off(main_job) -> None:

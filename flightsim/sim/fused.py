@@ -30,7 +30,7 @@ loop then steps its parts separately, and the reference records every QP.
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -253,7 +253,15 @@ class FusedController:
         integral = isinstance(self.steps[0].mpc, CompiledIntegralMPC)
         self._kernel = (kernel.integral_controller_step if integral
                         else kernel.efficient_controller_step)
+        self._call = (kernel.integral_controller_call if integral
+                      else kernel.efficient_controller_call)
         self._integral = integral
+        # the address table of the controller's own arrays, of a tally's counts and stats and
+        # of the record (None: an array of another kind), and what it was made for (None: make
+        # it at the next step; made again when the tally's arrays or the record change)
+        self._table: tuple[np.ndarray, np.ndarray] | None = None
+        self._table_for: tuple[Any, ...] | None = None
+        self._table_arrays: tuple[np.ndarray, ...] = ()
         m = controller.u_trim.size
         self._u_cmd, self._outcome = np.zeros(m), np.zeros(2, dtype=np.int64)
         widths = [s.loop.input_index.size for s in self.steps]
@@ -274,6 +282,7 @@ class FusedController:
                                                        self._elapsed[:n])
         self._codes, self._u_unc, self._elapsed = codes, u_unc, elapsed
         self._record = (codes, u_unc, self._row, self._unc_start)
+        self._table_for = None  # the record's arrays are new
 
     def reset(self) -> None:
         """Take the loops' addresses after their reset (after :meth:`FusedStep.reset`)."""
@@ -291,6 +300,27 @@ class FusedController:
                                              lim.rate_min_per_s, lim.rate_max_per_s],
                                             dtype=np.float64)
         self._floats = np.array([c.dt_s, LIMIT_TOLERANCE])
+        self._table_for = None
+
+    def _own(self) -> tuple[np.ndarray, ...]:
+        """Return the controller's arrays of the address table (cv_start … outcome)."""
+        return self._cv_start, self._limits, self._floats, self._u_cmd, self._outcome
+
+    @staticmethod
+    def _controller_table(own: tuple[np.ndarray, ...], counts: np.ndarray,
+                          stats: tuple[np.ndarray, ...], record: tuple[np.ndarray, ...]
+                          ) -> tuple[tuple[np.ndarray, np.ndarray] | None, tuple[np.ndarray, ...]]:
+        """Return the address table of a step's arrays (None: one is of another kind).
+
+        ``own`` as :meth:`_own` gives them. Also the arrays the table points into (the codes'
+        (4·loops, rows) view among them): the caller keeps them alive.
+        """
+        cv_start, limits, floats, u_cmd, outcome = own
+        codes = record[0]
+        arrays = (cv_start, limits, floats, u_cmd, counts, outcome,
+                  codes.reshape(codes.shape[0] * codes.shape[1], codes.shape[2]),
+                  *record[1:], *stats)
+        return _addresses(arrays, kernel.CONTROLLER_KINDS), arrays
 
     def control(self, signals: np.ndarray, z_ref_dev: np.ndarray, counts: np.ndarray,
                 stats: tuple[np.ndarray, ...]) -> np.ndarray | None:
@@ -312,11 +342,20 @@ class FusedController:
         row = int(self._row[0])
         if row == self._elapsed.size:
             self._allocate(2 * row)
+        made_for = self._table_for
+        if made_for is None or made_for[0] is not counts or made_for[1] is not stats:
+            self._table, self._table_arrays = self._controller_table(self._own(), counts,
+                                                                     stats, self._record)
+            self._table_for = (counts, stats)
         u = np.empty(self._u_cmd.size)
+        table = self._table
         t0 = time.perf_counter()
-        self._kernel(signals, z_ref_dev, c.u_applied, self._ptrs, self._shapes, self._cv_start,
-                     self._limits, self._floats, self._u_cmd, u, counts, self._outcome,
-                     self._record, stats)
+        if table is not None:
+            self._call(signals, z_ref_dev, c.u_applied, u, self._ptrs, self._shapes, *table)
+        else:  # a tally's array of another kind: the arrays themselves
+            self._kernel(signals, z_ref_dev, c.u_applied, self._ptrs, self._shapes,
+                         self._cv_start, self._limits, self._floats, self._u_cmd, u, counts,
+                         self._outcome, self._record, stats)
         elapsed = time.perf_counter() - t0
         outcome, stopped = self._outcome.tolist()
         if outcome in (kernel.NON_FINITE_ESTIMATE, kernel.REFUSED_QP):
@@ -378,6 +417,13 @@ class FusedController:
                      self._cv_start, self._limits, self._floats, np.zeros(m), np.zeros(m),
                      np.zeros((3, m), dtype=np.int64), np.zeros(2, dtype=np.int64), record,
                      self._stats_like())
+        # and the call through the address table, on copies of the controller's arrays too
+        table, _kept = self._controller_table(
+            tuple(a.copy() for a in self._own()), np.zeros((3, m), dtype=np.int64),
+            self._stats_like(), tuple(a.copy() for a in self._record))
+        if table is not None:
+            self._call(signals, np.zeros(int(self._cv_start[-1])), c.u_trim.copy(),
+                       np.zeros(m), ptrs, shapes, *table)
         kernel.fdd_row(np.zeros(8 * m * len(self.steps)), ptrs, shapes,
                        np.zeros((len(self.steps), 8), dtype=np.int64))
 
