@@ -116,9 +116,12 @@ def interference(path: Path) -> list[dict[str, Any]]:
     ``controller_ns`` of the tally), each measured three ways: in the flight (the plant and
     the loop take turns on the core), the plant replaying the flight's own commands and LOE
     with nothing between its steps, and the loop replaying the flight's own signals and
-    setpoints with no plant between its steps. The replays fly the same numbers (the plant's
-    commands and the loop's inputs are the flight's); what differs is only what else ran on the
-    core between two steps: its caches and branch predictors.
+    setpoints with no plant between its steps. Without sensors, disturbances or a Kalman filter
+    (the main job) the replays compute the same numbers as the flight (the plant's commands and
+    the loop's inputs are the flight's), so what differs is only what else ran on the core
+    between two steps: its caches and branch predictors. With sensors the loop replays the
+    recorded (true) signals, not the measured ones, and the plant flies without the plan's
+    disturbances: the same work, not the same numbers.
     """
     from flightsim.sim.tally import Tally
 
