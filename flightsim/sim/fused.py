@@ -239,7 +239,10 @@ class FusedController:
     each loop's :meth:`FusedStep.finish`. The steps' diagnostics go into preallocated arrays
     (grown as needed), from which :meth:`qp_infos` makes the ``StepInfo`` lists once, at the
     end; the loops' ``solve_time_s`` share the call's wall time equally (the parts are not timed
-    apart inside one call). ``controller.infos`` is not kept on this path.
+    apart inside one call). ``controller.infos`` is not kept on this path. The controller's own
+    arrays, the tally's counts and stats and the record reach the call as one more address table
+    (:func:`~flightsim.sim.loop_kernel.efficient_controller_call`), made again when the record
+    grows or the tally's arrays change.
 
     Parameters
     ----------
