@@ -110,57 +110,66 @@ def loop_costs(path: Path, engine: Engine) -> list[dict[str, Any]]:
 
 
 def interference(path: Path) -> list[dict[str, Any]]:
-    """Replay each compiled JSBSim run's flight with the plant alone and with the loop alone.
+    """Return, per compiled JSBSim run, its JSBSim step and loop step in the flight and alone.
 
-    Per run, the median µs of a JSBSim step and of the loop's controller step (the
-    ``controller_ns`` of the tally), each measured three ways: in the flight (the plant and
-    the loop take turns on the core), the plant replaying the flight's own commands and LOE
-    with nothing between its steps, and the loop replaying the flight's own signals and
-    setpoints with no plant between its steps. Without sensors, disturbances or a Kalman filter
-    (the main job) the replays compute the same numbers as the flight (the plant's commands and
-    the loop's inputs are the flight's), so what differs is only what else ran on the core
-    between two steps: its caches and branch predictors. With sensors the loop replays the
-    recorded (true) signals, not the measured ones, and the plant flies without the plan's
-    disturbances: the same work, not the same numbers.
+    Medians, µs. *In the flight* the plant and the loop take turns on the core; *alone*, a fresh
+    JSBSim replays the flight's own commands and LOE with nothing between its steps
+    (:func:`_plant_alone`), and a fresh controller replays the flight's own signals and
+    setpoints with no plant between its steps (:func:`_loop_alone`). Without sensors,
+    disturbances or a Kalman filter (the main job) the replays compute the flight's numbers
+    (the setpoints to rounding), so what differs is only what else ran on the core between two
+    steps: its caches and branch predictors. With sensors the loop replays the recorded (true)
+    signals, not the measured ones, and the plant flies without the plan's disturbances: the
+    same work, not the same numbers.
     """
-    from flightsim.sim.tally import Tally
-
     scenario = replace(load_scenario(path), engine=Engine.COMPILED)
     setup = build_setups(scenario).get(PlantKind.JSBSIM)
     if setup is None or isinstance(setup, str):
         return []
+    seed = scenario.seeds[0] if scenario.seeds else None
     rows = []
     for spec in scenario.controllers:
-        seed = scenario.seeds[0] if scenario.seeds else None
         plant, controller, _ = setup_run(scenario, setup, spec, seed)
         flight = fly(plant, controller, build_plan(scenario, plant.signal_names, seed),
                      build_guidance(scenario, plant, controller))
-        h = flight.history
-        inputs = plant.input_names
-        commands = np.column_stack([h[f"u_{s}"] for s in inputs])
-        effectiveness = np.column_stack([1.0 + h[f"loe_true_{s}"] for s in inputs])
-        plant, controller, _ = setup_run(scenario, setup, spec, seed)
-        alone = np.zeros(commands.shape[0] - 1, dtype=np.int64)
-        for k in range(alone.size):
-            for j, s in enumerate(inputs):
-                if plant.get_effectiveness(s) != effectiveness[k, j]:
-                    plant.set_effectiveness(s, float(effectiveness[k, j]))
-            t0 = time.perf_counter_ns()
-            plant.step(commands[k])
-            alone[k] = time.perf_counter_ns() - t0
-        signals = np.column_stack([h[n] for n in plant.signal_names])
-        setpoints = np.column_stack([h[f"sp_{cv}"] for cv in controller.cvs])
-        every = int(round(controller.dt_s / plant.dt_s))
-        controller.reset(signals[0])
-        tally = Tally(controller, len(inputs))
-        for k in range(0, signals.shape[0] - 1, every):
-            tally.control(controller, signals[k], setpoints[k] - controller.cv_trim, inputs,
-                          k * plant.dt_s)
         rows.append({"run": f"jsbsim-{spec.name}", "plant_flight": _median_us(flight.plant_ns),
-                     "plant_alone": _median_us(alone),
+                     "plant_alone": _plant_alone(scenario, setup, spec, seed, flight.history),
                      "loop_flight": _median_us(flight.controller_ns),
-                     "loop_alone": _median_us(np.array(tally.controller_ns))})
+                     "loop_alone": _loop_alone(scenario, setup, spec, seed, flight.history)})
     return rows
+
+
+def _plant_alone(scenario: Any, setup: Any, spec: Any, seed: int | None, h: Any) -> float:
+    """Median µs of a fresh plant's step flying ``h``'s commands and LOE, nothing between."""
+    plant, _, _ = setup_run(scenario, setup, spec, seed)
+    inputs = plant.input_names
+    commands = np.column_stack([h[f"u_{s}"] for s in inputs])
+    effectiveness = np.column_stack([1.0 + h[f"loe_true_{s}"] for s in inputs])
+    ns = np.zeros(commands.shape[0] - 1, dtype=np.int64)
+    for k in range(ns.size):
+        for j, s in enumerate(inputs):
+            if plant.get_effectiveness(s) != effectiveness[k, j]:
+                plant.set_effectiveness(s, float(effectiveness[k, j]))
+        t0 = time.perf_counter_ns()
+        plant.step(commands[k])
+        ns[k] = time.perf_counter_ns() - t0
+    return _median_us(ns)
+
+
+def _loop_alone(scenario: Any, setup: Any, spec: Any, seed: int | None, h: Any) -> float:
+    """Median µs of a fresh controller's step on ``h``'s signals and setpoints, no plant."""
+    from flightsim.sim.tally import Tally
+
+    plant, controller, _ = setup_run(scenario, setup, spec, seed)
+    signals = np.column_stack([h[n] for n in plant.signal_names])
+    setpoints = np.column_stack([h[f"sp_{cv}"] for cv in controller.cvs])
+    every = int(round(controller.dt_s / plant.dt_s))
+    controller.reset(signals[0])
+    tally = Tally(controller, len(plant.input_names))
+    for k in range(0, signals.shape[0] - 1, every):
+        tally.control(controller, signals[k], setpoints[k] - controller.cv_trim,
+                      plant.input_names, k * plant.dt_s)
+    return _median_us(np.array(tally.controller_ns))
 
 
 def _print_interference(rows: list[dict[str, Any]]) -> None:
