@@ -398,7 +398,7 @@ class FusedController:
         kernel.fdd_row(values, self._ptrs, self._shapes, offsets)
 
     def warm(self) -> None:
-        """Compile (or load from the cache) both kernels for these loops, on copies."""
+        """Compile (or load from the cache) the one-call kernels for these loops, on copies."""
         for step in self.steps:
             step.reset()
         self.reset()
@@ -415,18 +415,20 @@ class FusedController:
         c, m = self.controller, self._u_cmd.size
         signals = np.zeros(1 + max(max(int(s.loop.state_index.max()), *map(int, s._glue[5]), 0)
                                    for s in self.steps))
+        # the call through the address table (what a flight takes), on copies of every array;
+        # the call with the arrays themselves only when there is no table (it is as large a
+        # function again: ~0.1 s more to load from the cache)
         record = tuple(a.copy() for a in self._record)
-        self._kernel(signals, np.zeros(int(self._cv_start[-1])), c.u_trim.copy(), ptrs, shapes,
-                     self._cv_start, self._limits, self._floats, np.zeros(m), np.zeros(m),
-                     np.zeros((3, m), dtype=np.int64), np.zeros(2, dtype=np.int64), record,
-                     self._stats_like())
-        # and the call through the address table, on copies of the controller's arrays too
-        table, _kept = self._controller_table(
-            tuple(a.copy() for a in self._own()), np.zeros((3, m), dtype=np.int64),
-            self._stats_like(), tuple(a.copy() for a in self._record))
+        stats, counts = self._stats_like(), np.zeros((3, m), dtype=np.int64)
+        own = tuple(a.copy() for a in self._own())
+        table, _kept = self._controller_table(own, counts, stats, record)
+        z_ref, u_applied = np.zeros(int(self._cv_start[-1])), c.u_trim.copy()
         if table is not None:
-            self._call(signals, np.zeros(int(self._cv_start[-1])), c.u_trim.copy(),
-                       np.zeros(m), ptrs, shapes, *table)
+            self._call(signals, z_ref, u_applied, np.zeros(m), ptrs, shapes, *table)
+        else:
+            cv_start, limits, floats, u_cmd, outcome = own
+            self._kernel(signals, z_ref, u_applied, ptrs, shapes, cv_start, limits, floats,
+                         u_cmd, np.zeros(m), counts, outcome, record, stats)
         kernel.fdd_row(np.zeros(8 * m * len(self.steps)), ptrs, shapes,
                        np.zeros((len(self.steps), 8), dtype=np.int64))
 
