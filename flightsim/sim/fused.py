@@ -325,6 +325,22 @@ class FusedController:
                   *record[1:], *stats)
         return _addresses(arrays, kernel.CONTROLLER_KINDS), arrays
 
+    def _step(self, signals: np.ndarray, z_ref: np.ndarray, u_applied: np.ndarray,
+              u_out: np.ndarray, ptrs: np.ndarray, shapes: np.ndarray,
+              table: tuple[np.ndarray, np.ndarray] | None, own: tuple[np.ndarray, ...],
+              counts: np.ndarray, stats: tuple[np.ndarray, ...],
+              record: tuple[np.ndarray, ...]) -> None:
+        """Run the kernel on a step's arrays, through their address table when there is one.
+
+        Without (an array of another kind) the arrays themselves go; ``own`` as :meth:`_own`.
+        """
+        if table is not None:
+            self._call(signals, z_ref, u_applied, u_out, ptrs, shapes, *table)
+            return
+        cv_start, limits, floats, u_cmd, outcome = own
+        self._kernel(signals, z_ref, u_applied, ptrs, shapes, cv_start, limits, floats, u_cmd,
+                     u_out, counts, outcome, record, stats)
+
     def control(self, signals: np.ndarray, z_ref_dev: np.ndarray, counts: np.ndarray,
                 stats: tuple[np.ndarray, ...]) -> np.ndarray | None:
         """Run the controller step; return the applied command, or None if not finite.
@@ -351,14 +367,9 @@ class FusedController:
                                                                      stats, self._record)
             self._table_for = (counts, stats)
         u = np.empty(self._u_cmd.size)
-        table = self._table
         t0 = time.perf_counter()
-        if table is not None:
-            self._call(signals, z_ref_dev, c.u_applied, u, self._ptrs, self._shapes, *table)
-        else:  # a tally's array of another kind: the arrays themselves
-            self._kernel(signals, z_ref_dev, c.u_applied, self._ptrs, self._shapes,
-                         self._cv_start, self._limits, self._floats, self._u_cmd, u, counts,
-                         self._outcome, self._record, stats)
+        self._step(signals, z_ref_dev, c.u_applied, u, self._ptrs, self._shapes, self._table,
+                   self._own(), counts, stats, self._record)
         elapsed = time.perf_counter() - t0
         outcome, stopped = self._outcome.tolist()
         if outcome in (kernel.NON_FINITE_ESTIMATE, kernel.REFUSED_QP):
@@ -422,13 +433,8 @@ class FusedController:
         stats, counts = self._stats_like(), np.zeros((3, m), dtype=np.int64)
         own = tuple(a.copy() for a in self._own())
         table, _kept = self._controller_table(own, counts, stats, record)
-        z_ref, u_applied = np.zeros(int(self._cv_start[-1])), c.u_trim.copy()
-        if table is not None:
-            self._call(signals, z_ref, u_applied, np.zeros(m), ptrs, shapes, *table)
-        else:
-            cv_start, limits, floats, u_cmd, outcome = own
-            self._kernel(signals, z_ref, u_applied, ptrs, shapes, cv_start, limits, floats,
-                         u_cmd, np.zeros(m), counts, outcome, record, stats)
+        self._step(signals, np.zeros(int(self._cv_start[-1])), c.u_trim.copy(), np.zeros(m),
+                   ptrs, shapes, table, own, counts, stats, record)
         kernel.fdd_row(np.zeros(8 * m * len(self.steps)), ptrs, shapes,
                        np.zeros((len(self.steps), 8), dtype=np.int64))
 
